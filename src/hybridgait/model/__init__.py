@@ -1,0 +1,7 @@
+"""Planar bipeds: manipulator terms, energy, kinematics, and the impact map."""
+
+from .impact import ImpactChecks, ImpactResult, impact_map
+from .planar import PlanarBiped
+from .three_link import InvalidParameter, ThreeLinkBiped
+
+__all__ = ["PlanarBiped", "ThreeLinkBiped", "InvalidParameter", "ImpactChecks", "ImpactResult", "impact_map"]
