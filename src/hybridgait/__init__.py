@@ -1,9 +1,11 @@
 """hybridgait: simulate, stabilize and analyse hybrid models of walking robots."""
 
 from .model import ImpactChecks, PlanarBiped, ThreeLinkBiped, impact_map
+from .scenarios import Scenario, ScenarioError, load_scenario
 from .sim import SimulationOptions, WalkResult, walk
+from .simulate import simulate
 
 __version__ = "0.1.0"
 
 __all__ = ["ThreeLinkBiped", "PlanarBiped", "ImpactChecks", "impact_map", "SimulationOptions",
-           "WalkResult", "walk", "__version__"]
+           "WalkResult", "walk", "Scenario", "ScenarioError", "load_scenario", "simulate", "__version__"]

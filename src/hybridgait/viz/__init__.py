@@ -1,1 +1,1 @@
-"""viz"""
+"""Figures, animations and reports."""

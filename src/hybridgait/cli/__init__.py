@@ -1,0 +1,35 @@
+"""A thin command line over the library: it parses, calls, formats. Each command is a module
+with ``register(subparsers)`` and ``run(args)``."""
+
+import argparse
+import sys
+
+from ..model import InvalidParameter
+from ..scenarios import ScenarioError
+from . import scenarios_cmd, simulate_cmd
+
+COMMANDS = [scenarios_cmd, simulate_cmd]
+
+
+def parser():
+    p = argparse.ArgumentParser(prog="hybridgait", description="Simulate, stabilize and analyse hybrid walking robots.")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for module in COMMANDS:
+        module.register(sub)
+    return p
+
+
+def main(argv=None):
+    args = parser().parse_args(argv)
+    try:
+        return args.run(args) or 0
+    except (ScenarioError, InvalidParameter) as exc:
+        print(f"hybridgait: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("hybridgait: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

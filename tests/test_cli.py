@@ -1,0 +1,38 @@
+"""The command line: JSON shape, exit codes, and clean refusals without tracebacks."""
+
+import json
+import subprocess
+import sys
+
+
+def run(*args):
+    return subprocess.run([sys.executable, "-m", "hybridgait", *args], capture_output=True, text=True)
+
+
+def test_simulate_json_shape():
+    p = run("simulate", "grizzle2001", "--steps", "3", "--json")
+    assert p.returncode == 0, p.stderr
+    data = json.loads(p.stdout)
+    assert data["scenario"] == "grizzle2001" and data["outcome"] == "completed"
+    assert data["steps_completed"] == 3
+    step = data["steps"][0]
+    assert set(step) >= {"index", "step_time", "pre_impact", "post_impact", "impulse", "output_error"}
+    assert len(step["pre_impact"]["q"]) == 3 and len(step["post_impact"]["dq"]) == 3
+
+
+def test_bad_override_is_one_line_exit_2():
+    p = run("simulate", "paper-fig4", "--set", "robot.m=-1")
+    assert p.returncode == 2
+    assert "robot.m" in p.stderr and "Traceback" not in p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_unknown_scenario_exit_2():
+    p = run("simulate", "no-such-walker")
+    assert p.returncode == 2 and "Traceback" not in p.stderr
+
+
+def test_falling_walker_is_an_outcome():
+    p = run("simulate", "paper-fig3", "--set", "plant.slope_deg=45", "--steps", "5", "--json")
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["outcome"] != "completed"
