@@ -38,12 +38,12 @@ class GeometricPID(OutputController):
         self.kp, self.kd, self.ki = float(kp), float(kd), float(ki)
         self.metric = metric
         self.integral_at_impact = integral_at_impact
-        self.n_states = 2 if self.ki != 0.0 else 0
+        self.n_states = outputs.H.shape[0] if self.ki != 0.0 else 0
         self.kind = "geometric-pid" if self.n_states else "geometric-pd"
         self._p = (nominal.m, nominal.M_H, nominal.M_T, nominal.l, nominal.r) if metric == "paper" else None
 
     def _geometry(self, q, dq, e):
-        I_e, Gamma = metric_and_connection(self.metric, self._p, q, dq)
+        I_e, Gamma = metric_and_connection(self.metric, self._p, q, dq, len(e))
         eta = np.linalg.solve(I_e, np.sin(e))
         return eta, Gamma
 

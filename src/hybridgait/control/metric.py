@@ -35,7 +35,8 @@ def paper_metric_and_connection(p, q, dq):
     return I_e, Gamma
 
 
-def metric_and_connection(kind, p, q, dq):
+def metric_and_connection(kind, p, q, dq, n_outputs=2):
+    """``(I, Gamma)`` of metric ``kind``; ``identity`` works for any number of outputs."""
     if kind == "identity":
-        return np.eye(2), np.zeros((2, 2))
+        return np.eye(n_outputs), np.zeros((n_outputs, n_outputs))
     return paper_metric_and_connection(p, q, dq)
