@@ -52,7 +52,11 @@ def initial_step(f, t0, y0, f0, order, rtol, atol):
 
 
 def locate_root(g, tab, y0, h, K, g0, g1, tol):
-    """``theta`` in ``[0, 1]`` where ``g(dense(theta))`` changes sign (``g0``, ``g1`` at the ends)."""
+    """``theta`` in ``[0, 1]`` where ``g(dense(theta))`` changes sign (``g0``, ``g1`` at the ends).
+
+    ``g0`` is nonzero; ``g1`` may be zero (a root exactly at the end of the step). The bracket
+    is kept by comparing signs with the ``a`` end, whose value never vanishes.
+    """
     a, b, ga, gb = 0.0, 1.0, g0, g1
     side = 0
     xtol = tol / abs(h)
@@ -65,7 +69,7 @@ def locate_root(g, tab, y0, h, K, g0, g1, tol):
         gc = g(dense(tab, y0, h, K, c))
         if gc == 0.0:
             return c
-        if (gc > 0) == (gb > 0):
+        if (gc > 0) != (ga > 0):
             b, gb = c, gc
             if side == -1:
                 ga *= 0.5
