@@ -1,0 +1,173 @@
+"""The rigid impact: checked against momentum balances computed here from the point masses.
+
+Labels before the impact: stance leg 1 (foot at the origin), swing leg 2 (its foot ``p2`` hits
+the ground), torso 3. After it the legs are relabelled, so the post-impact state ``(q+, dq+)``
+has the new stance foot (the old ``p2``) at its origin. Link angles grow clockwise in the
+surface frame ``(x, y)``, so a link spinning at ``q'`` carries angular momentum ``-J q'``.
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given
+from strategies import floats, robots, vectors
+
+from hybridgait.model import ImpactChecks, ImpactResult, ThreeLinkBiped, impact_map
+
+R = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])
+
+
+def e(t):
+    return np.array([np.sin(t), np.cos(t)])
+
+
+def de(t):
+    return np.array([np.cos(t), -np.sin(t)])
+
+
+def cross(a, b):
+    return a[0] * b[1] - a[1] * b[0]
+
+
+def bodies(robot, q, dq, pivot_leg):
+    """Point masses ``(mass, position, velocity, link)`` with the foot of ``pivot_leg`` (0 or 1,
+    old labels) at rest; positions from the stance foot (old labels) at the origin."""
+    r, l = robot.r, robot.l
+    hip = r * e(q[0])
+    v_hip = r * de(q[pivot_leg]) * dq[pivot_leg]
+    return [
+        (robot.m, hip - r / 2 * e(q[0]), v_hip - r / 2 * de(q[0]) * dq[0], 0),
+        (robot.M_H, hip, v_hip, None),
+        (robot.m, hip - r / 2 * e(q[1]), v_hip - r / 2 * de(q[1]) * dq[1], 1),
+        (robot.M_T, hip + l * e(q[2]), v_hip + l * de(q[2]) * dq[2], 2),
+    ]
+
+
+def angular_momentum(robot, q, dq, pivot_leg, about, links=(0, 1, 2), with_hip_mass=True):
+    J = (robot.leg_inertia, robot.leg_inertia, robot.torso_inertia)
+    L = sum(mass * cross(p - about, v) for mass, p, v, k in bodies(robot, q, dq, pivot_leg)
+            if (k in links) or (k is None and with_hip_mass))
+    return L - sum(J[k] * dq[k] for k in links)
+
+
+def independent_impact(robot, q, dq):
+    """Post-impact rates (old labels) from three balances: the whole robot about the impact point,
+    and the old stance leg and the torso each about the hip (only the hip joint acts on them)."""
+    p2 = robot.r * e(q[0]) - robot.r * e(q[1])
+    hip = robot.r * e(q[0])
+
+    def laws(rates, pivot):
+        return np.array([angular_momentum(robot, q, rates, pivot, p2),
+                         angular_momentum(robot, q, rates, pivot, hip, links=(0,), with_hip_mass=False),
+                         angular_momentum(robot, q, rates, pivot, hip, links=(2,), with_hip_mass=False)])
+    A = np.column_stack([laws(col, 1) for col in np.eye(3)])  # linear in the post-impact rates
+    return np.linalg.solve(A, laws(dq, 0))
+
+
+pre_angles = vectors(3, -1.2, 1.2)
+pre_rates = vectors(3, -4, 4)
+
+
+def well_posed(robot, q):
+    """The impact needs legs apart (at q1 = q2 the two feet coincide and the map is singular)."""
+    return abs(np.sin(q[0] - q[1])) > 0.05
+
+
+@given(robots(), pre_angles, pre_rates)
+def test_impact_matches_the_momentum_balances(robot, q, dq):
+    if not well_posed(robot, q):
+        return
+    imp = impact_map(robot, q, dq)
+    assert np.allclose(R @ imp.dq, independent_impact(robot, q, dq), rtol=1e-9, atol=1e-9)
+
+
+@given(robots(), pre_angles, pre_rates)
+def test_angular_momentum_about_the_impact_point_is_conserved(robot, q, dq):
+    if not well_posed(robot, q):
+        return
+    imp = impact_map(robot, q, dq)
+    p2 = robot.swing_foot_position(q)
+    before = angular_momentum(robot, q, dq, 0, p2)
+    # after: the relabelled state, the new stance foot at the origin of its own frame
+    after = angular_momentum(robot, R @ imp.q, R @ imp.dq, 1, robot.r * e(imp.q[1]) - robot.r * e(imp.q[0]))
+    after_new_frame = angular_momentum(robot, imp.q, imp.dq, 0, np.zeros(2))
+    scale = 1.0 + abs(before)
+    assert abs(after - before) <= 1e-10 * scale
+    assert abs(after_new_frame - before) <= 1e-10 * scale
+
+
+@given(robots(), pre_angles, pre_rates)
+def test_new_stance_foot_at_rest_and_relabelling(robot, q, dq):
+    if not well_posed(robot, q):
+        return
+    imp = impact_map(robot, q, dq)
+    assert np.array_equal(imp.q, q[[1, 0, 2]])
+    # the old stance foot's velocity from the floating-base solution equals the new swing foot's
+    # velocity of the pinned post-impact model: this holds only if the new stance foot is at rest
+    v_pinned = robot.swing_foot_velocity(imp.q, imp.dq)
+    assert np.allclose(v_pinned, imp.old_stance_foot_velocity, rtol=1e-9, atol=1e-9)
+    # and the same for the hip, from the bodies above with the new stance foot pinned
+    v_hip = [v for mass, p, v, k in bodies(robot, q, R @ imp.dq, 1) if k is None][0]
+    assert np.allclose(v_hip, robot.hip_velocity(imp.q, imp.dq), rtol=1e-12, atol=1e-12)
+
+
+@given(robots(), pre_angles, pre_rates)
+def test_impact_never_adds_kinetic_energy(robot, q, dq):
+    if not well_posed(robot, q):
+        return
+    imp = impact_map(robot, q, dq)
+    before = robot.kinetic_energy(q, dq)
+    after = robot.kinetic_energy(imp.q, imp.dq)
+    assert after <= before * (1 + 1e-12) + 1e-12
+
+
+@given(robots(), pre_angles, pre_rates)
+def test_impulse_equals_the_change_of_linear_momentum(robot, q, dq):
+    if not well_posed(robot, q):
+        return
+    imp = impact_map(robot, q, dq)
+    p_before = sum(mass * v for mass, p, v, k in bodies(robot, q, dq, 0))
+    p_after = sum(mass * v for mass, p, v, k in bodies(robot, q, R @ imp.dq, 1))
+    assert np.allclose(imp.impulse, p_after - p_before, rtol=1e-9, atol=1e-9)
+
+
+@given(robots(), vectors(2, -1.0, 1.0).filter(lambda x: abs(np.sin(x[0] - x[1])) > 0.1),
+       floats(-1.5, 1.5), floats(0.1, 3))
+def test_a_foot_leaving_the_ground_needs_a_pulling_impulse(robot, legs, torso, up):
+    """A swing foot moving straight up at the impact: the normal impulse is negative."""
+    q = np.array([legs[0], legs[1], torso])
+    Jf = np.vstack((robot.r * de(q[0]), -robot.r * de(q[1]))).T  # d p2 / d(q1, q2)
+    dq = np.append(np.linalg.solve(Jf, [0.0, up]), 0.0)
+    imp = impact_map(robot, q, dq)
+    assert imp.impulse[1] < 0
+    assert imp.violation(ImpactChecks()) == "negative_normal_impulse"
+
+
+def result(F_t, F_n, v_old_stance_y):
+    z = np.zeros(3)
+    return ImpactResult(q=z, dq=z, impulse=np.array([F_t, F_n]),
+                        old_stance_foot_velocity=np.array([0.0, v_old_stance_y]))
+
+
+@pytest.mark.parametrize("F_t, F_n, v_y, checks, name", [
+    (0.0, 1.0, 1.0, ImpactChecks(), None),
+    (0.0, -1.0, 1.0, ImpactChecks(), "negative_normal_impulse"),
+    (0.0, 0.0, 1.0, ImpactChecks(), "negative_normal_impulse"),
+    (0.0, -1.0, -1.0, ImpactChecks(positive_normal_impulse=False), "stance_foot_stays"),
+    (0.0, -1.0, -1.0, ImpactChecks(positive_normal_impulse=False, stance_foot_lifts=False), None),
+    (0.6, 1.0, 1.0, ImpactChecks(friction=0.5), "foot_slips"),
+    (-0.6, 1.0, 1.0, ImpactChecks(friction=0.5), "foot_slips"),
+    (0.4, 1.0, 1.0, ImpactChecks(friction=0.5), None),
+    (0.6, 1.0, 0.0, ImpactChecks(friction=None), "stance_foot_stays"),
+    (0.6, -1.0, 0.0, ImpactChecks(friction=0.5), "negative_normal_impulse"),
+])
+def test_violation_names(F_t, F_n, v_y, checks, name):
+    assert result(F_t, F_n, v_y).violation(checks) == name
+
+
+def test_the_papers_gait_impact_is_valid():
+    """A symmetric pre-impact state of the paper's robot: both feet on the ground, walking on."""
+    robot = ThreeLinkBiped(slope=np.deg2rad(25))
+    q = np.deg2rad([15.0, -15.0, 110.0])
+    imp = impact_map(robot, q, np.array([1.3, -1.4, 0.0]))
+    assert abs(robot.swing_foot_position(q)[1]) < 1e-12
+    assert imp.violation(ImpactChecks(friction=1.0)) is None
