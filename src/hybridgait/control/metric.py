@@ -11,8 +11,9 @@ The geometric PID acts on a simple mechanical system ``I nabla_{w_s} w_e = tau``
       D' = 2 M_T sin(alpha) alpha' + 2 m sin(beta) beta',
       s = m l^2 sin(beta) alpha' - M_T r^2 sin(alpha) beta'.
 
-  Its symmetric part is ``I_e^{-1} I_e' / 2`` and the rest is skew, so the connection is
-  compatible with ``I_e`` along the motion: ``d/dt (w^T I_e w / 2) = w^T I_e (w' + Gamma w)``.
+  The symmetric part of ``I_e Gamma`` is ``I_e' / 2`` and the rest is skew (``Gamma`` itself is
+  not split that way unless ``l = r``), so the connection is compatible with ``I_e`` along the
+  motion: ``d/dt (w^T I_e w / 2) = w^T I_e (w' + Gamma w)``.
   (The paper's ``D`` is ``16 det M / (M_T m l^2 r^4)``, see ``hybridgait.model.derivation``.)
 """
 
