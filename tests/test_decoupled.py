@@ -137,6 +137,7 @@ def test_docs_table_is_the_generated_one():
 
 def test_the_fully_corrected_forms_equal_the_derivation_symbolically():
     df = d.decoupled_form()
-    derived = {"tau_e row 1": df.tau_e[0], "tau_z": df.tau_z, "tau_g^e row 2": df.tau_g_e[1], "tau_g^z": df.tau_g_z}
+    derived = {"tau_e row 1": df.tau_e[0], "tau_z": df.tau_z, "tau_g^e row 2": df.tau_g_e[1],
+               "tau_g^z": df.tau_g_z}
     for name, (form, n) in pf.CORRECTED_FORMS.items():
         assert d.canonical(form(*([True] * n)) - derived[name]) == 0, name

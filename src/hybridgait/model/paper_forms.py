@@ -27,7 +27,8 @@ a, b, w1, we1, we2 = alpha, beta, omega_1, omega_e1, omega_e2
 
 # -- Section II and Appendix A, in (q, q') ------------------------------------------------------
 I_PRINTED = sp.Matrix([
-    [(4 * M_H * r**2 + 4 * M_T * r**2 + 5 * m * r**2) / 4, -m * r**2 * cos(q1 - q2) / 2, M_T * l * r * cos(q1 - q3)],
+    [(4 * M_H * r**2 + 4 * M_T * r**2 + 5 * m * r**2) / 4, -m * r**2 * cos(q1 - q2) / 2,
+     M_T * l * r * cos(q1 - q3)],
     [-m * r**2 * cos(q1 - q2) / 2, m * r**2 / 4, 0],
     [M_T * l * r * cos(q1 - q3), 0, M_T * l**2]])
 G_PRINTED = sp.Matrix([g * r * (2 * M_H + 2 * M_T + 3 * m) * sin(q1 - lam) / 2,
@@ -81,7 +82,8 @@ def tau_e1(fix_mass=False, fix_group=False):
 def tau_e2():
     """``tau_e`` row 2 as printed."""
     return (4 * M_T * l * r * (sin(a / 2) + sin((a - b) / 2) + sin((a + b) / 2)) * we1**2
-            + r**2 * ((8 * M_H * w1**2 + 4 * M_T * w1**2 - 2 * m * we2**2 + 8 * m * w1**2 + 4 * m * we2 * w1) * sin(b / 2)
+            + r**2 * ((8 * M_H * w1**2 + 4 * M_T * w1**2 - 2 * m * we2**2 + 8 * m * w1**2
+                       + 4 * m * we2 * w1) * sin(b / 2)
                       + (4 * m * we2 * w1 - 2 * m * we2**2) * sin(b)
                       + 2 * M_T * w1**2 * sin(a) + 4 * M_T * w1**2 * sin(a - b / 2)))
 
@@ -173,26 +175,19 @@ class Verdict:
 TOLERANCE = 1e-9
 
 
-def _numeric_model_terms():
+def _input_map():
+    """``M(s)`` and ``d xi'' / d u = J^{-1} M^{-1} B`` of the derived swing dynamics, numerically."""
     sd = d.swing_dynamics()
-    M, C, G, B = (d.paper_layout(x) for x in (sd.M, sd.C, sd.G, sd.B))
-    fM, fC, fG = _f(M), _f(C), _f(G)
-    Jinv = np.linalg.inv(np.array(d.decoupled_form().J, dtype=float))
-    B = np.array(B, dtype=float)
-
-    def xi_rate_map(s):
-        """``d xi'' / d u`` and the drift of ``xi''``: ``xi'' = J^{-1} M^{-1}(G + B u - C q')``."""
-        Minv = np.linalg.inv(fM(s))
-        qd = np.array([s[dq1], s[dq2], s[dq3]])
-        return Jinv @ Minv @ B, Jinv @ Minv @ (fG(s) - fC(s) @ qd)
-    return fM, xi_rate_map
+    fM = _f(d.paper_layout(sd.M))
+    Jinv_B = np.linalg.inv(np.array(d.decoupled_form().J, dtype=float)), np.array(sd.B, dtype=float)
+    return fM, lambda s: Jinv_B[0] @ np.linalg.solve(fM(s), Jinv_B[1])
 
 
 def _comparisons():
     """``(name, source, derived, printed, fixed or None, fix, note)`` for every printed form."""
     sd = d.swing_dynamics()
     df = d.decoupled_form()
-    fM, xi_map = _numeric_model_terms()
+    fM, input_map = _input_map()
     fIe, fIz = _f(I_E_PRINTED), _f(I_Z_PRINTED)
     gamma_lc = _f(I_e.inv() * d.output_levi_civita())
     q1_frozen = {omega_1: 0}
@@ -204,10 +199,10 @@ def _comparisons():
          None, "", "equals the Christoffel form C(q, q')"),
         ("D = 16 det M / (M_T m l^2 r^4)", "Sec. III", lambda s: 16 * np.linalg.det(fM(s)) / (
             s[M_T] * s[m] * s[l]**2 * s[r]**4), _f(D), None, "", ""),
-        ("I_e (through I_e^{-1} B_e = d omega_e'/du)", "Sec. III", lambda s: xi_map(s)[0][:2],
+        ("I_e (through I_e^{-1} B_e = d omega_e'/du)", "Sec. III", lambda s: input_map(s)[:2],
          lambda s: np.linalg.solve(fIe(s), _f(B_E_PRINTED)(s)), None, "",
          "choice-free check of I_e with the printed B_e"),
-        ("I_z (through I_z^{-1} tau_u^z = d omega_1'/du)", "Sec. III", lambda s: xi_map(s)[0][2],
+        ("I_z (through I_z^{-1} tau_u^z = d omega_1'/du)", "Sec. III", lambda s: input_map(s)[2],
          lambda s: _f(TAU_U_Z_PRINTED)(s)[0] / fIz(s), None, "",
          "choice-free check of I_z with the printed tau_u^z row"),
     ]
@@ -223,16 +218,20 @@ def _comparisons():
         ("tau_z", "App. C (tau_z)", _f(df.tau_z), _f(tau_z()), _f(tau_z(True, True)),
          "-(m omega_e2^2 - m q1'^2 + 2 m omega_e2 q1') -> -m (omega_e2 - q1')^2 (two signs)", ""),
         ("tau_g^e row 1", "App. C (tau_g^e)", _f(df.tau_g_e[0]), _f(tau_ge1()), None, "", ""),
-        ("tau_g^e row 2", "App. C (tau_g^e)", _f(df.tau_g_e[1]), _f(tau_ge2()), _f(tau_ge2(True, True, True)),
-         "(M_T + M_T) sin(alpha - q1 - lambda) -> M_T [sin(alpha - q1 + lambda) + sin(alpha - beta/2 - q1 + lambda)]; "
+        ("tau_g^e row 2", "App. C (tau_g^e)", _f(df.tau_g_e[1]), _f(tau_ge2()),
+         _f(tau_ge2(True, True, True)),
+         "(M_T + M_T) sin(alpha - q1 - lambda) -> "
+         "M_T [sin(alpha - q1 + lambda) + sin(alpha - beta/2 - q1 + lambda)]; "
          "-2(M_H + M_T + m) -> -(2 M_H + M_T + 2 m); m sin(beta - q1 - lambda) -> m sin(beta - q1 + lambda)",
-         "three corrections needed; none of them alone suffices"),
+         "all three corrections are needed (any two fail)"),
         ("tau_g^z", "App. C (tau_g^z)", _f(df.tau_g_z), _f(tau_gz()), _f(tau_gz(True)),
-         "sin(alpha - q1 - lambda), sin(beta - q1 - lambda) -> sin(alpha - q1 + lambda), sin(beta - q1 + lambda)",
+         "sin(alpha - q1 - lambda), sin(beta - q1 - lambda) -> "
+         "sin(alpha - q1 + lambda), sin(beta - q1 + lambda)",
          "as printed it agrees on flat ground (lambda = 0) only"),
         ("Gamma(q_s, omega_s) vs Levi-Civita of I_e on G_e", "Sec. III", gamma_lc, _f(GAMMA_E_PRINTED),
          _f(GAMMA_E_PRINTED.subs(q1_frozen)), "reading: omega_s = (alpha', beta') with q1' = 0, i.e. -2 omega_e",
-         "the Levi-Civita connection of I_e(.; q1) with q1 frozen; the printed one also carries q1' through omega_s"),
+         "derived: the Levi-Civita connection of I_e(.; q1) with q1 frozen; "
+         "the printed one also carries q1' through omega_s"),
         ("Gamma(q_s, omega_s): compatible with I_e along the motion", "Sec. III",
          _f((I_e.diff(alpha) * DA + I_e.diff(beta) * DB) / 2),
          _f((I_E_PRINTED * GAMMA_E_PRINTED + (I_E_PRINTED * GAMMA_E_PRINTED).T) / 2), None, "",
@@ -263,11 +262,17 @@ def verdict_table_markdown(verdicts=None):
     """The verdicts as a Markdown table."""
     verdicts = paper_verdicts() if verdicts is None else verdicts
     yes = {True: "agrees", False: "**disagrees**", None: ""}
-    lines = ["| printed form | where | as printed (rel. error) | fix or reading | with the fix (rel. error) | note |",
+
+    def err(x):  # rounding-level errors vary with the platform's libm/BLAS: not printed
+        return "< 1e-12" if x < 1e-12 else f"{x:.1e}"
+
+    lines = ["| printed form | where | as printed (rel. error) | fix or reading "
+             "| with the fix (rel. error) | note |",
              "|---|---|---|---|---|---|"]
     for v in verdicts:
-        fixed = "" if v.agrees_fixed is None else f"{yes[v.agrees_fixed]} ({v.error_fixed:.1e})"
-        lines.append(f"| {v.name} | {v.source} | {yes[v.agrees]} ({v.error:.1e}) | {v.fix} | {fixed} | {v.note} |")
+        fixed = "" if v.agrees_fixed is None else f"{yes[v.agrees_fixed]} ({err(v.error_fixed)})"
+        cells = (v.name, v.source, f"{yes[v.agrees]} ({err(v.error)})", v.fix, fixed, v.note)
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
