@@ -36,3 +36,10 @@ def test_falling_walker_is_an_outcome():
     p = run("simulate", "paper-fig3", "--set", "plant.slope_deg=45", "--steps", "5", "--json")
     assert p.returncode == 0, p.stderr
     assert json.loads(p.stdout)["outcome"] != "completed"
+
+
+def test_stiff_blow_up_ends_with_a_named_outcome():
+    p = run("simulate", "paper-fig4", "--set", "controller.kd=1e7", "--set", "simulation.max_rk_steps=2000",
+            "--steps", "2", "--json")
+    assert p.returncode == 0, p.stderr
+    assert json.loads(p.stdout)["outcome"] == "step_limit_exceeded"

@@ -105,7 +105,8 @@ class Scenario:
                               stance_foot_lifts=i["check_stance_foot_lifts"])
         return SimulationOptions(rtol=s["rtol"], atol=s["atol"], event_tol=s["event_tol"],
                                  max_step_time=s["max_step_time"], fall_hip_height=s["fall_hip_height"],
-                                 sample_dt=s["sample_dt"], impact_checks=checks)
+                                 sample_dt=s["sample_dt"], max_rk_steps=s["max_rk_steps"],
+                                 impact_checks=checks)
 
     def build(self, steps=None):
         """The plant, controller, gait and initial state, checked for consistency."""

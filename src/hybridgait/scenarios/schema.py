@@ -115,7 +115,8 @@ SCHEMA = {
                 "dq": vector(3, number)},
     "simulation": {"steps": integer(1), "rtol": positive, "atol": positive,
                    "event_tol": positive, "max_step_time": positive,
-                   "fall_hip_height": non_negative, "sample_dt": optional(positive)},
+                   "fall_hip_height": non_negative, "sample_dt": optional(positive),
+                   "max_rk_steps": integer(1)},
     "impact": {"check_normal_impulse": boolean, "friction": optional(non_negative),
                "check_stance_foot_lifts": boolean},
 }
@@ -133,7 +134,8 @@ DEFAULTS = {
     "gait": {"switch_deg": 15.0},
     "initial": {"phase": "swing"},
     "simulation": {"steps": 30, "rtol": 1e-9, "atol": 1e-10, "event_tol": 1e-12,
-                   "max_step_time": 5.0, "fall_hip_height": 0.5, "sample_dt": 0.005},
+                   "max_step_time": 5.0, "fall_hip_height": 0.5, "sample_dt": 0.005,
+                   "max_rk_steps": 50_000},
     "impact": {"check_normal_impulse": True, "friction": None, "check_stance_foot_lifts": True},
 }
 

@@ -26,6 +26,7 @@ class SimulationOptions:
     max_step_time: float = 5.0        # s, no impact by then: outcome "no_impact"
     fall_hip_height: float = 0.5      # m, hip height (along the surface normal) below which the walker fell
     sample_dt: float | None = None    # s, sampled trajectory (None: none recorded)
+    max_rk_steps: int = 50_000        # integrator steps per swing phase before "step_limit_exceeded"
     impact_checks: ImpactChecks = field(default_factory=ImpactChecks)
 
 
@@ -65,7 +66,8 @@ def _events(plant, controller, switch_angle, options):
 
 
 EVENT_OUTCOME = {1: "fell", 2: "torque_limit_exceeded", "t_max": "no_impact",
-                 "non_finite": "non_finite_state", "step_size_underflow": "step_size_underflow"}
+                 "non_finite": "non_finite_state", "step_size_underflow": "step_size_underflow",
+                 "step_limit": "step_limit_exceeded"}
 
 
 def _swing_statistics(plant, controller, seg):
@@ -115,7 +117,7 @@ def walk(plant, controller, switch_angle, q0, dq0, steps, phase="swing", z0=None
     samples = []
     for k in range(steps):
         status, seg = integrate(f, DOPRI5, 0.0, x, options.max_step_time, options.rtol, options.atol,
-                                events=events, event_tol=options.event_tol)
+                                events=events, event_tol=options.event_tol, max_steps=options.max_rk_steps)
         if options.sample_dt:
             samples.append(_sample(plant, controller, seg, t_walk, options.sample_dt, k, stance_x))
         x_minus = seg.y[-1]

@@ -13,6 +13,8 @@ OUTCOMES = {
     "stance_foot_stays": "the old stance foot does not leave the ground after the impact",
     "non_finite_state": "the state became non-finite (the simulation blew up)",
     "step_size_underflow": "the integrator could not meet its tolerance with a positive step",
+    "step_limit_exceeded": "the swing phase needed more integrator steps than simulation.max_rk_steps "
+                           "(too stiff for the explicit method: lower the gains or raise the limit)",
     "torque_limit_exceeded": "a hip torque exceeded the controller's torque limit",
 }
 

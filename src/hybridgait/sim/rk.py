@@ -109,12 +109,14 @@ class Segment:
         return out
 
 
-def integrate(f, tab, t0, y0, t_max, rtol, atol, events=(), event_tol=1e-12, h_min=1e-12):
+def integrate(f, tab, t0, y0, t_max, rtol, atol, events=(), event_tol=1e-12, h_min=1e-12,
+              max_steps=50_000):
     """Integrate ``y' = f(t, y)`` from ``t0`` until the first event or ``t_max``.
 
     ``events`` are ``(g, direction)`` pairs; ``direction`` +1 fires on an upward crossing,
     -1 on a downward one. Returns ``(status, segment)`` with ``status`` the index of the event
-    that fired, ``"t_max"``, ``"non_finite"`` or ``"step_size_underflow"``; the last point
+    that fired, ``"t_max"``, ``"non_finite"``, ``"step_size_underflow"`` or ``"step_limit"``
+    (more than ``max_steps`` attempted steps: too stiff for an explicit method); the last point
     of the segment is the event state.
     """
     y = np.array(y0, dtype=float)
@@ -124,7 +126,7 @@ def integrate(f, tab, t0, y0, t_max, rtol, atol, events=(), event_tol=1e-12, h_m
     g_prev = [g(y) for g, _ in events]
     h = initial_step(f, t, y, fy, tab.error_order, rtol, atol)
     exponent = -1.0 / (tab.error_order + 1)
-    while True:
+    for _ in range(max_steps):
         if t + h > t_max:
             h = t_max - t
         y_new, f_new, K, err = rk_step(f, tab, t, y, fy, h)
@@ -157,4 +159,5 @@ def integrate(f, tab, t0, y0, t_max, rtol, atol, events=(), event_tol=1e-12, h_m
         if t >= t_max:
             return "t_max", seg
         h *= min(MAX_FACTOR, SAFETY * en ** exponent) if en > 0 else MAX_FACTOR
+    return "step_limit", seg
 
