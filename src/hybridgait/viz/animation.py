@@ -1,0 +1,208 @@
+"""An animation of one walk (GIF always, MP4 when ffmpeg is present): the slope at its true
+inclination, the three links, the hip and torso masses, footprints of past steps, the time
+and step count, and a marker at each impact. The view follows the hip along the slope.
+
+Every frame is drawn by ``WalkScene.draw(t)`` from ``pose.trajectory_poses``; the frame
+shown at time ``t`` is the last trajectory sample at or before ``t`` (``pose.sample_at``).
+"""
+
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from . import style
+from .pose import HIP_MASS, TORSO_MASS, footprints, ground_line, sample_at, surface_to_world, trajectory_poses
+
+DEG = 180.0 / np.pi
+IMPACT_FLASH = 0.25  # s: how long the impact marker stays after an impact
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def draw_ground(ax, model, x_from, x_to, depth=4.0):
+    """The walking surface from ``x_from`` to ``x_to`` (m along it), hatched below."""
+    from matplotlib.patches import Polygon
+
+    corners = surface_to_world(np.array([[x_from, 0.0], [x_to, 0.0], [x_to, -depth], [x_from, -depth]]),
+                               0.0, model.slope)
+    ax.add_patch(Polygon(corners, closed=True, facecolor=style.GROUND_FACE, edgecolor=style.GROUND_EDGE,
+                         hatch="////", lw=0.0, zorder=1))
+    line = ground_line(model, x_from, x_to)
+    ax.plot(line[:, 0], line[:, 1], color=style.SURFACE_COLOR, lw=2.0, zorder=2, solid_capstyle="butt")
+
+
+def frame_times(result, fps=25.0, hold=0.8):
+    """Frame times at ``fps`` over the walk, the last frame held ``hold`` seconds."""
+    t = result.trajectory.t
+    times = np.arange(t[0], t[-1] + 1e-12, 1.0 / fps)
+    if times[-1] < t[-1]:
+        times = np.append(times, t[-1])
+    return np.concatenate((times, np.full(int(round(hold * fps)), t[-1])))
+
+
+class WalkScene:
+    """A matplotlib figure of the walker that ``draw(t)`` moves to time ``t``.
+
+    The artists are attributes (``stance_leg``, ``swing_leg``, ``torso``, ``hip_mass``,
+    ``torso_mass``, ``leg_masses``, ``footprints``, ``impact``, ``clock``), so tests can read
+    what was drawn; ``pixel(point)`` maps a world point to (column, row) of ``frame()``.
+    """
+
+    def __init__(self, result, model, title="", size=(6.4, 4.0), dpi=100, view_width=3.4):
+        if result.trajectory is None or not len(result.trajectory.t):
+            raise ValueError("the walk has no trajectory to animate (simulate with trajectory=True)")
+        plt = _pyplot()
+        self.result, self.model = result, model
+        self.poses = trajectory_poses(model, result.trajectory)
+        self.feet = footprints(model, result)
+        self.impact_times = np.array([s.t_impact for s in result.steps])
+        self.view_width = view_width
+        self.fig = fig = plt.figure(figsize=size, dpi=dpi)
+        self.ax = ax = fig.add_axes((0, 0, 1, 1))
+        ax.set_aspect("equal")
+        ax.set_axis_off()
+        self.view_height = view_width * size[1] / size[0]
+        along = np.concatenate((result.trajectory.stance_x, [self._surface_x(self.feet[-1])]))
+        draw_ground(ax, model, along.min() - 2 * view_width, along.max() + 2 * view_width)
+        self.hip_trace, = ax.plot([], [], color=style.HIP_TRACE_COLOR, lw=1.0, ls="--", zorder=3)
+        self.footprints = ax.scatter(np.zeros(0), np.zeros(0), marker="^", s=46, zorder=4, linewidths=0.6,
+                                     edgecolors="k")
+        kw = dict(lw=4.0, solid_capstyle="round", zorder=5)
+        self.stance_leg, = ax.plot([], [], **kw)
+        self.swing_leg, = ax.plot([], [], **kw)
+        self.torso, = ax.plot([], [], color=style.TORSO_COLOR, **kw)
+        self.leg_masses, = ax.plot([], [], "o", ms=6, color=style.LEG_MASS_COLOR, zorder=6)
+        self.hip_mass, = ax.plot([], [], "o", ms=13, color=style.HIP_MASS_COLOR, mec="white", mew=1.2, zorder=7)
+        self.torso_mass, = ax.plot([], [], "o", ms=17, color=style.TORSO_MASS_COLOR, mec="white", mew=1.2,
+                                   zorder=7)
+        label = dict(fontsize=9, fontweight="bold", zorder=8, ha="left", va="bottom")
+        self.hip_label = ax.text(0, 0, f"$M_H$ {model.M_H:g} kg", color=style.HIP_MASS_COLOR, **label)
+        self.torso_label = ax.text(0, 0, f"$M_T$ {model.M_T:g} kg", color=style.TORSO_MASS_COLOR, **label)
+        self.impact, = ax.plot([], [], "o", ms=26, mfc="none", mec=style.IMPACT_COLOR, mew=2.5, zorder=9)
+        self.impact_text = ax.text(0.5, 0.06, "", transform=ax.transAxes, ha="center", fontsize=11,
+                                   color=style.IMPACT_COLOR, fontweight="bold", zorder=10,
+                                   bbox=dict(boxstyle="round,pad=0.25", fc="white", ec="none", alpha=0.85))
+        box = dict(boxstyle="round,pad=0.35", fc="white", ec="0.7", alpha=0.9)
+        self.clock = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top", ha="left", fontsize=11,
+                             family="monospace", bbox=box, zorder=10)
+        slope_text = f"slope {model.slope * DEG:+.1f}\N{DEGREE SIGN} ({'uphill' if model.slope >= 0 else 'downhill'})"
+        ax.text(0.98, 0.97, (title + "\n" if title else "") + slope_text, transform=ax.transAxes, va="top",
+                ha="right", fontsize=9, bbox=box, zorder=10)
+        ax.annotate("", xy=(0.965, 0.62), xytext=(0.965, 0.76), xycoords="axes fraction",
+                    arrowprops=dict(arrowstyle="-|>", color="0.35", lw=1.4), zorder=10)
+        ax.text(0.945, 0.69, "g", transform=ax.transAxes, ha="right", va="center", fontsize=10, color="0.35",
+                style="italic", zorder=10)
+        ax.text(0.02, 0.03, f"\N{BLACK CIRCLE} leg masses m = {model.m:g} kg    \N{BLACK UP-POINTING TRIANGLE} footprints",
+                transform=ax.transAxes, fontsize=8, color="0.2", bbox=box, zorder=10)
+        self.n_steps = len(result.steps)
+
+    def _surface_x(self, world_point):
+        c, s = np.cos(self.model.slope), np.sin(self.model.slope)
+        return world_point[0] * c + world_point[1] * s
+
+    def draw(self, t):
+        """Move every artist to time ``t``; returns the trajectory sample shown."""
+        p = self.poses
+        i = int(sample_at(p.t, t))
+        legs = style.LEG_COLORS
+        stance, swing, torso = p.links(i)
+        self.stance_leg.set_data(stance[:, 0], stance[:, 1])
+        self.stance_leg.set_color(legs[p.stance_leg[i]])
+        self.swing_leg.set_data(swing[:, 0], swing[:, 1])
+        self.swing_leg.set_color(legs[1 - p.stance_leg[i]])
+        self.torso.set_data(torso[:, 0], torso[:, 1])
+        leg_m = p.masses[i, [0, 2]]
+        self.leg_masses.set_data(leg_m[:, 0], leg_m[:, 1])
+        hip, tm = p.masses[i, HIP_MASS], p.masses[i, TORSO_MASS]
+        self.hip_mass.set_data([hip[0]], [hip[1]])
+        self.torso_mass.set_data([tm[0]], [tm[1]])
+        self.hip_label.set_position((hip[0] - 0.30, hip[1] + 0.07))
+        self.torso_label.set_position((tm[0] + 0.07, tm[1] + 0.06))
+        impacts = int(np.searchsorted(self.impact_times, p.t[i], side="right"))
+        feet = self.feet[: impacts + 1]
+        self.footprints.set_offsets(feet)
+        self.footprints.set_facecolors([legs[j % 2] for j in range(len(feet))])
+        recent = p.t[i] - self.impact_times[impacts - 1] if impacts else np.inf
+        if recent <= IMPACT_FLASH:
+            self.impact.set_data([self.feet[impacts, 0]], [self.feet[impacts, 1]])
+            self.impact.set_alpha(1.0 - 0.7 * recent / IMPACT_FLASH)
+            self.impact_text.set_text(f"impact {impacts}")
+        else:
+            self.impact.set_data([], [])
+            self.impact_text.set_text("")
+        lo = int(sample_at(p.t, p.t[i] - 2.0))
+        self.hip_trace.set_data(p.hip[lo: i + 1, 0], p.hip[lo: i + 1, 1])
+        self.clock.set_text(f"t = {p.t[i]:5.2f} s\nstep {p.step[i] + 1:2d} / {self.n_steps}")
+        cx, cy = p.hip[i]
+        w, h = self.view_width, self.view_height
+        self.ax.set_xlim(cx - 0.5 * w, cx + 0.5 * w)
+        self.ax.set_ylim(cy - 0.62 * h, cy + 0.38 * h)
+        return i
+
+    def frame(self, t=None):
+        """The RGB image (rows, columns, 3) of the scene, drawn at ``t`` if given."""
+        if t is not None:
+            self.draw(t)
+        self.fig.canvas.draw()
+        return np.asarray(self.fig.canvas.buffer_rgba())[..., :3].copy()
+
+    def pixel(self, point):
+        """(column, row) in ``frame()`` of world point ``point`` (after ``draw``)."""
+        x, y = self.ax.transData.transform(point)
+        height = self.fig.canvas.get_width_height()[1]
+        return x, height - y
+
+    def close(self):
+        _pyplot().close(self.fig)
+
+
+def ffmpeg_available():
+    return shutil.which("ffmpeg") is not None
+
+
+def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100):
+    """Render the walk to ``out`` (a .gif; with ``mp4=True``, or ``None`` and ffmpeg present,
+    also the .mp4 beside it). Each frame is drawn once and sent to both. Returns the paths."""
+    from PIL import Image
+
+    out = Path(out)
+    gif = out.with_suffix(".gif")
+    if mp4 is None:
+        mp4 = ffmpeg_available()
+    if mp4 and not ffmpeg_available():
+        raise RuntimeError("MP4 needs ffmpeg, which is not on PATH")
+    scene = WalkScene(result, model, title=title, dpi=dpi)
+    width, height = scene.fig.canvas.get_width_height()
+    encoder = None
+    mp4_path = out.with_suffix(".mp4")
+    if mp4:
+        encoder = subprocess.Popen(
+            ["ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}",
+             "-r", f"{fps:g}", "-i", "-", "-an", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-crf", "23",
+             "-movflags", "+faststart", str(mp4_path)], stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    frames = []
+    try:
+        for t in frame_times(result, fps):
+            rgb = scene.frame(t)
+            frames.append(Image.fromarray(rgb).quantize(colors=96, method=Image.Quantize.MEDIANCUT,
+                                                        dither=Image.Dither.NONE))
+            if encoder is not None:
+                encoder.stdin.write(rgb.tobytes())
+    finally:
+        scene.close()
+        if encoder is not None:
+            encoder.stdin.close()
+            err = encoder.stderr.read().decode(errors="replace")
+            if encoder.wait() != 0:
+                raise RuntimeError(f"ffmpeg failed: {err.strip()}")
+    frames[0].save(gif, save_all=True, append_images=frames[1:], duration=int(round(1000 / fps)), loop=0)
+    return [gif] + ([mp4_path] if mp4 else [])
