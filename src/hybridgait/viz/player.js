@@ -1,0 +1,268 @@
+// The walk player of a hybridgait report: draws the world-frame poses exported by
+// hybridgait.viz.pose (the same geometry as the GIF and the strip) on a canvas.
+// Test hooks: window.player.play(), pause(), seek(t), time(), playing(), sampleAt(t),
+// stepAt(t); #step-number shows the current step (1-based swing phase).
+(function () {
+  "use strict";
+  var D = JSON.parse(document.getElementById("walk-data").textContent);
+  if (!D) { return; }
+  var C = D.colors;
+  var N = D.t.length;
+  var T0 = D.t[0], T1 = D.t[N - 1];
+  var VIEW_WIDTH = 3.4, IMPACT_FLASH = 0.25;
+  var slope = D.slopeDeg * Math.PI / 180, cs = Math.cos(slope), sn = Math.sin(slope);
+
+  var canvas = document.getElementById("walk-canvas");
+  var ctx = canvas.getContext("2d");
+  var ecanvas = document.getElementById("error-canvas");
+  var ectx = ecanvas.getContext("2d");
+  var button = document.getElementById("play-button");
+  var scrub = document.getElementById("scrub");
+  var speedSel = document.getElementById("speed");
+  var stepEl = document.getElementById("step-number");
+  var timeEl = document.getElementById("time-readout");
+  var e1El = document.getElementById("error-1"), e2El = document.getElementById("error-2");
+  var rows = document.querySelectorAll("#step-table tbody tr");
+  document.getElementById("step-total").textContent = String(D.steps);
+  scrub.min = String(T0); scrub.max = String(T1); scrub.step = "0.001";
+
+  var state = { t: T0, playing: false, speed: 1, last: null, raf: null, currentRow: -1 };
+
+  function pt(name, i) { var a = D[name]; return [a[2 * i], a[2 * i + 1]]; }
+
+  // the last sample with t <= time (at an impact, the post-impact sample)
+  function sampleAt(time) {
+    var lo = 0, hi = N - 1;
+    if (time < D.t[0]) { return 0; }
+    while (lo < hi) {
+      var mid = (lo + hi + 1) >> 1;
+      if (D.t[mid] <= time) { lo = mid; } else { hi = mid - 1; }
+    }
+    return lo;
+  }
+  function impactsBefore(time) {
+    var k = 0;
+    while (k < D.impactTimes.length && D.impactTimes[k] <= time) { k++; }
+    return k;
+  }
+  function stepAt(time) { return D.step[sampleAt(time)] + 1; }
+
+  function surfacePoint(s, h) { return [s * cs - h * sn, s * sn + h * cs]; }
+
+  function drawGround(view) {
+    // the surface as a band along the slope, well beyond the view, hatched in world coordinates
+    var cx = view.cx, cy = view.cy;
+    var s0 = cx * cs + cy * sn - 2 * VIEW_WIDTH, s1 = s0 + 4 * VIEW_WIDTH;
+    var poly = [surfacePoint(s0, 0), surfacePoint(s1, 0), surfacePoint(s1, -4), surfacePoint(s0, -4)];
+    ctx.save();
+    ctx.beginPath();
+    poly.forEach(function (p, j) { var q = view.px(p); if (j) { ctx.lineTo(q[0], q[1]); } else { ctx.moveTo(q[0], q[1]); } });
+    ctx.closePath();
+    ctx.fillStyle = C.groundFace;
+    ctx.fill();
+    ctx.clip();
+    ctx.strokeStyle = C.groundEdge;
+    ctx.lineWidth = 1;
+    ctx.beginPath();
+    var gap = 0.06, half = VIEW_WIDTH;
+    var c0 = Math.floor((cx - cy - 2 * half) / gap) * gap;
+    for (var c = c0; c < cx - cy + 2 * half; c += gap) {   // lines x - y = c (world), "////"
+      var a = view.px([c + cy - 2 * half, cy - 2 * half]), b = view.px([c + cy + 2 * half, cy + 2 * half]);
+      ctx.moveTo(a[0], a[1]); ctx.lineTo(b[0], b[1]);
+    }
+    ctx.stroke();
+    ctx.restore();
+    var p0 = view.px(poly[0]), p1 = view.px(poly[1]);
+    ctx.strokeStyle = C.surface; ctx.lineWidth = 2.5;
+    ctx.beginPath(); ctx.moveTo(p0[0], p0[1]); ctx.lineTo(p1[0], p1[1]); ctx.stroke();
+  }
+
+  function line(view, a, b, color, width) {
+    var p = view.px(a), q = view.px(b);
+    ctx.strokeStyle = color; ctx.lineWidth = width; ctx.lineCap = "round";
+    ctx.beginPath(); ctx.moveTo(p[0], p[1]); ctx.lineTo(q[0], q[1]); ctx.stroke();
+  }
+  function dot(view, a, radius, color, edge) {
+    var p = view.px(a);
+    ctx.beginPath(); ctx.arc(p[0], p[1], radius, 0, 2 * Math.PI);
+    ctx.fillStyle = color; ctx.fill();
+    if (edge) { ctx.strokeStyle = edge; ctx.lineWidth = 1.5; ctx.stroke(); }
+  }
+  function triangle(view, a, size, color) {
+    var p = view.px(a);
+    ctx.beginPath(); ctx.moveTo(p[0], p[1] - size); ctx.lineTo(p[0] + size * 0.9, p[1] + size * 0.55);
+    ctx.lineTo(p[0] - size * 0.9, p[1] + size * 0.55); ctx.closePath();
+    ctx.fillStyle = color; ctx.fill(); ctx.strokeStyle = "#000"; ctx.lineWidth = 0.8; ctx.stroke();
+  }
+  function label(text, x, y, color, font, align) {
+    ctx.font = font || "bold 13px sans-serif"; ctx.fillStyle = color; ctx.textAlign = align || "left";
+    ctx.fillText(text, x, y);
+  }
+  function box(x, y, w, h) {
+    ctx.fillStyle = "rgba(255,255,255,0.9)"; ctx.strokeStyle = "#bbb"; ctx.lineWidth = 1;
+    ctx.fillRect(x, y, w, h); ctx.strokeRect(x, y, w, h);
+  }
+
+  function render() {
+    var i = sampleAt(state.t);
+    var W = canvas.width, H = canvas.height, scale = W / VIEW_WIDTH;
+    var hip = pt("hip", i);
+    var view = {
+      cx: hip[0], cy: hip[1],
+      px: function (p) { return [W / 2 + (p[0] - hip[0]) * scale, 0.38 * H - (p[1] - hip[1]) * scale]; }
+    };
+    ctx.fillStyle = "#ffffff"; ctx.fillRect(0, 0, W, H);
+    drawGround(view);
+    var ti = D.t[i];
+    // hip trace over the last 2 s
+    var lo = sampleAt(ti - 2.0);
+    ctx.save(); ctx.setLineDash([5, 4]); ctx.strokeStyle = C.hipTrace; ctx.lineWidth = 1.2; ctx.beginPath();
+    for (var j = lo; j <= i; j++) { var q = view.px(pt("hip", j)); if (j === lo) { ctx.moveTo(q[0], q[1]); } else { ctx.lineTo(q[0], q[1]); } }
+    ctx.stroke(); ctx.restore();
+    // footprints of the steps taken so far
+    var impacts = impactsBefore(ti);
+    for (var f = 0; f <= impacts && 2 * f < D.footprints.length; f++) {
+      triangle(view, [D.footprints[2 * f], D.footprints[2 * f + 1]], 7, C.legs[f % 2]);
+    }
+    var leg = D.stanceLeg[i];
+    line(view, pt("stanceFoot", i), hip, C.legs[leg], 6);
+    line(view, hip, pt("swingFoot", i), C.legs[1 - leg], 6);
+    line(view, hip, pt("torso", i), C.torso, 6);
+    var lm = D.legMasses;
+    dot(view, [lm[4 * i], lm[4 * i + 1]], 5, C.legMass);
+    dot(view, [lm[4 * i + 2], lm[4 * i + 3]], 5, C.legMass);
+    dot(view, hip, 10, C.hipMass, "#fff");
+    var torso = pt("torso", i);
+    dot(view, torso, 13, C.torsoMass, "#fff");
+    var hp = view.px(hip), tp = view.px(torso);
+    label("M_H " + D.masses.M_H + " kg", hp[0] - 100, hp[1] - 12, C.hipMass);
+    label("M_T " + D.masses.M_T + " kg", tp[0] + 14, tp[1] - 12, C.torsoMass);
+    // impact marker
+    if (impacts > 0 && ti - D.impactTimes[impacts - 1] <= IMPACT_FLASH) {
+      var age = (ti - D.impactTimes[impacts - 1]) / IMPACT_FLASH;
+      var ip = view.px([D.footprints[2 * impacts], D.footprints[2 * impacts + 1]]);
+      ctx.globalAlpha = 1 - 0.7 * age;
+      ctx.beginPath(); ctx.arc(ip[0], ip[1], 16 + 10 * age, 0, 2 * Math.PI);
+      ctx.strokeStyle = C.impact; ctx.lineWidth = 3; ctx.stroke();
+      label("impact " + impacts, W / 2, H - 24, C.impact, "bold 16px sans-serif", "center");
+      ctx.globalAlpha = 1;
+    }
+    // clock, slope, gravity, key
+    box(8, 8, 150, 48);
+    label("t = " + ti.toFixed(2) + " s", 16, 28, "#111", "15px monospace");
+    label("step " + (D.step[i] + 1) + " / " + D.steps, 16, 48, "#111", "15px monospace");
+    box(W - 200, 8, 192, 28);
+    label("slope " + (D.slopeDeg >= 0 ? "+" : "") + D.slopeDeg.toFixed(1) + "\u00b0 (" + (D.slopeDeg >= 0 ? "uphill" : "downhill") + ")",
+          W - 16, 27, "#111", "13px sans-serif", "right");
+    ctx.strokeStyle = "#555"; ctx.fillStyle = "#555"; ctx.lineWidth = 1.6;
+    ctx.beginPath(); ctx.moveTo(W - 24, 60); ctx.lineTo(W - 24, 108); ctx.stroke();
+    ctx.beginPath(); ctx.moveTo(W - 30, 100); ctx.lineTo(W - 18, 100); ctx.lineTo(W - 24, 112); ctx.closePath(); ctx.fill();
+    label("g", W - 34, 88, "#555", "italic 14px serif", "right");
+    box(8, H - 30, 330, 22);
+    label("\u25cf leg masses m = " + D.masses.m + " kg    \u25b2 footprints", 16, H - 14, "#333", "12px sans-serif");
+
+    // readouts in step with the picture
+    timeEl.textContent = ti.toFixed(3);
+    stepEl.textContent = String(D.step[i] + 1);
+    e1El.textContent = D.errors[0][i].toFixed(3);
+    e2El.textContent = D.errors[1][i].toFixed(3);
+    if (document.activeElement !== scrub) { scrub.value = String(state.t); }
+    var row = D.step[i];
+    if (row !== state.currentRow) {
+      if (state.currentRow >= 0 && rows[state.currentRow]) { rows[state.currentRow].classList.remove("current"); }
+      if (rows[row]) { rows[row].classList.add("current"); }
+      state.currentRow = row;
+    }
+    renderErrors(ti);
+  }
+
+  // output-error chart: drawn once off screen, then copied with a moving cursor
+  var chart = document.createElement("canvas");
+  chart.width = ecanvas.width; chart.height = ecanvas.height;
+  var CH = { left: 52, right: 10, top: 10, bottom: 24 };
+  var emin = Infinity, emax = -Infinity;
+  D.errors.forEach(function (s) { s.forEach(function (v) { if (v < emin) { emin = v; } if (v > emax) { emax = v; } }); });
+  if (!(emax > emin)) { emin -= 1; emax += 1; }
+  var epad = 0.08 * (emax - emin); emin -= epad; emax += epad;
+  function cxOf(t) { return CH.left + (t - T0) / (T1 - T0 || 1) * (chart.width - CH.left - CH.right); }
+  function cyOf(v) { return CH.top + (emax - v) / (emax - emin) * (chart.height - CH.top - CH.bottom); }
+  (function drawChart() {
+    var g = chart.getContext("2d"), w = chart.width, h = chart.height;
+    g.fillStyle = "#fff"; g.fillRect(0, 0, w, h);
+    g.strokeStyle = "#ddd"; g.lineWidth = 1;
+    D.impactTimes.forEach(function (t) { g.beginPath(); g.moveTo(cxOf(t), CH.top); g.lineTo(cxOf(t), h - CH.bottom); g.stroke(); });
+    g.strokeStyle = "#888"; g.beginPath(); g.moveTo(CH.left, cyOf(0)); g.lineTo(w - CH.right, cyOf(0)); g.stroke();
+    ["#1f5fa8", "#2ca02c"].forEach(function (color, k) {
+      g.strokeStyle = color; g.lineWidth = 1.4; g.beginPath();
+      for (var j = 0; j < N; j++) { var x = cxOf(D.t[j]), y = cyOf(D.errors[k][j]); if (j) { g.lineTo(x, y); } else { g.moveTo(x, y); } }
+      g.stroke();
+    });
+    g.fillStyle = "#333"; g.font = "11px sans-serif"; g.textAlign = "right";
+    [emin + epad, 0, emax - epad].forEach(function (v) { g.fillText(v.toFixed(1), CH.left - 4, cyOf(v) + 4); });
+    g.textAlign = "center";
+    for (var s = Math.ceil(T0); s <= T1; s++) { g.fillText(s + " s", cxOf(s), h - 8); }
+    g.save(); g.translate(12, h / 2); g.rotate(-Math.PI / 2); g.fillText("error (deg)", 0, 0); g.restore();
+    g.textAlign = "left"; g.fillStyle = "#1f5fa8"; g.fillText(D.errorLabels[0], CH.left + 8, CH.top + 12);
+    g.fillStyle = "#2ca02c"; g.fillText(D.errorLabels[1], CH.left + 90, CH.top + 12);
+  })();
+  function renderErrors(t) {
+    ectx.drawImage(chart, 0, 0);
+    var x = cxOf(t);
+    ectx.strokeStyle = "#d62728"; ectx.lineWidth = 1.5;
+    ectx.beginPath(); ectx.moveTo(x, CH.top); ectx.lineTo(x, ecanvas.height - CH.bottom); ectx.stroke();
+  }
+
+  function tick(now) {
+    if (!state.playing) { return; }
+    if (state.last !== null) {
+      state.t = Math.min(T1, state.t + (now - state.last) / 1000 * state.speed);
+    }
+    state.last = now;
+    render();
+    if (state.t >= T1) { pause(); return; }
+    state.raf = requestAnimationFrame(tick);
+  }
+  function play() {
+    if (state.playing) { return; }
+    if (state.t >= T1) { state.t = T0; }
+    state.playing = true; state.last = null; button.textContent = "Pause";
+    state.raf = requestAnimationFrame(tick);
+  }
+  function pause() {
+    state.playing = false; button.textContent = "Play";
+    if (state.raf !== null) { cancelAnimationFrame(state.raf); state.raf = null; }
+  }
+  function seek(t) {
+    state.t = Math.max(T0, Math.min(T1, Number(t)));
+    state.last = null;
+    render();
+  }
+
+  button.addEventListener("click", function () { if (state.playing) { pause(); } else { play(); } });
+  scrub.addEventListener("input", function () { seek(Number(scrub.value)); });
+  speedSel.addEventListener("change", function () { state.speed = Number(speedSel.value); });
+  ecanvas.addEventListener("click", function (ev) {
+    var r = ecanvas.getBoundingClientRect();
+    var x = (ev.clientX - r.left) * ecanvas.width / r.width;
+    seek(T0 + (x - CH.left) / (ecanvas.width - CH.left - CH.right) * (T1 - T0));
+  });
+  document.addEventListener("keydown", function (ev) {
+    if (ev.target && (ev.target.tagName === "INPUT" || ev.target.tagName === "SELECT")) { return; }
+    if (ev.key === " ") { ev.preventDefault(); if (state.playing) { pause(); } else { play(); } }
+    else if (ev.key === "ArrowRight") { seek(D.t[Math.min(N - 1, sampleAt(state.t) + 1)]); }
+    else if (ev.key === "ArrowLeft") { seek(D.t[Math.max(0, sampleAt(state.t) - 1)]); }
+  });
+  Array.prototype.forEach.call(rows, function (r, k) {
+    r.addEventListener("click", function () { seek(k === 0 ? T0 : D.impactTimes[k - 1]); });
+  });
+
+  window.player = {
+    play: play, pause: pause, seek: seek,
+    time: function () { return state.t; },
+    playing: function () { return state.playing; },
+    setSpeed: function (s) { state.speed = Number(s); speedSel.value = String(s); },
+    sampleAt: sampleAt, stepAt: stepAt,
+    duration: T1 - T0, impactTimes: D.impactTimes.slice()
+  };
+  render();
+})();

@@ -1,0 +1,162 @@
+"""One self-contained HTML report of a walk: the scenario, the step table, the figures
+(embedded as base64 PNG/SVG) and an interactive player of the walk, drawn on a canvas from
+the simulated trajectory, with the output errors shown in step with it.
+
+Nothing is fetched: the page's script and style are inlined and the trajectory travels as
+JSON inside the file, so it opens offline. The player draws the poses that
+``pose.trajectory_poses`` computes (the same geometry as the GIF and the strip).
+
+Step numbers on the page are 1-based: "step k" is the k-th swing phase, which ends with the
+k-th impact (``StepRecord.index == k - 1``).
+"""
+
+import base64
+import html
+import io
+import json
+from importlib import resources
+
+import numpy as np
+
+from . import style
+from .pose import footprints, trajectory_poses
+
+DEG = 180.0 / np.pi
+ERROR_LABELS = ("q3 - q3_ref", "q1 + q2")
+
+
+def _flat(a, digits=4):
+    return [round(float(v), digits) for v in np.asarray(a).ravel()]
+
+
+def player_data(result, model, controller):
+    """The JSON the page's player draws: world-frame poses at every trajectory sample, the
+    footprints, impact times and output errors (deg)."""
+    tr = result.trajectory
+    p = trajectory_poses(model, tr)
+    e = (tr.q @ controller.outputs.H.T - controller.outputs.ref) * DEG
+    return {
+        "t": _flat(tr.t, 5),
+        "step": [int(k) for k in tr.step],
+        "stanceFoot": _flat(p.stance_foot),
+        "hip": _flat(p.hip),
+        "swingFoot": _flat(p.swing_foot),
+        "torso": _flat(p.torso),
+        "legMasses": _flat(p.masses[:, [0, 2]]),
+        "stanceLeg": [int(k) for k in p.stance_leg],
+        "footprints": _flat(footprints(model, result)),
+        "impactTimes": _flat([s.t_impact for s in result.steps], 6),
+        "errors": [_flat(e[:, 0], 3), _flat(e[:, 1], 3)],
+        "errorLabels": list(ERROR_LABELS),
+        "steps": len(result.steps),
+        "slopeDeg": round(float(model.slope * DEG), 4),
+        "masses": {"m": model.m, "M_H": model.M_H, "M_T": model.M_T},
+        "colors": style.as_dict(),
+    }
+
+
+def step_table_rows(result):
+    for s in result.steps:
+        yield (s.index + 1, f"{s.t_impact:.3f}", f"{s.step_time:.4f}", f"{s.step_length:.4f}",
+               f"{s.pre_q[0] * DEG:.3f}", f"{s.pre_dq[0]:.4f}", f"{np.abs(s.output_error).max() * DEG:.2e}",
+               f"{np.abs(s.output_error_rate).max():.2e}", f"{s.impulse[1]:.3f}", f"{s.peak_torque.max():.2f}",
+               f"{s.min_swing_foot_height * 1e3:.2f}")
+
+
+STEP_HEAD = ("step", "impact t (s)", "step time (s)", "length (m)", "q1\u207b (deg)", "dq1\u207b (rad/s)",
+             "max |q_e| (deg)", "max |dq_e| (rad/s)", "F_n (N s)", "max |u| (N m)", "foot min (mm)")
+
+
+def _step_table(result):
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in STEP_HEAD)
+    rows = "\n".join(f'<tr data-step="{r[0]}">' + "".join(f"<td>{v}</td>" for v in r) + "</tr>"
+                     for r in step_table_rows(result))
+    return f'<table id="step-table"><thead><tr>{head}</tr></thead><tbody>\n{rows}\n</tbody></table>'
+
+
+def _scenario_table(scenario):
+    rows = []
+    for section, values in scenario.data.items():
+        for key, value in values.items():
+            if value is None or section == "":
+                continue
+            rows.append(f"<tr><td>{html.escape(section)}.{html.escape(key)}</td>"
+                        f"<td>{html.escape(json.dumps(value))}</td></tr>")
+    return '<table class="scenario">' + "".join(rows) + "</table>"
+
+
+def _figure_uri(fig, fmt="png", dpi=110):
+    import matplotlib.pyplot as plt
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=dpi)
+    plt.close(fig)
+    mime = "image/svg+xml" if fmt == "svg" else "image/png"
+    return f"data:{mime};base64,{base64.b64encode(buf.getvalue()).decode('ascii')}"
+
+
+def _figures(result, scenario, model):
+    from .strip import strip_figure
+    from .walk_figures import outputs_figure, phase_portrait_figure, step_time_figure
+
+    figs = []
+    if result.steps:
+        figs.append(("Step time", _figure_uri(step_time_figure(result))))
+    if result.trajectory is not None and len(result.trajectory.t):
+        figs.append(("Output errors and torques", _figure_uri(outputs_figure(result, scenario.controller()))))
+        figs.append(("Trajectory on (q1, dq1, dq3)", _figure_uri(phase_portrait_figure(result))))
+        last = int(result.trajectory.step.max()) + 1
+        first = max(1, last - 1)
+        fig, _ = strip_figure(result, model, first, last)
+        figs.append((f"Snapshot strip, steps {first}-{last}", _figure_uri(fig, "svg")))
+    return "\n".join(f'<figure><img alt="{html.escape(c)}" src="{uri}"><figcaption>{html.escape(c)}</figcaption>'
+                     f"</figure>" for c, uri in figs)
+
+
+def _resource(name):
+    return resources.files(__package__).joinpath(name).read_text()
+
+
+def _script_safe_json(obj):
+    return json.dumps(obj, separators=(",", ":")).replace("</", "<\\/")
+
+
+def report_html(result, scenario, title=None):
+    """The report page as a string."""
+    model = scenario.plant_model()
+    title = title or f"hybridgait: {result.scenario}"
+    has_player = result.trajectory is not None and len(result.trajectory.t) > 0
+    data = player_data(result, model, scenario.controller()) if has_player else None
+    description = scenario.data[""].get("description", "")
+    reading = scenario.data[""].get("reading", "") or ""
+    summary = (f"{html.escape(result.outcome)} after {result.steps_completed} steps "
+               f"({html.escape(result.message or '')})" if result.message else
+               f"{html.escape(result.outcome)} after {result.steps_completed} steps")
+    page = _resource("report_template.html")
+    parts = {
+        "TITLE": html.escape(title),
+        "STYLE": _resource("report.css"),
+        "SCRIPT": _resource("player.js").replace("</", "<\\/") if has_player else "",
+        "DATA": _script_safe_json(data),
+        "SCENARIO_NAME": html.escape(result.scenario),
+        "DESCRIPTION": html.escape(description),
+        "READING": html.escape(reading),
+        "SOURCE": html.escape(scenario.source),
+        "SUMMARY": summary,
+        "SCENARIO_TABLE": _scenario_table(scenario),
+        "STEP_TABLE": _step_table(result),
+        "FIGURES": _figures(result, scenario, model),
+        "PLAYER_DISPLAY": "" if has_player else "hidden",
+    }
+    for key, value in parts.items():
+        page = page.replace("{{" + key + "}}", value)
+    return page
+
+
+def write_report(result, scenario, out, title=None):
+    """Write the report of ``result`` (a walk of ``scenario``) to ``out``; returns the path."""
+    from pathlib import Path
+
+    out = Path(out)
+    out.write_text(report_html(result, scenario, title), encoding="utf-8")
+    return out
