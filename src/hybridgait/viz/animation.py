@@ -40,13 +40,13 @@ def draw_ground(ax, model, x_from, x_to, depth=4.0):
     ax.plot(line[:, 0], line[:, 1], color=style.SURFACE_COLOR, lw=2.0, zorder=2, solid_capstyle="butt")
 
 
-def frame_times(result, fps=25.0, hold=0.8):
-    """Frame times at ``fps`` over the walk, the last frame held ``hold`` seconds."""
+def frame_times(result, fps=25.0):
+    """Frame times at ``fps`` over the walk, ending on its last sample."""
     t = result.trajectory.t
     times = np.arange(t[0], t[-1] + 1e-12, 1.0 / fps)
-    if times[-1] < t[-1]:
+    if times[-1] < t[-1] - 1e-9:
         times = np.append(times, t[-1])
-    return np.concatenate((times, np.full(int(round(hold * fps)), t[-1])))
+    return times
 
 
 class WalkScene:
@@ -169,9 +169,10 @@ def ffmpeg_available():
     return shutil.which("ffmpeg") is not None
 
 
-def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100):
+def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100, hold=1.0):
     """Render the walk to ``out`` (a .gif; with ``mp4=True``, or ``None`` and ffmpeg present,
-    also the .mp4 beside it). Each frame is drawn once and sent to both. Returns the paths."""
+    also the .mp4 beside it). Each frame is drawn once and sent to both; the last one is held
+    ``hold`` seconds. Returns the paths."""
     from PIL import Image
 
     out = Path(out)
@@ -190,13 +191,15 @@ def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100):
              "-r", f"{fps:g}", "-i", "-", "-an", "-c:v", "libx264", "-pix_fmt", "yuv420p", "-crf", "23",
              "-movflags", "+faststart", str(mp4_path)], stdin=subprocess.PIPE, stderr=subprocess.PIPE)
     frames = []
+    times = frame_times(result, fps)
     try:
-        for t in frame_times(result, fps):
+        for k, t in enumerate(times):
             rgb = scene.frame(t)
             frames.append(Image.fromarray(rgb).quantize(colors=96, method=Image.Quantize.MEDIANCUT,
                                                         dither=Image.Dither.NONE))
             if encoder is not None:
-                encoder.stdin.write(rgb.tobytes())
+                repeat = 1 + (int(round(hold * fps)) if k == len(times) - 1 else 0)
+                encoder.stdin.write(rgb.tobytes() * repeat)
     finally:
         scene.close()
         if encoder is not None:
@@ -204,5 +207,7 @@ def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100):
             err = encoder.stderr.read().decode(errors="replace")
             if encoder.wait() != 0:
                 raise RuntimeError(f"ffmpeg failed: {err.strip()}")
-    frames[0].save(gif, save_all=True, append_images=frames[1:], duration=int(round(1000 / fps)), loop=0)
+    ms = int(round(1000 / fps))
+    durations = [ms] * (len(frames) - 1) + [ms + int(round(1000 * hold))]
+    frames[0].save(gif, save_all=True, append_images=frames[1:], duration=durations, loop=0)
     return [gif] + ([mp4_path] if mp4 else [])

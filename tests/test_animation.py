@@ -1,0 +1,123 @@
+"""The animation draws the walker's pose: its artists carry the pose's coordinates, the hip
+and torso masses appear at the pixels where the pose puts them, and the GIF's frames show
+the walker at the frame's time."""
+
+import numpy as np
+import pytest
+from matplotlib.colors import to_rgb
+
+import hybridgait
+from hybridgait.viz import style
+from hybridgait.viz.animation import IMPACT_FLASH, WalkScene, ffmpeg_available, frame_times, write_animation
+from hybridgait.viz.pose import HIP_MASS, TORSO_MASS, sample_at, trajectory_poses
+
+
+@pytest.fixture(scope="module")
+def walk():
+    scenario = hybridgait.scenarios.load_scenario("paper-fig4")
+    return scenario, scenario.plant_model(), hybridgait.simulate(scenario, steps=4)
+
+
+@pytest.fixture(scope="module")
+def scene(walk):
+    _, model, result = walk
+    s = WalkScene(result, model, title="test")
+    yield s
+    s.close()
+
+
+def color_at(image, col_row, radius=1):
+    c, r = int(round(col_row[0])), int(round(col_row[1]))
+    return image[r - radius: r + radius + 1, c - radius: c + radius + 1].reshape(-1, 3).mean(axis=0) / 255.0
+
+
+def known_times(result):
+    t0 = result.steps[0].t_impact
+    return [0.0, 0.5 * (t0 + result.steps[1].t_impact), result.steps[1].t_impact + 0.02, result.trajectory.t[-1]]
+
+
+def test_artists_carry_the_pose(walk, scene):
+    _, model, result = walk
+    poses = trajectory_poses(model, result.trajectory)
+    for t in known_times(result):
+        i = scene.draw(t)
+        assert i == sample_at(result.trajectory.t, t)
+        stance, swing, torso = poses.links(i)
+        np.testing.assert_allclose(np.column_stack(scene.stance_leg.get_data()), stance)
+        np.testing.assert_allclose(np.column_stack(scene.swing_leg.get_data()), swing)
+        np.testing.assert_allclose(np.column_stack(scene.torso.get_data()), torso)
+        np.testing.assert_allclose(np.column_stack(scene.hip_mass.get_data())[0], poses.masses[i, HIP_MASS])
+        np.testing.assert_allclose(np.column_stack(scene.torso_mass.get_data())[0], poses.masses[i, TORSO_MASS])
+        # the physical legs keep their colours across the relabelling
+        assert to_rgb(scene.stance_leg.get_color()) == to_rgb(style.LEG_COLORS[result.trajectory.step[i] % 2])
+        assert f"step {result.trajectory.step[i] + 1:2d} / 4" in scene.clock.get_text()
+        assert f"t = {result.trajectory.t[i]:5.2f} s" in scene.clock.get_text()
+        # footprints: the first stance foot and one per impact so far
+        impacts = sum(s.t_impact <= result.trajectory.t[i] for s in result.steps)
+        assert len(scene.footprints.get_offsets()) == impacts + 1
+
+
+def test_masses_are_drawn_where_the_pose_puts_them(walk, scene):
+    _, model, result = walk
+    poses = trajectory_poses(model, result.trajectory)
+    for t in known_times(result):
+        i = scene.draw(t)
+        image = scene.frame()
+        hip = color_at(image, scene.pixel(poses.masses[i, HIP_MASS]))
+        torso = color_at(image, scene.pixel(poses.masses[i, TORSO_MASS]))
+        np.testing.assert_allclose(hip, to_rgb(style.HIP_MASS_COLOR), atol=0.03)
+        np.testing.assert_allclose(torso, to_rgb(style.TORSO_MASS_COLOR), atol=0.03)
+        # the view follows the walker: the hip stays at the same place in the frame
+        col, row = scene.pixel(poses.hip[i])
+        assert col == pytest.approx(image.shape[1] / 2, abs=1) and row == pytest.approx(0.38 * image.shape[0], abs=1)
+
+
+def test_impact_marker_after_each_impact_only(walk, scene):
+    _, _, result = walk
+    for s in result.steps[:-1]:
+        scene.draw(s.t_impact + 0.01)
+        assert len(scene.impact.get_xdata()) == 1 and scene.impact_text.get_text() == f"impact {s.index + 1}"
+        scene.draw(s.t_impact - 0.01)
+        assert len(scene.impact.get_xdata()) == 0 or scene.impact_text.get_text() == f"impact {s.index}"
+        scene.draw(s.t_impact + IMPACT_FLASH + 0.01)  # the marker has gone
+        assert len(scene.impact.get_xdata()) == 0 and scene.impact_text.get_text() == ""
+
+
+def test_gif_frames_show_the_walker_at_their_times(walk, tmp_path):
+    from PIL import Image
+
+    _, model, result = walk
+    fps = 20.0
+    paths = write_animation(result, model, tmp_path / "walk.gif", fps=fps, mp4=False)
+    assert paths == [tmp_path / "walk.gif"]
+    times = frame_times(result, fps)
+    poses = trajectory_poses(model, result.trajectory)
+    probe = WalkScene(result, model)  # the same layout, to map world points to pixels
+    with Image.open(paths[0]) as gif:
+        assert gif.n_frames == len(times)
+        assert gif.size == tuple(probe.fig.canvas.get_width_height())
+        assert gif.info["duration"] == 50
+        gif.seek(len(times) - 1)
+        assert gif.info["duration"] > 500  # the last frame is held
+        for k in (0, len(times) // 3, 2 * len(times) // 3, len(times) - 1):
+            gif.seek(k)
+            frame = np.asarray(gif.convert("RGB"))
+            i = probe.draw(times[k])
+            for mass, color in ((HIP_MASS, style.HIP_MASS_COLOR), (TORSO_MASS, style.TORSO_MASS_COLOR)):
+                np.testing.assert_allclose(color_at(frame, probe.pixel(poses.masses[i, mass])), to_rgb(color),
+                                           atol=0.06)
+            # and at the world point where the torso mass was a second earlier there is none
+            j = sample_at(poses.t, times[k] - 1.0)
+            if np.linalg.norm(poses.masses[j, TORSO_MASS] - poses.masses[i, TORSO_MASS]) > 0.2:
+                away = color_at(frame, probe.pixel(poses.masses[j, TORSO_MASS]))
+                assert np.abs(away - to_rgb(style.TORSO_MASS_COLOR)).max() > 0.2
+    probe.close()
+
+
+@pytest.mark.skipif(not ffmpeg_available(), reason="ffmpeg is not installed")
+def test_mp4_beside_the_gif_when_ffmpeg_is_present(walk, tmp_path):
+    _, model, result = walk
+    paths = write_animation(result, model, tmp_path / "walk.gif", fps=10)
+    assert [p.suffix for p in paths] == [".gif", ".mp4"]
+    head = paths[1].read_bytes()[:12]
+    assert head[4:8] == b"ftyp"
