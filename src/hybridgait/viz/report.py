@@ -36,7 +36,7 @@ def player_data(result, model, controller):
     p = trajectory_poses(model, tr)
     e = (tr.q @ controller.outputs.H.T - controller.outputs.ref) * DEG
     return {
-        "t": _flat(tr.t, 5),
+        "t": _flat(tr.t, 6),
         "step": [int(k) for k in tr.step],
         "stanceFoot": _flat(p.stance_foot),
         "hip": _flat(p.hip),

@@ -1,0 +1,166 @@
+"""The report driven in a real headless browser (Debian's chromium through chromedriver, no
+browser downloads): it loads without console errors, the player moves the walker, scrubbing
+to an impact shows the right step number, and the output errors follow the player."""
+
+import base64
+import hashlib
+import os
+import shutil
+import tempfile
+import time
+
+import pytest
+
+import hybridgait
+from hybridgait.viz.report import write_report
+
+CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+CHROMEDRIVER = shutil.which("chromedriver") or ("/usr/bin/chromedriver" if os.path.exists("/usr/bin/chromedriver")
+                                                else None)
+selenium = pytest.importorskip("selenium", reason="selenium is not installed (pip install -e '.[test]')")
+pytestmark = pytest.mark.skipif(not (CHROMIUM and CHROMEDRIVER),
+                                reason="chromium and chromium-driver are not installed "
+                                       "(apt-get install chromium chromium-driver; .ci/run does this)")
+
+FLAGS = ("--headless=new", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--disable-dev-shm-usage", "--window-size=1200,1000")
+
+RECORD_ERRORS = """
+window.__errors = [];
+window.addEventListener('error', function (e) { window.__errors.push(String(e.message)); });
+var __origError = console.error;
+console.error = function () { window.__errors.push(Array.prototype.join.call(arguments, ' ')); __origError.apply(console, arguments); };
+"""
+
+
+@pytest.fixture(scope="module")
+def walk(tmp_path_factory):
+    scenario = hybridgait.scenarios.load_scenario("paper-fig4")
+    result = hybridgait.simulate(scenario, steps=5)
+    path = write_report(result, scenario, tmp_path_factory.mktemp("report") / "walk.html")
+    return result, path
+
+
+@pytest.fixture(scope="module")
+def browser():
+    from selenium import webdriver
+    from selenium.webdriver.chrome.service import Service
+
+    os.environ["SE_OFFLINE"] = "true"   # selenium-manager must not download anything
+    profile = tempfile.mkdtemp(prefix="hybridgait-chromium-")
+    options = webdriver.ChromeOptions()
+    options.binary_location = CHROMIUM
+    for flag in FLAGS + (f"--user-data-dir={profile}",):
+        options.add_argument(flag)
+    options.set_capability("goog:loggingPrefs", {"browser": "ALL"})
+    driver = webdriver.Chrome(service=Service(CHROMEDRIVER), options=options)
+    driver.set_script_timeout(20)
+    yield driver
+    driver.quit()
+    shutil.rmtree(profile, ignore_errors=True)
+
+
+@pytest.fixture()
+def page(browser, walk):
+    browser.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": RECORD_ERRORS})
+    browser.get(walk[1].as_uri())
+    return browser
+
+
+def canvas_digest(driver):
+    url = driver.execute_script("return document.getElementById('walk-canvas').toDataURL('image/png')")
+    return hashlib.sha256(base64.b64decode(url.split(",", 1)[1])).hexdigest()
+
+
+def text(driver, element_id):
+    return driver.execute_script(f"return document.getElementById('{element_id}').textContent")
+
+
+def test_loads_without_console_errors(page):
+    assert page.execute_script("return typeof window.player") == "object"
+    assert page.execute_script("return window.__errors") == []
+    severe = [e for e in page.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
+    assert severe == []
+    assert text(page, "step-number") == "1" and text(page, "step-total") == "5"
+
+
+def test_player_moves_the_walker(page):
+    page.execute_script("player.seek(0.2)")
+    before = canvas_digest(page)
+    page.execute_script("player.play()")
+    deadline = time.time() + 10
+    while page.execute_script("return player.time()") < 0.7 and time.time() < deadline:
+        time.sleep(0.05)
+    page.execute_script("player.pause()")
+    t = page.execute_script("return player.time()")
+    assert t >= 0.7, "the player did not advance"
+    assert not page.execute_script("return player.playing()")
+    assert canvas_digest(page) != before
+    assert float(text(page, "time-readout")) == pytest.approx(t, abs=0.006)
+    # paused: nothing moves
+    frozen = canvas_digest(page)
+    time.sleep(0.3)
+    assert canvas_digest(page) == frozen and page.execute_script("return player.time()") == t
+
+
+def test_play_button_and_speed(page):
+    from selenium.webdriver.common.by import By
+    from selenium.webdriver.support.ui import Select
+
+    def advance(speed):
+        Select(page.find_element(By.ID, "speed")).select_by_value(speed)
+        page.execute_script("player.seek(0)")
+        page.find_element(By.ID, "play-button").click()
+        start = time.time()
+        time.sleep(0.5)
+        rate = page.execute_script("return player.time()") / (time.time() - start)
+        page.find_element(By.ID, "play-button").click()
+        assert not page.execute_script("return player.playing()")
+        return rate
+
+    # the 5-step walk lasts about 1.2 s: at 1x it does not reach the end in 0.5 s
+    slow, fast = advance("0.25"), advance("1")
+    assert 0 < slow < 0.35 and 0.5 < fast < 1.2 and fast / slow > 2.5
+
+
+def test_scrubbing_to_an_impact_shows_the_step_number(page, walk):
+    result, _ = walk
+    def scrub_to(t):
+        page.execute_script("var s = document.getElementById('scrub'); s.value = arguments[0];"
+                            "s.dispatchEvent(new Event('input', {bubbles: true}));", str(t))
+        return text(page, "step-number")
+
+    for s in result.steps[:-1]:
+        # step k (1-based) ends with impact k; just after it the walker is in step k + 1
+        assert scrub_to(s.t_impact + 0.002) == str(s.index + 2)
+        assert scrub_to(s.t_impact - 0.003) == str(s.index + 1)
+        page.execute_script("player.seek(player.impactTimes[arguments[0]])", s.index)  # exactly at the impact
+        assert text(page, "step-number") == str(s.index + 2)
+        row = page.execute_script("return document.querySelector('#step-table tr.current').dataset.step")
+        assert row == str(s.index + 2)
+
+
+def test_output_errors_follow_the_player(page, walk):
+    import numpy as np
+
+    result, _ = walk
+    tr = result.trajectory
+    for t in (0.1, 0.9, 1.7):
+        page.execute_script("player.seek(arguments[0])", t)
+        i = int(np.searchsorted(tr.t, t, side="right") - 1)
+        e1 = np.degrees(tr.q[i, 2]) - 110.0
+        e2 = np.degrees(tr.q[i, 0] + tr.q[i, 1])
+        assert float(text(page, "error-1")) == pytest.approx(e1, abs=2e-3)
+        assert float(text(page, "error-2")) == pytest.approx(e2, abs=2e-3)
+
+
+def test_player_stops_at_the_end(page):
+    duration = page.execute_script("return player.duration")
+    page.execute_script("player.seek(arguments[0]); player.play()", duration - 0.05)
+    deadline = time.time() + 5
+    while page.execute_script("return player.playing()") and time.time() < deadline:
+        time.sleep(0.05)
+    assert not page.execute_script("return player.playing()")
+    assert page.execute_script("return player.time()") == pytest.approx(duration)
+    assert text(page, "step-number") == "5"
