@@ -195,7 +195,7 @@ def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100, h
     try:
         for k, t in enumerate(times):
             rgb = scene.frame(t)
-            frames.append(Image.fromarray(rgb).quantize(colors=96, method=Image.Quantize.MEDIANCUT,
+            frames.append(Image.fromarray(rgb).quantize(colors=96, method=Image.Quantize.FASTOCTREE,
                                                         dither=Image.Dither.NONE))
             if encoder is not None:
                 repeat = 1 + (int(round(hold * fps)) if k == len(times) - 1 else 0)
