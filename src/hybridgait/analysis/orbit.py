@@ -1,0 +1,139 @@
+"""Period-one gaits: fixed point of the return map, step time, Floquet multipliers, verdict.
+
+``find_orbit(scenario)`` walks ``warmup_steps`` from the scenario's initial state (plain
+tolerances), takes the last pre-impact state as the first guess, and refines it by Newton's
+method on ``P(x) = x`` at tight tolerances (``return_map.TIGHT``). The multipliers are the
+eigenvalues of the central-difference ``DP`` at the fixed point; their accuracy is estimated
+by a second Jacobian with a step ten times larger. Alongside: the hybrid zero dynamics'
+restricted map (``hzd``) and the static-balance bound (``statics``) of the same robot.
+Failures (the warm-up walk falls, Newton does not converge, the walker falls during the
+search) are a result with ``converged = False`` and a message, never an exception.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..scenarios import Scenario, load_scenario
+from . import statics
+from .fixed_point import jacobian, newton_fixed_point
+from .hzd import HybridZeroDynamics
+from .return_map import ReturnMap, default_walker
+
+
+@dataclass
+class OrbitResult:
+    scenario: str
+    converged: bool
+    message: str
+    pre_q: np.ndarray | None = None
+    pre_dq: np.ndarray | None = None
+    pre_z: np.ndarray | None = None
+    step_time: float | None = None
+    multipliers: np.ndarray = field(default_factory=lambda: np.array([]))
+    multiplier_accuracy: float | None = None
+    residual: float | None = None
+    newton_iterations: int = 0
+    output_error: dict | None = None
+    hzd: object = None
+    lambda_max: float | None = None
+    torso_refs: tuple | None = None
+
+    @property
+    def stable(self):
+        return bool(self.converged and self.multipliers.size and np.max(np.abs(self.multipliers)) < 1.0)
+
+    @property
+    def spectral_radius(self):
+        return float(np.max(np.abs(self.multipliers))) if self.multipliers.size else None
+
+    def to_dict(self):
+        mu = sorted(self.multipliers, key=lambda c: -abs(c))
+        return {
+            "scenario": self.scenario,
+            "converged": self.converged,
+            "message": self.message,
+            "step_time": self.step_time,
+            "pre_impact": {"q": _list(self.pre_q), "dq": _list(self.pre_dq), "z": _list(self.pre_z)},
+            "multipliers": [{"re": float(c.real), "im": float(c.imag), "abs": float(abs(c))} for c in mu],
+            "multiplier_accuracy": self.multiplier_accuracy,
+            "stable": self.stable,
+            "residual": self.residual,
+            "newton_iterations": self.newton_iterations,
+            "output_error": self.output_error,
+            "hzd": self.hzd.to_dict() if self.hzd is not None else None,
+            "statics": {"lambda_max_deg": math.degrees(self.lambda_max) if self.lambda_max is not None else None,
+                        "torso_refs_deg": [math.degrees(v) for v in self.torso_refs] if self.torso_refs else None},
+        }
+
+
+def _list(a):
+    return None if a is None else [float(v) for v in a]
+
+
+def output_distance(controller, q, dq):
+    """Distances of a state from ``Z``: ``q_e``, ``dq_e``, the theorem's
+    ``sqrt(|eta_e|^2 + |dq_e|^2)`` for the controller's metric, and the plain Euclidean one."""
+    e, de = controller.output_error(q, dq)
+    if hasattr(controller, "_geometry"):
+        eta = controller._geometry(q, dq, e)[0]
+    else:
+        eta = np.sin(e)
+    return {"q_e": _list(e), "dq_e": _list(de),
+            "z_delta": float(np.sqrt(eta @ eta + de @ de)),
+            "euclidean": float(np.sqrt(e @ e + de @ de))}
+
+
+def find_orbit(scenario, walker=None, warmup_steps=20, tol=1e-9, max_iter=12, h=1e-5):
+    """The period-one gait of ``scenario`` (a ``Scenario`` or a built-in name / TOML path)."""
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario)
+    walker = walker or default_walker()
+    setup = scenario.build()
+    nominal, plant = setup.controller.nominal, setup.plant
+    result = OrbitResult(scenario=scenario.name, converged=False, message="")
+    result.lambda_max = statics.lambda_max(nominal)
+    result.torso_refs = statics.torso_refs_for_slope(nominal, plant.slope)
+    hzd = HybridZeroDynamics(plant, setup.switch_angle, setup.controller.outputs.ref[0])
+    result.hzd = hzd.fixed_point()
+
+    import dataclasses
+    opts = dataclasses.replace(setup.options, sample_dt=None)
+    warm = walker(plant, setup.controller, setup.switch_angle, setup.q0, setup.dq0, warmup_steps,
+                  phase=setup.phase, options=opts, name=scenario.name)
+    if not warm.steps:
+        result.message = f"the warm-up walk took no step (outcome {warm.outcome!r})"
+        return result
+    last = warm.steps[-1]
+    P = ReturnMap(setup, walker)
+    x0 = P.to_section(last.pre_q, last.pre_dq, last.pre_z)
+    fp = newton_fixed_point(P, x0, tol=tol, max_iter=max_iter, h=h)
+    result.newton_iterations, result.residual = fp.iterations, fp.residual
+    if not warm.walked:
+        note = f"warm-up walk ended after {warm.steps_completed} steps ({warm.outcome}); "
+    else:
+        note = ""
+    if not fp.converged:
+        result.message = note + fp.message
+        return result
+    q, dq, z = P.from_section(fp.x)
+    result.pre_q, result.pre_dq, result.pre_z = q, dq, z
+    result.step_time = float(P.step_time(fp.x))
+    result.multipliers = fp.multipliers
+    try:
+        mu2 = np.linalg.eigvals(jacobian(P, fp.x, 10 * h))
+        result.multiplier_accuracy = float(_spectrum_distance(fp.multipliers, mu2))
+    except Exception:  # a failure of the accuracy check leaves the orbit valid
+        result.multiplier_accuracy = None
+    result.output_error = output_distance(setup.controller, q, dq)
+    result.converged = True
+    rho = result.spectral_radius
+    result.message = note + (f"fixed point after {fp.iterations} Newton iterations; "
+                             f"{'stable' if rho < 1 else 'unstable'} (spectral radius {rho:.4f})")
+    return result
+
+
+def _spectrum_distance(a, b):
+    """Largest distance from each multiplier of ``a`` to the nearest one of ``b``."""
+    return max(min(abs(x - y) for y in b) for x in a) if len(a) else 0.0

@@ -1,0 +1,72 @@
+"""``hybridgait orbit``: the period-one gait of a scenario, its multipliers and its HZD."""
+
+import dataclasses
+import json
+from pathlib import Path
+
+from ..analysis import HybridZeroDynamics, find_orbit
+from .common import add_scenario_arguments, scenario_from
+
+
+def register(sub):
+    p = sub.add_parser("orbit", help="fixed point of the return map, step time, Floquet multipliers, HZD")
+    add_scenario_arguments(p)
+    p.add_argument("--warmup", type=int, default=20, help="steps walked for the first guess (default 20)")
+    p.add_argument("--json", action="store_true", help="print one JSON object")
+    p.add_argument("--out", type=Path, help="write the orbit's phase portrait and the restricted map here")
+    p.set_defaults(run=run)
+
+
+def text(result):
+    d = result.to_dict()
+    lines = [f"{d['scenario']}: {d['message']}"]
+    if result.converged:
+        lines.append(f"step time      {d['step_time']:.6f} s")
+        lines.append("pre-impact q   " + " ".join(f"{v:+.6f}" for v in d["pre_impact"]["q"]) + " rad")
+        lines.append("pre-impact dq  " + " ".join(f"{v:+.6f}" for v in d["pre_impact"]["dq"]) + " rad/s")
+        if d["pre_impact"]["z"]:
+            lines.append("integral z     " + " ".join(f"{v:+.3e}" for v in d["pre_impact"]["z"]))
+        lines.append("multipliers    " + ", ".join(f"{m['re']:+.5f}{m['im']:+.5f}j (|{m['abs']:.5f}|)"
+                                                   for m in d["multipliers"]))
+        lines.append(f"accuracy       {d['multiplier_accuracy']:.1e}" if d["multiplier_accuracy"] is not None else "")
+        oe = d["output_error"]
+        lines.append(f"distance to Z  {oe['z_delta']:.3e} (theorem's metric), {oe['euclidean']:.3e} (Euclidean)")
+    h = d["hzd"]
+    lines.append(f"HZD            dq1- {h['pre_impact_dq1']:.5f} rad/s, step time {h['step_time']:.5f} s, "
+                 f"multiplier {h['multiplier']:.5f}" if h else "HZD            no fixed point of the restricted map")
+    lines.append(f"statics        lambda_max {d['statics']['lambda_max_deg']:.2f} deg")
+    return "\n".join(l for l in lines if l)
+
+
+def write_figures(result, scenario, out, walker=None):
+    from ..analysis.return_map import default_walker
+    from ..viz.orbit_figures import orbit_portrait_figure, restricted_map_figure
+
+    out.mkdir(parents=True, exist_ok=True)
+    setup = scenario.build()
+    paths = []
+    if result.converged:
+        opts = dataclasses.replace(setup.options, sample_dt=0.002)
+        w = (walker or default_walker())(setup.plant, setup.controller, setup.switch_angle, result.pre_q,
+                                         result.pre_dq, 1, phase="pre-impact",
+                                         z0=result.pre_z if setup.controller.n_states else None, options=opts)
+        if w.trajectory is not None:
+            fig = orbit_portrait_figure(w.trajectory, f"{scenario.name}: periodic orbit, step {result.step_time:.4f} s")
+            paths.append(out / f"{scenario.name}-orbit.png")
+            fig.savefig(paths[-1], dpi=130)
+    hzd = HybridZeroDynamics(setup.plant, setup.switch_angle, setup.controller.outputs.ref[0])
+    fig = restricted_map_figure(hzd, hzd.fixed_point(), title=f"{scenario.name}: HZD restricted map")
+    paths.append(out / f"{scenario.name}-restricted-map.png")
+    fig.savefig(paths[-1], dpi=130)
+    return paths
+
+
+def run(args):
+    scenario = scenario_from(args)
+    result = find_orbit(scenario, warmup_steps=args.warmup)
+    print(json.dumps(result.to_dict()) if args.json else text(result))
+    if args.out is not None:
+        for path in write_figures(result, scenario, args.out):
+            if not args.json:
+                print(f"wrote {path}")
+    return 0 if result.converged else 1

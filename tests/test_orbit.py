@@ -1,0 +1,54 @@
+"""The orbit of the Grizzle 2001 baseline: the fixed point of the return map is the gait a long
+simulation settles on, and the command line reports it."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from hybridgait import simulate
+from hybridgait.analysis import find_orbit
+
+
+@pytest.fixture(scope="module")
+def orbit():
+    return find_orbit("grizzle2001")
+
+
+def test_orbit_step_time_matches_a_long_simulation(orbit):
+    walk = simulate("grizzle2001", steps=40, trajectory=False)
+    assert orbit.converged, orbit.message
+    assert orbit.step_time == pytest.approx(walk.step_times()[-1], rel=1e-7)
+    np.testing.assert_allclose(orbit.pre_dq, walk.steps[-1].pre_dq, atol=1e-6)
+
+
+def test_orbit_is_stable_with_one_slow_multiplier(orbit):
+    mu = np.sort(np.abs(orbit.multipliers))[::-1]
+    assert orbit.stable and 0.3 < mu[0] < 0.9
+    # finite-time control kills the output directions within one step
+    assert np.all(mu[1:] < 1e-4)
+    # the slow multiplier is close to that of the hybrid zero dynamics
+    assert abs(mu[0] - orbit.hzd.multiplier) < 0.02
+    assert orbit.multiplier_accuracy < 1e-5
+
+
+def test_orbit_json_shape():
+    p = subprocess.run([sys.executable, "-m", "hybridgait", "orbit", "grizzle2001", "--json", "--warmup", "30"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["scenario"] == "grizzle2001" and d["stable"] is True
+    assert set(d) >= {"step_time", "pre_impact", "multipliers", "stable", "hzd", "statics"}
+    assert len(d["pre_impact"]["q"]) == 3 and len(d["multipliers"]) == 5
+    assert set(d["multipliers"][0]) == {"re", "im", "abs"}
+    assert set(d["hzd"]) == {"pre_impact_dq1", "step_time", "multiplier"}
+    assert d["statics"]["lambda_max_deg"] > 0
+
+
+def test_falling_walker_is_a_clean_failure():
+    from hybridgait import load_scenario
+    r = find_orbit(load_scenario("paper-fig3").with_overrides({"plant.slope_deg": 45.0}), warmup_steps=3)
+    assert not r.converged and r.message
+    assert r.to_dict()["step_time"] is None
