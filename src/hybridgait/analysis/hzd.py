@@ -38,7 +38,7 @@ E = np.array([1.0, -1.0, 0.0])
 A = np.array([1.0, 1.0, 1.0])
 PROJECTIONS = ("momentum", "velocity")
 
-_GL_X, _GL_W = np.polynomial.legendre.leggauss(64)
+_GL_X, _GL_W = np.polynomial.legendre.leggauss(32)
 
 
 class HybridZeroDynamics:
@@ -91,10 +91,14 @@ class HybridZeroDynamics:
     def v_zero(self):
         return -self._work(-self.q1_ref, self.q1_ref)
 
-    def zeta_min_over_swing(self, zeta_plus, samples=200):
-        """The smallest ``zeta`` along a swing starting with ``zeta_plus`` (<= 0: it falls back)."""
-        grid = np.linspace(-self.q1_ref, self.q1_ref, samples)
-        return float(min(zeta_plus + self._work(-self.q1_ref, g) for g in grid[1:]))
+    def zeta_min_over_swing(self, zeta_plus):
+        """The smallest ``zeta`` along a swing starting with ``zeta_plus`` (<= 0: it falls back),
+        on a 200-interval grid of the swing."""
+        if not hasattr(self, "_work_table"):
+            grid = np.linspace(-self.q1_ref, self.q1_ref, 201)
+            pieces = [self._work(a, b) for a, b in zip(grid[:-1], grid[1:])]
+            self._work_table = np.cumsum(pieces)
+        return float(zeta_plus + min(0.0, np.min(self._work_table)))
 
     def restricted_map(self, dq1_minus):
         """Pre-impact ``dq1-`` of the next step on ``Z`` from this one; ``nan`` when it falls back."""

@@ -6,9 +6,9 @@ import sys
 
 from ..model import InvalidParameter
 from ..scenarios import ScenarioError
-from . import orbit_cmd, scenarios_cmd, simulate_cmd
+from . import orbit_cmd, reproduce_cmd, scenarios_cmd, simulate_cmd
 
-COMMANDS = [scenarios_cmd, simulate_cmd, orbit_cmd]
+COMMANDS = [scenarios_cmd, simulate_cmd, orbit_cmd, reproduce_cmd]
 
 
 def parser():

@@ -1,0 +1,89 @@
+"""``reproduce``: every simulation figure of the paper (Figs. 2-6) and every quantitative claim,
+measured, with the data of each part cached in ``OUT/data/PART.json`` so that an interrupted
+run loses nothing finished (a later run reuses what is there; delete a file to redo a part).
+
+The library never prints: progress goes to the ``progress`` callback (the command line
+sends it to stderr).
+"""
+
+import json
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from . import parts
+from .walks import walk_summary
+
+
+@dataclass
+class Context:
+    jobs: int = 2
+    monte_carlo: int = 40
+    seed: int = 20260
+    fig2_steps: int = 20
+    orbit_warmup: int = 20
+    steps: int = 30
+    newton_iter: int = 8
+    slope_min: int = -15
+    slope_max: int = 50
+    progress: callable = field(default=lambda msg: None)
+    _pool: object = None
+
+    def map(self, tasks):
+        if self.jobs > 1 and len(tasks) > 1:
+            if self._pool is None:
+                self._pool = ProcessPoolExecutor(self.jobs)
+            return list(self._pool.map(walk_summary, tasks))
+        return [walk_summary(t) for t in tasks]
+
+    def close(self):
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+
+
+def part_list():
+    """``(name, function)`` for every part, in the order of the report."""
+    return ([("statics", parts.part_statics),
+             ("fig2-identity", lambda c: parts.part_fig2(c, "identity")),
+             ("fig2-paper", lambda c: parts.part_fig2(c, "paper")),
+             ("fig3-fig4", parts.part_fig3_fig4),
+             ("robust-single", parts.part_robust_single),
+             ("robust-random", parts.part_robust_random)]
+            + [(f"slopes-{k}", (lambda k: lambda c: parts.part_slopes(c, k))(k)) for k in parts.KINDS]
+            + [("downhill", parts.part_downhill), ("grizzle", parts.part_grizzle)])
+
+
+def reproduce(out, progress=None, jobs=None, **sizes):
+    """Run (or reuse) every part, write the figures and ``REPRODUCTION.md`` into ``out``.
+
+    Returns the path of the report. ``sizes`` override ``Context`` fields (``monte_carlo``,
+    ``seed``, ``slope_min``, ``slope_max``, ...).
+    """
+    out = Path(out)
+    (out / "data").mkdir(parents=True, exist_ok=True)
+    ctx = Context(jobs=jobs or min(4, os.cpu_count() or 1), progress=progress or (lambda m: None), **sizes)
+    data = {}
+    try:
+        for name, fn in part_list():
+            path = out / "data" / f"{name}.json"
+            if path.is_file():
+                ctx.progress(f"{name}: cached ({path})")
+                data[name] = json.loads(path.read_text())
+                continue
+            data[name] = fn(ctx)
+            tmp = path.with_suffix(".tmp")
+            tmp.write_text(json.dumps(data[name]))
+            tmp.replace(path)
+    finally:
+        ctx.close()
+    from ...viz.reproduction_figures import write_figures
+    from .report import report_markdown
+
+    ctx.progress("figures")
+    figures = write_figures(data, out)
+    sizes_used = {"monte_carlo": ctx.monte_carlo, "seed": ctx.seed, "slope grid": f"{ctx.slope_min}..{ctx.slope_max} deg, 1 deg"}
+    report = out / "REPRODUCTION.md"
+    report.write_text(report_markdown(data, figures, sizes_used))
+    return report

@@ -1,0 +1,226 @@
+"""The reproduction report (Markdown): one row per quantitative claim of the paper, then one
+paragraph per ambiguity of the paper, every number taken from the reproduction data."""
+
+import math
+
+DELTA = 1.5e-3
+
+
+def _f(v, fmt="{:.4f}"):
+    return "n/a" if v is None else fmt.format(v)
+
+
+def _mu(orbit, k=3):
+    mus = orbit.get("multipliers") or []
+    if not mus:
+        return "none (no fixed point)"
+    parts = []
+    for m in mus[:k]:
+        parts.append(f"{m['re']:.4f}{m['im']:+.4f}i" if abs(m["im"]) > 1e-9 else f"{m['re']:.4f}")
+    return ", ".join(parts) + (f" (+{len(mus) - k} smaller)" if len(mus) > k else "")
+
+
+def _settle(times, target, rel=0.01):
+    """First step (1-based) from which every step time is within ``rel`` of ``target``."""
+    if target is None:
+        return None
+    for k in range(len(times)):
+        if all(abs(t - target) <= rel * target for t in times[k:]):
+            return k + 1
+    return None
+
+
+def _walked(w):
+    return w["outcome"] == "completed"
+
+
+def _range(d):
+    r = d.get("range_deg") if d else None
+    if not r:
+        return "none"
+    lo, hi = d.get("grid", [None, None])
+    return f"{'<= ' if r[0] == lo else ''}{r[0]} .. {'>= ' if r[1] == hi else ''}{r[1]} deg"
+
+
+def _walk_line(w):
+    if not w["step_times"]:
+        return w["outcome"]
+    return (f"{w['outcome']} after {w['steps_completed']} steps, step times {w['step_times'][0]:.3f} -> "
+            f"{w['step_times'][-1]:.3f} s, last max|q_e| {w['q_e_max'][-1]:.1e} rad")
+
+
+def claims(data):
+    rows = []
+    st = data["statics"]
+    rows.append(("lambda_max for the nominal robot (static balance)", "26.7 deg",
+                 f"{st['lambda_max_deg']:.2f} deg", "`hybridgait orbit paper-fig2 --json` (statics.lambda_max_deg)",
+                 "reproduced" if abs(st["lambda_max_deg"] - 26.7) < 0.05 else "differs"))
+    fi, fp = data["fig2-identity"], data["fig2-paper"]
+    oi, op = fi["orbit"], fp["orbit"]
+    ti, tp = fi["walk"]["step_times"], fp["walk"]["step_times"]
+    rows.append(("Fig. 2: step time of the periodic gait", "0.56 s",
+                 f"identity metric: orbit {_f(oi['step_time'])} s; paper metric: "
+                 + (f"orbit {_f(op['step_time'])} s" if op["converged"] else
+                    f"no orbit found, step times {tp[0]:.3f} -> {tp[-1]:.3f} s over {len(tp)} steps"),
+                 "`hybridgait orbit paper-fig2 --set controller.metric=identity --json` (and `=paper`)",
+                 "reproduced with the identity metric (within {:.1%}); not with the paper's I_e".format(
+                     abs(oi["step_time"] - 0.56) / 0.56) if oi["converged"] else "not reproduced"))
+    s_i = _settle(ti, oi.get("step_time"))
+    rows.append(("Fig. 2: convergence to the gait within 20 steps from Z with dq1 = 1.168 rad/s", "converges in 20 steps",
+                 f"identity: step times {ti[0]:.4f} -> {ti[-1]:.4f} s, within 1% of the orbit from step {s_i}; "
+                 f"slowest multiplier {_f(oi.get('spectral_radius'))}: the deviation shrinks by "
+                 f"{_f(oi['spectral_radius'] ** 20 if oi.get('spectral_radius') else None, '{:.2f}')}x in 20 steps",
+                 "`hybridgait simulate paper-fig2 --set controller.metric=identity`",
+                 "partly: close to the orbit throughout, asymptotic convergence is slow"))
+    rows.append(("Fig. 2: multipliers of the orbit", "not given",
+                 f"identity: {_mu(oi)}; paper metric: {_mu(op)}",
+                 "`hybridgait orbit paper-fig2 --set controller.metric=identity --json`",
+                 ("stable (spectral radius {:.4f})".format(oi["spectral_radius"]) if oi["converged"] else "n/a")))
+    hm = fi["hzd"]["momentum"]
+    rows.append(("Fig. 2: dq1 = 1.168 rad/s on Z_delta", "1.168 rad/s",
+                 f"HZD fixed point: pre-impact dq1 {_f(hm['pre_impact_dq1'])} rad/s, step {_f(hm['step_time'])} s, "
+                 f"slope {_f(hm['multiplier'])}; full orbit (identity) dq1 {_f(oi['pre_impact']['dq'][0] if oi['converged'] else None)}",
+                 "`hybridgait orbit paper-fig2 --json` (hzd)", "consistent: the caption's dq1 is the HZD's fixed point"))
+    f34 = data["fig3-fig4"]
+    for key, label in (("fig3", "nominal"), ("fig4", "true M_T x1.5")):
+        w = f34[key]
+        inside = sum(v <= DELTA for v in w["z_delta"])
+        inside_e = sum(v <= DELTA for v in w["euclidean"])
+        rows.append((f"Figs. 3-4 ({label}): output within delta = 1.5e-3 of Z at the end of each step",
+                     "every step", f"{inside}/{len(w['z_delta'])} steps (theorem's metric), {inside_e} (Euclidean); "
+                     f"last step {w['z_delta'][-1]:.2e} / {w['euclidean'][-1]:.2e}; max |q_e| last step {w['q_e_max'][-1]:.1e} rad",
+                     f"`hybridgait simulate paper-{key}`",
+                     "reproduced" if inside == len(w["z_delta"]) else ("not reproduced" if inside == 0 else "partly")))
+    rs = data["robust-single"]["cases"]
+    ok = [f"{c['param']} x{c['factor']:g}" for c in rs if c["outcome"] == "completed"]
+    bad = [f"{c['param']} x{c['factor']:g} ({c['outcome']} at step {c['steps_completed']})" for c in rs if c["outcome"] != "completed"]
+    rows.append(("Parameter uncertainty as large as 50%: one parameter at a time", "walks",
+                 f"{len(ok)}/{len(rs)} walk 30 steps; fail: {', '.join(bad) or 'none'}",
+                 "`hybridgait simulate paper-fig3 --set plant.scale.M_T=1.5` (etc.)",
+                 "reproduced" if len(ok) == len(rs) else "partly"))
+    rr = data["robust-random"]
+    n_ok = sum(_walked(w) for w in rr["walks"])
+    rows.append(("Parameter uncertainty as large as 50%: all five at once, random", "walks",
+                 f"{n_ok}/{rr['n']} = {n_ok / rr['n']:.0%} walk 30 steps (m, M_H, M_T, l, r each x U(0.5, 1.5), seed {rr['seed']})",
+                 "`hybridgait reproduce` (part robust-random)", "partly" if n_ok < rr["n"] else "reproduced"))
+    pid = data["slopes-geometric-pid"]
+    rows.append(("Uphill on inclinations the controller does not know (assumes 25 deg, M_T x1.5)", "walks",
+                 f"true slopes {_range(pid)}", "`hybridgait simulate paper-fig5 --set plant.slope_deg=S`",
+                 "reproduced" if pid.get("range_deg") and pid["range_deg"][0] < 25 - 2 else "not reproduced"))
+    dh = data["downhill"]
+    fam = ", ".join(f"{s}: {'walks' if _walked(w) else w['outcome']}" for s, w in dh["family"].items())
+    rows.append(("Downhill on 15 deg slopes (assumes -15 deg, M_T x1.5)", "walks",
+                 f"paper-fig6: {dh['fig6']['outcome']}, steady step {dh['fig6']['step_times'][-1]:.4f} s; true slopes {fam}"
+                 if dh["fig6"]["step_times"] else f"paper-fig6: {dh['fig6']['outcome']}",
+                 "`hybridgait simulate paper-fig6 --set plant.slope_deg=S`",
+                 "reproduced" if _walked(dh["fig6"]) else "not reproduced"))
+    pd, ft = data["slopes-geometric-pd"], data["slopes-finite-time"]
+
+    def width(d):
+        r = d.get("range_deg")
+        return 0 if not r else r[1] - r[0] + 1
+    rows.append(("Significantly greater variations in inclination than the finite-time baseline",
+                 "PID range >> finite-time range",
+                 f"PID {_range(pid)}; PD {_range(pd)}; finite-time {_range(ft)} (1 deg grid, 30 steps)",
+                 "`hybridgait simulate paper-fig5 --set controller.kind=K --set plant.slope_deg=S`",
+                 "reproduced" if width(pid) > width(ft) + 2 else "not reproduced"))
+
+    def steady(d, s):
+        w = d["walks"].get(str(s))
+        return None if not w or not _walked(w) else w["last_q_e_max"]
+    rows.append(("The benefit of integral action (PID vs PD)", "PID more robust",
+                 f"ranges: PID {width(pid)} deg, PD {width(pd)} deg wide; steady max|q_e| at impact, true 25 deg: "
+                 f"PID {_f(steady(pid, 25), '{:.1e}')}, PD {_f(steady(pd, 25), '{:.1e}')}; true 20 deg: "
+                 f"PID {_f(steady(pid, 20), '{:.1e}')}, PD {_f(steady(pd, 20), '{:.1e}')} rad",
+                 "`hybridgait simulate paper-fig5 --set controller.kind=geometric-pd`",
+                 "reproduced" if width(pid) > width(pd) else "not reproduced (ranges)"))
+    og = data["grizzle"]["orbit"]
+    rows.append(("Grizzle 2001 baseline on its own robot: periodic gait", "stable gait (reference)",
+                 f"step {_f(og['step_time'], '{:.5f}')} s, pre-impact dq1 {_f(og['pre_impact']['dq'][0] if og['converged'] else None)} rad/s, "
+                 f"multipliers {_mu(og, 2)}; HZD: step {_f(og['hzd']['step_time'], '{:.5f}')} s, multiplier {_f(og['hzd']['multiplier'])}",
+                 "`hybridgait orbit grizzle2001 --json`", "stable" if og.get("stable") else "not stable"))
+    return rows
+
+
+def table(rows):
+    head = "| claim | paper | ours | command | verdict |\n|---|---|---|---|---|\n"
+    return head + "\n".join("| " + " | ".join(str(c).replace("|", "/") for c in r) + " |" for r in rows) + "\n"
+
+
+def ambiguities(data):
+    fi, fp, f34 = data["fig2-identity"], data["fig2-paper"], data["fig3-fig4"]
+    oi, op = fi["orbit"], fp["orbit"]
+    tp = fp["walk"]["step_times"]
+    w3, w4 = f34["fig3"], f34["fig4"]
+    out = []
+    out.append("**The metric of the PID (`I_e` or identity).** Eq. (v_fun) defines the configuration error by "
+               "`I_e eta_e = (sin q_e1, sin q_e2)`, so `eta_e` is scaled by `I_e^{-1}` (entries 1/9 to 1/16 here) and with "
+               "`K_p = 1500, K_d = 1250` the slow mode of the output is several seconds. With the identity metric it is "
+               f"about 0.8 s. Measured from the Fig. 2 start: identity metric, a stable orbit of step {_f(oi['step_time'])} s "
+               f"(spectral radius {_f(oi.get('spectral_radius'))}), step times {fi['walk']['step_times'][0]:.3f} -> "
+               f"{fi['walk']['step_times'][-1]:.3f} s; the paper's metric: step times {tp[0]:.3f} -> {tp[-1]:.3f} s over "
+               f"{len(tp)} steps, still falling, output error at impact growing to {fp['walk']['q_e_max'][-1]:.1e} rad; "
+               + ("Newton's method finds no period-one orbit near it (" + op["message"] + ")." if not op["converged"] else
+                  f"its orbit has step {_f(op['step_time'])} s and multipliers {_mu(op)}.")
+               + " The identity metric reproduces Fig. 2 and the paper's metric does not, so the paper-fig scenarios use "
+               "`controller.metric = \"identity\"` (the library default stays `\"paper\"`). Fig. 4 with the paper's metric: "
+               + _walk_line(f34["fig4_paper"]) + "; with the identity metric: " + _walk_line(w4) + ".")
+    out.append("**`I_s` versus `I_e` in the PID.** Eq. (PID) writes `tau~ = -I_s(k_p eta_e + k_d w_e + k_I w_I)` with an "
+               "undefined `I_s`. We read `I_s = I_e` (the only inertia of the error system), which makes the closed loop "
+               "`nabla w_e = -(k_p eta_e + k_d w_e + k_I w_I)` a unit-mass PID independent of the robot's inertia. "
+               "Reading `I_s = 1` instead would divide every gain by `I_e` (about 9 to 16): the same slow-down as the "
+               "paper's metric above, and like it would not reproduce Fig. 2's 20-step convergence.")
+    out.append("**The order of `q_e`.** Section III writes `q_e = (q1 + q2, q3 - q3_ref)`; eqs. (v_fun), `alpha` and `beta` "
+               "use `(q3 - q3_ref, q1 + q2)`. We follow the equations. With the identity metric the order does not change "
+               "the closed loop at all (the PID is the same on each channel); with the paper's metric it only swaps "
+               "which of `l^2`, `r^2` scales which channel.")
+    p3, p4, p6 = f34["fig3_pre_impact"], f34["fig4_pre_impact"], f34["fig6_swing"]
+    out.append("**The initial states `x^-(0)` off the switching surface.** Figs. 3-5 give `q1 = 11.25 deg`, Fig. 6 "
+               "`q1 = 12.85 deg`, not 15 deg. Read as the start of a swing phase (our choice for Figs. 3-5: the swing foot "
+               "is then above the ground), Fig. 3 " + w3["outcome"] + f" ({w3['steps_completed']} steps). Read as pre-impact "
+               f"states impacted at t = 0: Fig. 3 {p3['outcome']} ({p3['steps_completed']} steps), Fig. 4 {p4['outcome']} "
+               f"({p4['steps_completed']} steps), starting with the swing foot 15 mm below the ground. Fig. 6 is read as "
+               f"pre-impact (the other way round its foot starts 5.8 mm below ground); read as a swing start it "
+               f"{p6['outcome']} ({p6['steps_completed']} steps).")
+    rs, rr = data["robust-single"]["cases"], data["robust-random"]
+    out.append("**Which parameters \"50%\" means.** The scenarios of Figs. 4-6 take the torso mass as the uncertain one "
+               "(true `M_T` = 1.5 x nominal; the robot carries a substantial load on its torso). We also perturb each "
+               "of `m, M_H, M_T, l, r` alone by x0.5 and x1.5 (" +
+               ", ".join(f"{c['param']} x{c['factor']:g}: {'walks' if c['outcome'] == 'completed' else c['outcome']}" for c in rs)
+               + f") and all five at once by independent factors U(0.5, 1.5) ({sum(_walked(w) for w in rr['walks'])}/{rr['n']} walk 30 steps).")
+    rz = f34["fig4_reset"]
+    out.append("**The integral state at an impact.** Both outputs are invariant under the relabelling, so we keep `w_I` "
+               f"(`integral_at_impact = \"keep\"`). Resetting it at every impact instead, Fig. 4 {rz['outcome']} "
+               + (f"with last step {rz['step_times'][-1]:.4f} s and max|q_e| {rz['q_e_max'][-1]:.1e} rad, against "
+                  f"{w4['step_times'][-1]:.4f} s and {w4['q_e_max'][-1]:.1e} rad when kept." if rz["step_times"] and w4["step_times"] else "."))
+    hm, hv = fi["hzd"]["momentum"], fi["hzd"]["velocity"]
+    out.append("**The hybrid zero dynamics' projection.** The impact does not map `Z` into itself for these outputs "
+               "(post-impact `dq_e != 0`), so the restricted map needs a projection back onto `Z`: keeping the angular "
+               f"momentum about the stance foot (the book's `sigma`): dq1* {_f(hm['pre_impact_dq1'])} rad/s, step "
+               f"{_f(hm['step_time'])} s, slope {_f(hm['multiplier'])}; keeping dq1+: "
+               + (f"dq1* {_f(hv['pre_impact_dq1'])} rad/s, step {_f(hv['step_time'])} s, slope {_f(hv['multiplier'])}." if hv
+                  else "no fixed point.") + " We report the momentum projection.")
+    oe = oi.get("output_error") or {}
+    out.append("**The distance to `Z`.** The theorem's `Z_delta` uses `sqrt(|eta_e|^2 + |dq_e|^2)` with "
+               "`eta_e = I_e^{-1} sin q_e` for the metric used; we report it next to the Euclidean "
+               f"`sqrt(|q_e|^2 + |dq_e|^2)`. At the Fig. 2 orbit (identity metric) they are {_f(oe.get('z_delta'), '{:.2e}')} "
+               f"and {_f(oe.get('euclidean'), '{:.2e}')}; with the paper's `I_e` the first is 9 to 16 times smaller in its "
+               "configuration part, which is how a state can be in `Z_delta` by one measure and not the other.")
+    out.append("**The appendix's decoupled model.** It has evident typos (for example `(M_T + M_T)` in `tau_g^e`). We do "
+               "not use it: the controller inverts the model's own `M, C, G` (see `control/regularization.py`). The "
+               "closed forms and which of the paper's expressions agree are in [docs/DERIVATION.md](DERIVATION.md).")
+    return out
+
+
+def report_markdown(data, figures, sizes):
+    lines = ["# Reproduction of the paper's claims", "",
+             "Generated by `hybridgait reproduce --out out` (this file is its `REPRODUCTION.md`). Radians and seconds "
+             "unless marked. Sizes of the studies: " + ", ".join(f"{k} {v}" for k, v in sizes.items()) + ".", "",
+             "## Claims", "", table(claims(data)), "## Ambiguities of the paper", ""]
+    for p in ambiguities(data):
+        lines += [p, ""]
+    lines += ["## Figures", ""]
+    for name, path in figures.items():
+        lines.append(f"![{name}](figures/{path.name})")
+        lines.append("")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,67 @@
+"""One walk of a scenario reduced to the numbers the reproduction needs (picklable, JSON-able),
+so that many of them can run in worker processes and be cached."""
+
+import dataclasses
+import math
+
+import numpy as np
+
+from ...scenarios import Setup, load_scenario
+from ..orbit import output_distance
+from ..return_map import default_walker
+
+DEG = math.pi / 180.0
+
+
+def setup_of(scenario, phase=None):
+    """``scenario.build()``, or with the initial state read as ``phase`` instead (no foot check:
+    the other reading of a caption may start with the swing foot below the surface)."""
+    if phase is None or phase == scenario["initial.phase"]:
+        return scenario.build()
+    return Setup(plant=scenario.plant_model(), controller=scenario.controller(),
+                 switch_angle=scenario["gait.switch_deg"] * DEG, q0=np.array(scenario["initial.q_deg"]) * DEG,
+                 dq0=np.array(scenario["initial.dq"], float), phase=phase, steps=scenario["simulation.steps"],
+                 options=scenario.options())
+
+
+def summarize(result, controller, trajectory_every=1):
+    steps = result.steps
+    dist = [output_distance(controller, s.pre_q, s.pre_dq) for s in steps]
+    out = {
+        "outcome": result.outcome,
+        "steps_completed": result.steps_completed,
+        "step_times": [float(s.step_time) for s in steps],
+        "pre_dq1": [float(s.pre_dq[0]) for s in steps],
+        "z_delta": [d["z_delta"] for d in dist],
+        "euclidean": [d["euclidean"] for d in dist],
+        "q_e_max": [float(np.max(np.abs(s.output_error))) for s in steps],
+        "dq_e_max": [float(np.max(np.abs(s.output_error_rate))) for s in steps],
+        "q_e": [[float(v) for v in s.output_error] for s in steps],
+        "peak_torque": [float(np.max(s.peak_torque)) for s in steps],
+        "min_foot_height": [float(s.min_swing_foot_height) for s in steps],
+    }
+    tr = result.trajectory
+    if tr is not None:
+        sl = slice(None, None, trajectory_every)
+        e = tr.q @ controller.outputs.H.T - controller.outputs.ref
+        out["trajectory"] = {"t": tr.t[sl].tolist(), "q": tr.q[sl].tolist(), "dq": tr.dq[sl].tolist(),
+                             "e": e[sl].tolist(), "u": tr.u[sl].tolist()}
+    return out
+
+
+def walk_summary(task):
+    """``task = {"scenario", "overrides", "steps", "phase"?, "sample_dt"?}`` -> summary dict."""
+    scenario = load_scenario(task["scenario"]).with_overrides(task.get("overrides", {}))
+    try:
+        setup = setup_of(scenario, task.get("phase"))
+    except Exception as exc:  # a scenario that cannot be built is an outcome here
+        return {"outcome": f"invalid: {exc}", "steps_completed": 0, "step_times": [], "pre_dq1": [],
+                "z_delta": [], "euclidean": [], "q_e_max": [], "dq_e_max": [], "q_e": [], "peak_torque": [],
+                "min_foot_height": []}
+    options = dataclasses.replace(setup.options, sample_dt=task.get("sample_dt"))
+    walker = default_walker()
+    result = walker(setup.plant, setup.controller, setup.switch_angle, setup.q0, setup.dq0,
+                    task.get("steps", setup.steps), phase=setup.phase, options=options, name=scenario.name)
+    summary = summarize(result, setup.controller)
+    summary["task"] = {k: v for k, v in task.items()}
+    return summary
