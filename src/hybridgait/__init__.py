@@ -4,6 +4,7 @@ from .model import ImpactChecks, PlanarBiped, ThreeLinkBiped, impact_map
 from .scenarios import Scenario, ScenarioError, load_scenario
 from .sim import SimulationOptions, WalkResult, walk
 from .simulate import simulate
+from . import analysis  # noqa: E402  (hg.analysis.find_orbit)
 
 __version__ = "0.1.0"
 
