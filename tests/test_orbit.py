@@ -52,3 +52,14 @@ def test_falling_walker_is_a_clean_failure():
     r = find_orbit(load_scenario("paper-fig3").with_overrides({"plant.slope_deg": 45.0}), warmup_steps=3)
     assert not r.converged and r.message
     assert r.to_dict()["step_time"] is None
+
+
+def test_paper_fig2_orbit_is_the_papers_gait():
+    """With the identity metric (the scenario's reading) the orbit has the paper's step time of
+    about 0.56 s and its pre-impact dq1 is near the caption's 1.168 rad/s."""
+    r = find_orbit("paper-fig2", warmup_steps=20)
+    assert r.converged, r.message
+    assert r.stable and len(r.multipliers) == 7      # 5 mechanical + 2 integral states
+    assert abs(r.step_time - 0.56) < 0.02
+    assert abs(r.pre_dq[0] - 1.168) < 0.02
+    assert abs(r.pre_q[0] - np.deg2rad(15.0)) < 1e-12

@@ -115,16 +115,20 @@ def fig6(data):
 
 def slope_ranges(data):
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 2.8), constrained_layout=True)
-    for i, kind in enumerate(("geometric-pid", "geometric-pd", "finite-time")):
-        d = data.get(f"slopes-{kind}")
-        if not d:
-            continue
-        for s, w in d["walks"].items():
-            ax.plot(float(s), i, "s", ms=5, color="#2ca02c" if w["outcome"] == "completed" else "#d62728")
+    fig, ax = plt.subplots(figsize=(7, 3.4), constrained_layout=True)
+    labels = []
+    for i, (prefix, robot) in enumerate((("slopes-", "M_T x1.5"), ("slopes-nominal-", "nominal"))):
+        for j, (kind, name) in enumerate((("geometric-pid", "PID"), ("geometric-pd", "PD"), ("finite-time", "finite time"))):
+            row = 3 * i + j
+            labels.append(f"{name}, {robot}")
+            d = data.get(f"{prefix}{kind}")
+            if not d:
+                continue
+            for s, w in d["walks"].items():
+                ax.plot(float(s), row, "s", ms=4, color="#2ca02c" if w["outcome"] == "completed" else "#d62728")
     ax.axvline(25, color="k", ls="--", lw=0.8)
-    ax.set_yticks(range(3), ["geometric PID", "geometric PD", "finite time"])
-    ax.set_xlabel("true slope (deg); controller assumes 25 deg; green: walks 30 steps")
+    ax.set_yticks(range(len(labels)), labels)
+    ax.set_xlabel("true slope (deg); controllers assume 25 deg; green: walks 30 steps, red: fails")
     ax.grid(alpha=0.3)
     return fig
 

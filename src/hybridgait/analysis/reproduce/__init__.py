@@ -52,6 +52,8 @@ def part_list():
              ("robust-single", parts.part_robust_single),
              ("robust-random", parts.part_robust_random)]
             + [(f"slopes-{k}", (lambda k: lambda c: parts.part_slopes(c, k))(k)) for k in parts.KINDS]
+            + [(f"slopes-nominal-{k}", (lambda k: lambda c: parts.part_slopes(c, k, "paper-fig3"))(k))
+               for k in parts.KINDS]
             + [("downhill", parts.part_downhill), ("grizzle", parts.part_grizzle)])
 
 

@@ -98,22 +98,23 @@ def _brief(w):
             "step_times": w["step_times"], "q_e_max": w["q_e_max"]}
 
 
-def scan_task(kind, slope, steps=30):
-    return {"scenario": "paper-fig5", "steps": steps,
+def scan_task(kind, slope, steps=30, base="paper-fig5"):
+    return {"scenario": base, "steps": steps,
             "overrides": {"controller.kind": kind, "plant.slope_deg": float(slope)}}
 
 
-def part_slopes(ctx, kind):
-    """True slopes (1 deg grid) walked for 30 steps by ``kind`` assuming 25 deg (paper-fig5: true
-    M_T x1.5): scanned outwards from 25 deg until the first failure on each side."""
-    ctx.progress(f"slope range: {kind}")
+def part_slopes(ctx, kind, base="paper-fig5"):
+    """True slopes (1 deg grid) walked for 30 steps by ``kind`` assuming 25 deg (``base``
+    paper-fig5: true M_T x1.5; paper-fig3: the nominal robot), scanned outwards from 25 deg
+    until the first failure on each side (a range with holes would be under-reported)."""
+    ctx.progress(f"slope range: {kind} ({base})")
     results = {}
 
     def scan(direction):
         s = 25
         while ctx.slope_min <= s <= ctx.slope_max:
             batch = [s + direction * i for i in range(ctx.jobs) if ctx.slope_min <= s + direction * i <= ctx.slope_max]
-            for slope, w in zip(batch, ctx.map([scan_task(kind, b, ctx.steps) for b in batch])):
+            for slope, w in zip(batch, ctx.map([scan_task(kind, b, ctx.steps, base) for b in batch])):
                 results[slope] = _brief(w)
             failed = [b for b in batch if results[b]["outcome"] != "completed"]
             if failed:
@@ -123,7 +124,7 @@ def part_slopes(ctx, kind):
     scan(+1)
     scan(-1)
     ok = sorted(s for s, w in results.items() if w["outcome"] == "completed")
-    return {"kind": kind, "grid_deg": 1, "grid": [ctx.slope_min, ctx.slope_max], "walks": {str(k): v for k, v in sorted(results.items())},
+    return {"kind": kind, "base": base, "grid_deg": 1, "grid": [ctx.slope_min, ctx.slope_max], "walks": {str(k): v for k, v in sorted(results.items())},
             "range_deg": [ok[0], ok[-1]] if ok else None}
 
 

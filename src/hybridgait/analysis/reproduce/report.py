@@ -4,6 +4,24 @@ paragraph per ambiguity of the paper, every number taken from the reproduction d
 import math
 
 DELTA = 1.5e-3
+PARAMS = ("m", "M_H", "M_T", "l", "r")
+
+
+def _lambda_max_deg(factors):
+    """Static-balance bound of the nominal robot with its parameters scaled by ``factors``."""
+    from ...model import ThreeLinkBiped
+    from ..statics import lambda_max
+
+    return math.degrees(lambda_max(ThreeLinkBiped().scaled(**factors)))
+
+
+def _static_agreement(rs, rr):
+    """How often 'walks 30 steps' equals 'the true robot's lambda_max exceeds 25 deg'."""
+    single = [(_lambda_max_deg({c["param"]: c["factor"]}) > 25.0) == (c["outcome"] == "completed") for c in rs]
+    rand = [(_lambda_max_deg(dict(zip(PARAMS, f))) > 25.0) == (w["outcome"] == "completed")
+            for f, w in zip(rr["factors"], rr["walks"])]
+    above = sum(_lambda_max_deg(dict(zip(PARAMS, f))) > 25.0 for f in rr["factors"])
+    return sum(single), len(single), sum(rand), len(rand), above
 
 
 def _f(v, fmt="{:.4f}"):
@@ -42,6 +60,15 @@ def _range(d):
     return f"{'<= ' if r[0] == lo else ''}{r[0]} .. {'>= ' if r[1] == hi else ''}{r[1]} deg"
 
 
+def _slow_time_constants(inertia, kp=1500.0, kd=1250.0, ki=120.0):
+    """Time constants (s) of the two slow poles of the linearized output loop
+    ``e'' = -kd e' - (kp / I) e - ki z, z' = e / I`` (``I``: the metric's entry)."""
+    import numpy as np
+
+    poles = sorted(np.roots([1.0, kd, kp / inertia, ki / inertia]), key=lambda p: -p.real)[:2]
+    return ", ".join(f"{t:.1f}" for t in sorted({round(float(-1.0 / p.real), 1) for p in poles}))
+
+
 def _walk_line(w):
     if not w["step_times"]:
         return w["outcome"]
@@ -67,7 +94,11 @@ def claims(data):
                      abs(oi["step_time"] - 0.56) / 0.56) if oi["converged"] else "not reproduced"))
     s_i = _settle(ti, oi.get("step_time"))
     rows.append(("Fig. 2: convergence to the gait within 20 steps from Z with dq1 = 1.168 rad/s", "converges in 20 steps",
-                 f"identity: step times {ti[0]:.4f} -> {ti[-1]:.4f} s, within 1% of the orbit from step {s_i}; "
+                 f"identity: step times {ti[0]:.4f} -> {ti[-1]:.4f} s against the orbit's {_f(oi.get('step_time'))} s ("
+                 + (f"within 1% from step {s_i}" if s_i else
+                    f"step {len(ti)} still {abs(ti[-1] - oi['step_time']) / oi['step_time']:.1%} off" if oi.get("step_time")
+                    else "no orbit to compare with")
+                 + "); "
                  f"slowest multiplier {_f(oi.get('spectral_radius'))}: the deviation shrinks by "
                  f"{_f(oi['spectral_radius'] ** 20 if oi.get('spectral_radius') else None, '{:.2f}')}x in 20 steps",
                  "`hybridgait simulate paper-fig2 --set controller.metric=identity`",
@@ -115,25 +146,35 @@ def claims(data):
                  "`hybridgait simulate paper-fig6 --set plant.slope_deg=S`",
                  "reproduced" if _walked(dh["fig6"]) else "not reproduced"))
     pd, ft = data["slopes-geometric-pd"], data["slopes-finite-time"]
+    npid, npd, nft = (data.get(f"slopes-nominal-{k}", {}) for k in ("geometric-pid", "geometric-pd", "finite-time"))
 
     def width(d):
-        r = d.get("range_deg")
+        r = d.get("range_deg") if d else None
         return 0 if not r else r[1] - r[0] + 1
+
+    def at25(d):
+        w = (d.get("walks") or {}).get("25") if d else None
+        return "n/a" if not w else ("walks" if _walked(w) else f"{w['outcome']} at step {w['steps_completed']}")
     rows.append(("Significantly greater variations in inclination than the finite-time baseline",
                  "PID range >> finite-time range",
-                 f"PID {_range(pid)}; PD {_range(pd)}; finite-time {_range(ft)} (1 deg grid, 30 steps)",
-                 "`hybridgait simulate paper-fig5 --set controller.kind=K --set plant.slope_deg=S`",
-                 "reproduced" if width(pid) > width(ft) + 2 else "not reproduced"))
+                 f"true M_T x1.5: PID {_range(pid)}, PD {_range(pd)}, finite-time {_range(ft)} (at 25 deg: {at25(ft)}); "
+                 f"nominal robot: PID {_range(npid)}, PD {_range(npd)}, finite-time {_range(nft)} (at 25 deg: {at25(nft)}). "
+                 "1 deg grid, 30 steps, scanned outwards from 25 deg to the first failure on each side",
+                 "`hybridgait simulate paper-fig5 --set controller.kind=K --set plant.slope_deg=S` (paper-fig3: nominal)",
+                 "reproduced" if width(pid) > width(ft) + 2 and width(npid) > width(nft) + 2 else
+                 ("partly" if width(pid) > width(ft) + 2 else "not reproduced")))
 
     def steady(d, s):
         w = d["walks"].get(str(s))
         return None if not w or not _walked(w) else w["last_q_e_max"]
     rows.append(("The benefit of integral action (PID vs PD)", "PID more robust",
-                 f"ranges: PID {width(pid)} deg, PD {width(pd)} deg wide; steady max|q_e| at impact, true 25 deg: "
+                 f"ranges (M_T x1.5): PID {width(pid)} deg, PD {width(pd)} deg; nominal robot: PID {width(npid)} deg, "
+                 f"PD {width(npd)} deg; steady max|q_e| at impact (M_T x1.5), true 25 deg: "
                  f"PID {_f(steady(pid, 25), '{:.1e}')}, PD {_f(steady(pd, 25), '{:.1e}')}; true 20 deg: "
                  f"PID {_f(steady(pid, 20), '{:.1e}')}, PD {_f(steady(pd, 20), '{:.1e}')} rad",
                  "`hybridgait simulate paper-fig5 --set controller.kind=geometric-pd`",
-                 "reproduced" if width(pid) > width(pd) else "not reproduced (ranges)"))
+                 "reproduced" if width(pid) > width(pd) or width(npid) > width(npd) else
+                 "not reproduced: same ranges; PID's steady errors are slightly smaller"))
     og = data["grizzle"]["orbit"]
     rows.append(("Grizzle 2001 baseline on its own robot: periodic gait", "stable gait (reference)",
                  f"step {_f(og['step_time'], '{:.5f}')} s, pre-impact dq1 {_f(og['pre_impact']['dq'][0] if og['converged'] else None)} rad/s, "
@@ -155,8 +196,11 @@ def ambiguities(data):
     out = []
     out.append("**The metric of the PID (`I_e` or identity).** Eq. (v_fun) defines the configuration error by "
                "`I_e eta_e = (sin q_e1, sin q_e2)`, so `eta_e` is scaled by `I_e^{-1}` (entries 1/9 to 1/16 here) and with "
-               "`K_p = 1500, K_d = 1250` the slow mode of the output is several seconds. With the identity metric it is "
-               f"about 0.8 s. Measured from the Fig. 2 start: identity metric, a stable orbit of step {_f(oi['step_time'])} s "
+               "`K_p = 1500, K_d = 1250, K_I = 120` the output loop is slow. Linearized about `q_e = 0` "
+               "(`e'' = -K_d e' - (K_p/I) e - K_I z, z' = e/I`), its slow poles have time constants "
+               f"{_slow_time_constants(1.0)} s with the identity metric (the PD pole at ~0.9 s and the integral's), and "
+               f"{_slow_time_constants(10.125)} s and {_slow_time_constants(18.0)} s for the paper's `I_e` entries "
+               "10.1 (`l^2 D`) and 18 (`r^2 D`) at the Fig. 2 posture: longer than many steps. Measured from the Fig. 2 start: identity metric, a stable orbit of step {_f(oi['step_time'])} s "
                f"(spectral radius {_f(oi.get('spectral_radius'))}), step times {fi['walk']['step_times'][0]:.3f} -> "
                f"{fi['walk']['step_times'][-1]:.3f} s; the paper's metric: step times {tp[0]:.3f} -> {tp[-1]:.3f} s over "
                f"{len(tp)} steps, still falling, output error at impact growing to {fp['walk']['q_e_max'][-1]:.1e} rad; "
@@ -168,8 +212,9 @@ def ambiguities(data):
     out.append("**`I_s` versus `I_e` in the PID.** Eq. (PID) writes `tau~ = -I_s(k_p eta_e + k_d w_e + k_I w_I)` with an "
                "undefined `I_s`. We read `I_s = I_e` (the only inertia of the error system), which makes the closed loop "
                "`nabla w_e = -(k_p eta_e + k_d w_e + k_I w_I)` a unit-mass PID independent of the robot's inertia. "
-               "Reading `I_s = 1` instead would divide every gain by `I_e` (about 9 to 16): the same slow-down as the "
-               "paper's metric above, and like it would not reproduce Fig. 2's 20-step convergence.")
+               "Reading `I_s = 1` instead divides every gain by `I_e` (entries about 9 to 16), on top of the `I_e^{-1}` "
+               "already inside `eta_e`: a still slower output loop than the paper's metric, which already fails to "
+               "settle (above). We did not simulate this reading; the code has no switch for it.")
     out.append("**The order of `q_e`.** Section III writes `q_e = (q1 + q2, q3 - q3_ref)`; eqs. (v_fun), `alpha` and `beta` "
                "use `(q3 - q3_ref, q1 + q2)`. We follow the equations. With the identity metric the order does not change "
                "the closed loop at all (the PID is the same on each channel); with the paper's metric it only swaps "
@@ -187,7 +232,11 @@ def ambiguities(data):
                "(true `M_T` = 1.5 x nominal; the robot carries a substantial load on its torso). We also perturb each "
                "of `m, M_H, M_T, l, r` alone by x0.5 and x1.5 (" +
                ", ".join(f"{c['param']} x{c['factor']:g}: {'walks' if c['outcome'] == 'completed' else c['outcome']}" for c in rs)
-               + f") and all five at once by independent factors U(0.5, 1.5) ({sum(_walked(w) for w in rr['walks'])}/{rr['n']} walk 30 steps).")
+               + f") and all five at once by independent factors U(0.5, 1.5) ({sum(_walked(w) for w in rr['walks'])}/{rr['n']} walk 30 steps). "
+               + "The static-balance bound of the *true* robot predicts the outcome: 'lambda_max > 25 deg' agrees with "
+               + "'walks 30 steps' in {}/{} single cases and {}/{} random robots ({} of the random robots have "
+                 "lambda_max > 25 deg). A 50% lighter torso, for instance, has lambda_max = {:.1f} deg and cannot "
+                 "stand on 25 deg at all, whatever the controller.".format(*_static_agreement(rs, rr), _lambda_max_deg({"M_T": 0.5})))
     rz = f34["fig4_reset"]
     out.append("**The integral state at an impact.** Both outputs are invariant under the relabelling, so we keep `w_I` "
                f"(`integral_at_impact = \"keep\"`). Resetting it at every impact instead, Fig. 4 {rz['outcome']} "
