@@ -21,17 +21,26 @@ import numpy as np
 METRICS = ("paper", "identity")
 
 
-def paper_metric_and_connection(p, q, dq):
-    """``(I_e, Gamma)`` at ``(q, dq)`` for nominal parameters ``p = (m, M_H, M_T, l, r)``."""
-    m, M_H, M_T, l, r = p
+def paper_metric_terms(m, M_H, M_T, l, r, q, dq):
+    """The scalars ``(D, D', s)`` of the paper's metric and connection at ``(q, dq)``.
+
+    Plain floats in and out, so the compiled path (``hybridgait.sim.closed_loop_nb``) shares it.
+    """
     alpha, beta = 2.0 * (q[0] - q[2]), 2.0 * (q[0] - q[1])
     dalpha, dbeta = 2.0 * (dq[0] - dq[2]), 2.0 * (dq[0] - dq[1])
     D = 4.0 * M_H + 2.0 * M_T * (1.0 - np.cos(alpha)) + m * (3.0 - 2.0 * np.cos(beta))
     dD = 2.0 * M_T * np.sin(alpha) * dalpha + 2.0 * m * np.sin(beta) * dbeta
     s = m * l * l * np.sin(beta) * dalpha - M_T * r * r * np.sin(alpha) * dbeta
+    return D, dD, s
+
+
+def paper_metric_and_connection(p, q, dq):
+    """``(I_e, Gamma)`` at ``(q, dq)`` for nominal parameters ``p = (m, M_H, M_T, l, r)``."""
+    m, M_H, M_T, l, r = p
+    D, dD, s = paper_metric_terms(m, M_H, M_T, l, r, q, dq)
     I_e = np.array([[D * l * l, 0.0], [0.0, D * r * r]])
-    Gamma = np.array([[0.5 * dD * l * l / (D * l * l), s / (D * l * l)],
-                      [-s / (D * r * r), 0.5 * dD * r * r / (D * r * r)]])
+    Gamma = np.array([[0.5 * dD / D, s / (D * l * l)],
+                      [-s / (D * r * r), 0.5 * dD / D]])
     return I_e, Gamma
 
 

@@ -48,17 +48,25 @@ class ImpactResult:
         return None
 
 
+def floating_base_moments(model):
+    """``(W_h, w_h, M)``: ``W`` and ``w`` of the tree with the hip as the base point, total mass.
+
+    With ``A_h = A - 1 a_hip^T`` (coefficient rows relative to the hip),
+    ``W_h = A_h^T diag(m) A_h`` and ``w_h = A_h^T m``; constant, so the compiled path packs them.
+    """
+    C = model.coefficients - model.hip
+    return C.T @ (model.masses[:, None] * C), C.T @ model.masses, float(np.sum(model.masses))
+
+
 def extended_inertia(model, q):
     """``D_e``: inertia of the floating tree in ``(q, p_h)``, hip as the base point."""
     n = model.n
-    C = model.coefficients - model.hip  # coefficient rows relative to the hip
-    Wc = C.T @ (model.masses[:, None] * C)
-    wc = C.T @ model.masses
+    Wc, wc, total_mass = floating_base_moments(model)
     D = np.zeros((n + 2, n + 2))
     D[:n, :n] = kernels.mass_matrix(Wc, model.link_inertia, q)
     D[:n, n:] = (wc * np.vstack((np.cos(q), -np.sin(q)))).T
     D[n:, :n] = D[:n, n:].T
-    D[n:, n:] = np.eye(2) * np.sum(model.masses)
+    D[n:, n:] = np.eye(2) * total_mass
     return D
 
 

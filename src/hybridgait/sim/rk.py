@@ -14,6 +14,7 @@ compile; this file is the plain reference path.
 import numpy as np
 
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+H_MIN = 1e-12  # s, the smallest step before "step_size_underflow"
 
 
 def rk_step(f, tab, t, y, fy, h):
@@ -105,7 +106,7 @@ class Segment:
         return out
 
 
-def integrate(f, tab, t0, y0, t_max, rtol, atol, events=(), event_tol=1e-12, h_min=1e-12):
+def integrate(f, tab, t0, y0, t_max, rtol, atol, events=(), event_tol=1e-12, h_min=H_MIN):
     """Integrate ``y' = f(t, y)`` from ``t0`` until the first event or ``t_max``.
 
     ``events`` are ``(g, direction)`` pairs; ``direction`` +1 fires on an upward crossing,

@@ -1,0 +1,28 @@
+"""The benchmark's walker: the paper's Fig. 4 set-up (swap for ``load_scenario("paper-fig4")``).
+
+Plant: ``ThreeLinkBiped(m=1, M_H=1, M_T=3, l=0.75, r=1)`` on a 25 deg slope; controller: the
+geometric PID with the paper's gains and metric on the nominal model, torso reference 110 deg;
+switching at ``q1 = 15 deg``; the paper's initial state ``q = (11.25, -15, 112) deg``,
+``q' = (1.3, -1.4, 0) rad/s``, started as a swing state; 30 steps.
+"""
+
+import math
+
+import numpy as np
+
+from hybridgait import ThreeLinkBiped
+from hybridgait.control import GeometricPID, paper_outputs
+
+STEPS = 30
+SWITCH_ANGLE = math.radians(15.0)
+
+
+def paper_fig4(torso_multiplier=1.0, leg_multiplier=1.0):
+    """``(plant, controller, switch_angle, q0, dq0)``; multipliers scale the plant's ``M_T`` and ``m``."""
+    nominal = ThreeLinkBiped(m=1.0, M_H=1.0, M_T=3.0, l=0.75, r=1.0, slope=math.radians(25.0))
+    plant = nominal.scaled(M_T=torso_multiplier, m=leg_multiplier)
+    controller = GeometricPID(nominal, paper_outputs(math.radians(110.0)), kp=1500.0, kd=1250.0, ki=120.0,
+                              metric="paper")
+    q0 = np.radians([11.25, -15.0, 112.0])
+    dq0 = np.array([1.3, -1.4, 0.0])
+    return plant, controller, SWITCH_ANGLE, q0, dq0
