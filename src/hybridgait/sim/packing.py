@@ -52,6 +52,8 @@ def pack_plant(plant):
 
 def pack_controller(controller):
     """One float row for a ``GeometricPID`` (PID or PD) or a ``FiniteTimePFL``."""
+    if not isinstance(controller, (GeometricPID, FiniteTimePFL)):
+        raise TypeError(f"the compiled path has no kernel for {type(controller).__name__}")
     nominal = controller.nominal
     limit = math.inf if controller.torque_limit is None else float(controller.torque_limit)
     kp = kd = ki = metric = reset = alpha = epsilon = 0.0
@@ -63,11 +65,9 @@ def pack_controller(controller):
         reset = float(controller.integral_at_impact == "reset")
         if controller.metric == "paper":
             metric_parameters = (nominal.m, nominal.M_H, nominal.M_T, nominal.l, nominal.r)
-    elif isinstance(controller, FiniteTimePFL):
+    else:
         kind = KIND_FINITE_TIME
         alpha, epsilon = controller.alpha, controller.epsilon
-    else:
-        raise TypeError(f"the compiled path has no kernel for {type(controller).__name__}")
     H = np.asarray(controller.outputs.H, float)
     header = [kind, controller.n_states, limit, float(controller.saturate), kp, kd, ki, metric, reset,
               H.shape[0], H.shape[1], *metric_parameters, alpha, epsilon]
