@@ -14,7 +14,10 @@ from hybridgait.sim import closed_loop
 
 def scipy_walk(plant, controller, switch_angle, x0, steps, method, rtol, atol,
                max_step_time=5.0, fall_hip_height=0.5):
-    """``(step_times, pre_impact_states, n_rhs_evaluations)``; stops early if the walker falls."""
+    """``(step_times, pre_impact_states, work)``; stops early if the walker falls.
+
+    ``work`` sums ``solve_ivp``'s counters ``nfev``, ``njev`` and ``nlu`` over the steps.
+    """
     n = plant.n
     f = closed_loop(plant, controller)
 
@@ -28,11 +31,12 @@ def scipy_walk(plant, controller, switch_angle, x0, steps, method, rtol, atol,
     switching.terminal, switching.direction = True, 1
     ground_clearance.terminal, ground_clearance.direction = True, -1
     x = np.asarray(x0, float)
-    times, states, nfev = [], [], 0
+    times, states, work = [], [], dict(nfev=0, njev=0, nlu=0)
     for _ in range(steps):
         sol = solve_ivp(f, (0.0, max_step_time), x, method=method, rtol=rtol, atol=atol,
                         events=(switching, ground_clearance))
-        nfev += sol.nfev
+        for key in work:
+            work[key] += getattr(sol, key)
         if sol.status != 1 or len(sol.t_events[0]) == 0:
             break
         x_minus = sol.y_events[0][0]
@@ -40,4 +44,4 @@ def scipy_walk(plant, controller, switch_angle, x0, steps, method, rtol, atol,
         times.append(sol.t_events[0][0])
         states.append(x_minus)
         x = np.concatenate((imp.q, imp.dq, controller.states_after_impact(x_minus[2 * n:])))
-    return np.array(times), np.array(states), nfev
+    return np.array(times), np.array(states), work

@@ -1,0 +1,195 @@
+"""hybridgait benchmarks: one command, one table of ratios, everything measured in this run.
+
+    python benchmarks/run.py            # about 5 minutes on 2 cores
+    python benchmarks/run.py --quick    # smaller SciPy and diffrax subsets
+
+1. One walker, 30 steps of the paper's Fig. 4 set-up (``scenario.paper_fig4``): the compiled
+   walk against SciPy ``solve_ivp`` (RK45, DOP853, LSODA) driving the same model, each at the
+   loosest tolerance (of 1e-5, 1e-6, ...) that brings its error against a tight reference
+   below the target (``accuracy.py``); the table gives the tolerance and error reached.
+2. 2,000 walkers, initial states perturbed (angles +-0.5 deg, rates +-2 %), 30 steps each:
+   walkers per second of ``walk_batch`` against a loop of the best SciPy method and against
+   diffrax (JAX, Dopri5, vmap over walkers), the last two estimated on subsets.
+3. Time to the first result in a fresh process, numba's cache empty and filled.
+
+Wall-clock times from ``time.perf_counter``; the best of several runs where a run is short.
+"""
+
+import argparse
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from accuracy import loosest_meeting, timed, walk_error  # noqa: E402
+from scenario import STEPS, paper_fig4  # noqa: E402
+from scipy_walk import scipy_walk  # noqa: E402
+
+from hybridgait import SimulationOptions  # noqa: E402
+from hybridgait.sim import walk_batch, walk_compiled  # noqa: E402
+
+TARGETS = (1e-6, 1e-8)
+SCIPY_METHODS = ("RK45", "DOP853", "LSODA")
+BATCH = 2000
+
+FIRST_RESULT = """
+import time; t0 = time.perf_counter()
+import sys; sys.path.insert(0, {here!r})
+from scenario import paper_fig4, STEPS
+from hybridgait.sim import walk_compiled
+r = walk_compiled(*paper_fig4(), STEPS)
+assert r.outcome == "completed"
+print(time.perf_counter() - t0)
+"""
+
+
+def machine():
+    cpu = platform.processor() or "?"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    import numba
+    import scipy
+    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python "
+            f"{platform.python_version()}, numba {numba.__version__}, SciPy {scipy.__version__}")
+
+
+def options(rtol):
+    return SimulationOptions(rtol=rtol, atol=rtol / 10)
+
+
+def pre_states(result):
+    return [np.concatenate((s.pre_q, s.pre_dq, s.pre_z)) for s in result.steps]
+
+
+def compiled_run(walker):
+    def run(rtol):
+        r = walk_compiled(*walker, STEPS, options=options(rtol))
+        return r.step_times(), pre_states(r)
+    return run
+
+
+def scipy_run(walker, method):
+    plant, controller, switch, q0, dq0 = walker
+    x0 = np.concatenate((q0, dq0, controller.initial_states()))
+
+    def run(rtol):
+        times, states, _ = scipy_walk(plant, controller, switch, x0, STEPS, method, rtol, rtol / 10)
+        return times, states
+    return run
+
+
+def perturbed_walkers(count, seed=1):
+    """The Fig. 4 walker first, then ``count - 1`` with perturbed initial states."""
+    plant, controller, switch, q0, dq0 = paper_fig4()
+    rng = np.random.default_rng(seed)
+    walkers = [(plant, controller, q0, dq0)]
+    for _ in range(count - 1):
+        walkers.append((plant, controller, q0 + np.radians(rng.uniform(-0.5, 0.5, 3)),
+                        dq0 * (1 + rng.uniform(-0.02, 0.02, 3))))
+    return walkers, switch
+
+
+def fresh_process(cache_dir):
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    t = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", FIRST_RESULT.format(here=str(HERE))], env=env, check=True,
+                         capture_output=True, text=True)
+    return time.perf_counter() - t, float(out.stdout.split()[-1])
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="smaller SciPy and diffrax subsets")
+    args = parser.parse_args()
+    scipy_subset, diffrax_subset = (4, 16) if args.quick else (10, 64)
+    rows = []
+    walker = paper_fig4()
+    print(f"machine: {machine()}", flush=True)
+
+    # 0. reference and warm-up (compiles or loads the cache)
+    tight = walk_compiled(*walker, STEPS, options=SimulationOptions(rtol=1e-13, atol=1e-14))
+    reference = (tight.step_times(), np.array(pre_states(tight)))
+    check = walk_compiled(*walker, STEPS, options=SimulationOptions(rtol=1e-12, atol=1e-13))
+    print(f"reference: compiled Dopri5 at rtol 1e-13; it moves by "
+          f"{walk_error(check.step_times(), pre_states(check), reference):.1e} at rtol 1e-12", flush=True)
+
+    # 1. one walker
+    ours = loosest_meeting(compiled_run(walker), reference, TARGETS, repeats=5)
+    best_scipy = {}
+    for method in SCIPY_METHODS:
+        theirs = loosest_meeting(scipy_run(walker, method), reference, TARGETS)
+        for target in TARGETS:
+            (r0, e0, s0), (r1, e1, s1) = ours[target], theirs[target]
+            rows.append((f"1. one walker, 30 steps, error <= {target:.0e}",
+                         f"{s0 * 1e3:.1f} ms (rtol {r0:.0e}, err {e0:.1e})",
+                         f"SciPy {method}: {s1:.2f} s (rtol {r1:.0e}, err {e1:.1e})", s1 / s0))
+            if target not in best_scipy or s1 < best_scipy[target][1]:
+                best_scipy[target] = (method, s1, r1)
+        print(f"  SciPy {method} done", flush=True)
+
+    # 2. batch, at the looser target
+    target = TARGETS[0]
+    rtol = ours[target][0]
+    walkers, switch = perturbed_walkers(BATCH)
+    walk_batch(walkers[:4], switch, STEPS, options=options(rtol))   # warm-up
+    seconds, batch = timed(lambda: walk_batch(walkers, switch, STEPS, options=options(rtol)), 2)
+    one_core, _ = timed(lambda: walk_batch(walkers[:200], switch, STEPS, options=options(rtol), workers=1), 1)
+    walked = int(np.sum(batch.steps_completed == STEPS))
+    ours_rate = BATCH / seconds
+    rows.append((f"2. {BATCH} walkers x 30 steps, error <= {target:.0e}: walkers/s",
+                 f"{ours_rate:.0f}/s ({walked} walked 30 steps; 1 thread: {200 / one_core:.0f}/s)", "", None))
+    method, _, scipy_rtol = best_scipy[target]
+    scipy_seconds, _ = timed(lambda: [scipy_walk(p, c, switch, np.concatenate((q, dq, c.initial_states())), STEPS,
+                                                 method, scipy_rtol, scipy_rtol / 10)
+                                      for p, c, q, dq in walkers[:scipy_subset]], 1)
+    scipy_rate = scipy_subset / scipy_seconds
+    rows.append(("   vs a SciPy loop", f"{ours_rate:.0f}/s",
+                 f"SciPy {method} loop (rtol {scipy_rtol:.0e}), {scipy_subset} walkers: {scipy_rate:.2f}/s",
+                 ours_rate / scipy_rate))
+    print("  SciPy loop done", flush=True)
+    try:
+        from diffrax_walk import diffrax_walk_batch, make_walk
+        step = make_walk(walker[0], walker[1], switch, rtol, rtol / 10)
+        x0 = np.array([np.concatenate((q, dq, c.initial_states())) for _, c, q, dq in walkers[:diffrax_subset]])
+        diffrax_walk_batch(step, x0, STEPS)   # compiles for this batch shape
+        dx_seconds, (times, states) = timed(lambda: diffrax_walk_batch(step, x0, STEPS), 1)
+        dx_err = walk_error(times[0], states[0], reference)
+        dx_rate = diffrax_subset / dx_seconds
+        rows.append(("   vs diffrax (JAX CPU, Dopri5, vmap)", f"{ours_rate:.0f}/s",
+                     f"diffrax, rtol {rtol:.0e} (err {dx_err:.1e}), {diffrax_subset} walkers: {dx_rate:.1f}/s",
+                     ours_rate / dx_rate))
+    except ImportError as exc:
+        rows.append(("   vs diffrax", "", f"not installed ({exc.name}): pip install -r benchmarks/requirements.txt",
+                     None))
+    print("  diffrax done", flush=True)
+
+    # 3. fresh processes
+    with tempfile.TemporaryDirectory() as cache:
+        cold, cold_inside = fresh_process(cache)
+        warm, warm_inside = fresh_process(cache)
+    rows.append(("3. first result in a fresh process, cache empty", f"{cold:.1f} s", "", None))
+    rows.append(("   first result in a fresh process, cache filled", f"{warm:.2f} s",
+                 f"({warm_inside:.2f} s of it after the interpreter started)", None))
+
+    print()
+    print("| measurement | hybridgait | baseline | ratio |")
+    print("|---|---|---|---|")
+    for what, mine, base, ratio in rows:
+        print(f"| {what} | {mine} | {base} | {'' if ratio is None else f'{ratio:.0f}x'} |")
+
+
+if __name__ == "__main__":
+    main()
