@@ -21,23 +21,25 @@ import numpy as np
 METRICS = ("paper", "identity")
 
 
-def paper_metric_terms(m, M_H, M_T, l, r, q, dq):
-    """The scalars ``(D, D', s)`` of the paper's metric and connection at ``(q, dq)``.
+def paper_metric_terms(m, M_H, M_T, l, r, cos_alpha, sin_alpha, cos_beta, sin_beta, dalpha, dbeta):
+    """The scalars ``(D, D', s)`` of the paper's metric and connection.
 
-    Plain floats in and out, so the compiled path (``hybridgait.sim.closed_loop_nb``) shares it.
+    Plain floats in and out (the trigonometric values of ``alpha``, ``beta`` given), so the
+    compiled path (``hybridgait.sim.closed_loop_nb``) shares it.
     """
-    alpha, beta = 2.0 * (q[0] - q[2]), 2.0 * (q[0] - q[1])
-    dalpha, dbeta = 2.0 * (dq[0] - dq[2]), 2.0 * (dq[0] - dq[1])
-    D = 4.0 * M_H + 2.0 * M_T * (1.0 - np.cos(alpha)) + m * (3.0 - 2.0 * np.cos(beta))
-    dD = 2.0 * M_T * np.sin(alpha) * dalpha + 2.0 * m * np.sin(beta) * dbeta
-    s = m * l * l * np.sin(beta) * dalpha - M_T * r * r * np.sin(alpha) * dbeta
+    D = 4.0 * M_H + 2.0 * M_T * (1.0 - cos_alpha) + m * (3.0 - 2.0 * cos_beta)
+    dD = 2.0 * M_T * sin_alpha * dalpha + 2.0 * m * sin_beta * dbeta
+    s = m * l * l * sin_beta * dalpha - M_T * r * r * sin_alpha * dbeta
     return D, dD, s
 
 
 def paper_metric_and_connection(p, q, dq):
     """``(I_e, Gamma)`` at ``(q, dq)`` for nominal parameters ``p = (m, M_H, M_T, l, r)``."""
     m, M_H, M_T, l, r = p
-    D, dD, s = paper_metric_terms(m, M_H, M_T, l, r, q, dq)
+    alpha, beta = 2.0 * (q[0] - q[2]), 2.0 * (q[0] - q[1])
+    dalpha, dbeta = 2.0 * (dq[0] - dq[2]), 2.0 * (dq[0] - dq[1])
+    D, dD, s = paper_metric_terms(m, M_H, M_T, l, r, np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta),
+                                  dalpha, dbeta)
     I_e = np.array([[D * l * l, 0.0], [0.0, D * r * r]])
     Gamma = np.array([[0.5 * dD / D, s / (D * l * l)],
                       [-s / (D * r * r), 0.5 * dD / D]])

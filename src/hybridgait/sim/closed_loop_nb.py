@@ -13,8 +13,11 @@ arrays allocated once per walk. The mathematics is that of the plain path, term 
   (``control.finite_time.bhat_bernstein``, shared as is);
 * the integral state ``w_I' = eta_e - Gamma w_I``.
 
-The differences ``q_i - q_j`` enter the plant and the nominal model alike, so their sines
-and cosines are computed once per evaluation.
+Only ``sin q_i``, ``cos q_i`` (and ``sin q_e``) are evaluated: the differences
+``sin(q_i - q_j) = s_i c_j - c_i s_j``, ``cos(q_i - q_j) = c_i c_j + s_i s_j``, shared by the plant
+and the nominal model, the gravity terms ``sin(q_i - lambda) = s_i cos(lambda) - c_i sin(lambda)``
+and the metric's double angles ``alpha = 2(q1 - q3)``, ``beta = 2(q1 - q2)`` follow by products
+(trigonometric calls were a fifth of the time).
 """
 
 from collections import namedtuple
@@ -31,26 +34,28 @@ from .packing import KIND_GEOMETRIC, METRIC_PAPER
 bhat_bernstein_nb = njit(cache=True)(bhat_bernstein)
 paper_metric_terms_nb = njit(cache=True)(paper_metric_terms)
 
-Work = namedtuple("Work", "cd sd cq M piv drift XB A_out piv_out e de eta Gamma eddot u")
+Work = namedtuple("Work", "cd sd sq cq M piv drift XB A_out piv_out e de eta Gamma eddot u")
 
 
 @njit(cache=True)
 def new_work(P, C):
     n, m, p = P.n, P.m, C.H.shape[0]
-    return Work(np.empty((n, n)), np.empty((n, n)), np.empty(n), np.empty((n, n)), np.empty(n, np.int64),
+    return Work(np.empty((n, n)), np.empty((n, n)), np.empty(n), np.empty(n), np.empty((n, n)), np.empty(n, np.int64),
                 np.empty(n), np.empty((m, n)), np.empty((p, m)), np.empty(p, np.int64), np.empty(p),
                 np.empty(p), np.empty(p), np.zeros((p, p)), np.empty(p), np.empty(m))
 
 
 @njit(cache=True, _nrt=False)
-def angle_differences(q, cd, sd):
-    """``cd_ij = cos(q_i - q_j)``, ``sd_ij = sin(q_i - q_j)``."""
+def angle_differences(q, sq, cq, cd, sd):
+    """``sq, cq = sin q, cos q``; ``cd_ij = cos(q_i - q_j)``, ``sd_ij = sin(q_i - q_j)``."""
     n = q.size
+    for i in range(n):
+        sq[i], cq[i] = sin(q[i]), cos(q[i])
     for i in range(n):
         cd[i, i], sd[i, i] = 1.0, 0.0
         for j in range(i + 1, n):
-            d = q[i] - q[j]
-            c, s = cos(d), sin(d)
+            c = cq[i] * cq[j] + sq[i] * sq[j]
+            s = sq[i] * cq[j] - cq[i] * sq[j]
             cd[i, j], cd[j, i], sd[i, j], sd[j, i] = c, c, s, -s
 
 
@@ -66,19 +71,21 @@ def factor_mass_matrix(P, ws):
 
 
 @njit(cache=True, _nrt=False)
-def drift_into(P, q, dq, sd, out):
-    """``G(q) - C(q, q') q'``."""
+def drift_into(P, ws, dq, out):
+    """``G(q) - C(q, q') q'`` from the trigonometric values in ``ws``."""
     n = P.n
+    W, sd, sq, cq = P.W, ws.sd, ws.sq, ws.cq
+    gc, gs = P.g * P.cos_slope, P.g * P.sin_slope
     for i in range(n):
         c = 0.0
         for j in range(n):
-            c += P.W[i, j] * sd[i, j] * dq[j] * dq[j]
-        out[i] = P.g * P.w[i] * sin(q[i] - P.slope) - c
+            c += W[i, j] * sd[i, j] * dq[j] * dq[j]
+        out[i] = P.w[i] * (gc * sq[i] - gs * cq[i]) - c
 
 
 @njit(cache=True, _nrt=False)
 def desired_output_acceleration(C, q, dq, z, ws):
-    """``ws.eddot`` = ``q_e''_des``; also leaves ``q_e``, ``q_e'``, ``eta_e`` and ``Gamma`` in ``ws``."""
+    """``ws.eddot = q_e''_des`` (after ``angle_differences``); leaves ``q_e``, ``q_e'``, ``eta_e``, ``Gamma`` in ``ws``."""
     p, n = C.H.shape
     e, de, eta, G = ws.e, ws.de, ws.eta, ws.Gamma
     for i in range(p):
@@ -95,7 +102,10 @@ def desired_output_acceleration(C, q, dq, z, ws):
     if C.metric == METRIC_PAPER:
         mp = C.metric_parameters
         l, r = mp[3], mp[4]
-        D, dD, s = paper_metric_terms_nb(mp[0], mp[1], mp[2], l, r, q, dq)
+        ca, sa = ws.cd[0, 2], ws.sd[0, 2]
+        cb, sb = ws.cd[0, 1], ws.sd[0, 1]
+        D, dD, s = paper_metric_terms_nb(mp[0], mp[1], mp[2], l, r, ca * ca - sa * sa, 2.0 * sa * ca,
+                                         cb * cb - sb * sb, 2.0 * sb * cb, 2.0 * (dq[0] - dq[2]), 2.0 * (dq[0] - dq[1]))
         eta[0], eta[1] = sin(e[0]) / (D * l * l), sin(e[1]) / (D * r * r)
         G[0, 0], G[0, 1] = 0.5 * dD / D, s / (D * l * l)
         G[1, 0], G[1, 1] = -s / (D * r * r), 0.5 * dD / D
@@ -118,10 +128,10 @@ def torque_into(C, q, dq, z, ws, u):
     N = C.nominal
     n, m = N.n, N.m
     p = C.H.shape[0]
-    angle_differences(q, ws.cd, ws.sd)
+    angle_differences(q, ws.sq, ws.cq, ws.cd, ws.sd)
     desired_output_acceleration(C, q, dq, z, ws)
     factor_mass_matrix(N, ws)
-    drift_into(N, q, dq, ws.sd, ws.drift)
+    drift_into(N, ws, dq, ws.drift)
     lu_solve(ws.M, ws.piv, ws.drift)
     for k in range(m):
         for j in range(n):
@@ -153,7 +163,7 @@ def closed_loop_rhs(P, C, x, out, ws):
     torque_into(C, q, dq, z, ws, u)
     acc = out[n:2 * n]
     factor_mass_matrix(P, ws)
-    drift_into(P, q, dq, ws.sd, acc)
+    drift_into(P, ws, dq, acc)
     for i in range(n):
         bu = 0.0
         for k in range(m):

@@ -34,7 +34,7 @@ CONTROLLER_HEADER = 18
 KIND_GEOMETRIC, KIND_FINITE_TIME = 0.0, 1.0
 METRIC_IDENTITY, METRIC_PAPER = 0.0, 1.0
 
-Plant = namedtuple("Plant", "n m g slope total_mass W w J A hip foot B R W_h w_h")
+Plant = namedtuple("Plant", "n m g slope total_mass W w J A hip foot B R W_h w_h cos_slope sin_slope")
 Controller = namedtuple("Controller", "kind n_states torque_limit saturate kp kd ki metric reset_integral "
                                       "metric_parameters alpha epsilon H ref nominal")
 Options = namedtuple("Options", "rtol atol event_tol max_step_time fall_hip_height positive_normal_impulse "
@@ -90,7 +90,7 @@ def _take(p, o, size):
 
 @njit(cache=True)
 def plant_views(p):
-    """The ``Plant`` named tuple of views into a packed plant row."""
+    """The ``Plant`` named tuple of views into a packed plant row (plus ``cos``, ``sin`` of the slope)."""
     n, K, m = int(p[0]), int(p[1]), int(p[2])
     o = PLANT_HEADER
     W, o = _take(p, o, n * n)
@@ -104,7 +104,7 @@ def plant_views(p):
     W_h, o = _take(p, o, n * n)
     w_h, o = _take(p, o, n)
     return Plant(n, m, p[3], p[4], p[5], W.reshape((n, n)), w, J, A.reshape((K, n)), hip, foot,
-                 B.reshape((n, m)), R.reshape((n, n)), W_h.reshape((n, n)), w_h)
+                 B.reshape((n, m)), R.reshape((n, n)), W_h.reshape((n, n)), w_h, math.cos(p[4]), math.sin(p[4]))
 
 
 @njit(cache=True)
