@@ -1,0 +1,134 @@
+"""A compiled Rosenbrock method, Rodas4, on the same closed loop: the stiff candidate measured
+against the compiled Dopri5 in ``stiff.py``.
+
+Rodas4 (Hairer & Wanner, *Solving ODEs II*, IV.7, and their code ``rodas.f``): six stages,
+order 4 with an embedded order-3 solution, stiffly accurate and L-stable. For the autonomous
+``y' = f(y)`` with ``W = I / (h gamma) - J``::
+
+    W k_i = f(y + sum_j a_ij k_j) + sum_j (C_ij / h) k_j,   i = 1..6,
+    y_1 = y + sum_j a_5j k_j + k_5 + k_6,                    error estimate k_6,
+
+``J`` by forward differences at every step (``n_x`` extra evaluations), ``W`` factored by
+``linalg_nb.lu_factor``. Step control: ``h *= min(6, max(0.2, 0.9 err^(-1/4)))``.
+Coefficients as published (``rodas.f``, ``METH = 1``).
+
+Integration over a fixed interval only (the comparison in ``stiff.py`` integrates each swing
+phase over its reference duration), so neither dense output nor events are needed here.
+"""
+
+from math import sqrt
+
+import numpy as np
+from numba import njit
+
+from hybridgait.sim.closed_loop_nb import closed_loop_rhs
+from hybridgait.sim.linalg_nb import lu_factor, lu_solve
+from hybridgait.sim.rk import MAX_FACTOR, MIN_FACTOR, SAFETY
+from hybridgait.sim.rk_nb import initial_step, rk_step, rms_scaled
+
+GAMMA = 0.25
+A = np.array([
+    [0.0, 0.0, 0.0, 0.0],
+    [1.544, 0.0, 0.0, 0.0],
+    [0.9466785280815826, 0.2557011698983284, 0.0, 0.0],
+    [3.314825187068521, 2.896124015972201, 0.9986419139977817, 0.0],
+    [1.221224509226641, 6.019134481288629, 12.53708332932087, -0.687886036105895],
+])
+C = np.array([
+    [0.0, 0.0, 0.0, 0.0, 0.0],
+    [-5.6688, 0.0, 0.0, 0.0, 0.0],
+    [-2.430093356833875, -0.2063599157091915, 0.0, 0.0, 0.0],
+    [-0.1073529058151375, -9.594562251023355, -20.47028614809616, 0.0, 0.0],
+    [7.496443313967647, -10.24680431464352, -33.99990352819905, 11.7089089320616, 0.0],
+    [8.083246795921522, -7.981132988064893, -31.52159432874371, 16.31930543123136, -6.058818238834054],
+])
+
+
+@njit(cache=True)
+def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc):
+    """Integrate the closed loop from ``y0`` over ``[0, T]``; returns ``(y(T), f evaluations)``."""
+    nx = y0.size
+    y, f0, ytmp, fy = y0.copy(), np.empty(nx), np.empty(nx), np.empty(nx)
+    J, Wm = np.empty((nx, nx)), np.empty((nx, nx))
+    piv = np.empty(nx, np.int64)
+    K = np.empty((6, nx))
+    t, evals = 0.0, 0
+    closed_loop_rhs(P, C_, y, f0, ws)
+    evals += 1
+    h = initial_step(P, C_, y, f0, 3, rtol, atol, ytmp, fy, ws)
+    evals += 1
+    while t < T:
+        if t + h > T:
+            h = T - t
+        for j in range(nx):                       # forward-difference Jacobian at y
+            delta = sqrt(2.2e-16) * max(abs(y[j]), 1e-5)
+            ytmp[:] = y
+            ytmp[j] += delta
+            closed_loop_rhs(P, C_, ytmp, fy, ws)
+            for i in range(nx):
+                J[i, j] = (fy[i] - f0[i]) / delta
+        evals += nx
+        while True:
+            for i in range(nx):
+                for j in range(nx):
+                    Wm[i, j] = -J[i, j]
+                Wm[i, i] += 1.0 / (h * GAMMA)
+            lu_factor(Wm, piv)
+            for s in range(6):
+                if s == 0:
+                    fy[:] = f0
+                else:
+                    row = min(s, 4)                 # the last stage starts from the embedded solution
+                    for j in range(nx):
+                        a = K[4, j] if s == 5 else 0.0
+                        for l in range(row):
+                            a += A[row, l] * K[l, j]
+                        ytmp[j] = y[j] + a
+                    closed_loop_rhs(P, C_, ytmp, fy, ws)
+                    evals += 1
+                for j in range(nx):
+                    c = 0.0
+                    for l in range(s):
+                        c += Cc[s, l] * K[l, j]
+                    K[s, j] = fy[j] + c / h
+                lu_solve(Wm, piv, K[s])
+            for j in range(nx):                     # y1 = (y + sum a_5j k_j + k_5) + k_6
+                ytmp[j] = ytmp[j] + K[5, j]
+            err = rms_scaled(K[5], y, ytmp, rtol, atol)
+            if err <= 1.0 and np.all(np.isfinite(ytmp)):
+                break
+            h *= max(MIN_FACTOR, SAFETY * err ** -0.25) if np.isfinite(err) else MIN_FACTOR
+        t += h
+        y[:] = ytmp
+        closed_loop_rhs(P, C_, y, f0, ws)
+        evals += 1
+        h *= min(6.0, max(MIN_FACTOR, SAFETY * err ** -0.25)) if err > 0 else 6.0
+    return y, evals
+
+
+@njit(cache=True)
+def dopri5_interval(P, C_, ws, y0, T, rtol, atol, tab_C, tab_A, tab_B, tab_E, error_order):
+    """The compiled path's Dopri5 stepping over ``[0, T]``; returns ``(y(T), f evaluations)``."""
+    nx, s = y0.size, tab_B.size
+    K = np.empty((s + 1, nx))
+    y, y_new, err, ytmp = y0.copy(), np.empty(nx), np.empty(nx), np.empty(nx)
+    closed_loop_rhs(P, C_, y, K[0], ws)
+    fy = K[0].copy()
+    h = initial_step(P, C_, y, fy, error_order, rtol, atol, ytmp, y_new, ws)
+    t, evals = 0.0, 2
+    exponent = -1.0 / (error_order + 1)
+    while t < T:
+        if t + h > T:
+            h = T - t
+        K[0] = fy
+        rk_step(P, C_, tab_C, tab_A, tab_B, tab_E, y, h, K, y_new, err, ytmp, ws)
+        evals += s
+        en = rms_scaled(err, y, y_new, rtol, atol)
+        if en > 1.0:
+            h *= max(MIN_FACTOR, SAFETY * en ** exponent)
+            continue
+        t += h
+        y[:] = y_new
+        fy[:] = K[s]
+        h *= min(MAX_FACTOR, SAFETY * en ** exponent) if en > 0 else MAX_FACTOR
+    return y, evals
