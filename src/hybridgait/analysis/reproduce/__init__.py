@@ -19,13 +19,14 @@ from .walks import walk_summary
 @dataclass
 class Context:
     jobs: int = 2
-    monte_carlo: int = 40
+    monte_carlo: int = 400
     seed: int = 20260
     fig2_steps: int = 20
+    long_steps: int = 300
     orbit_warmup: int = 20
     steps: int = 30
     newton_iter: int = 8
-    slope_min: int = -15
+    slope_min: int = -30
     slope_max: int = 50
     progress: callable = field(default=lambda msg: None)
     _pool: object = None
@@ -85,7 +86,9 @@ def reproduce(out, progress=None, jobs=None, **sizes):
 
     ctx.progress("figures")
     figures = write_figures(data, out)
-    sizes_used = {"monte_carlo": ctx.monte_carlo, "seed": ctx.seed, "slope grid": f"{ctx.slope_min}..{ctx.slope_max} deg, 1 deg"}
+    from ..return_map import default_walker
+
+    sizes_used = {"walker": default_walker().__name__, "monte_carlo": ctx.monte_carlo, "seed": ctx.seed, "slope grid": f"{ctx.slope_min}..{ctx.slope_max} deg, 1 deg"}
     report = out / "REPRODUCTION.md"
     report.write_text(report_markdown(data, figures, sizes_used))
     return report

@@ -41,6 +41,8 @@ def part_fig2(ctx, metric):
     ctx.progress(f"fig2 ({metric} metric): walking {ctx.fig2_steps} steps")
     walk, = ctx.map([{"scenario": "paper-fig2", "overrides": overrides, "steps": ctx.fig2_steps,
                       "sample_dt": 0.005}])
+    ctx.progress(f"fig2 ({metric} metric): walking {ctx.long_steps} steps")
+    long, = ctx.map([{"scenario": "paper-fig2", "overrides": overrides, "steps": ctx.long_steps}])
     ctx.progress(f"fig2 ({metric} metric): orbit")
     orbit = _orbit_dict(sc, ctx.orbit_warmup, ctx.newton_iter)
     setup = sc.build()
@@ -49,7 +51,7 @@ def part_fig2(ctx, metric):
         h = HybridZeroDynamics(setup.plant, setup.switch_angle, setup.controller.outputs.ref[0], projection)
         fp = h.fixed_point()
         hzd[projection] = None if fp is None else {**fp.to_dict(), "delta": fp.delta, "v_zero": fp.v_zero}
-    return {"metric": metric, "walk": walk, "orbit": orbit, "hzd": hzd}
+    return {"metric": metric, "walk": walk, "long_walk": _brief(long), "orbit": orbit, "hzd": hzd}
 
 
 def part_grizzle(ctx):

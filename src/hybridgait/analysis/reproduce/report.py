@@ -69,6 +69,17 @@ def _slow_time_constants(inertia, kp=1500.0, kd=1250.0, ki=120.0):
     return ", ".join(f"{t:.1f}" for t in sorted({round(float(-1.0 / p.real), 1) for p in poles}))
 
 
+def _long_line(fi, fp):
+    li, lp = fi.get("long_walk"), fp.get("long_walk")
+    if not li or not lp:
+        return ""
+    text = (f" Walking on for {len(li['step_times'])} steps: with the identity metric the walk {li['outcome']}, its last step "
+            f"{li['step_times'][-1]:.6f} s against the orbit's {_f(fi['orbit']['step_time'], '{:.6f}')} s; with the "
+            f"paper's metric it {lp['outcome']} after {lp['steps_completed']} steps, step times falling to "
+            f"{min(lp['step_times']):.4f} s (a runaway, not a gait).")
+    return text
+
+
 def _walk_line(w):
     if not w["step_times"]:
         return w["outcome"]
@@ -206,6 +217,7 @@ def ambiguities(data):
                f"{len(tp)} steps, still falling, output error at impact growing to {fp['walk']['q_e_max'][-1]:.1e} rad; "
                + ("Newton's method finds no period-one orbit near it (" + op["message"] + ")." if not op["converged"] else
                   f"its orbit has step {_f(op['step_time'])} s and multipliers {_mu(op)}.")
+               + _long_line(fi, fp)
                + " The identity metric reproduces Fig. 2 and the paper's metric does not, so the paper-fig scenarios use "
                "`controller.metric = \"identity\"` (the library default stays `\"paper\"`). Fig. 4 with the paper's metric: "
                + _walk_line(f34["fig4_paper"]) + "; with the identity metric: " + _walk_line(w4) + ".")
