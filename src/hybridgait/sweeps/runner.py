@@ -1,0 +1,200 @@
+"""Running a sweep: what is missing, in chunks, on local processes or a Dask cluster.
+
+The runner is the only writer of the table. It asks the store which sample indices are
+done, cuts the missing ones into chunks (in index order), hands each chunk to
+``evaluate.evaluate_chunk`` wherever it runs, and commits each finished chunk in one
+transaction. Killing it at any point loses only chunks in flight; running the same
+command again computes exactly those. The library never prints: progress goes to the
+``progress`` callback as a ``Progress`` record after every chunk.
+"""
+
+import json
+import math
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from .evaluate import evaluate_chunk, walker
+from .spec import OFFSET_KEYS, VECTOR_OFFSET_KEYS, SweepSpec, load_sweep
+from .store import SweepStore
+
+MAX_CHUNK = 128
+CHUNKS_PER_WORKER = 24
+
+
+@dataclass(frozen=True)
+class Progress:
+    done: int          # rows in the table
+    total: int         # samples in the sweep
+    computed: int      # rows computed by this run so far
+    initial: int       # rows that were already there when this run started
+    elapsed: float     # s since this run started computing
+
+    @property
+    def rate(self):
+        return self.computed / self.elapsed if self.elapsed > 0 else 0.0
+
+    @property
+    def remaining_s(self):
+        return (self.total - self.done) / self.rate if self.rate > 0 else math.inf
+
+
+@dataclass(frozen=True)
+class SweepRun:
+    name: str
+    table: Path
+    total: int
+    computed: int          # rows this run added
+    done: int              # rows in the table now
+    wall_s: float
+    path: str              # "compiled" or "plain"
+    executor: str
+    workers: int
+    chunk_size: int
+
+    @property
+    def complete(self):
+        return self.done == self.total
+
+
+def default_chunk_size(n_missing, workers):
+    """Enough chunks to balance the workers and to report progress often, few enough that the
+    per-chunk overhead (pickling, a transaction) stays small against the walks."""
+    return max(1, min(MAX_CHUNK, math.ceil(n_missing / (max(1, workers) * CHUNKS_PER_WORKER))))
+
+
+def settle_gait(spec, walk):
+    """The pre-impact state after ``basin.settle_steps`` steps of the base scenario: the centre
+    of a basin sweep (a point on, or very near, the gait's periodic orbit)."""
+    from .evaluate import apply_overrides
+
+    fixed = {k: v for k, v in spec.fixed.items()}
+    scenario = apply_overrides(spec.scenario, fixed)
+    steps = int(spec.basin.get("settle_steps", 40))
+    setup = scenario.build(steps)
+    import dataclasses
+
+    result = walk(setup.plant, setup.controller, setup.switch_angle, setup.q0, setup.dq0, steps,
+                  phase=setup.phase, options=dataclasses.replace(setup.options, sample_dt=None))
+    if result.outcome != "completed":
+        raise RuntimeError(f"basin centre: the base scenario does not walk {steps} steps ({result.outcome})")
+    last = result.steps[-1]
+    return {"q_deg": [float(v) for v in np.rad2deg(last.pre_q)], "dq": [float(v) for v in last.pre_dq],
+            "step_time": float(last.step_time)}
+
+
+def base_data(spec, center):
+    """The base scenario's data with the fixed (non-offset) overrides and the basin centre."""
+    plain = {k: v for k, v in spec.fixed.items() if k not in OFFSET_KEYS and k not in VECTOR_OFFSET_KEYS}
+    scenario = spec.scenario.with_overrides(plain) if plain else spec.scenario
+    if center is not None:
+        scenario = scenario.with_overrides({"initial.phase": "pre-impact", "initial.q_deg": center["q_deg"],
+                                            "initial.dq": center["dq"]})
+    return scenario.data
+
+
+def make_tasks(spec, base, samples, chunk_size, path):
+    offsets = {k: v for k, v in spec.fixed.items() if k in OFFSET_KEYS or k in VECTOR_OFFSET_KEYS}
+    tasks = []
+    for start in range(0, len(samples), chunk_size):
+        part = samples[start:start + chunk_size]
+        tasks.append({"base": base, "source": spec.scenario.source, "steps": spec.steps,
+                      "tolerance": spec.tolerance, "window": spec.window, "path": path,
+                      "samples": [(i, {**offsets, **values}) for i, values in part]})
+    return tasks
+
+
+def _local(tasks, workers):
+    if workers == 1:
+        for task in tasks:
+            yield evaluate_chunk(task)
+        return
+    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+        futures = [pool.submit(evaluate_chunk, t) for t in tasks]
+        try:
+            for f in as_completed(futures):
+                yield f.result()
+        finally:
+            for f in futures:
+                f.cancel()
+
+
+def _dask(tasks, dask):
+    from distributed import Client, as_completed as dask_completed
+
+    client = dask if isinstance(dask, Client) else Client(dask)
+    try:
+        futures = client.map(evaluate_chunk, tasks, pure=False)
+        try:
+            for f in dask_completed(futures):
+                yield f.result()
+        finally:
+            client.cancel(futures)
+    finally:
+        if client is not dask:
+            client.close()
+
+
+def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None, path="auto", max_chunks=None):
+    """Run (or finish) a sweep into the folder ``out``; returns a ``SweepRun``.
+
+    ``spec``: a ``SweepSpec``, a built-in sweep name or a sweep TOML path. ``workers``: local
+    processes (default: all cores; 1 runs in this process). ``dask``: a scheduler address or a
+    ``distributed.Client``; the same chunks then run on that cluster. ``progress``: called
+    with a ``Progress`` after each chunk. ``path``: "auto" (compiled when available),
+    "plain" or "compiled". ``max_chunks``: stop after that many chunks (a deliberate partial
+    run, as if killed; the tests use it).
+    """
+    if not isinstance(spec, SweepSpec):
+        spec = load_sweep(spec)
+    workers = workers or os.cpu_count() or 1
+    store = SweepStore(out, spec)
+    try:
+        used_path, walk = walker(path)
+        center = None
+        if spec.basin is not None and spec.basin.get("center", "gait") == "gait":
+            stored = store.get_meta("basin_center")
+            if stored is None:
+                center = settle_gait(spec, walk)
+                with store.con:
+                    store.set_meta("basin_center", json.dumps(center))
+            else:
+                center = json.loads(stored)
+        samples = spec.samples()
+        values = dict(samples)
+        done = store.done()
+        missing = [s for s in samples if s[0] not in done]
+        if chunk_size is None:
+            chunk_size = spec.chunk_size or default_chunk_size(len(missing), 1 if dask is not None else workers)
+        tasks = make_tasks(spec, base_data(spec, center), missing, chunk_size, path)
+        if max_chunks is not None:
+            tasks = tasks[:max_chunks]
+        executor = "dask" if dask is not None else ("serial" if workers == 1 else "processes")
+        run = store.start_run(workers if dask is None else None, executor, used_path, chunk_size)
+        initial, computed, t0 = len(done), 0, time.perf_counter()
+        if progress:
+            progress(Progress(initial, len(spec), 0, initial, 0.0))
+        source = _dask(tasks, dask) if dask is not None else _local(tasks, workers)
+        try:
+            for chunk_path, rows in source:
+                used_path = chunk_path
+                for r in rows:
+                    v = values[r["idx"]]
+                    for k in spec.keys:
+                        r[k] = v.get(k)
+                computed += store.write(rows)
+                if progress:
+                    progress(Progress(initial + computed, len(spec), computed, initial, time.perf_counter() - t0))
+        finally:
+            wall = time.perf_counter() - t0
+            store.finish_run(run, computed, wall, used_path)
+        return SweepRun(name=spec.name, table=store.path, total=len(spec), computed=computed,
+                        done=store.count(), wall_s=wall, path=used_path, executor=executor,
+                        workers=workers, chunk_size=chunk_size)
+    finally:
+        store.close()
