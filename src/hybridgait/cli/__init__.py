@@ -6,9 +6,9 @@ import sys
 
 from ..model import InvalidParameter
 from ..scenarios import ScenarioError
-from . import scenarios_cmd, simulate_cmd
+from . import scenarios_cmd, simulate_cmd, sweep_cmd
 
-COMMANDS = [scenarios_cmd, simulate_cmd]
+COMMANDS = [scenarios_cmd, simulate_cmd, sweep_cmd]
 
 
 def parser():

@@ -31,6 +31,11 @@ A sweep file is TOML::
     tolerance = 1e-3
     window = 3
 
+    [maps]                             # optional: the pictures' axes (default: controller.kind
+    x = "plant.slope_deg"              # panels, the first two other grid axes as x and y)
+    y = "plant.scale.M_T"
+    panel = "controller.kind"
+
     [basin]                            # optional: centre initial offsets on the settled gait
     center = "gait"
     settle_steps = 40
@@ -67,7 +72,7 @@ OFFSET_KEYS = {
 VECTOR_OFFSET_KEYS = {"initial.offset.q_deg": "q_deg", "initial.offset.dq": "dq"}
 
 TOP_KEYS = {"name", "description", "scenario", "steps", "chunk_size", "set", "axis", "random",
-            "convergence", "basin"}
+            "convergence", "basin", "maps"}
 
 
 class SweepError(ScenarioError):
@@ -137,6 +142,7 @@ class SweepSpec:
     basin: dict | None = None
     chunk_size: int | None = None
     description: str = ""
+    maps: dict = field(default_factory=dict)   # {"x", "y", "panel"}: the axes of the pictures
     text: str = ""                      # the canonical form hashed into ``spec_hash``
 
     # ------------------------------------------------------------------------------------
@@ -183,6 +189,15 @@ class SweepSpec:
                 out.append((i, values))
                 i += 1
         return out
+
+    def map_axes(self):
+        """``(x, y, panel)`` keys of the pictures (``panel`` may be None)."""
+        grid = [a.key for a in self.axes]
+        panel = self.maps.get("panel", "controller.kind" if "controller.kind" in grid else None)
+        rest = [k for k in grid + [a.key for a in self.random_axes] if k != panel]
+        x = self.maps.get("x", rest[0] if rest else None)
+        y = self.maps.get("y", next((k for k in rest if k != x), None))
+        return x, y, panel
 
     def summary(self):
         axes = ", ".join(f"{a.key} ({len(a.values)})" for a in self.axes)
@@ -242,7 +257,7 @@ def parse_sweep(data, source="<memory>", base_dir=None):
         random_axes=random_axes, samples_per_point=samples, seed=int(rand.get("seed", 0)), fixed=fixed,
         tolerance=float(conv.get("tolerance", 1e-3)), window=int(conv.get("window", 3)),
         basin=dict(basin) if basin is not None else None, chunk_size=data.get("chunk_size"),
-        description=str(data.get("description", "")))
+        description=str(data.get("description", "")), maps=dict(data.get("maps", {})))
     # Everything that changes a row goes into the hash (the base scenario's content, not its name).
     canonical = {"scenario": scenario.data, "steps": steps, "fixed": fixed,
                  "axes": [[a.key, a.values] for a in axes],

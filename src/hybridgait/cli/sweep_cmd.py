@@ -1,0 +1,105 @@
+"""``hybridgait sweep``: run (or finish) a sweep, with a progress bar on stderr; write its
+table and maps; print the headline."""
+
+import json
+import sys
+from pathlib import Path
+
+from ..sweeps import builtin_sweeps, load_sweep, run_sweep
+from ..sweeps.report import summarize, write_figures
+
+
+def register(sub):
+    p = sub.add_parser("sweep", help="run a sweep (grid or seeded random samples of scenarios) into a table and maps")
+    p.add_argument("spec", nargs="?", help=f"a sweep TOML file or a built-in sweep ({', '.join(builtin_sweeps())})")
+    p.add_argument("--out", type=Path, help="folder for sweep.sqlite and the maps (default: out/<sweep name>)")
+    p.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1: in this process)")
+    p.add_argument("--dask", metavar="ADDRESS", help="run the chunks on this dask.distributed scheduler instead")
+    p.add_argument("--chunk-size", type=int, help="samples per chunk (default: from the sweep's size)")
+    p.add_argument("--path", choices=("auto", "plain", "compiled"), default="auto",
+                   help="simulation path; auto: compiled when available")
+    p.add_argument("--no-maps", action="store_true", help="do not draw the maps")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--list", action="store_true", help="list the built-in sweeps and exit")
+    p.set_defaults(run=run)
+
+
+class Bar:
+    """The progress bar: tqdm on stderr, resumed runs starting from the rows already there."""
+
+    def __init__(self, name, enabled=True):
+        self.name, self.enabled, self.bar = name, enabled, None
+
+    def __call__(self, p):
+        if not self.enabled:
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=p.total, initial=p.initial, desc=self.name, unit="walker", file=sys.stderr,
+                            dynamic_ncols=True, smoothing=0.05)
+        self.bar.update(p.done - self.bar.n)
+
+    def close(self):
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _ranges(summary):
+    lines = []
+    h = summary.get("holding")
+    if h:
+        lines.append(f"true slopes held (walked all {summary['steps']} steps), contiguous around the assumed "
+                     f"{h['assumed_slope_deg']:g} deg, by {h['parameter']} multiplier:")
+        for panel, entries in h["panels"].items():
+            parts = []
+            for e in entries:
+                r = e["range"]
+                parts.append(f"x{e['at']:g}: " + (f"{r[0]:g} to {r[1]:g} deg" if r else "none"))
+            lines.append(f"  {panel:14s} " + "; ".join(parts))
+    b = summary.get("basin")
+    if b:
+        lines.append(f"basin around the settled gait over {b['x']} x {b['y']}:")
+        for panel, e in b["panels"].items():
+            box = e["component_box"]
+            lines.append(f"  {panel:14s} {e['fraction']:.0%} of the grid converges; connected basin "
+                         + (f"{b['x']} {box[0][0]:g}..{box[0][1]:g}, {b['y']} {box[1][0]:g}..{box[1][1]:g}" if box
+                            else "empty (the centre does not converge)"))
+    return lines
+
+
+def run(args):
+    if args.list or not args.spec:
+        for name in builtin_sweeps():
+            spec = load_sweep(name)
+            print(f"{name:22s} {len(spec):6d} walkers  {spec.description}")
+        return 0
+    spec = load_sweep(args.spec)
+    out = args.out or Path("out") / spec.name
+    bar = Bar(spec.name, enabled=not args.no_progress)
+    if not args.json:
+        print(spec.summary(), file=sys.stderr)
+    try:
+        result = run_sweep(spec, out, workers=args.workers, dask=args.dask, chunk_size=args.chunk_size,
+                           progress=bar, path=args.path)
+    finally:
+        bar.close()
+    summary = summarize(spec, out)
+    summary.update(wall_s=result.wall_s, computed=result.computed, path=result.path, executor=result.executor,
+                   workers=result.workers, chunk_size=result.chunk_size, table=str(result.table))
+    maps = [] if args.no_maps else [str(p) for p in write_figures(spec, out)]
+    summary["maps"] = maps
+    (Path(out) / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
+    if args.json:
+        print(json.dumps(summary, default=str))
+        return 0
+    print(f"{spec.name}: {result.done} of {result.total} rows in {result.table} ({result.computed} computed now "
+          f"in {result.wall_s:.1f} s on the {result.path} path, {result.executor}"
+          + (f", {result.workers} workers" if result.executor == "processes" else "") + ")")
+    print("status: " + ", ".join(f"{k} {v}" for k, v in sorted(summary["status"].items())))
+    for line in _ranges(summary):
+        print(line)
+    for m in maps:
+        print(f"wrote {m}")
+    return 0
