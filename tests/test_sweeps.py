@@ -1,0 +1,171 @@
+"""Sweeps: the spec's samples, resuming after a kill, independence from the executor, the table."""
+
+import sqlite3
+
+import numpy as np
+import pytest
+
+from hybridgait.cli import main
+from hybridgait.sim.result import StepRecord, WalkResult
+from hybridgait.sweeps import (SweepError, apply_overrides, basin_extent, builtin_sweeps, classify, load_sweep,
+                               parse_sweep, read_table, run_sweep)
+from hybridgait.scenarios import load_scenario
+
+
+def tiny(**extra):
+    data = {"name": "t", "scenario": "paper-fig4", "steps": 2, "set": {"controller.slope_deg": 25.0},
+            "axis": [{"key": "controller.kind", "values": ["geometric-pd", "finite-time"]},
+                     {"key": "plant.slope_deg", "values": [25.0, 60.0]},
+                     {"key": "plant.scale.M_T", "values": [1.5]}]}
+    data.update(extra)
+    return parse_sweep(data)
+
+
+def rows_of(out):
+    return read_table(out)[1]
+
+
+# -- the spec ----------------------------------------------------------------------------
+def test_grid_axes_make_the_cartesian_product_in_index_order():
+    spec = parse_sweep({"scenario": "paper-fig4", "axis": [
+        {"key": "plant.slope_deg", "start": 0.0, "stop": 2.0, "step": 0.5},
+        {"key": "plant.scale.M_T", "start": 0.5, "stop": 1.5, "num": 3}]})
+    samples = spec.samples()
+    assert len(spec) == 15 and [i for i, _ in samples] == list(range(15))
+    assert samples[0][1] == {"plant.slope_deg": 0.0, "plant.scale.M_T": 0.5}
+    assert samples[14][1] == {"plant.slope_deg": 2.0, "plant.scale.M_T": 1.5}
+
+
+def test_random_samples_are_reproducible_from_the_seed():
+    data = {"scenario": "paper-fig4", "axis": [{"key": "controller.kind", "values": ["geometric-pid", "finite-time"]}],
+            "random": {"samples": 5, "seed": 7, "axis": [{"key": "plant.slope_deg", "low": 10.0, "high": 30.0},
+                                                          {"key": "controller.metric", "values": ["paper", "identity"]}]}}
+    a, b = parse_sweep(data).samples(), parse_sweep(data).samples()
+    assert a == b and len(a) == 10
+    assert all(10.0 <= v["plant.slope_deg"] <= 30.0 for _, v in a)
+    other = parse_sweep({**data, "random": {**data["random"], "seed": 8}}).samples()
+    assert other != a
+    assert parse_sweep(data).spec_hash != parse_sweep({**data, "random": {**data["random"], "seed": 8}}).spec_hash
+
+
+def test_unknown_keys_are_refused_naming_the_key():
+    with pytest.raises(SweepError, match="plant.slope"):
+        parse_sweep({"scenario": "paper-fig4", "axis": [{"key": "plant.slope", "values": [1.0]}]})
+    with pytest.raises(SweepError, match="unknown key"):
+        parse_sweep({"scenario": "paper-fig4", "axes": []})
+
+
+def test_initial_state_offsets_add_to_the_base_state():
+    base = load_scenario("paper-fig2")
+    s = apply_overrides(base, {"initial.offset.dq1": 0.25, "initial.offset.q3_deg": -5.0, "plant.slope_deg": 20.0})
+    assert s["initial.dq"] == pytest.approx([1.168 + 0.25, -1.168, 0.0])
+    assert s["initial.q_deg"] == pytest.approx([15.0, -15.0, 100.0])
+    assert s["plant.slope_deg"] == 20.0 and base["initial.dq"][0] == 1.168
+
+
+def test_builtin_sweeps_load_and_the_big_one_has_ten_thousand_walkers():
+    sizes = {name: len(load_sweep(name)) for name in builtin_sweeps()}
+    assert sizes["uphill-torso-mass"] >= 10_000
+    assert "downhill-torso-mass" in sizes and "basin-paper-fig2" in sizes
+
+
+# -- classification --------------------------------------------------------------------------
+def _record(k, t, dq1):
+    z = np.zeros(3)
+    return StepRecord(index=k, step_time=t, t_impact=t * (k + 1), pre_q=np.array([0.26, -0.26, 1.9]),
+                      pre_dq=np.array([dq1, -dq1, 0.0]), pre_z=z, post_q=z, post_dq=z, post_z=z,
+                      impulse=np.array([0.0, 1.0]), output_error=np.zeros(2), output_error_rate=np.zeros(2),
+                      peak_torque=np.array([3.0, 4.0]), min_swing_foot_height=0.0, step_length=0.5)
+
+
+def test_converged_means_the_last_steps_repeat_within_the_tolerance():
+    settled = WalkResult("x", "completed", [_record(k, 0.5, 1.2) for k in range(4)])
+    drifting = WalkResult("x", "completed", [_record(k, 0.5 + 0.01 * k, 1.2) for k in range(4)])
+    fell = WalkResult("x", "fell", [_record(k, 0.5, 1.2) for k in range(2)])
+    assert classify(settled, 4, 1e-3, 3)["status"] == "converged"
+    assert classify(drifting, 4, 1e-3, 3)["status"] == "walked"
+    row = classify(fell, 4, 1e-3, 3)
+    assert row["status"] == "failed" and row["outcome"] == "fell" and row["failed_at_step"] == 2
+    assert row["peak_torque"] == 4.0 and row["final_step_time"] == 0.5
+
+
+def test_basin_extent_is_the_connected_set_around_the_centre():
+    columns = ["x", "y", "status"]
+    rows = [(x, y, "converged" if abs(x) <= 1 and abs(y) <= 1 or (x == 3 and y == 3) else "failed")
+            for x in range(-3, 4) for y in range(-3, 4)]
+    e = basin_extent(columns, rows, "x", "y")
+    assert e["component_size"] == 9 and e["component_box"] == ((-1, 1), (-1, 1))
+    assert e["box"] == ((-1, 3), (-1, 3)) and e["x_interval"] == (-1, 1)
+    assert e["fraction"] == pytest.approx(10 / 49)
+
+
+# -- running --------------------------------------------------------------------------------
+def test_a_killed_sweep_resumes_computing_only_what_is_missing(tmp_path):
+    spec = tiny()
+    first = run_sweep(spec, tmp_path, workers=1, chunk_size=1, max_chunks=2, path="plain")   # "killed" after 2 chunks
+    assert first.computed == 2 and not first.complete
+    before = rows_of(tmp_path)
+    again = run_sweep(spec, tmp_path, workers=1, chunk_size=1, path="plain")
+    assert again.computed == len(spec) - 2 and again.complete
+    rows = rows_of(tmp_path)
+    assert [r[0] for r in rows] == list(range(len(spec)))            # exactly one row per sample
+    assert rows[:2] == before                                        # finished rows kept, not recomputed
+    con = sqlite3.connect(tmp_path / "sweep.sqlite")
+    assert [r[0] for r in con.execute("select computed from runs order by run")] == [2, len(spec) - 2]
+    assert run_sweep(spec, tmp_path, workers=1).computed == 0
+    statuses = {(r[1], r[2]): r[4] for r in rows}
+    assert statuses[("geometric-pd", 25.0)] == "walked" and statuses[("finite-time", 60.0)] == "failed"
+
+
+def test_a_different_spec_in_the_same_folder_is_refused(tmp_path):
+    run_sweep(tiny(), tmp_path, workers=1, max_chunks=1, chunk_size=1, path="plain")
+    with pytest.raises(SweepError, match="spec_hash"):
+        run_sweep(tiny(steps=3), tmp_path, workers=1, path="plain")
+
+
+def test_the_table_does_not_depend_on_the_workers_or_chunks(tmp_path):
+    spec = tiny()
+    run_sweep(spec, tmp_path / "one", workers=1, chunk_size=3, path="plain")
+    run_sweep(spec, tmp_path / "two", workers=2, chunk_size=1, path="plain")
+    assert rows_of(tmp_path / "one") == rows_of(tmp_path / "two")
+
+
+def test_a_dask_local_cluster_gives_the_same_table(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    spec = tiny()
+    run_sweep(spec, tmp_path / "local", workers=1, chunk_size=2, path="plain")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            run = run_sweep(spec, tmp_path / "dask", dask=client, chunk_size=1, path="plain")
+    assert run.executor == "dask" and run.complete
+    assert rows_of(tmp_path / "local") == rows_of(tmp_path / "dask")
+
+
+def test_the_command_line_writes_table_maps_and_summary(tmp_path, capsys):
+    spec = tmp_path / "s.toml"
+    spec.write_text('name = "cli"\nscenario = "paper-fig4"\nsteps = 2\n'
+                    '[[axis]]\nkey = "controller.kind"\nvalues = ["geometric-pd", "finite-time"]\n'
+                    '[[axis]]\nkey = "plant.slope_deg"\nvalues = [25.0, 60.0]\n'
+                    '[[axis]]\nkey = "plant.scale.M_T"\nvalues = [1.0]\n')
+    out = tmp_path / "out"
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--path", "plain"]) == 0
+    captured = capsys.readouterr()
+    assert "4 of 4 rows" in captured.out and "walker" in captured.err      # the bar is on stderr
+    assert (out / "outcome_map.png").stat().st_size > 0 and (out / "summary.json").is_file()
+    assert "geometric-pd" in captured.out and "25 to 25 deg" in captured.out
+
+
+def test_a_basin_sweep_centres_its_offsets_on_the_settled_gait(tmp_path):
+    spec = parse_sweep({"name": "b", "scenario": "paper-fig2", "steps": 2, "basin": {"center": "gait", "settle_steps": 2},
+                        "convergence": {"tolerance": 0.5, "window": 2},
+                        "axis": [{"key": "initial.offset.dq1", "values": [0.0, 3.0]},
+                                 {"key": "initial.offset.q3_deg", "values": [0.0]}]})
+    run_sweep(spec, tmp_path, workers=1, path="plain")
+    from hybridgait.sweeps import read_meta
+    from hybridgait.sweeps.report import summarize
+
+    import json
+    center = json.loads(read_meta(tmp_path)["basin_center"])
+    assert center["q_deg"][0] == pytest.approx(15.0, abs=1e-6)
+    summary = summarize(spec, tmp_path)
+    assert summary["rows"] == 2 and "basin" in summary
