@@ -19,6 +19,7 @@ METRIC_COLUMNS = (
     ("status", "TEXT"), ("outcome", "TEXT"), ("steps_completed", "INTEGER"), ("failed_at_step", "INTEGER"),
     ("final_step_time", "REAL"), ("step_time_change", "REAL"), ("state_change", "REAL"),
     ("output_error", "REAL"), ("peak_torque", "REAL"), ("final_dq1", "REAL"), ("message", "TEXT"),
+    ("run", "INTEGER"),   # the invocation that computed the row (table ``runs``: executor, path, ...)
 )
 
 

@@ -114,14 +114,16 @@ def _local(tasks, workers):
         for task in tasks:
             yield evaluate_chunk(task)
         return
-    with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
-        futures = [pool.submit(evaluate_chunk, t) for t in tasks]
-        try:
-            for f in as_completed(futures):
-                yield f.result()
-        finally:
-            for f in futures:
-                f.cancel()
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
+    futures = [pool.submit(evaluate_chunk, t) for t in tasks]
+    try:
+        for f in as_completed(futures):
+            yield f.result()
+    except BaseException:
+        # killed or interrupted: drop the queued chunks, do not wait for the running ones
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def _dask(tasks, dask):
@@ -184,6 +186,7 @@ def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None
             for chunk_path, rows in source:
                 used_path = chunk_path
                 for r in rows:
+                    r["run"] = run
                     v = values[r["idx"]]
                     for k in spec.keys:
                         r[k] = v.get(k)
