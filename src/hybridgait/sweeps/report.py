@@ -2,7 +2,8 @@
 
 The headline of a slope sweep is the range of true slopes each controller holds (walks all
 its steps, converged or not) around the slope it assumes, at nominal parameters and at the
-largest multiplier of the swept parameter (50% error for the built-in sweeps). The headline
+smallest and largest multipliers of the swept parameter (50% error either way for the
+built-in sweeps). The headline
 of a basin sweep is the basin's extent around the settled gait.
 """
 
@@ -31,7 +32,7 @@ def summarize(spec, out):
     if x == "plant.slope_deg" and y and y.startswith("plant.scale.") and rows:
         around = spec.fixed.get("controller.slope_deg", spec.scenario["controller.slope_deg"])
         ys = sorted({r[y] for r in recs})
-        at = [1.0, ys[-1]] if ys[-1] != 1.0 else [1.0]
+        at = sorted({ys[0], 1.0, ys[-1]})       # the extremes (50% error both ways for 0.5-1.5) and nominal
         summary["holding"] = {
             "slope_key": x, "parameter": y, "assumed_slope_deg": around,
             "panels": {str(k): v for k, v in holding_ranges(columns, rows, x, y, at, panel_key=panel or "",
