@@ -152,7 +152,7 @@ def test_the_command_line_writes_table_maps_and_summary(tmp_path, capsys):
     captured = capsys.readouterr()
     assert "4 of 4 rows" in captured.out and "walker" in captured.err      # the bar is on stderr
     assert (out / "outcome_map.png").stat().st_size > 0 and (out / "summary.json").is_file()
-    assert "geometric-pd" in captured.out and "25 to 25 deg" in captured.out
+    assert "geometric-pd" in captured.out and "25 to 25 deg*" in captured.out
 
 
 def test_a_basin_sweep_centres_its_offsets_on_the_settled_gait(tmp_path):

@@ -50,13 +50,14 @@ def _ranges(summary):
     lines = []
     h = summary.get("holding")
     if h:
-        lines.append(f"true slopes held (walked all {summary['steps']} steps), contiguous around the assumed "
-                     f"{h['assumed_slope_deg']:g} deg, by {h['parameter']} multiplier:")
+        lines.append(f"true slopes held (walked all {summary['steps']} steps; longest contiguous range, * where it "
+                     f"contains the assumed {h['assumed_slope_deg']:g} deg), by {h['parameter']} multiplier:")
         for panel, entries in h["panels"].items():
             parts = []
             for e in entries:
                 r = e["range"]
-                parts.append(f"x{e['at']:g}: " + (f"{r[0]:g} to {r[1]:g} deg" if r else "none"))
+                star = "*" if e["around"] is not None and e["around"] == e["range"] else ""
+                parts.append(f"x{e['at']:g}: " + (f"{r[0]:g} to {r[1]:g} deg{star}" if r else "none"))
             lines.append(f"  {panel:14s} " + "; ".join(parts))
     b = summary.get("basin")
     if b:

@@ -27,12 +27,26 @@ def _contiguous(values, ok, around):
     return float(values[lo]), float(values[hi])
 
 
+def _longest(values, ok):
+    """The longest run of consecutive ok grid values, ``(lo, hi)``, or None."""
+    best, start = None, None
+    for k, o in enumerate(list(ok) + [False]):
+        if o and start is None:
+            start = k
+        elif not o and start is not None:
+            if best is None or k - start > best[1] - best[0] + 1:
+                best = (start, k - 1)
+            start = None
+    return None if best is None else (float(values[best[0]]), float(values[best[1]]))
+
+
 def holding_ranges(columns, rows, x_key, at_key, at_values, panel_key="controller.kind", around=0.0,
                    holds=HOLDS):
     """For each ``panel_key`` value and each ``at_values`` (nearest grid value of ``at_key``):
-    ``{"at": v, "range": (lo, hi) | None, "all": (min, max) | None, "count": n}`` where ``range``
-    is the contiguous interval of ``x_key`` around ``around`` whose walkers hold (status in
-    ``holds``) and ``all`` the smallest and largest ``x_key`` that hold anywhere."""
+    ``{"at": v, "range", "around", "all", "count"}``: ``range`` the longest contiguous interval
+    of ``x_key`` whose walkers hold (status in ``holds``), ``around`` the contiguous interval
+    that contains ``around`` (None if the walker at ``around`` does not hold), ``all`` the
+    smallest and largest ``x_key`` that hold anywhere, ``count`` how many grid values hold."""
     recs = _records(columns, rows)
     panels = sorted({r.get(panel_key) for r in recs}, key=str) if panel_key in columns else [None]
     grid_at = np.array(sorted({r[at_key] for r in recs}), float)
@@ -46,7 +60,7 @@ def holding_ranges(columns, rows, x_key, at_key, at_values, panel_key="controlle
             xs = [r[x_key] for r in line]
             ok = [r["status"] in holds for r in line]
             good = [x for x, o in zip(xs, ok) if o]
-            out[p].append({"at": at, "range": _contiguous(xs, ok, around) if xs else None,
+            out[p].append({"at": at, "range": _longest(xs, ok), "around": _contiguous(xs, ok, around) if xs else None,
                            "all": (min(good), max(good)) if good else None, "count": len(good)})
     return out
 

@@ -109,12 +109,27 @@ def make_tasks(spec, base, samples, chunk_size, path):
     return tasks
 
 
+def _exit_with_parent(parent):
+    """Worker initializer: end this worker when the coordinating process is gone (killed with
+    SIGKILL it cannot tell its pool), instead of finishing chunks nobody will store."""
+    import threading
+
+    def watch():
+        while True:
+            time.sleep(1.0)
+            if os.getppid() != parent:
+                os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def _local(tasks, workers):
     if workers == 1:
         for task in tasks:
             yield evaluate_chunk(task)
         return
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"))
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
+                               initializer=_exit_with_parent, initargs=(os.getpid(),))
     futures = [pool.submit(evaluate_chunk, t) for t in tasks]
     try:
         for f in as_completed(futures):
@@ -190,7 +205,7 @@ def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None
                     v = values[r["idx"]]
                     for k in spec.keys:
                         r[k] = v.get(k)
-                computed += store.write(rows)
+                computed += store.write(rows, run)
                 if progress:
                     progress(Progress(initial + computed, len(spec), computed, initial, time.perf_counter() - t0))
         finally:

@@ -77,14 +77,18 @@ class SweepStore:
     def count(self):
         return self.con.execute("SELECT COUNT(*) FROM samples").fetchone()[0]
 
-    def write(self, rows):
-        """Insert a finished chunk in one transaction; returns the number of new rows."""
+    def write(self, rows, run=None):
+        """Insert a finished chunk in one transaction (with the run's count); returns the number
+        of new rows."""
         values = [tuple(json.dumps(r.get(c)) if isinstance(r.get(c), (list, tuple)) else r.get(c)
                         for c in self.columns) for r in rows]
         with self.con:
             before = self.con.total_changes
             self.con.executemany(self._insert, values)
-            return self.con.total_changes - before
+            added = self.con.total_changes - before
+            if run is not None:
+                self.con.execute("UPDATE runs SET computed = computed + ? WHERE run = ?", (added, run))
+            return added
 
     def start_run(self, workers, executor, path, chunk_size):
         with self.con:

@@ -54,7 +54,7 @@ def _figure(n):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, n, figsize=(4.6 * n + 1.2, 4.2), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(1, n, figsize=(4.6 * n + 2.4, 4.2), squeeze=False, sharey=True)
     return plt, fig, axes[0]
 
 
@@ -84,7 +84,7 @@ def outcome_map(columns, rows, x, y, panel=None, path=None, title="", marks=()):
     fig.legend(handles=[Patch(color=COLORS.get(c, "#000"), label=c) for c in present], loc="center right",
                fontsize=8, frameon=False)
     fig.suptitle(title)
-    fig.subplots_adjust(right=1 - 1.3 / fig.get_figwidth(), wspace=0.08)
+    fig.subplots_adjust(right=1 - 2.3 / fig.get_figwidth(), wspace=0.08)
     if path is not None:
         fig.savefig(path, dpi=130)
     plt.close(fig)
@@ -149,7 +149,7 @@ def basin_plot(columns, rows, x, y, extent, panel=None, path=None, title="", cen
     fig.legend(handles=[Patch(color=COLORS.get(c, "#000"), label=c) for c in present], loc="center right",
                fontsize=8, frameon=False)
     fig.suptitle(title)
-    fig.subplots_adjust(right=1 - 1.3 / fig.get_figwidth(), wspace=0.08)
+    fig.subplots_adjust(right=1 - 2.3 / fig.get_figwidth(), wspace=0.08)
     if path is not None:
         fig.savefig(path, dpi=130)
     plt_.close(fig)
