@@ -62,11 +62,12 @@ def _ranges(summary):
     b = summary.get("basin")
     if b:
         lines.append(f"basin around the settled gait over {b['x']} x {b['y']}:")
-        for panel, e in b["panels"].items():
-            box = e["component_box"]
-            lines.append(f"  {panel:14s} {e['fraction']:.0%} of the grid converges; connected basin "
-                         + (f"{b['x']} {box[0][0]:g}..{box[0][1]:g}, {b['y']} {box[1][0]:g}..{box[1][1]:g}" if box
-                            else "empty (the centre does not converge)"))
+        for what, key in (("converges", "panels"), ("walks all steps", "held")):
+            for panel, e in b[key].items():
+                box = e["component_box"]
+                lines.append(f"  {panel:14s} {e['fraction']:4.0%} of the grid {what}; connected set around the centre "
+                             + (f"{b['x']} {box[0][0]:g}..{box[0][1]:g}, {b['y']} {box[1][0]:g}..{box[1][1]:g}" if box
+                                else "empty"))
     return lines
 
 

@@ -44,7 +44,9 @@ def summarize(spec, out):
             for r in rows:
                 groups.setdefault(r[k], []).append(r)
         summary["basin"] = {"x": x, "y": y, "center": json.loads(meta["basin_center"]) if "basin_center" in meta else None,
-                            "panels": {str(k): basin_extent(columns, v, x, y) for k, v in groups.items()}}
+                            "panels": {str(k): basin_extent(columns, v, x, y) for k, v in groups.items()},
+                            "held": {str(k): basin_extent(columns, v, x, y, inside=("converged", "walked"))
+                                     for k, v in groups.items()}}
     return summary
 
 
