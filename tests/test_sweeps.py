@@ -169,3 +169,22 @@ def test_a_basin_sweep_centres_its_offsets_on_the_settled_gait(tmp_path):
     assert center["q_deg"][0] == pytest.approx(15.0, abs=1e-6)
     summary = summarize(spec, tmp_path)
     assert summary["rows"] == 2 and "basin" in summary
+
+
+def test_the_compiled_path_gives_the_plain_paths_rows(tmp_path):
+    from hybridgait import sim
+
+    if not hasattr(sim, "walk_compiled"):
+        pytest.skip("no compiled path in this build")
+    spec = tiny()
+    run_sweep(spec, tmp_path / "plain", workers=1, path="plain")
+    run = run_sweep(spec, tmp_path / "compiled", workers=1, path="compiled")
+    assert run.path == "compiled"
+    columns, plain = read_table(tmp_path / "plain")
+    compiled = read_table(tmp_path / "compiled")[1]
+    for a, b in zip(plain, compiled):
+        for name, x, y in zip(columns, a, b):
+            if isinstance(x, float):
+                assert y == pytest.approx(x, rel=1e-6, abs=1e-9), name
+            else:
+                assert x == y, name
