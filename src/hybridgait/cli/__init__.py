@@ -2,6 +2,7 @@
 with ``register(subparsers)`` and ``run(args)``."""
 
 import argparse
+import os
 import sys
 
 from ..model import InvalidParameter
@@ -29,6 +30,9 @@ def main(argv=None):
     except KeyboardInterrupt:
         print("hybridgait: interrupted", file=sys.stderr)
         return 130
+    except BrokenPipeError:  # the reader of our output went away (e.g. `| head`): not an error of ours
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
 
 
 if __name__ == "__main__":
