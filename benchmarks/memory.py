@@ -53,8 +53,9 @@ def main():
     else:
         result = walk_batch(walkers, switch, args.steps, options=options)
     seconds = time.perf_counter() - t
-    outcomes = dict(zip(*np.unique(result.outcome_names, return_counts=True)))
-    print(f"{args.walkers} walkers x {args.steps} steps ({args.api}): {seconds:.1f} s, outcomes {outcomes}, "
+    names, counts = np.unique(result.outcome_names, return_counts=True)
+    outcomes = ", ".join(f"{name} {count}" for name, count in zip(names, counts))
+    print(f"{args.walkers} walkers x {args.steps} steps ({args.api}): {seconds:.1f} s, outcomes: {outcomes}; "
           f"peak resident {peak_mib():.0f} MiB")
 
 

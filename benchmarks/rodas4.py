@@ -45,14 +45,18 @@ C = np.array([
 
 
 @njit(cache=True)
-def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc):
-    """Integrate the closed loop from ``y0`` over ``[0, T]``; returns ``(y(T), f evaluations)``."""
+def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
+    """Integrate the closed loop from ``y0`` over ``[0, T]``; returns ``(y(T), f evaluations)``.
+
+    The Jacobian is kept for up to ``reuse`` accepted steps and refreshed after a rejection
+    (``reuse = 1``: a fresh one at every step, as the method's order conditions assume).
+    """
     nx = y0.size
     y, f0, ytmp, fy = y0.copy(), np.empty(nx), np.empty(nx), np.empty(nx)
     J, Wm = np.empty((nx, nx)), np.empty((nx, nx))
     piv = np.empty(nx, np.int64)
     K = np.empty((6, nx))
-    t, evals = 0.0, 0
+    t, evals, age = 0.0, 0, reuse
     closed_loop_rhs(P, C_, y, f0, ws)
     evals += 1
     h = initial_step(P, C_, y, f0, 3, rtol, atol, ytmp, fy, ws)
@@ -60,15 +64,17 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc):
     while t < T:
         if t + h > T:
             h = T - t
-        for j in range(nx):                       # forward-difference Jacobian at y
-            delta = sqrt(2.2e-16) * max(abs(y[j]), 1e-5)
-            ytmp[:] = y
-            ytmp[j] += delta
-            closed_loop_rhs(P, C_, ytmp, fy, ws)
-            for i in range(nx):
-                J[i, j] = (fy[i] - f0[i]) / delta
-        evals += nx
         while True:
+            if age >= reuse:
+                for j in range(nx):                   # forward-difference Jacobian at y
+                    delta = sqrt(2.2e-16) * max(abs(y[j]), 1e-5)
+                    ytmp[:] = y
+                    ytmp[j] += delta
+                    closed_loop_rhs(P, C_, ytmp, fy, ws)
+                    for i in range(nx):
+                        J[i, j] = (fy[i] - f0[i]) / delta
+                evals += nx
+                age = 0
             for i in range(nx):
                 for j in range(nx):
                     Wm[i, j] = -J[i, j]
@@ -98,6 +104,9 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc):
             if err <= 1.0 and np.all(np.isfinite(ytmp)):
                 break
             h *= max(MIN_FACTOR, SAFETY * err ** -0.25) if np.isfinite(err) else MIN_FACTOR
+            if age > 0:
+                age = reuse
+        age += 1
         t += h
         y[:] = ytmp
         closed_loop_rhs(P, C_, y, f0, ws)

@@ -1,6 +1,6 @@
 """Explicit or stiff? The work each method needs for the same accuracy.
 
-    python benchmarks/stiff.py
+    python benchmarks/stiff.py [--compiled-only]
 
 Part 1, compiled: Dopri5 (the compiled path's stepping) against Rodas4 (``rodas4.py``, a
 stiffly accurate, L-stable Rosenbrock method), both in numba on the same closed-loop kernel,
@@ -46,7 +46,7 @@ METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 
 @njit(cache=True)
 def phases(method, plant_row, controller_row, starts, durations, rtol, tab_C, tab_A, tab_B, tab_E, error_order,
-           rodas_A, rodas_C):
+           rodas_A, rodas_C, reuse):
     """End states of every phase and the total f evaluations, by Dopri5 (0) or Rodas4 (1)."""
     P, C = plant_views(plant_row), controller_views(controller_row)
     ws = new_work(P, C)
@@ -57,7 +57,7 @@ def phases(method, plant_row, controller_row, starts, durations, rtol, tab_C, ta
             y, evals = dopri5_interval(P, C, ws, starts[k], durations[k], rtol, rtol / 10, tab_C, tab_A, tab_B,
                                        tab_E, error_order)
         else:
-            y, evals = rodas4_interval(P, C, ws, starts[k], durations[k], rtol, rtol / 10, rodas_A, rodas_C)
+            y, evals = rodas4_interval(P, C, ws, starts[k], durations[k], rtol, rtol / 10, rodas_A, rodas_C, reuse)
         ends[k] = y
         total += evals
     return ends, total
@@ -72,13 +72,13 @@ def compiled_comparison(walker, tight, x0):
     args = (pack_plant(plant), pack_controller(controller), starts, durations)
     print("| method | rtol | error | f evaluations | time |")
     print("|---|---|---|---|---|")
-    for method, name in ((0, "Dopri5"), (1, "Rodas4")):
-        phases(method, *args, 1e-6, *tab[:4], tab[5], RODAS_A, RODAS_C)
+    for method, reuse, name in ((0, 1, "Dopri5"), (1, 1, "Rodas4"), (1, 10, "Rodas4, Jacobian kept 10 steps")):
+        phases(method, *args, 1e-6, *tab[:4], tab[5], RODAS_A, RODAS_C, reuse)
         for rtol in TOLERANCES[:-2]:
             seconds = np.inf
             for _ in range(3):
                 t = time.perf_counter()
-                ends, evals = phases(method, *args, rtol, *tab[:4], tab[5], RODAS_A, RODAS_C)
+                ends, evals = phases(method, *args, rtol, *tab[:4], tab[5], RODAS_A, RODAS_C, reuse)
                 seconds = min(seconds, time.perf_counter() - t)
             print(f"| {name} | {rtol:.0e} | {np.max(np.abs(ends - targets)):.1e} | {evals} | "
                   f"{seconds * 1e3:.1f} ms |", flush=True)
@@ -90,6 +90,8 @@ def main():
     reference = (tight.step_times(), np.array(pre_states(tight)))
     x0 = np.concatenate((q0, dq0, controller.initial_states()))
     compiled_comparison(walker, tight, x0)
+    if "--compiled-only" in sys.argv:
+        return
     print()
     print("| method | target | rtol | error | f evaluations | Jacobians | LU |")
     print("|---|---|---|---|---|---|---|")

@@ -8,7 +8,14 @@ integration tolerance (to rounding where both take the same steps). ``walk_compi
 the objects, calls it, and builds the same ``WalkResult``.
 
 All compiled functions are cached on disk (numba ``cache=True``): the first process compiles
-them once (tens of seconds), later processes load them.
+them once (tens of seconds), later processes load them (under a second). numba keys each
+cached function on its own source file only: after editing a ``sim/*_nb.py`` kernel, delete
+the ``.nbi``/``.nbc`` files under ``src/hybridgait`` so that its callers recompile too.
+
+The hot kernels (``closed_loop_nb``, ``rk_nb``, ``linalg_nb``) are compiled without numba's
+reference-counting runtime (``_nrt=False``): they cannot allocate, and reading the arrays of
+the packed named tuples costs no atomic reference counts, which made the closed-loop
+right-hand side five times slower when it did (measured: 2.4 us against 0.47 us).
 """
 
 import numpy as np
