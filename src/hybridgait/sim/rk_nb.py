@@ -29,6 +29,7 @@ DIRECTIONS = (1.0, -1.0, -1.0)
 
 @njit(cache=True, _nrt=False)
 def event_value(k, P, C, switch_angle, fall_hip_height, x, ws):
+    """Event function ``k`` at ``x`` (``ws`` as scratch; the RHS rewrites all of it)."""
     n = P.n
     if k == 0:
         return x[0] - switch_angle
