@@ -29,7 +29,7 @@ from numba import njit
 from ..control.finite_time import bhat_bernstein
 from ..control.metric import paper_metric_terms
 from .linalg_nb import lu_factor, lu_solve
-from .packing import KIND_GEOMETRIC, METRIC_PAPER
+from .packing import KIND_GEOMETRIC, METRIC_PAPER, controller_views, plant_views
 
 bhat_bernstein_nb = njit(cache=True)(bhat_bernstein)
 paper_metric_terms_nb = njit(cache=True)(paper_metric_terms)
@@ -211,3 +211,12 @@ def point_advance(a, q):
     for j in range(q.size):
         s += a[j] * sin(q[j])
     return s
+
+
+@njit(cache=True)
+def closed_loop_packed(plant_row, controller_row, x):
+    """``f(x)`` from packed rows, allocating its own scratch: the compiled ``hybrid.closed_loop``."""
+    P, C = plant_views(plant_row), controller_views(controller_row)
+    out = np.empty(x.size)
+    closed_loop_rhs(P, C, x, out, new_work(P, C))
+    return out

@@ -17,6 +17,7 @@ import numpy as np
 from numba import njit
 
 from .linalg_nb import lu_factor, lu_solve
+from .packing import plant_views
 
 IMPACT_VALID, NEGATIVE_NORMAL_IMPULSE, FOOT_SLIPS, STANCE_FOOT_STAYS = 0, 1, 2, 3
 
@@ -82,3 +83,12 @@ def impact_violation(O, impulse, old_stance_vy):
     if O.stance_foot_lifts and not old_stance_vy > 0:
         return STANCE_FOOT_STAYS
     return IMPACT_VALID
+
+
+@njit(cache=True)
+def impact_packed(plant_row, q, dq):
+    """``(q+, dq+, (F_t, F_n), old stance foot's normal velocity)`` from a packed plant row."""
+    P = plant_views(plant_row)
+    q_plus, dq_plus, impulse = np.empty(P.n), np.empty(P.n), np.empty(2)
+    vy = impact_into(P, q, dq, q_plus, dq_plus, impulse)
+    return q_plus, dq_plus, impulse, vy
