@@ -92,7 +92,8 @@ def main():
         imp = STEPS * impact_ns * 1e-9
         print(f"rtol {rtol:.0e}: walk {wall * 1e3:.1f} ms, {steps} Dopri5 steps ({wall / steps * 1e6:.2f} us each), "
               f"{evals} RHS evaluations = {rhs / wall:.0%} of the time "
-              f"(controller {evals * torque_ns * 1e-9 / wall:.0%}, plant {evals * (rhs_ns - torque_ns) * 1e-9 / wall:.0%}), "
+              f"(controller {evals * torque_ns * 1e-9 / wall:.0%}, "
+              f"plant {evals * (rhs_ns - torque_ns) * 1e-9 / wall:.0%}), "
               f"impacts {imp / wall:.1%}, the rest (stepping, error norm, events, dense output, records) "
               f"{1 - (rhs + imp) / wall:.0%}")
 

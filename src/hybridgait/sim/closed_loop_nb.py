@@ -85,7 +85,10 @@ def drift_into(P, ws, dq, out):
 
 @njit(cache=True, _nrt=False)
 def desired_output_acceleration(C, q, dq, z, ws):
-    """``ws.eddot = q_e''_des`` (after ``angle_differences``); leaves ``q_e``, ``q_e'``, ``eta_e``, ``Gamma`` in ``ws``."""
+    """``ws.eddot = q_e''_des`` (after ``angle_differences``).
+
+    Leaves ``q_e``, ``q_e'``, ``eta_e`` and ``Gamma`` in ``ws`` too.
+    """
     p, n = C.H.shape
     e, de, eta, G = ws.e, ws.de, ws.eta, ws.Gamma
     for i in range(p):

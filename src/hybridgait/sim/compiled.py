@@ -32,8 +32,8 @@ from .tableau import DOPRI5
 OUTCOME_NAMES = tuple(OUTCOMES)
 COMPLETED, NON_FINITE_STATE = OUTCOME_NAMES.index("completed"), OUTCOME_NAMES.index("non_finite_state")
 # integrator status (rk_nb) -> outcome; status 0 is the switching surface, a step
-STATUS_OUTCOME = (-1,) + tuple(OUTCOME_NAMES.index(name) for name in
-                               ("fell", "torque_limit_exceeded", "no_impact", "non_finite_state", "step_size_underflow"))
+STATUS_OUTCOME = (-1,) + tuple(OUTCOME_NAMES.index(name) for name in (
+    "fell", "torque_limit_exceeded", "no_impact", "non_finite_state", "step_size_underflow"))
 # impact_nb violation -> outcome
 VIOLATION_OUTCOME = (COMPLETED,) + tuple(OUTCOME_NAMES.index(name) for name in
                                          ("negative_normal_impulse", "foot_slips", "stance_foot_stays"))

@@ -9,7 +9,8 @@ another row length, not another code path).
 
 Layouts (``pack_*`` writes them, the ``*_views`` functions read them inside compiled code)::
 
-    plant       n, K, m, g, slope, M_total | W (n n) | w | J | A (K n) | hip | foot | B (n m) | R (n n) | W_h (n n) | w_h
+    plant       n, K, m, g, slope, M_total | W (n n) | w | J | A (K n) | hip | foot | B (n m) | R (n n)
+                | W_h (n n) | w_h
     controller  kind, n_states, torque_limit, saturate, kp, kd, ki, metric, reset, p, n,
                 m, M_H, M_T, l, r, alpha, epsilon | H (p n) | ref (p) | nominal plant
     options     rtol, atol, event_tol, max_step_time, fall_hip_height,

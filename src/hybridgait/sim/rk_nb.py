@@ -141,6 +141,14 @@ def locate_root(k, P, C, switch_angle, fall_hip_height, tab_P, y0, h, K, g0, g1,
 
 
 @njit(cache=True, _nrt=False)
+def all_finite(v):
+    for j in range(v.size):
+        if not np.isfinite(v[j]):
+            return False
+    return True
+
+
+@njit(cache=True, _nrt=False)
 def fold_peak(u, peak):
     for i in range(peak.size):
         peak[i] = max(peak[i], abs(u[i]))
@@ -199,7 +207,7 @@ def integrate_swing(P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, er
             h = t_max - t
         K[0] = fy
         rk_step(P, C, tab_C, tab_A, tab_B, tab_E, y, h, K, y_new, err, ytmp, ws)
-        if not np.all(np.isfinite(y_new)):
+        if not all_finite(y_new):
             if h > h_min:
                 h *= MIN_FACTOR
                 continue
