@@ -1,4 +1,8 @@
-"""Hybrid simulation: adaptive Runge-Kutta swing phases with event location, impacts, walks."""
+"""Hybrid simulation: adaptive Runge-Kutta swing phases with event location, impacts, walks.
+
+``walk`` is the plain reference path; ``walk_compiled`` the same walk compiled with numba, and
+``walk_batch`` (``walk_batch_packed`` on packed rows) many walkers in parallel on it.
+"""
 
 from .batch import BatchResult, walk_batch, walk_batch_packed
 from .compiled import walk_compiled
