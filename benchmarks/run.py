@@ -128,9 +128,10 @@ def main():
 
     # 1. one walker
     ours = loosest_meeting(compiled_run(walker), reference, TARGETS, repeats=5)
-    best_scipy = {}
+    best_scipy, best_scipy_by_method = {}, {}
     for method in SCIPY_METHODS:
         theirs = loosest_meeting(scipy_run(walker, method), reference, TARGETS)
+        best_scipy_by_method[method] = {target: theirs[target][2] for target in TARGETS}
         for target in TARGETS:
             (r0, e0, s0), (r1, e1, s1) = ours[target], theirs[target]
             rows.append((f"1. one walker, 30 steps, error <= {target:.0e}",
@@ -159,6 +160,9 @@ def main():
     rows.append(("   vs a SciPy loop", f"{ours_rate:.0f}/s",
                  f"SciPy {method} loop (rtol {scipy_rtol:.0e}), {scipy_subset} walkers: {scipy_rate:.2f}/s",
                  ours_rate / scipy_rate))
+    rk45_rate = 1.0 / best_scipy_by_method["RK45"][target]
+    rows.append(("   vs a loop of solve_ivp's default, RK45", f"{ours_rate:.0f}/s",
+                 f"one walker's time in row 1: {rk45_rate:.2f}/s", ours_rate / rk45_rate))
     print("  SciPy loop done", flush=True)
     try:
         from diffrax_walk import diffrax_walk_batch, make_walk
