@@ -29,7 +29,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from accuracy import loosest_meeting, timed, walk_error  # noqa: E402
+from accuracy import TOLERANCES, loosest_meeting, timed, walk_error  # noqa: E402
 from scenario import STEPS, paper_fig4  # noqa: E402
 from scipy_walk import scipy_walk  # noqa: E402
 
@@ -131,8 +131,12 @@ def main():
     best_scipy, best_scipy_by_method = {}, {}
     for method in SCIPY_METHODS:
         theirs = loosest_meeting(scipy_run(walker, method), reference, TARGETS)
-        best_scipy_by_method[method] = {target: theirs[target][2] for target in TARGETS}
+        best_scipy_by_method[method] = {target: seconds for target, (_, _, seconds) in theirs.items()}
         for target in TARGETS:
+            if target not in theirs:
+                rows.append((f"1. one walker, 30 steps, error <= {target:.0e}", "",
+                             f"SciPy {method}: not reached by rtol {TOLERANCES[-1]:.0e}", None))
+                continue
             (r0, e0, s0), (r1, e1, s1) = ours[target], theirs[target]
             rows.append((f"1. one walker, 30 steps, error <= {target:.0e}",
                          f"{s0 * 1e3:.1f} ms (rtol {r0:.0e}, err {e0:.1e})",
@@ -160,9 +164,10 @@ def main():
     rows.append(("   vs a SciPy loop", f"{ours_rate:.0f}/s",
                  f"SciPy {method} loop (rtol {scipy_rtol:.0e}), {scipy_subset} walkers: {scipy_rate:.2f}/s",
                  ours_rate / scipy_rate))
-    rk45_rate = 1.0 / best_scipy_by_method["RK45"][target]
-    rows.append(("   vs a loop of solve_ivp's default, RK45", f"{ours_rate:.0f}/s",
-                 f"one walker's time in row 1: {rk45_rate:.2f}/s", ours_rate / rk45_rate))
+    if target in best_scipy_by_method["RK45"]:
+        rk45_rate = 1.0 / best_scipy_by_method["RK45"][target]
+        rows.append(("   vs a loop of solve_ivp's default, RK45", f"{ours_rate:.0f}/s",
+                     f"one walker's time in row 1: {rk45_rate:.2f}/s", ours_rate / rk45_rate))
     print("  SciPy loop done", flush=True)
     try:
         from diffrax_walk import diffrax_walk_batch, make_walk
