@@ -33,6 +33,7 @@ from run import TARGETS, options, pre_states  # noqa: E402
 from scenario import STEPS, paper_fig4  # noqa: E402
 from scipy_walk import scipy_walk  # noqa: E402
 
+from bdf import bdf_interval  # noqa: E402
 from rodas4 import A as RODAS_A, C as RODAS_C, dopri5_interval, rodas4_interval  # noqa: E402
 
 from hybridgait.sim import walk_compiled  # noqa: E402
@@ -47,7 +48,7 @@ METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 @njit(cache=True)
 def phases(method, plant_row, controller_row, starts, durations, rtol, tab_C, tab_A, tab_B, tab_E, error_order,
            rodas_A, rodas_C, reuse):
-    """End states of every phase and the total f evaluations, by Dopri5 (0) or Rodas4 (1)."""
+    """End states of every phase and the total f evaluations, by Dopri5 (0), Rodas4 (1) or BDF (2)."""
     P, C = plant_views(plant_row), controller_views(controller_row)
     ws = new_work(P, C)
     ends = np.empty_like(starts)
@@ -56,6 +57,8 @@ def phases(method, plant_row, controller_row, starts, durations, rtol, tab_C, ta
         if method == 0:
             y, evals = dopri5_interval(P, C, ws, starts[k], durations[k], rtol, rtol / 10, tab_C, tab_A, tab_B,
                                        tab_E, error_order)
+        elif method == 2:
+            y, evals = bdf_interval(P, C, ws, starts[k], durations[k], rtol, rtol / 10)
         else:
             y, evals = rodas4_interval(P, C, ws, starts[k], durations[k], rtol, rtol / 10, rodas_A, rodas_C, reuse)
         ends[k] = y
@@ -72,7 +75,8 @@ def compiled_comparison(walker, tight, x0):
     args = (pack_plant(plant), pack_controller(controller), starts, durations)
     print("| method | rtol | error | f evaluations | time |")
     print("|---|---|---|---|---|")
-    for method, reuse, name in ((0, 1, "Dopri5"), (1, 1, "Rodas4"), (1, 10, "Rodas4, Jacobian kept 10 steps")):
+    for method, reuse, name in ((0, 1, "Dopri5"), (1, 1, "Rodas4"), (1, 10, "Rodas4, Jacobian kept 10 steps"),
+                                (2, 1, "BDF (NDF, orders 1-5)")):
         phases(method, *args, 1e-6, *tab[:4], tab[5], RODAS_A, RODAS_C, reuse)
         for rtol in TOLERANCES[:-2]:
             seconds = np.inf
