@@ -83,3 +83,15 @@ def test_batches_refuse_what_they_cannot_do():
         walk_batch([], switch, STEPS)
     with pytest.raises(ValueError):
         walk_batch([(plant, controller, q0, dq0)], switch, STEPS).walk_result(0)
+
+
+def test_bdf_batch_equals_each_walker_alone():
+    walkers, switch = mixed_walkers()
+    batch = walk_batch(walkers, switch, STEPS, options=TIGHT, records=True, method="bdf")
+    for i, w in enumerate(walkers):
+        plant, controller, q0, dq0 = w[:4]
+        phase = w[4] if len(w) > 4 else "swing"
+        z0 = w[5] if len(w) > 5 else None
+        alone = walk_compiled(plant, controller, switch, q0, dq0, STEPS, phase=phase, z0=z0, options=TIGHT,
+                              method="bdf")
+        assert_same_walk(batch.walk_result(i), alone, atol=0.0)

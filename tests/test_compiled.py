@@ -103,3 +103,21 @@ def test_controllers_without_a_kernel_are_refused():
 
     with pytest.raises(TypeError):
         pack_controller(Custom())
+
+
+@pytest.mark.parametrize("kind", ["pid-paper", "finite-time", "falls", "torque-limit"])
+def test_bdf_walk_agrees_with_reference_to_its_tolerance(kind):
+    plant, controller, switch, q0, dq0 = walker(kind)
+    ref = walk(plant, controller, switch, q0, dq0, 3, options=TIGHT)
+    bdf = walk_compiled(plant, controller, switch, q0, dq0, 3, options=SimulationOptions(rtol=1e-10, atol=1e-11),
+                        method="bdf")
+    assert bdf.outcome == ref.outcome and bdf.steps_completed == ref.steps_completed
+    for rb, rr in zip(bdf.steps, ref.steps):
+        assert rb.step_time == pytest.approx(rr.step_time, abs=1e-7)
+        np.testing.assert_allclose(np.concatenate((rb.pre_q, rb.pre_dq, rb.pre_z)),
+                                   np.concatenate((rr.pre_q, rr.pre_dq, rr.pre_z)), atol=1e-6)
+
+
+def test_unknown_method_is_refused():
+    with pytest.raises(ValueError):
+        walk_compiled(*walker("pd"), 1, method="euler")

@@ -17,7 +17,7 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from .compiled import OUTCOME_NAMES, record_layout, step_records, tableau_arrays, walk_core
+from .compiled import OUTCOME_NAMES, method_code, record_layout, step_records, tableau_arrays, walk_core
 from .hybrid import SimulationOptions
 from .packing import pack_controller, pack_options, pack_plant
 from .result import WalkResult
@@ -25,7 +25,7 @@ from .tableau import DOPRI5
 
 
 @njit(cache=True, parallel=True)
-def walk_batch_core(plants, controllers, options_row, switch_angles, x0, pre_impact, steps,
+def walk_batch_core(plants, controllers, options_row, switch_angles, x0, pre_impact, steps, method,
                     tab_C, tab_A, tab_B, tab_E, tab_P, error_order, records, keep_all,
                     outcome, steps_done, has_final, final_state, summary):
     """``walk_core`` for walker ``i`` on row ``i`` of every input (row 0 of a one-row input)."""
@@ -36,7 +36,7 @@ def walk_batch_core(plants, controllers, options_row, switch_angles, x0, pre_imp
         o, k, f, _, _ = walk_core(
             plants[i if plants.shape[0] > 1 else 0], controllers[i if controllers.shape[0] > 1 else 0],
             options_row, switch_angles[i if switch_angles.size > 1 else 0], x0[i],
-            pre_impact[i if pre_impact.size > 1 else 0], steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order,
+            pre_impact[i if pre_impact.size > 1 else 0], steps, method, tab_C, tab_A, tab_B, tab_E, tab_P, error_order,
             records[i], keep_all, final_state[i], summary[i], samples)
         outcome[i], steps_done[i], has_final[i] = o, k, f
 
@@ -86,14 +86,16 @@ def _rows(a):
 
 
 def walk_batch_packed(plant_rows, controller_rows, x0, steps, switch_angle, pre_impact=False,
-                      options=SimulationOptions(), records=False, workers=None):
+                      options=SimulationOptions(), records=False, workers=None, method="dopri5"):
     """The packed entry point: rows from ``packing.pack_plant``/``pack_controller``.
 
     ``plant_rows`` (N or 1, Lp), ``controller_rows`` (N or 1, Lc), ``x0`` (N, 2n + n_z) swing
     states ``(q, dq, z)`` (pre-impact states where ``pre_impact``), ``switch_angle`` and
     ``pre_impact`` scalars or (N,). All walkers share ``n``, the inputs, outputs and the number
-    of controller states. ``workers``: threads (default: numba's, all cores).
+    of controller states. ``workers``: threads (default: numba's, all cores); ``method`` as
+    for ``walk_compiled``.
     """
+    code = method_code(method)
     if options.sample_dt:
         raise ValueError("batches record no sampled trajectories: set options.sample_dt to None")
     plants, controllers = _rows(plant_rows), _rows(controller_rows)
@@ -123,7 +125,7 @@ def walk_batch_packed(plant_rows, controller_rows, x0, steps, switch_angle, pre_
     if workers is not None:
         numba.set_num_threads(int(workers))
     try:
-        walk_batch_core(plants, controllers, pack_options(options), switch_angles, x0, pre, int(steps),
+        walk_batch_core(plants, controllers, pack_options(options), switch_angles, x0, pre, int(steps), code,
                         *tableau_arrays(DOPRI5), recs, bool(records), outcome, done, has_final, final_state, summary)
     finally:
         numba.set_num_threads(previous)
@@ -139,12 +141,13 @@ def walk_batch_packed(plant_rows, controller_rows, x0, steps, switch_angle, pre_
         records=recs if records else None, record_fields=fields if records else None)
 
 
-def walk_batch(walkers, switch_angle, steps, options=SimulationOptions(), records=False, workers=None):
+def walk_batch(walkers, switch_angle, steps, options=SimulationOptions(), records=False, workers=None,
+               method="dopri5"):
     """Walk every ``(plant, controller, q0, dq0[, phase[, z0]])`` of ``walkers`` ``steps`` steps.
 
     Each walker as ``walk_compiled(plant, controller, switch_angle, q0, dq0, steps, phase, z0,
-    options)`` would walk it alone (``phase`` "swing" by default); ``switch_angle`` a scalar or
-    one per walker. Returns a ``BatchResult``.
+    options, method=method)`` would walk it alone (``phase`` "swing" by default);
+    ``switch_angle`` a scalar or one per walker. Returns a ``BatchResult``.
     """
     plants, controllers, x0, pre = [], [], [], []
     for w in walkers:
@@ -163,4 +166,4 @@ def walk_batch(walkers, switch_angle, steps, options=SimulationOptions(), record
         P, C, X = np.array(plants), np.array(controllers), np.array(x0)
     except ValueError:
         raise ValueError("all walkers of a batch must have the same model size and controller states") from None
-    return walk_batch_packed(P, C, X, steps, switch_angle, np.array(pre), options, records, workers)
+    return walk_batch_packed(P, C, X, steps, switch_angle, np.array(pre), options, records, workers, method)

@@ -21,6 +21,7 @@ right-hand side five times slower when it did (measured: 2.4 us against 0.47 us)
 import numpy as np
 from numba import njit
 
+from .bdf_nb import integrate_swing_bdf
 from .closed_loop_nb import new_work, point_advance
 from .hybrid import SimulationOptions
 from .impact_nb import IMPACT_VALID, impact_into, impact_violation
@@ -34,6 +35,8 @@ COMPLETED, NON_FINITE_STATE = OUTCOME_NAMES.index("completed"), OUTCOME_NAMES.in
 # integrator status (rk_nb) -> outcome; status 0 is the switching surface, a step
 STATUS_OUTCOME = (-1,) + tuple(OUTCOME_NAMES.index(name) for name in (
     "fell", "torque_limit_exceeded", "no_impact", "non_finite_state", "step_size_underflow"))
+METHODS = {"dopri5": 0, "bdf": 1}
+BDF = METHODS["bdf"]
 # impact_nb violation -> outcome
 VIOLATION_OUTCOME = (COMPLETED,) + tuple(OUTCOME_NAMES.index(name) for name in
                                          ("negative_normal_impulse", "foot_slips", "stance_foot_stays"))
@@ -53,9 +56,11 @@ def record_layout(n, n_states, p, m):
 
 
 @njit(cache=True)
-def walk_core(plant_row, controller_row, options_row, switch_angle, x0, pre_impact, steps,
+def walk_core(plant_row, controller_row, options_row, switch_angle, x0, pre_impact, steps, method,
               tab_C, tab_A, tab_B, tab_E, tab_P, error_order, records, keep_all, final_state, summary, samples):
     """Walk ``steps`` steps from ``x0 = (q, dq, z)``; the compiled ``hybrid.walk``.
+
+    ``method`` 0: the explicit Runge-Kutta pair of the tableau arrays; 1: BDF (``bdf_nb``).
 
     Step ``k``'s record goes to ``records[k]`` (``keep_all``) or always to ``records[0]``
     (the last step's record then stays there). ``summary`` receives the largest output error
@@ -85,9 +90,13 @@ def walk_core(plant_row, controller_row, options_row, switch_angle, x0, pre_impa
     t_walk, stance_x = 0.0, 0.0
     for k in range(steps):
         tail[0], tail[1] = k, stance_x
-        status, t_step, lowest, samples, n_samples = integrate_swing(
-            P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, x, ws, x_minus, peak,
-            samples, n_samples, t_walk, tail)
+        if method == BDF:
+            status, t_step, lowest, samples, n_samples = integrate_swing_bdf(
+                P, C, O, switch_angle, x, ws, x_minus, peak, samples, n_samples, t_walk, tail)
+        else:
+            status, t_step, lowest, samples, n_samples = integrate_swing(
+                P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, x, ws, x_minus, peak,
+                samples, n_samples, t_walk, tail)
         if status != SWITCHED:
             final_state[:] = x_minus
             return STATUS_OUTCOME[status], k, True, samples, n_samples
@@ -160,15 +169,25 @@ def step_records(records, layout, n):
     return out
 
 
+def method_code(method):
+    if method not in METHODS:
+        raise ValueError(f"method must be one of {tuple(METHODS)}, got {method!r}")
+    return METHODS[method]
+
+
 def walk_compiled(plant, controller, switch_angle, q0, dq0, steps, phase="swing", z0=None,
-                  options=SimulationOptions(), name=""):
+                  options=SimulationOptions(), name="", method="dopri5"):
     """``hybridgait.sim.walk`` on the compiled path: same arguments, same ``WalkResult``.
 
-    The sampled trajectory (``options.sample_dt``) is recorded too. Integration is Dopri5
-    (``sim.tableau.DOPRI5``), as on the plain path.
+    The sampled trajectory (``options.sample_dt``) is recorded too. ``method="dopri5"``
+    (default) integrates as the plain path does (``sim.tableau.DOPRI5``); ``method="bdf"``
+    uses variable-order BDF (``bdf_nb``), faster for errors around 1e-6 and looser
+    (``benchmarks/stiff.py``), with records that agree with the plain path's only to the
+    tolerance.
     """
     if phase not in ("swing", "pre-impact"):
         raise ValueError(f"phase must be 'swing' or 'pre-impact', got {phase!r}")
+    code = method_code(method)
     x0 = initial_state(controller, q0, dq0, z0)
     n, m, p = plant.n, plant.B.shape[1], controller.outputs.H.shape[0]
     layout, width = record_layout(n, controller.n_states, p, m)
@@ -177,7 +196,8 @@ def walk_compiled(plant, controller, switch_angle, q0, dq0, steps, phase="swing"
     samples = np.empty((0, 1 + x0.size + m + 2))
     outcome, done, has_final, samples, n_samples = walk_core(
         pack_plant(plant), pack_controller(controller), pack_options(options), float(switch_angle), x0,
-        phase == "pre-impact", int(steps), *tableau_arrays(DOPRI5), records, True, final_state, summary, samples)
+        phase == "pre-impact", int(steps), code, *tableau_arrays(DOPRI5), records, True, final_state, summary,
+        samples)
     result = WalkResult(scenario=name, outcome=OUTCOME_NAMES[outcome], steps=step_records(records[:done], layout, n),
                         final_state=final_state if has_final else None)
     if n_samples:

@@ -8,8 +8,10 @@ same starting step, and the same Illinois iteration on the dense output for the 
     0: switching ``q1 - q1_ref``, upward;   1: ground clearance, downward;
     2: torque margin ``limit - max |u|``, downward (only for an unsaturated torque limit).
 
-On top of what the plain path keeps in a ``Segment``, it folds each accepted step into the
-swing statistics as it goes (peak ``|u|`` over the accepted points, lowest swing-foot height
+Each accepted step's dense output is a polynomial in ``theta`` (``dense_coefficients``,
+``poly_into``), so ``accepted_step`` (events, statistics, samples) serves any stepper that can
+write one (``bdf_nb`` does). On top of what the plain path keeps in a ``Segment``, it folds each
+accepted step into the swing statistics as it goes (peak ``|u|`` over the accepted points, lowest swing-foot height
 over the accepted points and step midpoints, as ``hybrid._swing_statistics`` does) and,
 when asked, appends uniformly sampled states to a growing buffer, so that nothing of the
 segment has to be stored.
@@ -43,19 +45,28 @@ def event_value(k, P, C, switch_angle, fall_hip_height, x, ws):
 
 
 @njit(cache=True, _nrt=False)
-def dense_into(tab_P, y0, h, K, theta, out):
-    """``y0 + h K^T P (theta, theta^2, ...)``: the continuous extension at ``t0 + theta h``."""
-    for j in range(y0.size):
-        out[j] = 0.0
-    for i in range(K.shape[0]):
-        b, power = 0.0, 1.0
-        for d in range(tab_P.shape[1]):
-            power *= theta
-            b += tab_P[i, d] * power
-        for j in range(y0.size):
-            out[j] += K[i, j] * b
-    for j in range(y0.size):
-        out[j] = y0[j] + h * out[j]
+def dense_coefficients(tab_P, y0, h, K, coef):
+    """``coef[d]`` of the continuous extension ``y0 + h K^T P (theta, theta^2, ..) = sum_d coef[d] theta^d``."""
+    nx = y0.size
+    for j in range(nx):
+        coef[0, j] = y0[j]
+    for d in range(tab_P.shape[1]):
+        for j in range(nx):
+            a = 0.0
+            for i in range(K.shape[0]):
+                a += tab_P[i, d] * K[i, j]
+            coef[d + 1, j] = h * a
+
+
+@njit(cache=True, _nrt=False)
+def poly_into(coef, theta, out):
+    """``out = sum_d coef[d] theta^d`` (Horner): a step's dense output at ``t0 + theta h``."""
+    deg = coef.shape[0] - 1
+    for j in range(out.size):
+        v = coef[deg, j]
+        for d in range(deg - 1, -1, -1):
+            v = v * theta + coef[d, j]
+        out[j] = v
 
 
 @njit(cache=True, _nrt=False)
@@ -112,7 +123,7 @@ def rk_step(P, C, tab_C, tab_A, tab_B, tab_E, y, h, K, y_new, err, ytmp, ws):
 
 
 @njit(cache=True, _nrt=False)
-def locate_root(k, P, C, switch_angle, fall_hip_height, tab_P, y0, h, K, g0, g1, tol, ytmp, ws):
+def locate_root(k, P, C, switch_angle, fall_hip_height, coef, h, g0, g1, tol, ytmp, ws):
     """``theta`` in ``[0, 1]`` where event ``k`` changes sign on the dense output (``rk.locate_root``)."""
     a, b, ga, gb = 0.0, 1.0, g0, g1
     side = 0
@@ -123,7 +134,7 @@ def locate_root(k, P, C, switch_angle, fall_hip_height, tab_P, y0, h, K, g0, g1,
         c = (a * gb - b * ga) / (gb - ga)
         if not a < c < b:
             c = 0.5 * (a + b)
-        dense_into(tab_P, y0, h, K, c, ytmp)
+        poly_into(coef, c, ytmp)
         gc = event_value(k, P, C, switch_angle, fall_hip_height, ytmp, ws)
         if gc == 0.0:
             return c
@@ -172,6 +183,41 @@ def append_sample(P, C, t, x, ws, samples, count, tail):
 
 
 @njit(cache=True)
+def accepted_step(P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new, peak, lowest, ytmp, mid, ws,
+                  samples, count, next_sample, t_offset, tail):
+    """Events, swing statistics and samples of a step accepted from ``t`` to ``t + h``.
+
+    ``coef`` is the step's dense output (``poly_into``), ``u_new`` the torque at ``y_new``.
+    The earliest event inside the step cuts it short: ``y_new`` becomes the event state.
+    Returns ``(event or -1, end time, lowest swing-foot height, samples, count, next_sample)``.
+    """
+    n = P.n
+    fired, theta_fired = -1, 2.0
+    for k in range(g_new.size):
+        g_new[k] = event_value(k, P, C, switch_angle, O.fall_hip_height, y_new, ws)
+        crossed = (g_prev[k] < 0 <= g_new[k]) if DIRECTIONS[k] > 0 else (g_prev[k] > 0 >= g_new[k])
+        if crossed:
+            theta = locate_root(k, P, C, switch_angle, O.fall_hip_height, coef, h, g_prev[k], g_new[k],
+                                O.event_tol, ytmp, ws)
+            if theta < theta_fired:
+                fired, theta_fired = k, theta
+    t_next = t + h
+    if fired >= 0:
+        t_next = t + theta_fired * h
+        poly_into(coef, theta_fired, y_new)
+        torque_into(C, y_new[:n], y_new[n:2 * n], y_new[2 * n:], ws, u_new)
+    fold_peak(u_new, peak)
+    poly_into(coef, (0.5 * (t + t_next) - t) / h, mid)
+    lowest = min(lowest, point_height(P.foot, mid[:n]), point_height(P.foot, y_new[:n]))
+    dt = O.sample_dt
+    while dt > 0 and next_sample * dt < t_next:
+        poly_into(coef, (next_sample * dt - t) / h, ytmp)
+        samples, count = append_sample(P, C, t_offset + next_sample * dt, ytmp, ws, samples, count, tail)
+        next_sample += 1
+    return fired, t_next, lowest, samples, count, next_sample
+
+
+@njit(cache=True)
 def integrate_swing(P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, y0, ws,
                     y_end, peak, samples, count, t_offset, tail):
     """Integrate one swing phase from ``y0`` until the first event or ``max_step_time``.
@@ -182,11 +228,11 @@ def integrate_swing(P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, er
     shifted by ``t_offset``, rows ending with ``tail``). The torque at each accepted point is
     the one the right-hand side computed there for the next step's first stage (FSAL).
     """
-    n, nx, s = P.n, y0.size, tab_B.size
+    nx, s = y0.size, tab_B.size
     n_events = 3 if C.torque_limit < inf and not C.saturate else 2
     rtol, atol, t_max, h_min = O.rtol, O.atol, O.max_step_time, O.h_min
-    fall, dt = O.fall_hip_height, O.sample_dt
     K = np.empty((s + 1, nx))
+    coef = np.empty((tab_P.shape[1] + 1, nx))
     y, y_new, err = y0.copy(), np.empty(nx), np.empty(nx)
     ytmp, mid, u_new = np.empty(nx), np.empty(nx), np.empty(P.m)
     g_prev, g_new = np.empty(n_events), np.empty(n_events)
@@ -198,7 +244,7 @@ def integrate_swing(P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, er
     lowest = inf
     next_sample = 0
     for k in range(n_events):
-        g_prev[k] = event_value(k, P, C, switch_angle, fall, y, ws)
+        g_prev[k] = event_value(k, P, C, switch_angle, O.fall_hip_height, y, ws)
     h = initial_step(P, C, y, fy, error_order, rtol, atol, ytmp, y_new, ws)
     exponent = -1.0 / (error_order + 1)
     status = T_MAX
@@ -221,27 +267,10 @@ def integrate_swing(P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, er
                 break
             continue
         u_new[:] = ws.u
-        fired, theta_fired = -1, 2.0
-        for k in range(n_events):
-            g_new[k] = event_value(k, P, C, switch_angle, fall, y_new, ws)
-            crossed = (g_prev[k] < 0 <= g_new[k]) if DIRECTIONS[k] > 0 else (g_prev[k] > 0 >= g_new[k])
-            if crossed:
-                theta = locate_root(k, P, C, switch_angle, fall, tab_P, y, h, K, g_prev[k], g_new[k],
-                                    O.event_tol, ytmp, ws)
-                if theta < theta_fired:
-                    fired, theta_fired = k, theta
-        t_next = t + h
-        if fired >= 0:
-            t_next = t + theta_fired * h
-            dense_into(tab_P, y, h, K, theta_fired, y_new)
-            torque_into(C, y_new[:n], y_new[n:2 * n], y_new[2 * n:], ws, u_new)
-        fold_peak(u_new, peak)
-        dense_into(tab_P, y, h, K, (0.5 * (t + t_next) - t) / h, mid)
-        lowest = min(lowest, point_height(P.foot, mid[:n]), point_height(P.foot, y_new[:n]))
-        while dt > 0 and next_sample * dt < t_next:
-            dense_into(tab_P, y, h, K, (next_sample * dt - t) / h, ytmp)
-            samples, count = append_sample(P, C, t_offset + next_sample * dt, ytmp, ws, samples, count, tail)
-            next_sample += 1
+        dense_coefficients(tab_P, y, h, K, coef)
+        fired, t_next, lowest, samples, count, next_sample = accepted_step(
+            P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new, peak, lowest, ytmp, mid, ws,
+            samples, count, next_sample, t_offset, tail)
         if fired >= 0:
             t, y = t_next, y_new
             status = fired
@@ -254,6 +283,6 @@ def integrate_swing(P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, er
             break
         h *= min(MAX_FACTOR, SAFETY * en ** exponent) if en > 0 else MAX_FACTOR
     y_end[:] = y
-    if dt > 0:
+    if O.sample_dt > 0:
         samples, count = append_sample(P, C, t_offset + t, y, ws, samples, count, tail)
     return status, t, lowest, samples, count
