@@ -12,8 +12,9 @@ order 4 with an embedded order-3 solution, stiffly accurate and L-stable. For th
 ``linalg_nb.lu_factor``. Step control: ``h *= min(6, max(0.2, 0.9 err^(-1/4)))``.
 Coefficients as published (``rodas.f``, ``METH = 1``).
 
-Integration over a fixed interval only (the comparison in ``stiff.py`` integrates each swing
-phase over its reference duration), so neither dense output nor events are needed here.
+Integration over a fixed interval only (``stiff.py`` integrates each swing phase over its
+reference duration), so neither dense output nor events are needed here; it stays a benchmark
+experiment, since it loses to Dopri5 or BDF at every accuracy the walks need.
 """
 
 from math import sqrt
@@ -23,8 +24,8 @@ from numba import njit
 
 from hybridgait.sim.closed_loop_nb import closed_loop_rhs
 from hybridgait.sim.linalg_nb import lu_factor, lu_solve
-from hybridgait.sim.rk import MAX_FACTOR, MIN_FACTOR, SAFETY
-from hybridgait.sim.rk_nb import initial_step, rk_step, rms_scaled
+from hybridgait.sim.rk import MIN_FACTOR, SAFETY
+from hybridgait.sim.rk_nb import initial_step, rms_scaled
 
 GAMMA = 0.25
 A = np.array([
@@ -46,7 +47,7 @@ C = np.array([
 
 @njit(cache=True)
 def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
-    """Integrate the closed loop from ``y0`` over ``[0, T]``; returns ``(y(T), f evaluations)``.
+    """Integrate the closed loop from ``y0`` over ``[0, T]``; returns ``y(T)`` (``ws`` counts the evaluations).
 
     The Jacobian is kept for up to ``reuse`` accepted steps and refreshed after a rejection
     (``reuse = 1``: a fresh one at every step, as the method's order conditions assume).
@@ -56,11 +57,9 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
     J, Wm = np.empty((nx, nx)), np.empty((nx, nx))
     piv = np.empty(nx, np.int64)
     K = np.empty((6, nx))
-    t, evals, age = 0.0, 0, reuse
+    t, age = 0.0, reuse
     closed_loop_rhs(P, C_, y, f0, ws)
-    evals += 1
     h = initial_step(P, C_, y, f0, 3, rtol, atol, ytmp, fy, ws)
-    evals += 1
     while t < T:
         if t + h > T:
             h = T - t
@@ -73,7 +72,6 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
                     closed_loop_rhs(P, C_, ytmp, fy, ws)
                     for i in range(nx):
                         J[i, j] = (fy[i] - f0[i]) / delta
-                evals += nx
                 age = 0
             for i in range(nx):
                 for j in range(nx):
@@ -91,7 +89,6 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
                             a += A[row, l] * K[l, j]
                         ytmp[j] = y[j] + a
                     closed_loop_rhs(P, C_, ytmp, fy, ws)
-                    evals += 1
                 for j in range(nx):
                     c = 0.0
                     for l in range(s):
@@ -110,34 +107,5 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
         t += h
         y[:] = ytmp
         closed_loop_rhs(P, C_, y, f0, ws)
-        evals += 1
         h *= min(6.0, max(MIN_FACTOR, SAFETY * err ** -0.25)) if err > 0 else 6.0
-    return y, evals
-
-
-@njit(cache=True)
-def dopri5_interval(P, C_, ws, y0, T, rtol, atol, tab_C, tab_A, tab_B, tab_E, error_order):
-    """The compiled path's Dopri5 stepping over ``[0, T]``; returns ``(y(T), f evaluations)``."""
-    nx, s = y0.size, tab_B.size
-    K = np.empty((s + 1, nx))
-    y, y_new, err, ytmp = y0.copy(), np.empty(nx), np.empty(nx), np.empty(nx)
-    closed_loop_rhs(P, C_, y, K[0], ws)
-    fy = K[0].copy()
-    h = initial_step(P, C_, y, fy, error_order, rtol, atol, ytmp, y_new, ws)
-    t, evals = 0.0, 2
-    exponent = -1.0 / (error_order + 1)
-    while t < T:
-        if t + h > T:
-            h = T - t
-        K[0] = fy
-        rk_step(P, C_, tab_C, tab_A, tab_B, tab_E, y, h, K, y_new, err, ytmp, ws)
-        evals += s
-        en = rms_scaled(err, y, y_new, rtol, atol)
-        if en > 1.0:
-            h *= max(MIN_FACTOR, SAFETY * en ** exponent)
-            continue
-        t += h
-        y[:] = y_new
-        fy[:] = K[s]
-        h *= min(MAX_FACTOR, SAFETY * en ** exponent) if en > 0 else MAX_FACTOR
-    return y, evals
+    return y

@@ -2,11 +2,13 @@
 
     python benchmarks/stiff.py [--compiled-only]
 
-Part 1, compiled: Dopri5 (the compiled path's stepping) against Rodas4 (``rodas4.py``, a
-stiffly accurate, L-stable Rosenbrock method), both in numba on the same closed-loop kernel,
-integrating each of the 30 swing phases of the Fig. 4 walk from the reference post-impact
-state over the reference step time; error: the largest deviation from the reference
-pre-impact states. Part 2, SciPy's methods on the full walk with events (below).
+Part 1, compiled, all on the same closed-loop kernel: Dopri5 (the default) and BDF
+(``method="bdf"``) as a walk integrates a swing phase (events on, located on each method's
+dense output), and Rodas4 (``rodas4.py``, a stiffly accurate, L-stable Rosenbrock method) over
+a fixed interval; each of the 30 phases of the Fig. 4 walk starts from the reference
+post-impact state and ends at the switching surface or the reference step time; error: the
+largest deviation from the reference pre-impact states. Part 2, SciPy's methods on the full
+walk with events (below).
 
 Part 2. The closed loop has a fast pole near ``-K_d = -1250 1/s``: an explicit method's step is
 bounded by its stability region (Dopri5: ``|h lambda| <~ 3.3``, ``h <~ 2.6 ms``) wherever the
@@ -19,6 +21,7 @@ the compiled path (Dormand-Prince 5(4), same controller), so its count is the co
 path's up to rejected-step details.
 """
 
+import dataclasses
 import sys
 import time
 from pathlib import Path
@@ -33,56 +36,63 @@ from run import TARGETS, options, pre_states  # noqa: E402
 from scenario import STEPS, paper_fig4  # noqa: E402
 from scipy_walk import scipy_walk  # noqa: E402
 
-from bdf import bdf_interval  # noqa: E402
-from rodas4 import A as RODAS_A, C as RODAS_C, dopri5_interval, rodas4_interval  # noqa: E402
+from rodas4 import A as RODAS_A, C as RODAS_C, rodas4_interval  # noqa: E402
 
 from hybridgait.sim import walk_compiled  # noqa: E402
 from hybridgait.sim.closed_loop_nb import new_work  # noqa: E402
 from hybridgait.sim.compiled import tableau_arrays  # noqa: E402
-from hybridgait.sim.packing import controller_views, pack_controller, pack_plant, plant_views  # noqa: E402
+from hybridgait.sim.bdf_nb import integrate_swing_bdf  # noqa: E402
+from hybridgait.sim.packing import (controller_views, options_views, pack_controller, pack_options,  # noqa: E402
+                                    pack_plant, plant_views)
+from hybridgait.sim.rk_nb import integrate_swing  # noqa: E402
 from hybridgait.sim.tableau import DOPRI5  # noqa: E402
 
 METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 
 
 @njit(cache=True)
-def phases(method, plant_row, controller_row, starts, durations, rtol, tab_C, tab_A, tab_B, tab_E, error_order,
-           rodas_A, rodas_C, reuse):
-    """End states of every phase and the total f evaluations, by Dopri5 (0), Rodas4 (1) or BDF (2)."""
+def phases(method, plant_row, controller_row, option_rows, switch, starts, tab_C, tab_A, tab_B, tab_E, tab_P,
+           error_order, rodas_A, rodas_C, reuse):
+    """End states of every phase and the f evaluations: 0 Dopri5, 1 BDF (both as in a walk, events on,
+    stopping at the switching surface or the phase's reference duration), 2 Rodas4 (fixed interval)."""
     P, C = plant_views(plant_row), controller_views(controller_row)
     ws = new_work(P, C)
     ends = np.empty_like(starts)
-    total = 0
+    peak, tail, samples = np.empty(P.m), np.zeros(2), np.empty((0, 1))
     for k in range(starts.shape[0]):
+        O = options_views(option_rows[k])
         if method == 0:
-            y, evals = dopri5_interval(P, C, ws, starts[k], durations[k], rtol, rtol / 10, tab_C, tab_A, tab_B,
-                                       tab_E, error_order)
-        elif method == 2:
-            y, evals = bdf_interval(P, C, ws, starts[k], durations[k], rtol, rtol / 10)
+            integrate_swing(P, C, O, switch, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, starts[k], ws, ends[k],
+                            peak, samples, 0, 0.0, tail)
+        elif method == 1:
+            integrate_swing_bdf(P, C, O, switch, starts[k], ws, ends[k], peak, samples, 0, 0.0, tail)
         else:
-            y, evals = rodas4_interval(P, C, ws, starts[k], durations[k], rtol, rtol / 10, rodas_A, rodas_C, reuse)
-        ends[k] = y
-        total += evals
-    return ends, total
+            ends[k] = rodas4_interval(P, C, ws, starts[k], O.max_step_time, O.rtol, O.atol, rodas_A, rodas_C, reuse)
+    return ends, ws.evaluations[0]
 
 
 def compiled_comparison(walker, tight, x0):
-    plant, controller = walker[:2]
+    plant, controller, switch = walker[:3]
     starts = np.array([x0] + [np.concatenate((s.post_q, s.post_dq, s.post_z)) for s in tight.steps[:-1]])
     durations = tight.step_times()
     targets = np.array(pre_states(tight))
     tab = tableau_arrays(DOPRI5)
-    args = (pack_plant(plant), pack_controller(controller), starts, durations)
+    rows = pack_plant(plant), pack_controller(controller)
+
+    def run(method, rtol, reuse):
+        option_rows = np.array([pack_options(dataclasses.replace(options(rtol), max_step_time=T)) for T in durations])
+        return phases(method, *rows, option_rows, switch, starts, *tab, RODAS_A, RODAS_C, reuse)
+
     print("| method | rtol | error | f evaluations | time |")
     print("|---|---|---|---|---|")
-    for method, reuse, name in ((0, 1, "Dopri5"), (1, 1, "Rodas4"), (1, 10, "Rodas4, Jacobian kept 10 steps"),
-                                (2, 1, "BDF (NDF, orders 1-5)")):
-        phases(method, *args, 1e-6, *tab[:4], tab[5], RODAS_A, RODAS_C, reuse)
+    for method, reuse, name in ((0, 1, "Dopri5"), (1, 1, "BDF (NDF, orders 1-5)"), (2, 1, "Rodas4"),
+                                (2, 10, "Rodas4, Jacobian kept 10 steps")):
+        run(method, 1e-6, reuse)
         for rtol in TOLERANCES[:-2]:
             seconds = np.inf
             for _ in range(3):
                 t = time.perf_counter()
-                ends, evals = phases(method, *args, rtol, *tab[:4], tab[5], RODAS_A, RODAS_C, reuse)
+                ends, evals = run(method, rtol, reuse)
                 seconds = min(seconds, time.perf_counter() - t)
             print(f"| {name} | {rtol:.0e} | {np.max(np.abs(ends - targets)):.1e} | {evals} | "
                   f"{seconds * 1e3:.1f} ms |", flush=True)

@@ -34,7 +34,7 @@ from .packing import KIND_GEOMETRIC, METRIC_PAPER, controller_views, plant_views
 bhat_bernstein_nb = njit(cache=True)(bhat_bernstein)
 paper_metric_terms_nb = njit(cache=True)(paper_metric_terms)
 
-Work = namedtuple("Work", "cd sd sq cq M piv drift XB A_out piv_out e de eta Gamma eddot u")
+Work = namedtuple("Work", "cd sd sq cq M piv drift XB A_out piv_out e de eta Gamma eddot u evaluations")
 
 
 @njit(cache=True)
@@ -42,7 +42,7 @@ def new_work(P, C):
     n, m, p = P.n, P.m, C.H.shape[0]
     return Work(np.empty((n, n)), np.empty((n, n)), np.empty(n), np.empty(n), np.empty((n, n)), np.empty(n, np.int64),
                 np.empty(n), np.empty((m, n)), np.empty((p, m)), np.empty(p, np.int64), np.empty(p),
-                np.empty(p), np.empty(p), np.zeros((p, p)), np.empty(p), np.empty(m))
+                np.empty(p), np.empty(p), np.zeros((p, p)), np.empty(p), np.empty(m), np.zeros(1, np.int64))
 
 
 @njit(cache=True, _nrt=False)
@@ -159,7 +159,11 @@ def torque_into(C, q, dq, z, ws, u):
 
 @njit(cache=True, _nrt=False)
 def closed_loop_rhs(P, C, x, out, ws):
-    """``out = f(x)`` for ``x = (q, q', z)``, the compiled twin of ``hybrid.closed_loop``."""
+    """``out = f(x)`` for ``x = (q, q', z)``, the compiled twin of ``hybrid.closed_loop``.
+
+    Counts itself in ``ws.evaluations``.
+    """
+    ws.evaluations[0] += 1
     n, m = P.n, P.m
     q, dq, z = x[:n], x[n:2 * n], x[2 * n:]
     u = ws.u
