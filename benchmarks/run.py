@@ -4,7 +4,8 @@
     python benchmarks/run.py --quick    # smaller SciPy and diffrax subsets
 
 1. One walker, 30 steps of the paper's Fig. 4 set-up (``scenario.paper_fig4``): the compiled
-   walk against SciPy ``solve_ivp`` (RK45, DOP853, LSODA) driving the same model, each at the
+   walk (the faster of its methods, Dopri5 or BDF, for each target) against SciPy
+   ``solve_ivp`` (RK45, DOP853, LSODA) driving the same model, each at the
    loosest tolerance (of 1e-5, 1e-6, ...) that brings its error against a tight reference
    below the target (``accuracy.py``); the table gives the tolerance and error reached.
 2. 2,000 walkers, initial states perturbed (angles +-0.5 deg, rates +-2 %), 30 steps each:
@@ -38,6 +39,7 @@ from hybridgait.sim import walk_batch, walk_compiled  # noqa: E402
 
 TARGETS = (1e-6, 1e-8)
 SCIPY_METHODS = ("RK45", "DOP853", "LSODA")
+COMPILED_METHODS = ("dopri5", "bdf")
 BATCH = 2000
 
 FIRST_RESULT = """
@@ -74,11 +76,22 @@ def pre_states(result):
     return [np.concatenate((s.pre_q, s.pre_dq, s.pre_z)) for s in result.steps]
 
 
-def compiled_run(walker):
+def compiled_run(walker, method):
     def run(rtol):
-        r = walk_compiled(*walker, STEPS, options=options(rtol))
+        r = walk_compiled(*walker, STEPS, options=options(rtol), method=method)
         return r.step_times(), pre_states(r)
     return run
+
+
+def fastest_compiled(walker, reference):
+    """For each target, ``(method, rtol, error, seconds)`` of the faster compiled method."""
+    best = {}
+    for method in COMPILED_METHODS:
+        for target, (rtol, err, seconds) in loosest_meeting(compiled_run(walker, method), reference, TARGETS,
+                                                            repeats=5).items():
+            if target not in best or seconds < best[target][3]:
+                best[target] = (method, rtol, err, seconds)
+    return best
 
 
 def scipy_run(walker, method):
@@ -127,7 +140,7 @@ def main():
           f"{walk_error(check.step_times(), pre_states(check), reference):.1e} at rtol 1e-12", flush=True)
 
     # 1. one walker
-    ours = loosest_meeting(compiled_run(walker), reference, TARGETS, repeats=5)
+    ours = fastest_compiled(walker, reference)
     best_scipy, best_scipy_by_method = {}, {}
     for method in SCIPY_METHODS:
         theirs = loosest_meeting(scipy_run(walker, method), reference, TARGETS)
@@ -137,9 +150,9 @@ def main():
                 rows.append((f"1. one walker, 30 steps, error <= {target:.0e}", "",
                              f"SciPy {method}: not reached by rtol {TOLERANCES[-1]:.0e}", None))
                 continue
-            (r0, e0, s0), (r1, e1, s1) = ours[target], theirs[target]
+            (m0, r0, e0, s0), (r1, e1, s1) = ours[target], theirs[target]
             rows.append((f"1. one walker, 30 steps, error <= {target:.0e}",
-                         f"{s0 * 1e3:.1f} ms (rtol {r0:.0e}, err {e0:.1e})",
+                         f"{s0 * 1e3:.1f} ms ({m0}, rtol {r0:.0e}, err {e0:.1e})",
                          f"SciPy {method}: {s1:.2f} s (rtol {r1:.0e}, err {e1:.1e})", s1 / s0))
             if target not in best_scipy or s1 < best_scipy[target][1]:
                 best_scipy[target] = (method, s1, r1)
@@ -147,22 +160,24 @@ def main():
 
     # 2. batch, at the looser target
     target = TARGETS[0]
-    rtol = ours[target][0]
+    method, rtol = ours[target][:2]
     walkers, switch = perturbed_walkers(BATCH)
-    walk_batch(walkers[:4], switch, STEPS, options=options(rtol))   # warm-up
-    seconds, batch = timed(lambda: walk_batch(walkers, switch, STEPS, options=options(rtol)), 2)
-    one_core, _ = timed(lambda: walk_batch(walkers[:200], switch, STEPS, options=options(rtol), workers=1), 1)
+    kwargs = dict(options=options(rtol), method=method)
+    walk_batch(walkers[:4], switch, STEPS, **kwargs)   # warm-up
+    seconds, batch = timed(lambda: walk_batch(walkers, switch, STEPS, **kwargs), 2)
+    one_core, _ = timed(lambda: walk_batch(walkers[:200], switch, STEPS, workers=1, **kwargs), 1)
     walked = int(np.sum(batch.steps_completed == STEPS))
     ours_rate = BATCH / seconds
     rows.append((f"2. {BATCH} walkers x 30 steps, error <= {target:.0e}: walkers/s",
-                 f"{ours_rate:.0f}/s ({walked} walked 30 steps; 1 thread: {200 / one_core:.0f}/s)", "", None))
-    method, _, scipy_rtol = best_scipy[target]
+                 f"{ours_rate:.0f}/s ({method}; {walked} walked 30 steps; 1 thread: {200 / one_core:.0f}/s)",
+                 "", None))
+    scipy_method, _, scipy_rtol = best_scipy[target]
     scipy_seconds, _ = timed(lambda: [scipy_walk(p, c, switch, np.concatenate((q, dq, c.initial_states())), STEPS,
-                                                 method, scipy_rtol, scipy_rtol / 10)
+                                                 scipy_method, scipy_rtol, scipy_rtol / 10)
                                       for p, c, q, dq in walkers[:scipy_subset]], 1)
     scipy_rate = scipy_subset / scipy_seconds
     rows.append(("   vs a SciPy loop", f"{ours_rate:.0f}/s",
-                 f"SciPy {method} loop (rtol {scipy_rtol:.0e}), {scipy_subset} walkers: {scipy_rate:.2f}/s",
+                 f"SciPy {scipy_method} loop (rtol {scipy_rtol:.0e}), {scipy_subset} walkers: {scipy_rate:.2f}/s",
                  ours_rate / scipy_rate))
     if target in best_scipy_by_method["RK45"]:
         rk45_rate = 1.0 / best_scipy_by_method["RK45"][target]
@@ -171,14 +186,15 @@ def main():
     print("  SciPy loop done", flush=True)
     try:
         from diffrax_walk import diffrax_walk_batch, make_walk
-        step = make_walk(walker[0], walker[1], switch, rtol, rtol / 10)
+        dx_rtol = loosest_meeting(compiled_run(walker, "dopri5"), reference, (target,))[target][0]
+        step = make_walk(walker[0], walker[1], switch, dx_rtol, dx_rtol / 10)
         x0 = np.array([np.concatenate((q, dq, c.initial_states())) for _, c, q, dq in walkers[:diffrax_subset]])
         diffrax_walk_batch(step, x0, STEPS)   # compiles for this batch shape
         dx_seconds, (times, states) = timed(lambda: diffrax_walk_batch(step, x0, STEPS), 1)
         dx_err = walk_error(times[0], states[0], reference)
         dx_rate = diffrax_subset / dx_seconds
         rows.append(("   vs diffrax (JAX CPU, Dopri5, vmap)", f"{ours_rate:.0f}/s",
-                     f"diffrax, rtol {rtol:.0e} (err {dx_err:.1e}), {diffrax_subset} walkers: {dx_rate:.1f}/s",
+                     f"diffrax, rtol {dx_rtol:.0e} (err {dx_err:.1e}), {diffrax_subset} walkers: {dx_rate:.1f}/s",
                      ours_rate / dx_rate))
     except ImportError as exc:
         rows.append(("   vs diffrax", "", f"not installed ({exc.name}): pip install -r benchmarks/requirements.txt",
