@@ -29,12 +29,12 @@ from numba import njit
 from ..control.finite_time import bhat_bernstein
 from ..control.metric import paper_metric_terms
 from .linalg_nb import lu_factor, lu_solve
-from .packing import KIND_GEOMETRIC, METRIC_PAPER
+from .packing import KIND_GEOMETRIC, METRIC_PAPER, controller_views, plant_views
 
 bhat_bernstein_nb = njit(cache=True)(bhat_bernstein)
 paper_metric_terms_nb = njit(cache=True)(paper_metric_terms)
 
-Work = namedtuple("Work", "cd sd sq cq M piv drift XB A_out piv_out e de eta Gamma eddot u")
+Work = namedtuple("Work", "cd sd sq cq M piv drift XB A_out piv_out e de eta Gamma eddot u evaluations")
 
 
 @njit(cache=True)
@@ -42,7 +42,7 @@ def new_work(P, C):
     n, m, p = P.n, P.m, C.H.shape[0]
     return Work(np.empty((n, n)), np.empty((n, n)), np.empty(n), np.empty(n), np.empty((n, n)), np.empty(n, np.int64),
                 np.empty(n), np.empty((m, n)), np.empty((p, m)), np.empty(p, np.int64), np.empty(p),
-                np.empty(p), np.empty(p), np.zeros((p, p)), np.empty(p), np.empty(m))
+                np.empty(p), np.empty(p), np.zeros((p, p)), np.empty(p), np.empty(m), np.zeros(1, np.int64))
 
 
 @njit(cache=True, _nrt=False)
@@ -85,7 +85,10 @@ def drift_into(P, ws, dq, out):
 
 @njit(cache=True, _nrt=False)
 def desired_output_acceleration(C, q, dq, z, ws):
-    """``ws.eddot = q_e''_des`` (after ``angle_differences``); leaves ``q_e``, ``q_e'``, ``eta_e``, ``Gamma`` in ``ws``."""
+    """``ws.eddot = q_e''_des`` (after ``angle_differences``).
+
+    Leaves ``q_e``, ``q_e'``, ``eta_e`` and ``Gamma`` in ``ws`` too.
+    """
     p, n = C.H.shape
     e, de, eta, G = ws.e, ws.de, ws.eta, ws.Gamma
     for i in range(p):
@@ -156,7 +159,11 @@ def torque_into(C, q, dq, z, ws, u):
 
 @njit(cache=True, _nrt=False)
 def closed_loop_rhs(P, C, x, out, ws):
-    """``out = f(x)`` for ``x = (q, q', z)``, the compiled twin of ``hybrid.closed_loop``."""
+    """``out = f(x)`` for ``x = (q, q', z)``, the compiled twin of ``hybrid.closed_loop``.
+
+    Counts itself in ``ws.evaluations``.
+    """
+    ws.evaluations[0] += 1
     n, m = P.n, P.m
     q, dq, z = x[:n], x[n:2 * n], x[2 * n:]
     u = ws.u
@@ -211,3 +218,12 @@ def point_advance(a, q):
     for j in range(q.size):
         s += a[j] * sin(q[j])
     return s
+
+
+@njit(cache=True)
+def closed_loop_packed(plant_row, controller_row, x):
+    """``f(x)`` from packed rows, allocating its own scratch: the compiled ``hybrid.closed_loop``."""
+    P, C = plant_views(plant_row), controller_views(controller_row)
+    out = np.empty(x.size)
+    closed_loop_rhs(P, C, x, out, new_work(P, C))
+    return out
