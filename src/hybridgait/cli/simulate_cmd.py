@@ -14,6 +14,8 @@ def register(sub):
     p.add_argument("--steps", type=int, help="number of steps (default: the scenario's simulation.steps)")
     p.add_argument("--out", type=Path, help="write figures and data into this folder")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.add_argument("--reference", action="store_true",
+                   help="use the plain Python integrator (the test oracle) instead of the compiled one")
     p.set_defaults(run=run)
 
 
@@ -33,7 +35,8 @@ def run(args):
         print("hybridgait: error: --steps must be at least 1", file=sys.stderr)
         return 2
     scenario = scenario_from(args)
-    result = simulate(scenario, steps=args.steps, trajectory=args.out is not None)
+    result = simulate(scenario, steps=args.steps, trajectory=args.out is not None,
+                      path="reference" if args.reference else "compiled")
     if args.json:
         print(json.dumps(result.to_dict()))
     else:

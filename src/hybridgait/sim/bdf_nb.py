@@ -22,7 +22,8 @@ from numba import njit
 
 from .closed_loop_nb import closed_loop_rhs, torque_into
 from .linalg_nb import lu_factor, lu_solve
-from .rk_nb import NON_FINITE, T_MAX, UNDERFLOW, accepted_step, append_sample, event_value, fold_peak, initial_step
+from .rk_nb import (NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step, append_sample, event_value, fold_peak,
+                    initial_step)
 
 MAX_ORDER, NEWTON_MAXITER = 5, 4
 MIN_FACTOR, MAX_FACTOR = 0.2, 10.0
@@ -117,7 +118,12 @@ def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, cou
     D[1] = f * h
     t, order, n_equal, have_lu, current_jac = 0.0, 1, 0, False, True
     lowest, next_sample, safety, status = inf, 0, 0.9, T_MAX
+    attempts = 0
     while True:
+        attempts += 1
+        if attempts > O.max_steps:
+            status = STEP_LIMIT
+            break
         accepted, last, failed = False, False, False
         error_norm = 0.0
         while not accepted:

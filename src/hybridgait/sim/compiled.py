@@ -34,7 +34,7 @@ OUTCOME_NAMES = tuple(OUTCOMES)
 COMPLETED, NON_FINITE_STATE = OUTCOME_NAMES.index("completed"), OUTCOME_NAMES.index("non_finite_state")
 # integrator status (rk_nb) -> outcome; status 0 is the switching surface, a step
 STATUS_OUTCOME = (-1,) + tuple(OUTCOME_NAMES.index(name) for name in (
-    "fell", "torque_limit_exceeded", "no_impact", "non_finite_state", "step_size_underflow"))
+    "fell", "torque_limit_exceeded", "no_impact", "non_finite_state", "step_size_underflow", "step_limit_exceeded"))
 METHODS = {"dopri5": 0, "bdf": 1}
 BDF = METHODS["bdf"]
 # impact_nb violation -> outcome

@@ -14,7 +14,7 @@ Layouts (``pack_*`` writes them, the ``*_views`` functions read them inside comp
     controller  kind, n_states, torque_limit, saturate, kp, kd, ki, metric, reset, p, n,
                 m, M_H, M_T, l, r, alpha, epsilon | H (p n) | ref (p) | nominal plant
     options     rtol, atol, event_tol, max_step_time, fall_hip_height,
-                positive_normal_impulse, friction, stance_foot_lifts, sample_dt, h_min
+                positive_normal_impulse, friction, stance_foot_lifts, sample_dt, h_min, max_steps
 
 ``torque_limit`` is ``inf`` for none, ``friction`` ``nan`` for no check, ``sample_dt`` 0 for no
 sampled trajectory; flags are 0.0 or 1.0.
@@ -39,7 +39,7 @@ Plant = namedtuple("Plant", "n m g slope total_mass W w J A hip foot B R W_h w_h
 Controller = namedtuple("Controller", "kind n_states torque_limit saturate kp kd ki metric reset_integral "
                                       "metric_parameters alpha epsilon H ref nominal")
 Options = namedtuple("Options", "rtol atol event_tol max_step_time fall_hip_height positive_normal_impulse "
-                                "friction stance_foot_lifts sample_dt h_min")
+                                "friction stance_foot_lifts sample_dt h_min max_steps")
 
 
 def pack_plant(plant):
@@ -81,7 +81,8 @@ def pack_options(options):
     friction = math.nan if checks.friction is None else float(checks.friction)
     return np.array([options.rtol, options.atol, options.event_tol, options.max_step_time,
                      options.fall_hip_height, float(checks.positive_normal_impulse), friction,
-                     float(checks.stance_foot_lifts), options.sample_dt or 0.0, H_MIN])
+                     float(checks.stance_foot_lifts), options.sample_dt or 0.0, H_MIN,
+                     float(options.max_rk_steps)])
 
 
 @njit(cache=True)
@@ -121,4 +122,4 @@ def controller_views(c):
 
 @njit(cache=True)
 def options_views(o):
-    return Options(o[0], o[1], o[2], o[3], o[4], o[5] != 0.0, o[6], o[7] != 0.0, o[8], o[9])
+    return Options(o[0], o[1], o[2], o[3], o[4], o[5] != 0.0, o[6], o[7] != 0.0, o[8], o[9], int(o[10]))

@@ -25,7 +25,7 @@ from numba import njit
 from .closed_loop_nb import closed_loop_rhs, ground_clearance, point_height, torque_into
 from .rk import MAX_FACTOR, MIN_FACTOR, SAFETY
 
-SWITCHED, FELL, TORQUE_LIMIT, T_MAX, NON_FINITE, UNDERFLOW = 0, 1, 2, 3, 4, 5
+SWITCHED, FELL, TORQUE_LIMIT, T_MAX, NON_FINITE, UNDERFLOW, STEP_LIMIT = 0, 1, 2, 3, 4, 5, 6
 DIRECTIONS = (1.0, -1.0, -1.0)
 
 
@@ -248,7 +248,12 @@ def integrate_swing(P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, er
     h = initial_step(P, C, y, fy, error_order, rtol, atol, ytmp, y_new, ws)
     exponent = -1.0 / (error_order + 1)
     status = T_MAX
+    attempts = 0
     while True:
+        attempts += 1
+        if attempts > O.max_steps:
+            status = STEP_LIMIT
+            break
         if t + h > t_max:
             h = t_max - t
         K[0] = fy
