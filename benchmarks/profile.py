@@ -53,7 +53,7 @@ def _loop(kernel, plant_row, controller_row, x, calls):
 def kernel_ns(kernel, plant_row, controller_row, x):
     _loop(kernel, plant_row, controller_row, x.copy(), 10)
     best = np.inf
-    for _ in range(3):
+    for _ in range(7):
         t = time.perf_counter()
         _loop(kernel, plant_row, controller_row, x.copy(), CALLS)
         best = min(best, time.perf_counter() - t)

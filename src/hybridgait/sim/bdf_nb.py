@@ -22,7 +22,8 @@ from numba import njit
 
 from .closed_loop_nb import closed_loop_rhs, torque_into
 from .linalg_nb import lu_factor, lu_solve
-from .rk_nb import NON_FINITE, T_MAX, UNDERFLOW, accepted_step, append_sample, event_value, fold_peak, initial_step
+from .rk_nb import (NON_FINITE, T_MAX, UNDERFLOW, accepted_step, append_sample, append_samples, event_value,
+                    fold_peak, initial_step)
 
 MAX_ORDER, NEWTON_MAXITER = 5, 4
 MIN_FACTOR, MAX_FACTOR = 0.2, 10.0
@@ -201,9 +202,11 @@ def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, cou
             D[i] += D[i + 1]
         interpolant(D, order, basis, coef)
         torque_into(C, y_new[:n], y_new[n:2 * n], y_new[2 * n:], ws, u_new)
-        fired, t_next, lowest, samples, count, next_sample = accepted_step(
-            P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new, peak, lowest, ytmp, mid, ws,
-            samples, count, next_sample, t_offset, tail)
+        fired, t_next, lowest = accepted_step(P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new,
+                                              peak, lowest, ytmp, mid, ws)
+        if O.sample_dt > 0:
+            samples, count, next_sample = append_samples(P, C, coef, t, h, t_next, O.sample_dt, next_sample, ytmp,
+                                                         ws, samples, count, t_offset, tail)
         t = t_max if last and fired < 0 else t_next
         y[:] = y_new
         if fired >= 0:

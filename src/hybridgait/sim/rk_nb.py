@@ -9,8 +9,8 @@ same starting step, and the same Illinois iteration on the dense output for the 
     2: torque margin ``limit - max |u|``, downward (only for an unsaturated torque limit).
 
 Each accepted step's dense output is a polynomial in ``theta`` (``dense_coefficients``,
-``poly_into``), so ``accepted_step`` (events, statistics, samples) serves any stepper that can
-write one (``bdf_nb`` does). On top of what the plain path keeps in a ``Segment``, it folds each
+``poly_into``), so ``accepted_step`` (events, statistics) and ``append_samples`` serve any
+stepper that can write one (``bdf_nb`` does). On top of what the plain path keeps in a ``Segment``, it folds each
 accepted step into the swing statistics as it goes (peak ``|u|`` over the accepted points, lowest swing-foot height
 over the accepted points and step midpoints, as ``hybrid._swing_statistics`` does) and,
 when asked, appends uniformly sampled states to a growing buffer, so that nothing of the
@@ -182,14 +182,13 @@ def append_sample(P, C, t, x, ws, samples, count, tail):
     return samples, count + 1
 
 
-@njit(cache=True)
-def accepted_step(P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new, peak, lowest, ytmp, mid, ws,
-                  samples, count, next_sample, t_offset, tail):
-    """Events, swing statistics and samples of a step accepted from ``t`` to ``t + h``.
+@njit(cache=True, _nrt=False)
+def accepted_step(P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new, peak, lowest, ytmp, mid, ws):
+    """Events and swing statistics of a step accepted from ``t`` to ``t + h``.
 
     ``coef`` is the step's dense output (``poly_into``), ``u_new`` the torque at ``y_new``.
     The earliest event inside the step cuts it short: ``y_new`` becomes the event state.
-    Returns ``(event or -1, end time, lowest swing-foot height, samples, count, next_sample)``.
+    Returns ``(event or -1, end time, lowest swing-foot height)``.
     """
     n = P.n
     fired, theta_fired = -1, 2.0
@@ -209,12 +208,17 @@ def accepted_step(P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new
     fold_peak(u_new, peak)
     poly_into(coef, (0.5 * (t + t_next) - t) / h, mid)
     lowest = min(lowest, point_height(P.foot, mid[:n]), point_height(P.foot, y_new[:n]))
-    dt = O.sample_dt
-    while dt > 0 and next_sample * dt < t_next:
+    return fired, t_next, lowest
+
+
+@njit(cache=True)
+def append_samples(P, C, coef, t, h, t_next, dt, next_sample, ytmp, ws, samples, count, t_offset, tail):
+    """The samples ``next_sample dt, ..`` before ``t_next`` of a step from ``t``; ``(samples, count, next)``."""
+    while next_sample * dt < t_next:
         poly_into(coef, (next_sample * dt - t) / h, ytmp)
         samples, count = append_sample(P, C, t_offset + next_sample * dt, ytmp, ws, samples, count, tail)
         next_sample += 1
-    return fired, t_next, lowest, samples, count, next_sample
+    return samples, count, next_sample
 
 
 @njit(cache=True)
@@ -268,9 +272,11 @@ def integrate_swing(P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, er
             continue
         u_new[:] = ws.u
         dense_coefficients(tab_P, y, h, K, coef)
-        fired, t_next, lowest, samples, count, next_sample = accepted_step(
-            P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new, peak, lowest, ytmp, mid, ws,
-            samples, count, next_sample, t_offset, tail)
+        fired, t_next, lowest = accepted_step(P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new,
+                                              peak, lowest, ytmp, mid, ws)
+        if O.sample_dt > 0:
+            samples, count, next_sample = append_samples(P, C, coef, t, h, t_next, O.sample_dt, next_sample, ytmp,
+                                                         ws, samples, count, t_offset, tail)
         if fired >= 0:
             t, y = t_next, y_new
             status = fired
