@@ -1,6 +1,9 @@
 """Arguments shared by the commands that take a scenario."""
 
+import sys
+
 from ..scenarios import load_scenario, parse_override
+from ..sim.compiled import compilation_cached
 
 DEFAULT_SCENARIO = "paper-fig4"
 
@@ -13,4 +16,16 @@ def add_scenario_arguments(p):
 
 
 def scenario_from(args):
-    return load_scenario(args.scenario).with_overrides(dict(parse_override(s) for s in args.overrides))
+    """The command's scenario with its overrides, fully checked (so that bad input is refused
+    before anything slow starts); then a word on the first run's compilation, if it is due."""
+    scenario = load_scenario(args.scenario).with_overrides(dict(parse_override(s) for s in args.overrides))
+    scenario.build()
+    announce_compilation()
+    return scenario
+
+
+def announce_compilation():
+    """Tell the user why the first run on a machine is slow (the library itself never prints)."""
+    if not compilation_cached():
+        print("hybridgait: compiling the simulator for this machine (first run only, about a minute)...",
+              file=sys.stderr, flush=True)

@@ -206,3 +206,14 @@ def walk_compiled(plant, controller, switch_angle, q0, dq0, steps, phase="swing"
         result.trajectory = Trajectory(t=S[:, 0], x=S[:, 1:1 + nx], u=S[:, 1 + nx:1 + nx + m],
                                        step=S[:, -2].astype(int), stance_x=S[:, -1], n=n)
     return result
+
+
+def compilation_cached():
+    """Whether the compiled walk is in numba's on-disk cache (False: the first call compiles it,
+    which takes about a minute on two cores; True also where a custom ``NUMBA_CACHE_DIR`` hides it)."""
+    import os
+    from pathlib import Path
+
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return True
+    return any((Path(__file__).parent / "__pycache__").glob("compiled.walk_core-*.nbi"))
