@@ -14,18 +14,10 @@ import numpy as np
 
 from . import style
 from .pose import HIP_MASS, TORSO_MASS, footprints, ground_line, sample_at, surface_to_world, trajectory_poses
+from .walk_figures import _pyplot
 
 DEG = 180.0 / np.pi
 IMPACT_FLASH = 0.25  # s: how long the impact marker stays after an impact
-
-
-def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
 
 
 def draw_ground(ax, model, x_from, x_to, depth=4.0):

@@ -45,18 +45,25 @@ def fig2(data):
     return fig
 
 
-def fig3(data):
+def _step_time_figure(curves, title, legend_size=8):
+    """Step time against step for ``(series, label, plot keywords)`` curves."""
     plt = _pyplot()
-    d = data["fig3-fig4"]
     fig, ax = plt.subplots(figsize=(6, 3.4), constrained_layout=True)
-    _steps(ax, d["fig3"]["step_times"], "nominal", color="#1f5fa8")
-    _steps(ax, d["fig4"]["step_times"], "true M_T x1.5", color="#d62728")
+    for series, label, kw in curves:
+        _steps(ax, series, label, **kw)
     ax.set_xlabel("step")
     ax.set_ylabel("step time (s)")
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=legend_size)
     ax.grid(alpha=0.3)
-    ax.set_title("Fig. 3: 25 deg uphill, with and without parameter variation")
+    ax.set_title(title)
     return fig
+
+
+def fig3(data):
+    d = data["fig3-fig4"]
+    return _step_time_figure([(d["fig3"]["step_times"], "nominal", dict(color="#1f5fa8")),
+                              (d["fig4"]["step_times"], "true M_T x1.5", dict(color="#d62728"))],
+                             "Fig. 3: 25 deg uphill, with and without parameter variation")
 
 
 def fig4(data):
@@ -84,33 +91,17 @@ def fig4(data):
 
 
 def fig5(data):
-    plt = _pyplot()
     d = data["slopes-geometric-pid"]["walks"]
-    fig, ax = plt.subplots(figsize=(6, 3.4), constrained_layout=True)
-    for s in ("10", "15", "20", "25", "30", "35"):
-        if s in d and d[s]["step_times"]:
-            _steps(ax, d[s]["step_times"], f"true {s} deg ({d[s]['outcome']})")
-    ax.set_xlabel("step")
-    ax.set_ylabel("step time (s)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    ax.set_title("Fig. 5: unknown inclination (assumed 25 deg), M_T x1.5")
-    return fig
+    return _step_time_figure([(d[s]["step_times"], f"true {s} deg ({d[s]['outcome']})", {})
+                              for s in ("10", "15", "20", "25", "30", "35") if s in d and d[s]["step_times"]],
+                             "Fig. 5: unknown inclination (assumed 25 deg), M_T x1.5", legend_size=7)
 
 
 def fig6(data):
-    plt = _pyplot()
     d = data["downhill"]["family"]
-    fig, ax = plt.subplots(figsize=(6, 3.4), constrained_layout=True)
-    for s, w in d.items():
-        if w["step_times"]:
-            _steps(ax, w["step_times"], f"true {s} deg ({w['outcome']})")
-    ax.set_xlabel("step")
-    ax.set_ylabel("step time (s)")
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3)
-    ax.set_title("Fig. 6: downhill (assumed -15 deg), M_T x1.5")
-    return fig
+    return _step_time_figure([(w["step_times"], f"true {s} deg ({w['outcome']})", {})
+                              for s, w in d.items() if w["step_times"]],
+                             "Fig. 6: downhill (assumed -15 deg), M_T x1.5", legend_size=7)
 
 
 def slope_ranges(data):
