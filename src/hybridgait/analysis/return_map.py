@@ -21,15 +21,10 @@ from .fixed_point import MapFailure
 
 
 def default_walker():
-    """The fastest available ``walk``: the compiled path if present, else the plain one."""
-    try:
-        from ..sim import walk_compiled
+    """The compiled walk (``sim.walk_compiled``); pass ``walker=sim.walk`` for the plain one."""
+    from ..sim import walk_compiled
 
-        return walk_compiled
-    except ImportError:
-        from ..sim import walk
-
-        return walk
+    return walk_compiled
 
 
 TIGHT = dict(rtol=1e-11, atol=1e-12, event_tol=1e-13)

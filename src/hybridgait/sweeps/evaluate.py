@@ -24,15 +24,10 @@ METRIC_COLUMNS = (
 
 
 def walker(path="auto"):
-    """``(name, walk)``: the compiled walk when the build has it (``path="auto"``), else the plain one."""
+    """``(name, walk)``: the compiled walk (``"auto"``, ``"compiled"``) or the plain one (``"plain"``)."""
     from .. import sim
 
-    compiled = getattr(sim, "walk_compiled", None)
-    if path == "compiled" and compiled is None:
-        raise RuntimeError("the compiled path (hybridgait.sim.walk_compiled) is not available")
-    if path in ("auto", "compiled") and compiled is not None:
-        return "compiled", compiled
-    return "plain", sim.walk
+    return ("plain", sim.walk) if path == "plain" else ("compiled", sim.walk_compiled)
 
 
 def apply_overrides(base, overrides):
