@@ -63,7 +63,6 @@ def outcome_map(columns, rows, x, y, panel=None, path=None, title="", marks=()):
     one panel per value of ``panel``; the most frequent outcome where a cell holds several
     samples. ``marks``: ``(x, y, text)`` points drawn on every panel."""
     from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
 
     recs = [dict(zip(columns, r)) for r in rows]
     present = [c for c in ORDER if any(label(r) == c for r in recs)]
@@ -80,15 +79,7 @@ def outcome_map(columns, rows, x, y, panel=None, path=None, title="", marks=()):
                 ax.annotate(text, (mx, my), textcoords="offset points", xytext=(6, 6), fontsize=8)
         ax.set_title(str(name) if name is not None else "")
         ax.set_xlabel(x)
-    axes[0].set_ylabel(y)
-    fig.legend(handles=[Patch(color=COLORS.get(c, "#000"), label=c) for c in present], loc="center right",
-               fontsize=8, frameon=False)
-    fig.suptitle(title)
-    fig.subplots_adjust(right=1 - 2.3 / fig.get_figwidth(), wspace=0.08)
-    if path is not None:
-        fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    return _finish_outcome_figure(fig, axes, present, y, title, path)
 
 
 def metric_map(columns, rows, x, y, metric, panel=None, path=None, title=""):
@@ -126,7 +117,6 @@ def basin_plot(columns, rows, x, y, extent, panel=None, path=None, title="", cen
     recs = [dict(zip(columns, r)) for r in rows]
     groups = _panels(recs, panel)
     from matplotlib.colors import ListedColormap
-    from matplotlib.patches import Patch
 
     present = [c for c in ORDER if any(label(r) == c for r in recs)]
     code = {c: i for i, c in enumerate(present)}
@@ -145,6 +135,14 @@ def basin_plot(columns, rows, x, y, extent, panel=None, path=None, title="", cen
         else:
             ax.set_title(f"{name if name is not None else ''}  centre not in basin")
         ax.set_xlabel(x)
+    return _finish_outcome_figure(fig, axes, present, y, title, path)
+
+
+def _finish_outcome_figure(fig, axes, present, y, title, path):
+    """The outcome legend, title and layout shared by the outcome and basin maps; save and close."""
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
     axes[0].set_ylabel(y)
     fig.legend(handles=[Patch(color=COLORS.get(c, "#000"), label=c) for c in present], loc="center right",
                fontsize=8, frameon=False)
@@ -152,5 +150,5 @@ def basin_plot(columns, rows, x, y, extent, panel=None, path=None, title="", cen
     fig.subplots_adjust(right=1 - 2.3 / fig.get_figwidth(), wspace=0.08)
     if path is not None:
         fig.savefig(path, dpi=130)
-    plt_.close(fig)
+    plt.close(fig)
     return path
