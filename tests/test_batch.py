@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from hybridgait import walk
 from hybridgait.sim import walk_batch, walk_batch_packed, walk_compiled
 from hybridgait.sim.compiled import initial_state
 from hybridgait.sim.packing import pack_controller, pack_plant
@@ -38,9 +37,8 @@ def test_batch_equals_each_walker_alone():
         z0 = w[5] if len(w) > 5 else None
         alone = walk_compiled(plant, controller, switch, q0, dq0, STEPS, phase=phase, z0=z0, options=TIGHT)
         mine = batch.walk_result(i)
-        assert_same_walk(mine, alone, atol=0.0)   # the same computation, bit for bit
-        assert batch.outcome_names[i] == alone.outcome
-        assert_same_walk(mine, walk(plant, controller, switch, q0, dq0, STEPS, phase=phase, z0=z0, options=TIGHT))
+        assert_same_walk(mine, alone, atol=0.0)   # the same computation, bit for bit (and test_compiled
+        assert batch.outcome_names[i] == alone.outcome   # checks walk_compiled against walk)
     assert batch.outcome_names[-1] == "fell"
 
 

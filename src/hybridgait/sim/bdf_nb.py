@@ -116,8 +116,8 @@ def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, cou
     newton_tol = max(10 * 2.2e-16 / rtol, min(0.03, sqrt(rtol)))
     D[0] = y
     D[1] = f * h
-    t, order, n_equal, have_lu, current_jac = 0.0, 1, 0, False, True
-    lowest, next_sample, safety, status = inf, 0, 0.9, T_MAX
+    t, order, n_equal, have_lu, current_jac = 0.0, np.int64(1), 0, False, True
+    lowest, next_sample, safety, status = inf, np.int64(0), 0.9, T_MAX
     while True:
         accepted, last, failed = False, False, False
         error_norm = 0.0

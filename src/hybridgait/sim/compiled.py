@@ -77,7 +77,7 @@ def walk_core(plant_row, controller_row, options_row, switch_angle, x0, pre_impa
     peak = np.empty(m)
     tail = np.zeros(2)
     summary[:] = 0.0
-    n_samples = 0
+    n_samples = np.int64(0)      # not a literal: one compiled integrator, not two
     if pre_impact:
         vy = impact_into(P, x[:n], x[n:2 * n], q_plus, dq_plus, impulse)
         bad = impact_violation(O, impulse, vy)

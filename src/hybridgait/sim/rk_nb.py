@@ -246,7 +246,7 @@ def integrate_swing(P, C, O, switch_angle, tab_C, tab_A, tab_B, tab_E, tab_P, er
     peak[:] = 0.0
     fold_peak(ws.u, peak)
     lowest = inf
-    next_sample = 0
+    next_sample = np.int64(0)
     for k in range(n_events):
         g_prev[k] = event_value(k, P, C, switch_angle, O.fall_hip_height, y, ws)
     h = initial_step(P, C, y, fy, error_order, rtol, atol, ytmp, y_new, ws)
