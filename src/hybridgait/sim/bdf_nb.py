@@ -11,8 +11,9 @@ Each accepted step's dense output is the interpolating polynomial through the la
 points, ``y(t_n + (theta - 1) h) = D_0 + sum_i D_i prod_{j<i} (theta - 1 + j) / (j + 1)``,
 written in powers of ``theta`` so that ``rk_nb.accepted_step`` locates the events, folds the
 swing statistics and samples exactly as for Dopri5. Measured against Dopri5 on the Fig. 4 walk
-(``benchmarks/stiff.py``): about 2.3x less time for errors near 1e-6, even near 1e-8, slower
-beyond; so Dopri5 stays the default and this is ``method="bdf"``.
+(``benchmarks/stiff.py``): 1.9x less time per phase (1.4x per walk, where the interpolant's
+event location costs accuracy) for errors near 1e-6, slower at 1e-8 and tighter; so Dopri5
+stays the default and this is ``method="bdf"``.
 """
 
 from math import inf, sqrt
