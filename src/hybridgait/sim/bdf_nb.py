@@ -11,8 +11,9 @@ Each accepted step's dense output is the interpolating polynomial through the la
 points, ``y(t_n + (theta - 1) h) = D_0 + sum_i D_i prod_{j<i} (theta - 1 + j) / (j + 1)``,
 written in powers of ``theta`` so that ``rk_nb.accepted_step`` locates the events, folds the
 swing statistics and samples exactly as for Dopri5. Measured against Dopri5 on the Fig. 4 walk
-(``benchmarks/stiff.py``): about 2.3x less time for errors near 1e-6, even near 1e-8, slower
-beyond; so Dopri5 stays the default and this is ``method="bdf"``.
+(``benchmarks/stiff.py``): 1.9x less time per phase (1.4x per walk, where the interpolant's
+event location costs accuracy) for errors near 1e-6, slower at 1e-8 and tighter; so Dopri5
+stays the default and this is ``method="bdf"``.
 """
 
 from math import inf, sqrt
@@ -116,8 +117,8 @@ def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, cou
     newton_tol = max(10 * 2.2e-16 / rtol, min(0.03, sqrt(rtol)))
     D[0] = y
     D[1] = f * h
-    t, order, n_equal, have_lu, current_jac = 0.0, 1, 0, False, True
-    lowest, next_sample, safety, status = inf, 0, 0.9, T_MAX
+    t, order, n_equal, have_lu, current_jac = 0.0, np.int64(1), 0, False, True
+    lowest, next_sample, safety, status = inf, np.int64(0), 0.9, T_MAX
     attempts = 0
     while True:
         attempts += 1
