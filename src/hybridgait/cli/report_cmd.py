@@ -1,5 +1,6 @@
-"""``hybridgait report``: one self-contained HTML file with the scenario, the step table, the
-figures and an interactive player of the walk."""
+"""``hybridgait report``: one self-contained HTML file, either of a walk (the scenario, the step
+table, the figures and an interactive player) or of a results folder written by
+``hybridgait reproduce`` or ``hybridgait sweep``."""
 
 import sys
 from pathlib import Path
@@ -9,17 +10,33 @@ from .common import add_scenario_arguments, scenario_from
 
 
 def register(sub):
-    p = sub.add_parser("report", help="write a self-contained HTML report of a walk, with a player")
+    p = sub.add_parser("report", help="write a self-contained HTML report of a walk (with a player), "
+                                      "or of a reproduce or sweep output folder")
     add_scenario_arguments(p)
-    p.add_argument("--out", type=Path, help="the HTML file (default: SCENARIO.html)")
+    p.add_argument("--out", type=Path, help="the HTML file (default: SCENARIO.html, or FOLDER/report.html)")
     p.add_argument("--steps", type=int, help="number of steps (default: the scenario's simulation.steps)")
     p.set_defaults(run=run)
 
 
+def _fail(message):
+    print(f"hybridgait: error: {message}", file=sys.stderr)
+    return 2
+
+
 def run(args):
     if args.steps is not None and args.steps < 1:
-        print("hybridgait: error: --steps must be at least 1", file=sys.stderr)
-        return 2
+        return _fail("--steps must be at least 1")
+    folder = Path(args.scenario)
+    if folder.is_dir():
+        from ..viz.folder_report import NotAResultsFolder, write_folder_report
+
+        if args.overrides or args.steps is not None:
+            return _fail("--set and --steps apply to a scenario, not to a results folder")
+        try:
+            print(f"wrote {write_folder_report(folder, args.out or folder / 'report.html')}")
+        except NotAResultsFolder as exc:
+            return _fail(str(exc))
+        return 0
     scenario = scenario_from(args)
     out = args.out or Path(f"{scenario.name}.html")
     from ..viz.report import write_report
