@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 from ..simulate import simulate
-from .common import add_scenario_arguments, scenario_from
+from .common import add_scenario_arguments, add_steps_argument, bad_steps, fail, scenario_from
 
 
 def register(sub):
@@ -14,7 +14,7 @@ def register(sub):
     p.add_argument("--out", type=Path,
                    help="output file: .gif (the .mp4 is written beside it when ffmpeg is present) or .mp4; "
                         "with --strip .png, .svg or .pdf (default: SCENARIO.gif or SCENARIO-strip.png)")
-    p.add_argument("--steps", type=int, help="number of steps (default: the scenario's simulation.steps)")
+    add_steps_argument(p)
     p.add_argument("--fps", type=float, default=25.0, help="frames per second of the animation (default 25)")
     p.add_argument("--no-mp4", action="store_true", help="write only the GIF, even when ffmpeg is present")
     p.add_argument("--strip", action="store_true", help="draw a snapshot strip of poses instead of an animation")
@@ -24,33 +24,28 @@ def register(sub):
     p.set_defaults(run=run)
 
 
-def _fail(message):
-    print(f"hybridgait: error: {message}", file=sys.stderr)
-    return 2
-
-
 def run(args):
-    if args.steps is not None and args.steps < 1:
-        return _fail("--steps must be at least 1")
+    if bad_steps(args):
+        return fail(bad_steps(args))
     if not 1 <= args.fps <= 60:
-        return _fail("--fps must lie in [1, 60]")
+        return fail("--fps must lie in [1, 60]")
     scenario = scenario_from(args)
     if args.strip:
         out = args.out or Path(f"{scenario.name}-strip.png")
         if out.suffix.lower() not in (".png", ".svg", ".pdf"):
-            return _fail(f"--strip writes .png, .svg or .pdf, not {out.name!r}")
+            return fail(f"--strip writes .png, .svg or .pdf, not {out.name!r}")
     else:
         out = args.out or Path(f"{scenario.name}.gif")
         if out.suffix.lower() not in (".gif", ".mp4"):
-            return _fail(f"animate writes .gif (and .mp4), not {out.name!r}")
+            return fail(f"animate writes .gif (and .mp4), not {out.name!r}")
     from ..viz.animation import ffmpeg_available
 
     want_mp4 = out.suffix.lower() == ".mp4"
     if want_mp4 and not ffmpeg_available():
-        return _fail("MP4 needs ffmpeg on PATH; write a .gif instead")
+        return fail("MP4 needs ffmpeg on PATH; write a .gif instead")
     result = simulate(scenario, steps=args.steps)
     if result.trajectory is None or not len(result.trajectory.t):
-        return _fail("the walk has no trajectory to draw")
+        return fail("the walk has no trajectory to draw")
     if result.outcome != "completed":
         print(f"note: {scenario.name}: {result.outcome} after {result.steps_completed} steps", file=sys.stderr)
     model = scenario.plant_model()
@@ -63,13 +58,13 @@ def run(args):
                 a, _, b = args.strip_steps.partition(":")
                 first, last_req = int(a), int(b or a)
             except ValueError:
-                return _fail(f"--strip-steps expects A:B, got {args.strip_steps!r}")
+                return fail(f"--strip-steps expects A:B, got {args.strip_steps!r}")
         else:
             first, last_req = max(1, last - 1), last
         if not 1 <= first <= last_req <= last:
-            return _fail(f"--strip-steps {first}:{last_req} outside the walk's steps 1..{last}")
+            return fail(f"--strip-steps {first}:{last_req} outside the walk's steps 1..{last}")
         if args.per_step < 1:
-            return _fail("--per-step must be at least 1")
+            return fail("--per-step must be at least 1")
         paths = [write_strip(result, model, out, first, last_req, args.per_step)]
     else:
         from ..viz.animation import write_animation

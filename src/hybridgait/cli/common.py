@@ -15,6 +15,21 @@ def add_scenario_arguments(p):
                    help="override a scenario key, e.g. --set plant.slope_deg=20 (repeatable)")
 
 
+def add_steps_argument(p):
+    p.add_argument("--steps", type=int, help="number of steps (default: the scenario's simulation.steps)")
+
+
+def fail(message):
+    """One line on stderr naming the problem, and the exit code of bad input."""
+    print(f"hybridgait: error: {message}", file=sys.stderr)
+    return 2
+
+
+def bad_steps(args):
+    """The complaint about ``--steps``, or None."""
+    return "--steps must be at least 1" if args.steps is not None and args.steps < 1 else None
+
+
 def scenario_from(args):
     """The command's scenario with its overrides, fully checked (so that bad input is refused
     before anything slow starts); then a word on the first run's compilation, if it is due."""

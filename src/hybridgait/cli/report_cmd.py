@@ -2,11 +2,10 @@
 table, the figures and an interactive player) or of a results folder written by
 ``hybridgait reproduce`` or ``hybridgait sweep``."""
 
-import sys
 from pathlib import Path
 
 from ..simulate import simulate
-from .common import add_scenario_arguments, scenario_from
+from .common import add_scenario_arguments, add_steps_argument, bad_steps, fail, scenario_from
 
 
 def register(sub):
@@ -14,28 +13,23 @@ def register(sub):
                                       "or of a reproduce or sweep output folder")
     add_scenario_arguments(p)
     p.add_argument("--out", type=Path, help="the HTML file (default: SCENARIO.html, or FOLDER/report.html)")
-    p.add_argument("--steps", type=int, help="number of steps (default: the scenario's simulation.steps)")
+    add_steps_argument(p)
     p.set_defaults(run=run)
 
 
-def _fail(message):
-    print(f"hybridgait: error: {message}", file=sys.stderr)
-    return 2
-
-
 def run(args):
-    if args.steps is not None and args.steps < 1:
-        return _fail("--steps must be at least 1")
+    if bad_steps(args):
+        return fail(bad_steps(args))
     folder = Path(args.scenario)
     if folder.is_dir():
         from ..viz.folder_report import NotAResultsFolder, write_folder_report
 
         if args.overrides or args.steps is not None:
-            return _fail("--set and --steps apply to a scenario, not to a results folder")
+            return fail("--set and --steps apply to a scenario, not to a results folder")
         try:
             print(f"wrote {write_folder_report(folder, args.out or folder / 'report.html')}")
         except NotAResultsFolder as exc:
-            return _fail(str(exc))
+            return fail(str(exc))
         return 0
     scenario = scenario_from(args)
     out = args.out or Path(f"{scenario.name}.html")

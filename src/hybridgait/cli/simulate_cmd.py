@@ -1,17 +1,16 @@
 """``hybridgait simulate``: walk a scenario, print the step table, write figures and data."""
 
 import json
-import sys
 from pathlib import Path
 
 from ..simulate import simulate
-from .common import add_scenario_arguments, scenario_from
+from .common import add_scenario_arguments, add_steps_argument, bad_steps, fail, scenario_from
 
 
 def register(sub):
     p = sub.add_parser("simulate", help="simulate a scenario and print its step table")
     add_scenario_arguments(p)
-    p.add_argument("--steps", type=int, help="number of steps (default: the scenario's simulation.steps)")
+    add_steps_argument(p)
     p.add_argument("--out", type=Path, help="write figures and data into this folder")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
     p.add_argument("--reference", action="store_true",
@@ -31,9 +30,8 @@ def step_table(result):
 
 
 def run(args):
-    if args.steps is not None and args.steps < 1:
-        print("hybridgait: error: --steps must be at least 1", file=sys.stderr)
-        return 2
+    if bad_steps(args):
+        return fail(bad_steps(args))
     scenario = scenario_from(args)
     result = simulate(scenario, steps=args.steps, trajectory=args.out is not None,
                       path="reference" if args.reference else "compiled")
