@@ -4,9 +4,9 @@ static balance."""
 from .fixed_point import FixedPointResult, MapFailure, jacobian, newton_fixed_point
 from .hzd import HybridZeroDynamics, HZDFixedPoint
 from .orbit import OrbitResult, find_orbit, output_distance
-from .return_map import ReturnMap, default_walker
+from .return_map import ReturnMap
 from .statics import balance_ratio_bound, lambda_max, satisfies_static_balance, torso_refs_for_slope
 
 __all__ = ["FixedPointResult", "MapFailure", "jacobian", "newton_fixed_point", "HybridZeroDynamics",
-           "HZDFixedPoint", "OrbitResult", "find_orbit", "output_distance", "ReturnMap", "default_walker",
+           "HZDFixedPoint", "OrbitResult", "find_orbit", "output_distance", "ReturnMap",
            "balance_ratio_bound", "lambda_max", "satisfies_static_balance", "torso_refs_for_slope"]

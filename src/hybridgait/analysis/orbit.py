@@ -3,23 +3,26 @@
 ``find_orbit(scenario)`` walks ``warmup_steps`` from the scenario's initial state (plain
 tolerances), takes the last pre-impact state as the first guess, and refines it by Newton's
 method on ``P(x) = x`` at tight tolerances (``return_map.TIGHT``). The multipliers are the
-eigenvalues of the central-difference ``DP`` at the fixed point; their accuracy is estimated
-by a second Jacobian with a step ten times larger. Alongside: the hybrid zero dynamics'
-restricted map (``hzd``) and the static-balance bound (``statics``) of the same robot.
+eigenvalues of the central-difference ``DP`` at the fixed point, restricted to the switching
+surface (``ReturnMap.multipliers``); their accuracy is estimated by a second Jacobian with a
+step ten times larger. Alongside: the hybrid zero dynamics' restricted map (``hzd``), when the
+walker has one, and the paper's static-balance bound (``statics``) for the three-link walker.
 Failures (the warm-up walk falls, Newton does not converge, the walker falls during the
 search) are a result with ``converged = False`` and a message, never an exception.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from ..scenarios import Scenario, load_scenario
+from ..sim import walk
 from . import statics
-from .fixed_point import jacobian, newton_fixed_point
+from .fixed_point import MapFailure, jacobian, newton_fixed_point
 from .hzd import HybridZeroDynamics
-from .return_map import ReturnMap, default_walker
+from .return_map import ReturnMap
 
 
 @dataclass
@@ -64,7 +67,8 @@ class OrbitResult:
             "output_error": self.output_error,
             "hzd": self.hzd.to_dict() if self.hzd is not None else None,
             "statics": {"lambda_max_deg": math.degrees(self.lambda_max) if self.lambda_max is not None else None,
-                        "torso_refs_deg": [math.degrees(v) for v in self.torso_refs] if self.torso_refs else None},
+                        "torso_refs_deg": [math.degrees(v) for v in self.torso_refs] if self.torso_refs else None}
+            if self.lambda_max is not None else None,
         }
 
 
@@ -73,40 +77,37 @@ def _list(a):
 
 
 def output_distance(controller, q, dq):
-    """Distances of a state from ``Z``: ``q_e``, ``dq_e``, the theorem's
-    ``sqrt(|eta_e|^2 + |dq_e|^2)`` for the controller's metric, and the plain Euclidean one."""
-    e, de = controller.output_error(q, dq)
-    if hasattr(controller, "_geometry"):
-        eta = controller._geometry(q, dq, e)[0]
-    else:
-        eta = np.sin(e)
+    """Distances of a state from ``Z``: ``y``, ``y'``, the theorem's ``sqrt(|eta|^2 + |y'|^2)``
+    for the controller's metric (``eta = sin y`` without one), and the plain Euclidean one."""
+    e, de, _, _ = controller.outputs.evaluate(q, dq)
+    eta = controller.configuration_error(q, dq) if hasattr(controller, "configuration_error") else np.sin(e)
     return {"q_e": _list(e), "dq_e": _list(de),
             "z_delta": float(np.sqrt(eta @ eta + de @ de)),
             "euclidean": float(np.sqrt(e @ e + de @ de))}
 
 
-def find_orbit(scenario, walker=None, warmup_steps=20, tol=1e-9, max_iter=12, h=1e-5):
+def find_orbit(scenario, warmup_steps=20, tol=1e-9, max_iter=12, h=1e-5):
     """The period-one gait of ``scenario`` (a ``Scenario`` or a built-in name / TOML path)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
-    walker = walker or default_walker()
     setup = scenario.build()
-    nominal, plant = setup.controller.nominal, setup.plant
+    problem = setup.problem
+    nominal, plant = problem.controller.nominal, problem.plant
     result = OrbitResult(scenario=scenario.name, converged=False, message="")
-    result.lambda_max = statics.lambda_max(nominal)
-    result.torso_refs = statics.torso_refs_for_slope(nominal, plant.slope)
-    hzd = HybridZeroDynamics(plant, setup.switch_angle, setup.controller.outputs.ref[0])
-    result.hzd = hzd.fixed_point()
+    if statics.applies(nominal):
+        result.lambda_max = statics.lambda_max(nominal)
+        result.torso_refs = statics.torso_refs_for_slope(nominal, plant.slope)
+    hzd = HybridZeroDynamics.of(problem)
+    result.hzd = hzd.fixed_point() if hzd is not None else None
 
-    import dataclasses
-    opts = dataclasses.replace(setup.options, sample_dt=None)
-    warm = walker(plant, setup.controller, setup.switch_angle, setup.q0, setup.dq0, warmup_steps,
-                  phase=setup.phase, options=opts, name=scenario.name)
+    opts = dataclasses.replace(problem.options, sample_dt=None)
+    warm = walk(problem.replace(options=opts), setup.q0, setup.dq0, warmup_steps, phase=setup.phase,
+                name=scenario.name)
     if not warm.steps:
         result.message = f"the warm-up walk took no step (outcome {warm.outcome!r})"
         return result
     last = warm.steps[-1]
-    P = ReturnMap(setup, walker)
+    P = ReturnMap(problem)
     x0 = P.to_section(last.pre_q, last.pre_dq, last.pre_z)
     fp = newton_fixed_point(P, x0, tol=tol, max_iter=max_iter, h=h)
     result.newton_iterations, result.residual = fp.iterations, fp.residual
@@ -120,20 +121,18 @@ def find_orbit(scenario, walker=None, warmup_steps=20, tol=1e-9, max_iter=12, h=
     q, dq, z = P.from_section(fp.x)
     result.pre_q, result.pre_dq, result.pre_z = q, dq, z
     result.step_time = float(P.step_time(fp.x))
-    result.multipliers = fp.multipliers
+    result.multipliers = P.multipliers(fp.x, fp.jacobian)
     try:
-        mu2 = np.linalg.eigvals(jacobian(P, fp.x, 10 * h))
-        result.multiplier_accuracy = float(_spectrum_distance(fp.multipliers, mu2))
-    except Exception:  # a failure of the accuracy check leaves the orbit valid
+        mu2 = P.multipliers(fp.x, jacobian(P, fp.x, 10 * h))
+        result.multiplier_accuracy = float(_spectrum_distance(result.multipliers, mu2))
+    except MapFailure:  # the wider step left the basin: the orbit stands, its accuracy is unknown
         result.multiplier_accuracy = None
-    result.output_error = output_distance(setup.controller, q, dq)
+    result.output_error = output_distance(problem.controller, q, dq)
     result.converged = True
     rho = result.spectral_radius
     result.message = note + (f"fixed point after {fp.iterations} Newton iterations; "
                              f"{'stable' if rho < 1 else 'unstable'} (spectral radius {rho:.4f})")
     return result
-
-
 def _spectrum_distance(a, b):
     """Largest distance from each multiplier of ``a`` to the nearest one of ``b``."""
     return max(min(abs(x - y) for y in b) for x in a) if len(a) else 0.0

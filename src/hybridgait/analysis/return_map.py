@@ -1,15 +1,13 @@
-"""The return map of a walker on its switching surface (the Poincare map of the gait).
+"""The return map of a walker on its step's guard (the Poincare map of the gait).
 
-Section: the pre-impact states on ``S = {q1 = q1_ref}``, including the controller's internal
-(integral) states ``z``. Coordinates on it drop ``q1``::
-
-    x = (q2, ..., qn, dq1, ..., dqn, z)          (2n - 1 + n_z numbers)
-
-``P(x)`` applies the impact (and ``controller.states_after_impact``) to the pre-impact state
-``x``, integrates one swing phase to the next crossing of ``S`` and returns that pre-impact
-state in the same coordinates; ``step_time(x)`` is the duration of that swing. Its fixed
-points are period-one gaits; the eigenvalues of ``DP`` there are the orbit's Floquet
-multipliers. A swing that does not end in an impact (the walker falls, the impact is
+Coordinates: the full pre-impact state ``x = (q, dq, z)``, including the controller's
+internal (integral) states ``z``. ``P(x)`` applies the impact (and the controller's
+``after_impact``) to ``x``, integrates one swing phase to the next guard crossing and returns
+that pre-impact state; ``step_time(x)`` is the duration of that swing. Its fixed points are
+period-one gaits. ``P`` maps every state onto the switching surface ``S``, so ``DP`` has one
+eigenvalue 0 beyond those of the map restricted to ``S``: the orbit's Floquet multipliers are
+the eigenvalues of ``Q^T DP Q``, ``Q`` an orthonormal basis of ``S``'s tangent space
+(``section_basis``). A swing that does not end in an impact (the walker falls, the impact is
 invalid, ...) raises ``MapFailure`` naming the simulator's outcome.
 """
 
@@ -17,45 +15,43 @@ import dataclasses
 
 import numpy as np
 
+from ..sim import walk
 from .fixed_point import MapFailure
-
-
-def default_walker():
-    """The compiled walk (``sim.walk_compiled``); pass ``walker=sim.walk`` for the plain one."""
-    from ..sim import walk_compiled
-
-    return walk_compiled
-
 
 TIGHT = dict(rtol=1e-11, atol=1e-12, event_tol=1e-13)
 
 
 class ReturnMap:
-    """``P`` on the switching surface of ``setup`` (a ``scenarios.Setup``).
+    """``P`` on the guard of ``problem`` (a ``sim.WalkProblem``).
 
     ``tight=True`` re-integrates at ``rtol = 1e-11`` (what finite-difference Jacobians need).
     """
 
-    def __init__(self, setup, walker=None, tight=True):
-        self.plant, self.controller = setup.plant, setup.controller
-        self.switch_angle = setup.switch_angle
-        self.options = dataclasses.replace(setup.options, sample_dt=None, **(TIGHT if tight else {}))
-        self.walker = walker or default_walker()
-        self.n = self.plant.n
-        self.n_z = self.controller.n_states
-        self.dim = 2 * self.n - 1 + self.n_z
+    def __init__(self, problem, tight=True):
+        options = dataclasses.replace(problem.options, sample_dt=None, **(TIGHT if tight else {}))
+        self.problem = problem.replace(options=options)
+        self.n = problem.n
+        self.n_z = problem.n_states
+        self.dim = 2 * self.n + self.n_z
         self.evaluations = 0
         self._cache = {}
 
     # -- coordinates ---------------------------------------------------------------------
     def to_section(self, q, dq, z=()):
-        return np.concatenate((np.asarray(q, float)[1:], np.asarray(dq, float), np.asarray(z, float)))
+        return np.concatenate((np.asarray(q, float), np.asarray(dq, float), np.asarray(z, float)))
 
     def from_section(self, x):
         x = np.asarray(x, float)
         n = self.n
-        q = np.concatenate(([self.switch_angle], x[: n - 1]))
-        return q, x[n - 1: 2 * n - 1], x[2 * n - 1:]
+        return x[:n], x[n:2 * n], x[2 * n:]
+
+    def section_basis(self, x):
+        """``Q`` (dim, dim - 1): orthonormal columns spanning the tangent space of the switching
+        surface at ``x`` (the guard's gradient is ``(dg/dq, 0, 0)``)."""
+        normal = np.zeros(self.dim)
+        normal[:self.n] = self.problem.guard.gradient(self.problem.plant, x[:self.n])
+        _, _, vt = np.linalg.svd(normal.reshape(1, -1))
+        return vt[1:].T
 
     # -- the map -------------------------------------------------------------------------
     def step(self, x):
@@ -64,8 +60,7 @@ class ReturnMap:
         if key in self._cache:
             return self._cache[key]
         q, dq, z = self.from_section(x)
-        result = self.walker(self.plant, self.controller, self.switch_angle, q, dq, 1, phase="pre-impact",
-                             z0=z if self.n_z else None, options=self.options)
+        result = walk(self.problem, q, dq, 1, phase="pre-impact", z0=z if self.n_z else None)
         self.evaluations += 1
         if not result.walked or not result.steps:
             raise MapFailure(f"the step from this state ended with outcome {result.outcome!r}")
@@ -78,3 +73,8 @@ class ReturnMap:
 
     def step_time(self, x):
         return self.step(x).step_time
+
+    def multipliers(self, x, jacobian):
+        """The Floquet multipliers at a fixed point ``x`` from the full-state ``DP``."""
+        Q = self.section_basis(x)
+        return np.linalg.eigvals(Q.T @ jacobian @ Q)

@@ -17,10 +17,18 @@ bounded that way (it changes sign), so ``torso_refs_for_slope`` only answers for
 
 import math
 
+PARAMETERS = ("m", "M_H", "M_T", "l", "r")
+
+
+def applies(robot):
+    """Whether ``robot`` is a three-link walker with the paper's parameters (the bound is theirs)."""
+    return robot.n == 3 and set(PARAMETERS) <= set(robot.parameters)
+
 
 def balance_ratio_bound(robot):
     """``k = (M_T + M_H + m) r / (M_T l)``."""
-    return (robot.M_T + robot.M_H + robot.m) * robot.r / (robot.M_T * robot.l)
+    m, M_H, M_T, l, r = (robot.parameters[k] for k in PARAMETERS)
+    return (M_T + M_H + m) * r / (M_T * l)
 
 
 def lambda_max(robot):

@@ -7,9 +7,9 @@ import sys
 
 from ..model import InvalidParameter
 from ..scenarios import ScenarioError
-from . import animate_cmd, orbit_cmd, report_cmd, reproduce_cmd, scenarios_cmd, simulate_cmd, sweep_cmd
+from . import animate_cmd, orbit_cmd, report_cmd, reproduce_cmd, robots_cmd, scenarios_cmd, simulate_cmd, sweep_cmd
 
-COMMANDS = [scenarios_cmd, simulate_cmd, orbit_cmd, reproduce_cmd, sweep_cmd, animate_cmd, report_cmd]
+COMMANDS = [robots_cmd, scenarios_cmd, simulate_cmd, orbit_cmd, reproduce_cmd, sweep_cmd, animate_cmd, report_cmd]
 
 
 def parser():

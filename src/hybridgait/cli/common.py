@@ -3,7 +3,7 @@
 import sys
 
 from ..scenarios import load_scenario, parse_override
-from ..sim.compiled import compilation_cached
+from ..sim.walk import compilation_cached
 
 DEFAULT_SCENARIO = "paper-fig4"
 

@@ -5,6 +5,7 @@ import json
 from pathlib import Path
 
 from ..analysis import HybridZeroDynamics, find_orbit
+from ..sim import walk
 from .common import add_scenario_arguments, scenario_from
 
 
@@ -32,32 +33,32 @@ def text(result):
         oe = d["output_error"]
         lines.append(f"distance to Z  {oe['z_delta']:.3e} (theorem's metric), {oe['euclidean']:.3e} (Euclidean)")
     h = d["hzd"]
-    lines.append(f"HZD            dq1- {h['pre_impact_dq1']:.5f} rad/s, step time {h['step_time']:.5f} s, "
-                 f"multiplier {h['multiplier']:.5f}" if h else "HZD            no fixed point of the restricted map")
-    lines.append(f"statics        lambda_max {d['statics']['lambda_max_deg']:.2f} deg")
+    lines.append(f"HZD            theta'- {h['pre_impact_dtheta']:.5f} rad/s, step time {h['step_time']:.5f} s, "
+                 f"multiplier {h['multiplier']:.5f}" if h else "HZD            none (no restricted map, or no fixed point of it)")
+    if d["statics"]:
+        lines.append(f"statics        lambda_max {d['statics']['lambda_max_deg']:.2f} deg")
     return "\n".join(l for l in lines if l)
 
 
-def write_figures(result, scenario, out, walker=None):
-    from ..analysis.return_map import default_walker
+def write_figures(result, scenario, out):
     from ..viz.orbit_figures import orbit_portrait_figure, restricted_map_figure
 
     out.mkdir(parents=True, exist_ok=True)
-    setup = scenario.build()
+    problem = scenario.build().problem
     paths = []
     if result.converged:
-        opts = dataclasses.replace(setup.options, sample_dt=0.002)
-        w = (walker or default_walker())(setup.plant, setup.controller, setup.switch_angle, result.pre_q,
-                                         result.pre_dq, 1, phase="pre-impact",
-                                         z0=result.pre_z if setup.controller.n_states else None, options=opts)
+        sampled = problem.replace(options=dataclasses.replace(problem.options, sample_dt=0.002))
+        w = walk(sampled, result.pre_q, result.pre_dq, 1, phase="pre-impact",
+                 z0=result.pre_z if problem.n_states else None)
         if w.trajectory is not None:
             fig = orbit_portrait_figure(w.trajectory, f"{scenario.name}: periodic orbit, step {result.step_time:.4f} s")
             paths.append(out / f"{scenario.name}-orbit.png")
             fig.savefig(paths[-1], dpi=130)
-    hzd = HybridZeroDynamics(setup.plant, setup.switch_angle, setup.controller.outputs.ref[0])
-    fig = restricted_map_figure(hzd, hzd.fixed_point(), title=f"{scenario.name}: HZD restricted map")
-    paths.append(out / f"{scenario.name}-restricted-map.png")
-    fig.savefig(paths[-1], dpi=130)
+    hzd = HybridZeroDynamics.of(problem)
+    if hzd is not None:
+        fig = restricted_map_figure(hzd, hzd.fixed_point(), title=f"{scenario.name}: HZD restricted map")
+        paths.append(out / f"{scenario.name}-restricted-map.png")
+        fig.savefig(paths[-1], dpi=130)
     return paths
 
 

@@ -1,6 +1,8 @@
 """``hybridgait simulate``: walk a scenario, print the step table, write figures and data."""
 
 import json
+
+import numpy as np
 from pathlib import Path
 
 from ..simulate import simulate
@@ -13,9 +15,11 @@ def register(sub):
     add_steps_argument(p)
     p.add_argument("--out", type=Path, help="write figures and data into this folder")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
-    p.add_argument("--reference", action="store_true",
-                   help="use the plain Python integrator (the test oracle) instead of the compiled one")
     p.set_defaults(run=run)
+
+
+def _max_abs(a):
+    return float(np.max(np.abs(a), initial=0.0))
 
 
 def step_table(result):
@@ -24,8 +28,8 @@ def step_table(result):
     lines = [head]
     for s in result.steps:
         lines.append(f"{s.index:4d} {s.step_time:8.4f} {s.pre_q[0] * 57.29577951308232:8.3f} {s.pre_dq[0]:9.4f} "
-                     f"{float(abs(s.output_error).max()):10.2e} {float(abs(s.output_error_rate).max()):10.2e} "
-                     f"{s.impulse[1]:7.3f} {float(s.peak_torque.max()):9.2f} {s.min_swing_foot_height * 1e3:11.3f}")
+                     f"{_max_abs(s.output_error):10.2e} {_max_abs(s.output_error_rate):10.2e} "
+                     f"{s.impulse[1]:7.3f} {_max_abs(s.peak_torque):9.2f} {s.min_swing_foot_height * 1e3:11.3f}")
     return "\n".join(lines)
 
 
@@ -33,8 +37,7 @@ def run(args):
     if bad_steps(args):
         return fail(bad_steps(args))
     scenario = scenario_from(args)
-    result = simulate(scenario, steps=args.steps, trajectory=args.out is not None,
-                      path="reference" if args.reference else "compiled")
+    result = simulate(scenario, steps=args.steps, trajectory=args.out is not None)
     if args.json:
         print(json.dumps(result.to_dict()))
     else:

@@ -16,8 +16,6 @@ def register(sub):
     p.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1: in this process)")
     p.add_argument("--dask", metavar="ADDRESS", help="run the chunks on this dask.distributed scheduler instead")
     p.add_argument("--chunk-size", type=int, help="samples per chunk (default: from the sweep's size)")
-    p.add_argument("--path", choices=("auto", "plain", "compiled"), default="auto",
-                   help="simulation path; auto: compiled when available")
     p.add_argument("--no-maps", action="store_true", help="do not draw the maps")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
@@ -84,7 +82,7 @@ def run(args):
         print(spec.summary(), file=sys.stderr)
     try:
         result = run_sweep(spec, out, workers=args.workers, dask=args.dask, chunk_size=args.chunk_size,
-                           progress=bar, path=args.path)
+                           progress=bar)
     finally:
         bar.close()
     summary = summarize(spec, out)
@@ -97,7 +95,7 @@ def run(args):
         print(json.dumps(summary, default=str))
         return 0
     print(f"{spec.name}: {result.done} of {result.total} rows in {result.table} ({result.computed} computed now "
-          f"in {result.wall_s:.1f} s on the {result.path} path, {result.executor}"
+          f"in {result.wall_s:.1f} s, {result.executor}"
           + (f", {result.workers} workers" if result.executor == "processes" else "") + ")")
     print("status: " + ", ".join(f"{k} {v}" for k, v in sorted(summary["status"].items())))
     for line in _ranges(summary):

@@ -1,33 +1,47 @@
 """The baseline of Grizzle, Abba and Plestan (2001): partial feedback linearization plus the
 finite-time stabilizing law of Bhat and Bernstein, per output channel::
 
-    q_e''_i = (1 / eps^2) psi(q_e_i, eps q_e'_i),
+    y''_i = (1 / eps^2) psi(y_i, eps y'_i),
     psi(x1, x2) = -sign(x2) |x2|^a - sign(phi) |phi|^(a / (2 - a)),
     phi = x1 + sign(x2) |x2|^(2 - a) / (2 - a),
 
-with ``0 < a < 1`` (``alpha`` in the paper, default 0.9) and ``eps > 0`` (default 0.1).
+with ``0 < a < 1`` (``alpha`` in the paper, default 0.9) and ``eps > 0`` (default 0.1); the
+Westervelt et al. book's ``control_three_link.m`` is the same law.
 """
 
 import numpy as np
+from numba import njit
 
-from .base import OutputController
+from ..layout import Layout
+from .law import LAW_SIGNATURE, Controller, Parameter
+
+FINITE_TIME = Layout("FiniteTime", "alpha epsilon")
+finite_time_views = FINITE_TIME.views
 
 
+@njit(cache=True, _nrt=False)
 def bhat_bernstein(x1, x2, a):
     phi = x1 + np.sign(x2) * np.abs(x2) ** (2.0 - a) / (2.0 - a)
     return -np.sign(x2) * np.abs(x2) ** a - np.sign(phi) * np.abs(phi) ** (a / (2.0 - a))
 
 
-class FiniteTimePFL(OutputController):
+@njit(LAW_SIGNATURE, cache=True, _nrt=False)
+def finite_time_law(params, q, dq, s, c, y, dy, z, v, dz, work):
+    P = finite_time_views(params)
+    eps = P.epsilon
+    for i in range(y.size):
+        v[i] = bhat_bernstein(y[i], eps * dy[i], P.alpha) / eps ** 2
+
+
+class FiniteTimePFL(Controller):
+    """``FiniteTimePFL(nominal, outputs, alpha=0.9, epsilon=0.1)``."""
+
     kind = "finite-time"
+    PARAMETERS = {
+        "alpha": Parameter(0.9, "open_unit_interval", "exponent a of the Bhat-Bernstein law"),
+        "epsilon": Parameter(0.1, "positive", "time scale eps of the Bhat-Bernstein law, s"),
+    }
+    law = finite_time_law
 
-    def __init__(self, nominal, outputs, alpha=0.9, epsilon=0.1, torque_limit=None, saturate=True):
-        super().__init__(nominal, outputs, torque_limit, saturate)
-        if not 0.0 < alpha < 1.0:
-            raise ValueError(f"alpha must lie in (0, 1), got {alpha}")
-        if not epsilon > 0.0:
-            raise ValueError(f"epsilon must be positive, got {epsilon}")
-        self.alpha, self.epsilon = float(alpha), float(epsilon)
-
-    def desired_acceleration(self, q, dq, e, de, z):
-        return bhat_bernstein(e, self.epsilon * de, self.alpha) / self.epsilon ** 2
+    def pack(self):
+        return FINITE_TIME.pack(alpha=self.alpha, epsilon=self.epsilon)

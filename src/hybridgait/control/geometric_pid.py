@@ -9,62 +9,112 @@ PID of Maithripala and Berg, as written in the paper's eqs. (PID), (integral) an
     I_e nabla_{w_s} w_I = I_e eta_e,  i.e.  w_I' = eta_e - Gamma w_I.
 
 Hence the desired output acceleration ``q_e'' = -Gamma w_e - K_p eta_e - K_d w_e - K_I w_I``.
-With ``metric="identity"`` this is a PID on ``sin q_e``; with ``metric="paper"`` the
-configuration error is scaled by ``I_e^{-1}`` (entries ~1/9 to 1/16 for the paper's robot),
-which slows the output's slow mode to several seconds. ``K_I = 0`` with no integral state is
-the geometric PD. What the integral state does at an impact is ``integral_at_impact``:
-``"keep"`` (default; ``w_I`` carries over, since both outputs are invariant under the
-relabelling) or ``"reset"`` (zero at every impact).
+With ``metric="identity"`` this is a PID on ``sin y`` for any outputs; with ``metric="paper"``
+(the three-link walker's outputs only) the configuration error is scaled by ``I_e^{-1}``
+(entries ~1/9 to 1/16 for the paper's robot), which slows the output's slow mode to several
+seconds. ``K_I = 0`` with no integral state is the geometric PD. What the integral state does
+at an impact is ``integral_at_impact``: ``"keep"`` (default; ``w_I`` carries over, since both
+outputs are invariant under the relabelling) or ``"reset"`` (zero at every impact).
 """
 
 import numpy as np
+from numba import njit
 
-from .base import INTEGRAL_AT_IMPACT, OutputController
-from .metric import METRICS, metric_and_connection
+from ..layout import Layout
+from .law import AFTER_IMPACT_SIGNATURE, LAW_SIGNATURE, Controller, Parameter
+from .metric import IDENTITY, METRICS, PAPER, configuration_error_into
 
+GEOMETRIC = Layout("Geometric", "kp kd ki metric:int reset:int mp:5")
+geometric_views = GEOMETRIC.views
 PAPER_GAINS = dict(kp=1500.0, kd=1250.0, ki=120.0)
+PAPER_H0 = np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]])
+INTEGRAL_AT_IMPACT = ("keep", "reset")
 
 
-class GeometricPID(OutputController):
+@njit(LAW_SIGNATURE, cache=True, _nrt=False)
+def geometric_law(params, q, dq, s, c, y, dy, z, v, dz, work):
+    P = geometric_views(params)
+    p = y.size
+    eta = work[:p]
+    Gamma = work[p:p + p * p].reshape((p, p))
+    configuration_error_into(P.metric, P.mp, s, c, dq, y, eta, Gamma)
+    for i in range(p):
+        g_de = 0.0
+        for j in range(p):
+            g_de += Gamma[i, j] * dy[j]
+        acc = -g_de - P.kp * eta[i] - P.kd * dy[i]
+        if z.size:
+            acc -= P.ki * z[i]
+        v[i] = acc
+    for i in range(z.size):
+        g_z = 0.0
+        for j in range(p):
+            g_z += Gamma[i, j] * z[j]
+        dz[i] = eta[i] - g_z
+
+
+@njit(AFTER_IMPACT_SIGNATURE, cache=True, _nrt=False)
+def geometric_after_impact(params, z):
+    if geometric_views(params).reset:
+        for i in range(z.size):
+            z[i] = 0.0
+
+
+@njit(cache=True)
+def _configuration_error(params, q, dq, y):
+    P = geometric_views(params)
+    p = y.size
+    eta, Gamma = np.empty(p), np.empty((p, p))
+    configuration_error_into(P.metric, P.mp, np.sin(q), np.cos(q), dq, y, eta, Gamma)
+    return eta
+
+
+class GeometricPID(Controller):
+    """``GeometricPID(nominal, outputs, kp=1500, kd=1250, ki=120, metric="paper", integral_at_impact="keep")``."""
+
     kind = "geometric-pid"
+    PARAMETERS = {
+        "kp": Parameter(1500.0, "positive", "proportional gain K_p, 1/s^2"),
+        "kd": Parameter(1250.0, "positive", "derivative gain K_d, 1/s"),
+        "ki": Parameter(120.0, "non_negative", "integral gain K_I, 1/s^3"),
+        "metric": Parameter("paper", METRICS, "the metric of the error dynamics: the paper's I_e or the identity"),
+        "integral_at_impact": Parameter("keep", INTEGRAL_AT_IMPACT, "the integral state at an impact"),
+    }
+    law = geometric_law
+    after_impact = geometric_after_impact
 
-    def __init__(self, nominal, outputs, kp=1500.0, kd=1250.0, ki=120.0, metric="paper",
-                 integral_at_impact="keep", torque_limit=None, saturate=True):
-        super().__init__(nominal, outputs, torque_limit, saturate)
-        if metric not in METRICS:
-            raise ValueError(f"metric must be one of {METRICS}, got {metric!r}")
-        if integral_at_impact not in INTEGRAL_AT_IMPACT:
-            raise ValueError(f"integral_at_impact must be one of {INTEGRAL_AT_IMPACT}, got {integral_at_impact!r}")
-        self.kp, self.kd, self.ki = float(kp), float(kd), float(ki)
-        self.metric = metric
-        self.integral_at_impact = integral_at_impact
-        self.n_states = outputs.H.shape[0] if self.ki != 0.0 else 0
-        self.kind = "geometric-pid" if self.n_states else "geometric-pd"
-        self._p = (nominal.m, nominal.M_H, nominal.M_T, nominal.l, nominal.r) if metric == "paper" else None
+    def __init__(self, nominal, outputs, **params):
+        if params.get("metric", self.PARAMETERS["metric"].default) == "paper":
+            three_link = set("m M_H M_T l r".split()) <= set(nominal.parameters) and nominal.n == 3
+            if not (three_link and outputs.kind == "constant" and np.array_equal(outputs.H0, PAPER_H0)):
+                raise ValueError("the paper's metric I_e is defined only for the three-link walker's outputs "
+                                 "q_e = (q3 - q3_ref, q1 + q2); use metric = \"identity\"")
+        super().__init__(nominal, outputs, **params)
 
-    def _geometry(self, q, dq, e):
-        I_e, Gamma = metric_and_connection(self.metric, self._p, q, dq, len(e))
-        eta = np.linalg.solve(I_e, np.sin(e))
-        return eta, Gamma
+    @property
+    def n_states(self):
+        return self.outputs.p if getattr(self, "ki", 0.0) != 0.0 else 0
 
-    def desired_acceleration(self, q, dq, e, de, z):
-        eta, Gamma = self._geometry(q, dq, e)
-        acc = -Gamma @ de - self.kp * eta - self.kd * de
-        if self.n_states:
-            acc = acc - self.ki * z
-        return acc
+    @property
+    def work_size(self):
+        return self.outputs.p * (self.outputs.p + 1)
 
-    def state_rate(self, q, dq, z):
-        if not self.n_states:
-            return np.zeros(0)
-        e = self.outputs.error(q)
-        eta, Gamma = self._geometry(q, dq, e)
-        return eta - Gamma @ z
+    def pack(self):
+        p = self.nominal.parameters
+        mp = [p["m"], p["M_H"], p["M_T"], p["l"], p["r"]] if self.metric == "paper" else [0.0] * 5
+        return GEOMETRIC.pack(kp=self.kp, kd=self.kd, ki=self.ki, metric=PAPER if self.metric == "paper" else IDENTITY,
+                              reset=int(self.integral_at_impact == "reset"), mp=mp)
 
-    def states_after_impact(self, z):
-        return np.zeros_like(z) if self.integral_at_impact == "reset" else z
+    def configuration_error(self, q, dq):
+        """``eta``, the configuration error in the controller's metric (``I eta = sin y``)."""
+        q, dq = np.ascontiguousarray(q, float), np.ascontiguousarray(dq, float)
+        return _configuration_error(self.params, q, dq, self.outputs.evaluate(q, dq)[0])
 
 
-def GeometricPD(nominal, outputs, kp=1500.0, kd=1250.0, metric="paper", **kwargs):
+class GeometricPD(GeometricPID):
     """The geometric PID with no integral action (``K_I = 0``, no integral state)."""
-    return GeometricPID(nominal, outputs, kp=kp, kd=kd, ki=0.0, metric=metric, **kwargs)
+
+    kind = "geometric-pd"
+    PARAMETERS = {k: v for k, v in GeometricPID.PARAMETERS.items() if k not in ("ki", "integral_at_impact")}
+    ki = 0.0
+    integral_at_impact = "keep"

@@ -1,9 +1,12 @@
-"""Metrics of the regularized error dynamics on ``G_e = S^1 x S^1`` and their connections.
+"""Metrics of the regularized error dynamics and their connections.
 
-The geometric PID acts on a simple mechanical system ``I nabla_{w_s} w_e = tau``. Two metrics:
+The geometric PID acts on a simple mechanical system ``I nabla_{w_s} w_e = tau`` on the
+outputs. Two metrics:
 
-* ``identity``: ``I = 1``, ``Gamma = 0``; the PID then acts on ``sin q_e`` directly.
-* ``paper``: the paper's ``I_e(alpha, beta) = D diag(l^2, r^2)`` with
+* ``identity``: ``I = 1``, ``Gamma = 0``, for any number of outputs; the PID then acts on
+  ``sin y`` directly.
+* ``paper``: the paper's ``I_e(alpha, beta) = D diag(l^2, r^2)`` of the three-link walker's
+  outputs ``q_e = (q3 - q3_ref, q1 + q2)``, with
   ``D = 4 M_H + 2 M_T (1 - cos alpha) + m (3 - 2 cos beta)``, ``alpha = 2(q1 - q3)``,
   ``beta = 2(q1 - q2)``, and the paper's connection matrix::
 
@@ -15,40 +18,43 @@ The geometric PID acts on a simple mechanical system ``I nabla_{w_s} w_e = tau``
   not split that way unless ``l = r``), so the connection is compatible with ``I_e`` along the
   motion: ``d/dt (w^T I_e w / 2) = w^T I_e (w' + Gamma w)``.
   (The paper's ``D`` is ``16 det M / (M_T m l^2 r^4)``, see ``hybridgait.model.derivation``.)
+
+``configuration_error_into`` writes the configuration error ``eta`` (``I eta = sin y``) and
+``Gamma``, from ``s = sin q`` and ``c = cos q`` (the double angles follow by products).
 """
 
-import numpy as np
+from math import sin
+
+from numba import njit
 
 METRICS = ("paper", "identity")
+IDENTITY, PAPER = 0, 1
 
 
+@njit(cache=True, _nrt=False)
 def paper_metric_terms(m, M_H, M_T, l, r, cos_alpha, sin_alpha, cos_beta, sin_beta, dalpha, dbeta):
-    """The scalars ``(D, D', s)`` of the paper's metric and connection.
-
-    Plain floats in and out (the trigonometric values of ``alpha``, ``beta`` given), so the
-    compiled path (``hybridgait.sim.closed_loop_nb``) shares it.
-    """
+    """The scalars ``(D, D', s)`` of the paper's metric and connection."""
     D = 4.0 * M_H + 2.0 * M_T * (1.0 - cos_alpha) + m * (3.0 - 2.0 * cos_beta)
     dD = 2.0 * M_T * sin_alpha * dalpha + 2.0 * m * sin_beta * dbeta
     s = m * l * l * sin_beta * dalpha - M_T * r * r * sin_alpha * dbeta
     return D, dD, s
 
 
-def paper_metric_and_connection(p, q, dq):
-    """``(I_e, Gamma)`` at ``(q, dq)`` for nominal parameters ``p = (m, M_H, M_T, l, r)``."""
-    m, M_H, M_T, l, r = p
-    alpha, beta = 2.0 * (q[0] - q[2]), 2.0 * (q[0] - q[1])
-    dalpha, dbeta = 2.0 * (dq[0] - dq[2]), 2.0 * (dq[0] - dq[1])
-    D, dD, s = paper_metric_terms(m, M_H, M_T, l, r, np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta),
-                                  dalpha, dbeta)
-    I_e = np.array([[D * l * l, 0.0], [0.0, D * r * r]])
-    Gamma = np.array([[0.5 * dD / D, s / (D * l * l)],
-                      [-s / (D * r * r), 0.5 * dD / D]])
-    return I_e, Gamma
-
-
-def metric_and_connection(kind, p, q, dq, n_outputs=2):
-    """``(I, Gamma)`` of metric ``kind``; ``identity`` works for any number of outputs."""
-    if kind == "identity":
-        return np.eye(n_outputs), np.zeros((n_outputs, n_outputs))
-    return paper_metric_and_connection(p, q, dq)
+@njit(cache=True, _nrt=False)
+def configuration_error_into(metric, mp, s, c, dq, y, eta, Gamma):
+    """``eta`` and ``Gamma`` of metric ``metric`` (``mp = (m, M_H, M_T, l, r)`` for ``PAPER``)."""
+    p = y.size
+    if metric == PAPER:
+        l, r = mp[3], mp[4]
+        ca, sa = c[0] * c[2] + s[0] * s[2], s[0] * c[2] - c[0] * s[2]      # q1 - q3
+        cb, sb = c[0] * c[1] + s[0] * s[1], s[0] * c[1] - c[0] * s[1]      # q1 - q2
+        D, dD, sk = paper_metric_terms(mp[0], mp[1], mp[2], l, r, ca * ca - sa * sa, 2.0 * sa * ca,
+                                       cb * cb - sb * sb, 2.0 * sb * cb, 2.0 * (dq[0] - dq[2]), 2.0 * (dq[0] - dq[1]))
+        eta[0], eta[1] = sin(y[0]) / (D * l * l), sin(y[1]) / (D * r * r)
+        Gamma[0, 0], Gamma[0, 1] = 0.5 * dD / D, sk / (D * l * l)
+        Gamma[1, 0], Gamma[1, 1] = -sk / (D * r * r), 0.5 * dD / D
+        return
+    for i in range(p):
+        eta[i] = sin(y[i])
+        for j in range(p):
+            Gamma[i, j] = 0.0

@@ -1,28 +1,227 @@
-"""Virtual constraints: outputs linear in the configuration, ``q_e = H q - q_ref``.
+"""Virtual constraints: outputs ``y = H0 q - h_d(theta)`` on a phase variable ``theta = c q``.
 
-For the paper's walker ``q_e = (q3 - q3_ref, q1 + q2)``: the torso held at ``q3_ref`` and
-the legs symmetric about the surface normal. This is the order used by the paper's
-``I_e eta_e = (sin q_e1, sin q_e2)``, ``alpha = 2(q1 - q3)`` and ``beta = 2(q1 - q2)``
-(the text of Section III lists them the other way round; the equations decide).
+``h_d`` is one of (Westervelt et al. 2007, ch. 6; the paper uses the first):
+
+* ``constant``: ``h_d = a`` (the paper's ``q_e = (q3 - q3_ref, q1 + q2)`` has ``H0 = [[0, 0, 1],
+  [1, 1, 0]]``, ``a = (q3_ref, 0)``);
+* ``polynomial``: ``h_d(theta) = sum_k a_k theta^k`` in the raw phase (radians), as the book's
+  three-link example writes its outputs;
+* ``bezier``: ``h_d(s) = sum_k alpha_k C(M, k) s^k (1 - s)^(M - k)`` in the normalized phase
+  ``s = (theta - theta+) / (theta- - theta+)``, 0 at the start of a step and 1 at its end.
+
+Differentiating, with ``h'`` and ``h''`` the derivatives in ``theta``::
+
+    y'  = H0 q' - h'(theta) theta',      y'' = J_y q'' - h''(theta) theta'^2,
+    J_y = dy/dq = H0 - h'(theta) c.
+
+``outputs_into`` (compiled) computes ``y``, ``y'``, ``J_y`` and the velocity term
+``b = -h'' theta'^2`` that feedback regularization needs; ``VirtualConstraints`` holds the
+coefficients (radians) and packs them (``OUTPUTS``). On the zero-dynamics manifold
+``Z = {y = 0, y' = 0}`` the configuration is a function of the phase:
+``[H0; c] q = [h_d(theta); theta]`` (``zero_dynamics_state``), which needs ``[H0; c]``
+invertible (one degree of underactuation).
 """
 
-from dataclasses import dataclass
-
 import numpy as np
+from numba import njit
+
+from ..layout import Layout
+
+CONSTANT, POLYNOMIAL, BEZIER = 0, 1, 2
+KINDS = {"constant": CONSTANT, "polynomial": POLYNOMIAL, "bezier": BEZIER}
+
+OUTPUTS = Layout("Outputs", "p:int n:int kind:int d1:int H0:p,n c:n a:p,d1 theta_plus theta_minus")
+outputs_views = OUTPUTS.views
 
 
-@dataclass(frozen=True, eq=False)
-class LinearOutputs:
-    H: np.ndarray      # (p, n)
-    ref: np.ndarray    # (p,)
+@njit(cache=True, _nrt=False)
+def binomial(n, k):
+    b = 1.0
+    for j in range(1, k + 1):
+        b = b * (n - k + j) / j
+    return b
+
+
+@njit(cache=True, _nrt=False)
+def shape_into(kind, a, theta, theta_plus, theta_minus, h, dh, ddh):
+    """``h_d``, ``dh_d/dtheta`` and ``d^2h_d/dtheta^2`` of every output at ``theta``."""
+    p, d1 = a.shape
+    if kind == CONSTANT:
+        for i in range(p):
+            h[i], dh[i], ddh[i] = a[i, 0], 0.0, 0.0
+        return
+    if kind == POLYNOMIAL:
+        for i in range(p):
+            v, dv, ddv = a[i, d1 - 1], 0.0, 0.0
+            for k in range(d1 - 2, -1, -1):   # Horner, with the derivatives alongside
+                ddv = ddv * theta + 2.0 * dv
+                dv = dv * theta + v
+                v = v * theta + a[i, k]
+            h[i], dh[i], ddh[i] = v, dv, ddv
+        return
+    M = d1 - 1
+    scale = 1.0 / (theta_minus - theta_plus)
+    s = (theta - theta_plus) * scale
+    for i in range(p):
+        v, dv, ddv = 0.0, 0.0, 0.0
+        for k in range(M + 1):            # Bernstein basis and its first two derivatives
+            b = binomial(M, k) * s ** k * (1.0 - s) ** (M - k)
+            v += a[i, k] * b
+            if k < M:
+                dv += M * (a[i, k + 1] - a[i, k]) * binomial(M - 1, k) * s ** k * (1.0 - s) ** (M - 1 - k)
+            if k < M - 1:
+                ddv += (M * (M - 1) * (a[i, k + 2] - 2.0 * a[i, k + 1] + a[i, k])
+                        * binomial(M - 2, k) * s ** k * (1.0 - s) ** (M - 2 - k))
+        h[i], dh[i], ddh[i] = v, dv * scale, ddv * scale * scale
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def outputs_into(O, q, dq, h, dh, ddh, y, dy, Jy, bias):
+    """``y``, ``y'``, ``J_y`` and ``b = -h'' theta'^2`` at ``(q, q')`` (``h``, ``dh``, ``ddh`` scratch)."""
+    p, n = O.p, O.n
+    theta, dtheta = 0.0, 0.0
+    for j in range(n):
+        theta += O.c[j] * q[j]
+        dtheta += O.c[j] * dq[j]
+    shape_into(O.kind, O.a, theta, O.theta_plus, O.theta_minus, h, dh, ddh)
+    for i in range(p):
+        a, b = -h[i], 0.0
+        for j in range(n):
+            a += O.H0[i, j] * q[j]
+            b += O.H0[i, j] * dq[j]
+            Jy[i, j] = O.H0[i, j] - dh[i] * O.c[j]
+        y[i], dy[i] = a, b - dh[i] * dtheta
+        bias[i] = -ddh[i] * dtheta * dtheta
+
+
+class VirtualConstraints:
+    """Outputs ``y = H0 q - h_d(c q)``; ``coefficients`` (p, k) in radians (see the module notes).
+
+    ``kind`` "constant" (``coefficients`` one column), "polynomial" (ascending powers of the raw
+    phase) or "bezier" (control points, with ``theta_plus`` < or > ``theta_minus`` the phase at
+    the start and the end of a step).
+    """
+
+    def __init__(self, H0, phase, kind="constant", coefficients=None, theta_plus=0.0, theta_minus=1.0):
+        self.H0 = np.atleast_2d(np.asarray(H0, dtype=float))
+        self.phase = np.asarray(phase, dtype=float).reshape(-1)
+        if kind not in KINDS:
+            raise ValueError(f"outputs kind must be one of {', '.join(KINDS)}, got {kind!r}")
+        self.kind = kind
+        p, n = self.H0.shape
+        if self.phase.size != n:
+            raise ValueError(f"the phase has {self.phase.size} entries, the outputs {n} columns")
+        a = np.zeros((p, 1)) if coefficients is None else np.atleast_2d(np.asarray(coefficients, dtype=float))
+        if kind == "constant" and a.ndim == 2 and a.shape == (1, p) and p > 1:
+            a = a.T
+        if a.shape[0] != p:
+            raise ValueError(f"{a.shape[0]} rows of coefficients for {p} outputs")
+        if kind == "bezier" and a.shape[1] < 2:
+            raise ValueError("a Bezier curve needs at least two control points")
+        if kind == "bezier" and not theta_minus != theta_plus:
+            raise ValueError("theta_plus and theta_minus must differ (the phase must advance over a step)")
+        if kind == "constant" and a.shape[1] != 1:
+            raise ValueError("constant outputs take one value per output")
+        self.coefficients = a
+        self.theta_plus, self.theta_minus = float(theta_plus), float(theta_minus)
+        self.row = OUTPUTS.pack(kind=KINDS[kind], H0=self.H0, c=self.phase, a=a, theta_plus=self.theta_plus,
+                                theta_minus=self.theta_minus)
+
+    @property
+    def p(self):
+        return self.H0.shape[0]
+
+    def replace(self, **changes):
+        args = dict(H0=self.H0, phase=self.phase, kind=self.kind, coefficients=self.coefficients,
+                    theta_plus=self.theta_plus, theta_minus=self.theta_minus)
+        return VirtualConstraints(**{**args, **changes})
+
+    def evaluate(self, q, dq):
+        """``(y, y', J_y, b)`` at ``(q, q')``."""
+        return _evaluate(self.row, np.ascontiguousarray(q, float), np.ascontiguousarray(dq, float))
 
     def error(self, q):
-        return self.H @ q - self.ref
+        return self.evaluate(q, np.zeros(len(q)))[0]
 
-    def error_rate(self, dq):
-        return self.H @ dq
+    def error_rate(self, q, dq):
+        return self.evaluate(q, dq)[1]
+
+    def desired(self, theta):
+        """``(h_d, h_d', h_d'')`` at phase ``theta`` (derivatives in theta)."""
+        h, dh, ddh = np.empty(self.p), np.empty(self.p), np.empty(self.p)
+        shape_into(KINDS[self.kind], self.coefficients, float(theta), self.theta_plus, self.theta_minus, h, dh, ddh)
+        return h, dh, ddh
+
+    def along(self, Q, dQ):
+        """``(y, y')`` at every row of configurations ``Q`` and rates ``dQ`` (N, n): (N, p) each."""
+        Q, dQ = np.asarray(Q, float), np.asarray(dQ, float)
+        y, dy = np.empty((len(Q), self.p)), np.empty((len(Q), self.p))
+        for k, (q, dq) in enumerate(zip(Q, dQ)):
+            y[k], dy[k] = self.evaluate(q, dq)[:2]
+        return y, dy
+
+    def labels(self):
+        """A short name of each output from its row of ``H0``: ``"q3 - h1"``, ``"q1 + q2"``."""
+        names = []
+        for i, row in enumerate(self.H0):
+            terms = []
+            for j, v in enumerate(row):
+                if v == 0:
+                    continue
+                coef = "" if abs(v) == 1 else f"{abs(v):g} "
+                terms.append(("- " if v < 0 else "+ ") + coef + f"q{j + 1}")
+            text = " ".join(terms).lstrip("+ ") if terms else "0"
+            if text.startswith("- "):
+                text = "-" + text[2:]
+            constant_zero = self.kind == "constant" and self.coefficients[i, 0] == 0
+            names.append(text if constant_zero else f"{text} - h{i + 1}")
+        return names
+
+    def zero_dynamics_state(self, theta, dtheta):
+        """``(q, q')`` on ``Z`` at phase ``theta`` and phase rate ``dtheta``."""
+        Phi = np.vstack((self.H0, self.phase))
+        if Phi.shape[0] != Phi.shape[1] or abs(np.linalg.det(Phi)) < 1e-12:
+            raise ValueError("the outputs and the phase do not determine the configuration ([H0; c] must be "
+                             "square and invertible: one degree of underactuation)")
+        h, dh, _ = self.desired(theta)
+        q = np.linalg.solve(Phi, np.append(h, theta))
+        dq = np.linalg.solve(Phi, np.append(dh, 1.0)) * dtheta
+        return q, dq
+
+
+@njit(cache=True)
+def _evaluate(row, q, dq):
+    O = outputs_views(row)
+    h, dh, ddh = np.empty(O.p), np.empty(O.p), np.empty(O.p)
+    y, dy, bias, Jy = np.empty(O.p), np.empty(O.p), np.empty(O.p), np.empty((O.p, O.n))
+    outputs_into(O, q, dq, h, dh, ddh, y, dy, Jy, bias)
+    return y, dy, Jy, bias
+
+
+def constant_outputs(H0, values, phase):
+    return VirtualConstraints(H0, phase, "constant", np.asarray(values, float).reshape(-1, 1))
 
 
 def paper_outputs(torso_ref):
-    """``q_e = (q3 - torso_ref, q1 + q2)`` for the three-link biped; ``torso_ref`` in radians."""
-    return LinearOutputs(H=np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]]), ref=np.array([float(torso_ref), 0.0]))
+    """``q_e = (q3 - torso_ref, q1 + q2)`` of the three-link biped; ``torso_ref`` in radians."""
+    return constant_outputs([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]], [float(torso_ref), 0.0], [1.0, 0.0, 0.0])
+
+
+def impact_invariant(outputs, robot):
+    """Bezier outputs with ``alpha_0``, ``alpha_1`` fixed by the impact map from ``alpha_M``,
+    ``alpha_{M-1}`` (Westervelt et al. 2007, Theorem 6.5): the post-impact state of a gait on
+    ``Z`` is again on ``Z``, so ``Z`` is invariant under the impact."""
+    if outputs.kind != "bezier":
+        raise ValueError("impact invariance is a condition on Bezier outputs")
+    a = outputs.coefficients.copy()
+    M = a.shape[1] - 1
+    Phi = np.vstack((outputs.H0, outputs.phase))
+    th_m, th_p = outputs.theta_minus, outputs.theta_plus
+    q_minus = np.linalg.solve(Phi, np.append(a[:, M], th_m))
+    dq_minus = np.linalg.solve(Phi, np.append(M * (a[:, M] - a[:, M - 1]) / (th_m - th_p), 1.0))
+    result = robot.impact(q_minus, dq_minus)
+    q_plus, dq_plus = result[0], result[1]
+    a[:, 0] = outputs.H0 @ q_plus
+    dtheta_plus = outputs.phase @ dq_plus
+    a[:, 1] = a[:, 0] + (th_m - th_p) / M * (outputs.H0 @ dq_plus) / dtheta_plus
+    return outputs.replace(coefficients=a, theta_plus=float(outputs.phase @ q_plus))

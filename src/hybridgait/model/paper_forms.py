@@ -19,7 +19,7 @@ import numpy as np
 import sympy as sp
 
 from . import derivation as d
-from .derivation import (ALL_SYMBOLS, D, I_e, I_z, M_H, M_T, alpha, beta, dq1, dq2, dq3, g, l, lam, m,
+from .derivation import (ALL_SYMBOLS, D, I_e, M_H, M_T, alpha, beta, dq1, dq2, dq3, g, l, lam, m,
                          omega_1, omega_e1, omega_e2, q1, q2, q3, r)
 
 sin, cos = sp.sin, sp.cos

@@ -1,111 +1,157 @@
-"""The planar biped as a tree of point masses (and link inertias) in absolute angles.
+"""``PlanarBiped``: a robot of a robot file, with its parameters, gravity and slope.
 
-Idealizations, stated once here for every model built on this class:
+Idealizations, stated once here for every robot:
 
-* links are rigid; each one's mass is lumped into point masses, optionally with a rotational
-  inertia about its centre of mass (``link_inertia``);
+* links are rigid, their centres of mass on their axes; point feet;
 * in the swing phase the stance foot is a frictionless pin: it may rotate but neither slips
-  nor lifts (checked only at impacts, see ``hybridgait.model.impact``);
-* contact between the swing foot and the ground during the swing (scuffing) is ignored,
-  the paper's Assumption 1; the simulator records the swing foot's lowest height so that it
-  stays visible.
+  nor lifts (checked only at impacts, see ``impact``, unless the walk is asked to check the
+  stance force);
+* contact between the swing foot and the ground during the swing (scuffing) is ignored (the
+  paper's Assumption 1); the simulator records the swing foot's lowest height.
 
-A three-link walker (``ThreeLinkBiped``) is one instance; a five-link walker with knees is
-another choice of coefficient rows, with no change to the code here.
+The methods are thin wrappers of the compiled kernels of ``kernels`` (the same code the
+simulator runs); they take and return NumPy arrays, angles in radians.
 """
 
-from dataclasses import dataclass, field
+import math
 
 import numpy as np
 
 from . import kernels
+from .robot_file import load_robot_file
+from .tree import InvalidParameter, build_tree
 
 
-@dataclass(frozen=True, eq=False)
+def _finite(name, value):
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not math.isfinite(value):
+        raise InvalidParameter(f"{name} must be a finite number, got {value!r}")
+    return float(value)
+
+
 class PlanarBiped:
-    """Point-mass tree in absolute angles on a slope.
+    """A planar biped on a slope (``slope`` in radians, positive uphill).
 
-    Parameters
-    ----------
-    coefficients : (K, n) array
-        Row ``a_k`` places mass ``k`` at ``sum_i a_ki (sin q_i, cos q_i)`` from the stance foot.
-    masses : (K,) array
-    hip, swing_foot : (n,) arrays
-        Coefficient rows of the hip (the floating base of the impact model) and of the swing foot.
-    input_matrix : (n, m) array ``B``
-    relabel : (n, n) array ``R``, the coordinate swap applied at impact.
-    link_inertia : (n,) array ``J`` added to the diagonal of the mass matrix.
-    g, slope : gravity (m/s^2) and inclination (rad, positive uphill).
+    ``description`` is a robot file's validated content (``load_robot`` reads one);
+    ``parameters`` override the file's ``[parameters]``; ``g`` its gravity;
+    ``reflected_inertia`` adds the actuators' rotor inertias.
     """
 
-    coefficients: np.ndarray
-    masses: np.ndarray
-    hip: np.ndarray
-    swing_foot: np.ndarray
-    B: np.ndarray
-    relabel: np.ndarray
-    link_inertia: np.ndarray
-    g: float = 9.81
-    slope: float = 0.0
-    W: np.ndarray = field(init=False, repr=False)
-    w: np.ndarray = field(init=False, repr=False)
-
-    def __post_init__(self):
-        A = np.asarray(self.coefficients, dtype=float)
-        m = np.asarray(self.masses, dtype=float)
-        object.__setattr__(self, "W", A.T @ (m[:, None] * A))
-        object.__setattr__(self, "w", A.T @ m)
+    def __init__(self, description, parameters=None, g=None, slope=0.0, reflected_inertia=False):
+        self.description = description
+        self.name = description["name"]
+        defaults = description.get("parameters", {})
+        given = dict(parameters or {})
+        unknown = sorted(set(given) - set(defaults))
+        if unknown:
+            raise InvalidParameter(f"robot {self.name!r} has no parameter {unknown[0]!r}; "
+                                   f"its parameters: {', '.join(defaults) or 'none'}")
+        self.parameters = {k: _finite(k, given.get(k, v)) for k, v in defaults.items()}
+        self.g = _finite("g", description.get("g", 9.81) if g is None else g)
+        if not self.g > 0:
+            raise InvalidParameter(f"g must be positive, got {self.g:g}")
+        self.slope = _finite("slope", slope)
+        if not abs(self.slope) < math.pi / 2:
+            raise InvalidParameter(f"slope must be an angle in radians within (-pi/2, pi/2), got {slope!r}")
+        self.reflected_inertia = bool(reflected_inertia)
+        tree = build_tree(description, self.parameters, self.reflected_inertia)
+        self.tree = tree
+        self.coordinates, self.inputs, self.links = tree.coordinates, tree.inputs, tree.links
+        self.coefficients, self.masses, self.J = tree.coefficients, tree.masses, tree.inertia
+        self.hip, self.swing_foot, self.B, self.relabel = tree.hip, tree.swing_foot, tree.B, tree.relabel
+        A, m = self.coefficients, self.masses
+        self.W = A.T @ (m[:, None] * A)
+        self.w = A.T @ m
+        rel = A - self.hip
+        self.row = kernels.ROBOT.pack(
+            g=self.g, slope=self.slope, cos_slope=math.cos(self.slope), sin_slope=math.sin(self.slope),
+            total_mass=float(m.sum()), W=self.W, w=self.w, J=self.J, A=A, masses=m, hip=self.hip,
+            foot=self.swing_foot, B=self.B, R=self.relabel, W_h=rel.T @ (m[:, None] * rel), w_h=rel.T @ m)
+        rng = np.random.default_rng(0)
+        for q in [np.zeros(self.n)] + [rng.uniform(-math.pi, math.pi, self.n) for _ in range(4)]:
+            if not kernels.is_positive_definite(self.row, q):
+                raise InvalidParameter(f"robot {self.name!r}: the mass matrix is singular "
+                                       "(a link that moves carries no mass or inertia)")
 
     @property
     def n(self):
-        return self.W.shape[0]
+        return len(self.coordinates)
+
+    @property
+    def m(self):
+        return self.B.shape[1]
+
+    @property
+    def total_mass(self):
+        return float(self.masses.sum())
+
+    def replace(self, slope=None, g=None, reflected_inertia=None, **parameters):
+        """A copy with some of slope (rad), gravity and parameters changed."""
+        return PlanarBiped(self.description, {**self.parameters, **parameters},
+                           self.g if g is None else g, self.slope if slope is None else slope,
+                           self.reflected_inertia if reflected_inertia is None else reflected_inertia)
+
+    def scaled(self, **multipliers):
+        """A copy with parameters multiplied, e.g. ``scaled(M_T=1.5)`` for a 50 % heavier torso."""
+        unknown = sorted(set(multipliers) - set(self.parameters))
+        if unknown:
+            raise InvalidParameter(f"cannot scale {unknown[0]!r}: robot {self.name!r} has parameters "
+                                   f"{', '.join(self.parameters)}")
+        return self.replace(**{k: self.parameters[k] * v for k, v in multipliers.items()})
+
+    def __repr__(self):
+        params = ", ".join(f"{k}={v:g}" for k, v in self.parameters.items())
+        return f"PlanarBiped({self.name!r}, {params}, g={self.g:g}, slope={self.slope:g})"
 
     # -- manipulator terms ---------------------------------------------------------------
     def mass_matrix(self, q):
-        return kernels.mass_matrix(self.W, self.link_inertia, np.asarray(q, float))
+        return kernels.mass_matrix(self.row, _vec(q))
 
     def coriolis(self, q, dq):
-        return kernels.coriolis(self.W, np.asarray(q, float), np.asarray(dq, float))
+        return kernels.coriolis_matrix(self.row, _vec(q), _vec(dq))
 
     def gravity(self, q):
-        return kernels.gravity(self.w, self.g, self.slope, np.asarray(q, float))
+        return kernels.gravity(self.row, _vec(q))
 
     def input_matrix(self):
         return self.B.copy()
 
     def acceleration(self, q, dq, u):
-        """``q''`` of the swing phase under hip torques ``u``."""
-        q, dq = np.asarray(q, float), np.asarray(dq, float)
-        rhs = self.gravity(q) + self.B @ np.asarray(u, float) - self.coriolis(q, dq) @ dq
-        return np.linalg.solve(self.mass_matrix(q), rhs)
+        """``q''`` of the swing phase under torques ``u``."""
+        return kernels.acceleration(self.row, _vec(q), _vec(dq), _vec(u))
 
     # -- energy --------------------------------------------------------------------------
     def kinetic_energy(self, q, dq):
-        return kernels.kinetic_energy(self.W, self.link_inertia, np.asarray(q, float), np.asarray(dq, float))
+        return kernels.kinetic_energy(self.row, _vec(q), _vec(dq))
 
     def potential_energy(self, q):
-        return kernels.potential_energy(self.w, self.g, self.slope, np.asarray(q, float))
+        return kernels.potential_energy(self.row, _vec(q))
 
     def energy(self, q, dq):
         return self.kinetic_energy(q, dq) + self.potential_energy(q)
 
     # -- kinematics (surface frame, stance foot at the origin) ---------------------------
+    def positions(self, rows, q):
+        """``(K, 2)`` positions of the points with coefficient rows ``rows`` (K, n)."""
+        return kernels.point_positions(np.ascontiguousarray(np.atleast_2d(rows), dtype=float), _vec(q))
+
     def hip_position(self, q):
-        return kernels.point_position(self.hip, np.asarray(q, float))
+        return self.positions(self.hip, q)[0]
 
     def swing_foot_position(self, q):
-        return kernels.point_position(self.swing_foot, np.asarray(q, float))
-
-    def swing_foot_velocity(self, q, dq):
-        return kernels.point_velocity(self.swing_foot, np.asarray(q, float), np.asarray(dq, float))
-
-    def hip_velocity(self, q, dq):
-        return kernels.point_velocity(self.hip, np.asarray(q, float), np.asarray(dq, float))
+        return self.positions(self.swing_foot, q)[0]
 
     def mass_positions(self, q):
-        """(K, 2) positions of the point masses."""
-        q = np.asarray(q, float)
-        return np.array([kernels.point_position(a, q) for a in self.coefficients])
+        """(K, 2) positions of the point masses (centres of mass)."""
+        return self.positions(self.coefficients, q)
+
+    def center_of_mass(self, q):
+        return self.masses @ self.mass_positions(q) / self.total_mass
+
+    def hip_velocity(self, q, dq):
+        return kernels.point_velocity(self.hip, _vec(q), _vec(dq))
+
+    def swing_foot_velocity(self, q, dq):
+        return kernels.point_velocity(self.swing_foot, _vec(q), _vec(dq))
 
     def impact(self, q, dq):
         """Rigid impact of the swing foot, then relabelling: ``(q+, dq+, (F_t, F_n))``."""
@@ -113,3 +159,18 @@ class PlanarBiped:
 
         result = impact_map(self, q, dq)
         return result.q, result.dq, result.impulse
+
+
+def _vec(x):
+    return np.ascontiguousarray(x, dtype=float).reshape(-1)
+
+
+def load_robot(name_or_path, g=None, slope=0.0, reflected_inertia=False, **parameters):
+    """A built-in robot by name or a robot file by path, with parameters changed."""
+    return PlanarBiped(load_robot_file(name_or_path), parameters, g, slope, reflected_inertia)
+
+
+def ThreeLinkBiped(m=1.0, M_H=1.0, M_T=3.0, l=0.75, r=1.0, g=9.81, slope=0.0, leg_inertia=0.0, torso_inertia=0.0):
+    """The paper's three-link walker (``three-link.toml``) in the paper's parameters; slope in radians."""
+    return load_robot("three-link", g=g, slope=slope, m=m, M_H=M_H, M_T=M_T, l=l, r=r, leg_inertia=leg_inertia,
+                      torso_inertia=torso_inertia)

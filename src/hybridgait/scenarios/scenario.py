@@ -14,9 +14,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..control import FiniteTimePFL, GeometricPID, paper_outputs
-from ..model import ImpactChecks, InvalidParameter, ThreeLinkBiped
-from ..sim import SimulationOptions
+from ..control import CONTROLLERS, VirtualConstraints, impact_invariant
+from ..model import ImpactChecks, InvalidParameter, PlanarBiped, load_robot_file
+from ..sim import ActuatorLimits, SimulationOptions, StepGuard, WalkProblem
 from .schema import SCHEMA, ScenarioError, validate
 
 DEG = math.pi / 180.0
@@ -31,20 +31,48 @@ def builtin_names():
 class Setup:
     """Everything ``sim.walk`` needs, built from a scenario (radians, SI)."""
 
-    plant: ThreeLinkBiped
-    controller: object
-    switch_angle: float
+    problem: WalkProblem
     q0: np.ndarray
     dq0: np.ndarray
     phase: str
     steps: int
-    options: SimulationOptions
+
+    @property
+    def plant(self):
+        return self.problem.plant
+
+    @property
+    def controller(self):
+        return self.problem.controller
+
+    @property
+    def options(self):
+        return self.problem.options
+
+
+def _robot_description(name, source):
+    """The robot file named by ``robot.name``: a built-in robot, or a path (relative to the
+    scenario file's folder when the scenario is a file)."""
+    path = Path(name)
+    if not path.is_absolute() and source and Path(source).is_file() and (Path(source).parent / path).is_file():
+        name = str(Path(source).parent / path)
+    try:
+        return load_robot_file(name)
+    except InvalidParameter as exc:
+        raise ScenarioError(f"robot.name: {exc}") from None
 
 
 class Scenario:
     def __init__(self, data, source="<memory>"):
-        self.data = validate(data)
         self.source = source
+        self._robots = {}
+        self.data = validate(data, lambda name: self.robot_description(name).get("parameters", {}))
+
+    def robot_description(self, name=None):
+        name = self.data["robot"]["name"] if name is None else name
+        if name not in self._robots:
+            self._robots[name] = _robot_description(name, self.source)
+        return self._robots[name]
 
     @property
     def name(self):
@@ -59,7 +87,7 @@ class Scenario:
         raw = copy.deepcopy(self.data)
         for dotted, value in overrides.items():
             section, _, key = dotted.rpartition(".")
-            if section not in SCHEMA or key not in SCHEMA[section]:
+            if section not in SCHEMA:
                 raise ScenarioError(f"unknown key {dotted!r}; keys are section.key, e.g. plant.slope_deg")
             raw[section][key] = value
         nested = {}
@@ -71,33 +99,97 @@ class Scenario:
         return Scenario(nested, self.source)
 
     # -- building ------------------------------------------------------------------------
+    def _robot(self, slope, scale):
+        r = self.data["robot"]
+        params = {k: v for k, v in r.items() if k not in SCHEMA["robot"]}
+        description = self.robot_description()
+        defaults = description.get("parameters", {})
+        for key, factor in scale.items():
+            params[key] = params.get(key, defaults[key]) * factor
+        try:
+            return PlanarBiped(description, params, r.get("g"), slope, r["reflected_inertia"])
+        except InvalidParameter as exc:
+            given = ", ".join(f"robot.{k} = {v:g}" for k, v in params.items())
+            raise ScenarioError(f"{exc}" + (f" (with {given})" if given else "")) from None
+
     def nominal_model(self):
         return self._robot(self.data["controller"]["slope_deg"] * DEG, {})
 
     def plant_model(self):
         return self._robot(self.data["plant"]["slope_deg"] * DEG, self.data["plant.scale"])
 
-    def _robot(self, slope, scale):
-        robot = dict(self.data["robot"])
-        for key, factor in scale.items():
-            robot[key] *= factor
-        try:
-            return ThreeLinkBiped(slope=slope, **robot)
-        except InvalidParameter as exc:
-            raise ScenarioError(str(exc)) from None
+    @staticmethod
+    def _torso_output(robot, H0):
+        """The output that is the first body's (the torso's) angle alone."""
+        bodies = [i for i, link in enumerate(robot.links) if link.group == "body"]
+        rows = [k for k, row in enumerate(H0) if bodies and np.array_equal(row, np.eye(robot.n)[bodies[0]])]
+        if not rows:
+            raise ScenarioError("outputs.torso_ref_deg: no output of outputs.H0 is the torso's angle alone")
+        return rows[0]
 
-    def controller(self):
+    def phase(self, robot):
+        """The phase variable ``c`` of ``[outputs]`` (default: the robot file's)."""
+        default = self.robot_description().get("outputs", {}).get("phase", np.eye(robot.n)[0])
+        phase = np.array(self.data["outputs"].get("phase", default), dtype=float)
+        if phase.size != robot.n:
+            raise ScenarioError(f"outputs.phase: expected {robot.n} numbers, one per coordinate "
+                                f"({', '.join(robot.coordinates)})")
+        return phase
+
+    def outputs(self, robot):
+        """The virtual constraints of ``[outputs]`` (defaults ``H0`` and ``phase`` from the robot file)."""
+        o = self.data["outputs"]
+        defaults = self.robot_description().get("outputs", {})
+        n = robot.n
+        H0 = np.array(o.get("H0", defaults.get("H0", np.zeros((0, n)))), dtype=float)
+        if H0.size and (H0.ndim != 2 or H0.shape[1] != n):
+            raise ScenarioError(f"outputs.H0: expected rows of {n} numbers, one per coordinate "
+                                f"({', '.join(robot.coordinates)})")
+        H0 = H0.reshape(-1, n)
+        phase = self.phase(robot)
+        p, kind = H0.shape[0], o["kind"]
+        if kind == "constant":
+            values = np.array(o.get("values_deg", [0.0] * p), dtype=float) * DEG
+            if values.size != p:
+                raise ScenarioError(f"outputs.values_deg: expected {p} values, one per output")
+            if o["torso_ref_deg"] is not None:
+                values[self._torso_output(robot, H0)] = o["torso_ref_deg"] * DEG
+            return VirtualConstraints(H0, phase, "constant", values.reshape(-1, 1))
+        key = "coefficients" if kind == "polynomial" else "alpha_deg"
+        if key not in o:
+            raise ScenarioError(f"outputs.{key}: required for {kind} outputs")
+        a = np.array(o[key], dtype=float) * (1.0 if kind == "polynomial" else DEG)
+        if a.shape[0] != p:
+            raise ScenarioError(f"outputs.{key}: expected {p} rows, one per output")
+        try:
+            if kind == "polynomial":
+                return VirtualConstraints(H0, phase, kind, a)
+            for k in ("theta_plus_deg", "theta_minus_deg"):
+                if k not in o:
+                    raise ScenarioError(f"outputs.{k}: required for bezier outputs")
+            vc = VirtualConstraints(H0, phase, kind, a, o["theta_plus_deg"] * DEG, o["theta_minus_deg"] * DEG)
+            return impact_invariant(vc, robot) if o["impact_invariant"] else vc
+        except ValueError as exc:
+            raise ScenarioError(f"outputs: {exc}") from None
+
+    def controller(self, nominal=None):
         c = self.data["controller"]
-        nominal = self.nominal_model()
-        outputs = paper_outputs(c["torso_ref_deg"] * DEG)
-        limits = dict(torque_limit=c["torque_limit"], saturate=c["saturate"])
-        if c["kind"] == "finite-time":
-            if not 0 < c["alpha"] < 1:
-                raise ScenarioError(f"controller.alpha: must lie in (0, 1), got {c['alpha']:g}")
-            return FiniteTimePFL(nominal, outputs, alpha=c["alpha"], epsilon=c["epsilon"], **limits)
-        ki = c["ki"] if c["kind"] == "geometric-pid" else 0.0
-        return GeometricPID(nominal, outputs, kp=c["kp"], kd=c["kd"], ki=ki, metric=c["metric"],
-                            integral_at_impact=c["integral_at_impact"], **limits)
+        nominal = nominal or self.nominal_model()
+        cls = CONTROLLERS[c["kind"]]
+        try:
+            return cls(nominal, self.outputs(nominal), **{k: c[k] for k in cls.PARAMETERS})
+        except (ValueError, InvalidParameter) as exc:
+            if isinstance(exc, ScenarioError):
+                raise
+            raise ScenarioError(f"controller ({c['kind']}): {exc}") from None
+
+    def guard(self, robot):
+        g = self.data["gait"]
+        if g["guard"] == "foot":
+            return StepGuard.foot_contact(g["min_step_m"], robot.n)
+        if not 0 < g["switch_deg"]:
+            raise ScenarioError(f"gait.switch_deg: must be positive, got {g['switch_deg']:g}")
+        return StepGuard.switch(g["switch_deg"] * DEG, self.phase(robot))
 
     def options(self):
         s, i = self.data["simulation"], self.data["impact"]
@@ -105,44 +197,85 @@ class Scenario:
                               stance_foot_lifts=i["check_stance_foot_lifts"])
         return SimulationOptions(rtol=s["rtol"], atol=s["atol"], event_tol=s["event_tol"],
                                  max_step_time=s["max_step_time"], fall_hip_height=s["fall_hip_height"],
-                                 sample_dt=s["sample_dt"], max_rk_steps=s["max_rk_steps"],
+                                 sample_dt=s["sample_dt"], max_rk_steps=s["max_rk_steps"], method=s["method"],
                                  impact_checks=checks)
 
-    def build(self, steps=None):
-        """The plant, controller, gait and initial state, checked for consistency."""
+    def limits(self):
+        c = self.data["controller"]
+        return ActuatorLimits(torque_limit=c["torque_limit"], saturate=c["saturate"])
+
+    def problem(self):
         plant = self.plant_model()
-        init = self.data["initial"]
-        q0 = np.array(init["q_deg"]) * DEG
-        dq0 = np.array(init["dq"], dtype=float)
-        switch = self.data["gait"]["switch_deg"] * DEG
-        if not 0 < switch:
-            raise ScenarioError(f"gait.switch_deg: must be positive, got {self.data['gait']['switch_deg']:g}")
-        phase = init["phase"]
-        start_q = plant.relabel @ q0 if phase == "pre-impact" else q0
-        foot = plant.swing_foot_position(start_q)[1]
-        if foot < -GROUND_TOLERANCE:
-            where = "after the initial impact" if phase == "pre-impact" else "at the start of the swing"
-            raise ScenarioError(f"initial.q_deg: the swing foot is {-foot * 1000:.2f} mm below the surface "
-                                f"{where} (initial.phase = {phase!r})")
-        if phase == "swing" and not q0[0] < switch:
-            raise ScenarioError(f"initial.q_deg: q1 = {init['q_deg'][0]:g} deg is not below the switching "
-                                f"angle gait.switch_deg = {self.data['gait']['switch_deg']:g}")
-        return Setup(plant=plant, controller=self.controller(), switch_angle=switch, q0=q0, dq0=dq0,
-                     phase=phase, steps=steps or self.data["simulation"]["steps"], options=self.options())
+        return WalkProblem(plant, self.controller(), self.guard(plant), self.options(), self.limits())
+
+    def initial_state(self, problem):
+        """``(q0, dq0)`` of ``[initial]``: given, or on the zero-dynamics manifold at the step's
+        end (``phase = "pre-impact"``) or start with phase rate ``zero_dynamics_dtheta``."""
+        init, n = self.data["initial"], problem.n
+        if "zero_dynamics_dtheta" in init:
+            if "q_deg" in init or "dq" in init:
+                raise ScenarioError("initial: give either q_deg and dq, or zero_dynamics_dtheta")
+            outputs, guard = problem.controller.outputs, problem.guard
+            if guard.kind != "switch" or outputs.p != n - 1:
+                raise ScenarioError("initial.zero_dynamics_dtheta needs outputs that fix the configuration but "
+                                    "for the phase and a switching guard (gait.guard = \"switch\")")
+            theta = guard.value
+            try:
+                q, dq = outputs.zero_dynamics_state(theta, init["zero_dynamics_dtheta"])
+            except ValueError as exc:
+                raise ScenarioError(f"initial.zero_dynamics_dtheta: {exc}") from None
+            if init["phase"] == "swing":
+                result = problem.plant.impact(q, dq)
+                q, dq = result[0], result[1]
+            return q, dq
+        for key in ("q_deg", "dq"):
+            if key not in init:
+                raise ScenarioError(f"missing required key 'initial.{key}' (or give initial.zero_dynamics_dtheta)")
+            if len(init[key]) != n:
+                raise ScenarioError(f"initial.{key}: expected {n} values, one per coordinate "
+                                    f"({', '.join(problem.plant.coordinates)})")
+        return np.array(init["q_deg"]) * DEG, np.array(init["dq"], dtype=float)
+
+    def build(self, steps=None, check_start=True):
+        """The problem and the initial state, checked for consistency (``check_start``: the
+        swing foot may not start below the surface, nor the phase past the switching value)."""
+        problem = self.problem()
+        q0, dq0 = self.initial_state(problem)
+        phase = self.data["initial"]["phase"]
+        if check_start:
+            plant = problem.plant
+            start_q = plant.relabel @ q0 if phase == "pre-impact" else q0
+            foot = plant.swing_foot_position(start_q)[1]
+            if foot < -GROUND_TOLERANCE:
+                where = "after the initial impact" if phase == "pre-impact" else "at the start of the swing"
+                raise ScenarioError(f"initial.q_deg: the swing foot is {-foot * 1000:.2f} mm below the surface "
+                                    f"{where} (initial.phase = {phase!r})")
+            guard = problem.guard
+            if phase == "swing" and guard.kind == "switch" and not guard.value_at(plant, q0) < 0:
+                raise ScenarioError(f"initial.q_deg: the phase {math.degrees(guard.phase @ q0):g} deg is not below "
+                                    f"the switching angle gait.switch_deg = {self.data['gait']['switch_deg']:g}")
+        return Setup(problem=problem, q0=q0, dq0=dq0, phase=phase, steps=steps or self.data["simulation"]["steps"])
+
+
+def _read(path):
+    try:
+        return path.read_text(encoding="utf-8-sig")
+    except UnicodeDecodeError:
+        raise ScenarioError(f"{path}: not a UTF-8 text file") from None
 
 
 def load_scenario(name_or_path):
     """A built-in scenario by name (see ``builtin_names``) or a TOML file by path."""
     name_or_path = str(name_or_path)
     if name_or_path in builtin_names():
-        text = resources.files(__package__).joinpath(name_or_path + ".toml").read_text()
+        text = resources.files(__package__).joinpath(name_or_path + ".toml").read_text(encoding="utf-8")
         source = f"built-in:{name_or_path}"
     else:
         path = Path(name_or_path)
         if not path.is_file():
             raise ScenarioError(f"no built-in scenario or file named {name_or_path!r}; "
                                 f"built-in: {', '.join(builtin_names())}")
-        text, source = path.read_text(), str(path)
+        text, source = _read(path), str(path)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

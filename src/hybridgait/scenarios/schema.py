@@ -3,12 +3,18 @@
 A scenario is a TOML file with the sections below. Angles are in degrees at this edge
 (keys ending in ``_deg``) and radians everywhere inside the library. Every key is checked:
 an unknown key, a wrong type or a non-physical value raises ``ScenarioError`` naming the key.
+The keys of ``[robot]`` and ``[plant.scale]`` are the chosen robot's parameters; those of
+``[controller]`` include every registered controller's parameters. Defaults come from where
+they are defined: the robot file, the controller classes, ``sim.options``.
 """
 
+import dataclasses
 import math
 
-from ..control import CONTROLLER_KINDS, METRICS
-from ..control.base import INTEGRAL_AT_IMPACT
+from ..control import CONTROLLER_KINDS, controller_parameters
+from ..control.outputs import KINDS as OUTPUT_KINDS
+from ..model.impact import ImpactChecks
+from ..sim.options import METHODS, MIN_SAMPLE_DT, SimulationOptions
 
 
 class ScenarioError(ValueError):
@@ -21,6 +27,10 @@ def _number(key, value):
     if not math.isfinite(value):
         raise ScenarioError(f"{key}: must be finite, got {value!r}")
     return float(value)
+
+
+def number(key, value):
+    return _number(key, value)
 
 
 def positive(key, value):
@@ -37,8 +47,20 @@ def non_negative(key, value):
     return v
 
 
-def number(key, value):
-    return _number(key, value)
+def open_unit_interval(key, value):
+    v = _number(key, value)
+    if not 0 < v < 1:
+        raise ScenarioError(f"{key}: must lie in (0, 1), got {v:g}")
+    return v
+
+
+def at_least(low):
+    def check(key, value):
+        v = _number(key, value)
+        if not v >= low:
+            raise ScenarioError(f"{key}: must be at least {low:g}, got {v:g}")
+        return v
+    return check
 
 
 def angle_deg(limit):
@@ -89,57 +111,82 @@ def text(key, value):
     return value
 
 
-def vector(length, element):
+def vector(element, length=None):
     def check(key, value):
-        if not isinstance(value, (list, tuple)) or len(value) != length:
-            raise ScenarioError(f"{key}: expected a list of {length} numbers, got {value!r}")
+        if not isinstance(value, (list, tuple)) or (length is not None and len(value) != length):
+            what = f"a list of {length} numbers" if length is not None else "a list of numbers"
+            raise ScenarioError(f"{key}: expected {what}, got {value!r}")
         return [element(f"{key}[{i}]", v) for i, v in enumerate(value)]
     return check
 
 
-PARAMETERS = ("m", "M_H", "M_T", "l", "r", "leg_inertia", "torso_inertia")
+def matrix(element):
+    def check(key, value):
+        if not isinstance(value, (list, tuple)) or not value or not all(isinstance(r, (list, tuple)) for r in value) \
+                or len({len(r) for r in value}) != 1:
+            raise ScenarioError(f"{key}: expected a list of rows of equal length, got {value!r}")
+        return [[element(f"{key}[{i}][{j}]", v) for j, v in enumerate(r)] for i, r in enumerate(value)]
+    return check
+
+
+_RULES = {"number": number, "positive": positive, "non_negative": non_negative,
+          "open_unit_interval": open_unit_interval}
+
+
+def _parameter_check(spec):
+    return choice(spec.rule) if isinstance(spec.rule, tuple) else _RULES[spec.rule]
+
+
+CONTROLLER_PARAMETERS = controller_parameters()
+SIMULATION = {f.name: f.default for f in dataclasses.fields(SimulationOptions) if f.name != "impact_checks"}
+IMPACT = {f.name: f.default for f in dataclasses.fields(ImpactChecks)}
+
+#: sections whose keys are the robot's parameters (checked once the robot is known)
+ROBOT_PARAMETER_SECTIONS = ("robot", "plant.scale")
 
 SCHEMA = {
     "": {"name": text, "description": text, "reading": text},
-    "robot": {"m": positive, "M_H": non_negative, "M_T": positive, "l": positive, "r": positive,
-              "g": positive, "leg_inertia": non_negative, "torso_inertia": non_negative},
+    "robot": {"name": text, "g": positive, "reflected_inertia": boolean},
     "plant": {"slope_deg": angle_deg(60.0)},
-    "plant.scale": {p: positive for p in PARAMETERS},
+    "plant.scale": {},
     "controller": {"kind": choice(CONTROLLER_KINDS), "slope_deg": angle_deg(60.0),
-                   "torso_ref_deg": angle_deg(180.0), "kp": positive, "kd": positive,
-                   "ki": non_negative, "metric": choice(METRICS),
-                   "integral_at_impact": choice(INTEGRAL_AT_IMPACT), "alpha": positive,
-                   "epsilon": positive, "torque_limit": optional(positive), "saturate": boolean},
-    "gait": {"switch_deg": angle_deg(60.0)},
-    "initial": {"phase": choice(("swing", "pre-impact")), "q_deg": vector(3, angle_deg(180.0)),
-                "dq": vector(3, number)},
+                   "torque_limit": optional(positive), "saturate": boolean,
+                   **{k: _parameter_check(spec) for k, spec in CONTROLLER_PARAMETERS.items()}},
+    "outputs": {"kind": choice(tuple(OUTPUT_KINDS)), "H0": matrix(number), "phase": vector(number),
+                "values_deg": vector(angle_deg(360.0)), "torso_ref_deg": optional(angle_deg(180.0)),
+                "coefficients": matrix(number), "alpha_deg": matrix(angle_deg(360.0)),
+                "theta_plus_deg": angle_deg(180.0), "theta_minus_deg": angle_deg(180.0),
+                "impact_invariant": boolean},
+    "gait": {"guard": choice(("switch", "foot")), "switch_deg": angle_deg(60.0), "min_step_m": positive},
+    "initial": {"phase": choice(("swing", "pre-impact")), "q_deg": vector(angle_deg(180.0)),
+                "dq": vector(number), "zero_dynamics_dtheta": number},
     "simulation": {"steps": integer(1), "rtol": positive, "atol": positive,
                    "event_tol": positive, "max_step_time": positive,
-                   "fall_hip_height": non_negative, "sample_dt": optional(positive),
-                   "max_rk_steps": integer(1)},
+                   "fall_hip_height": non_negative, "sample_dt": optional(at_least(MIN_SAMPLE_DT)),
+                   "max_rk_steps": integer(1), "method": choice(METHODS)},
     "impact": {"check_normal_impulse": boolean, "friction": optional(non_negative),
                "check_stance_foot_lifts": boolean},
 }
 
 DEFAULTS = {
     "": {"description": "", "reading": ""},
-    "robot": {"m": 1.0, "M_H": 1.0, "M_T": 3.0, "l": 0.75, "r": 1.0, "g": 9.81,
-              "leg_inertia": 0.0, "torso_inertia": 0.0},
+    "robot": {"name": "three-link", "reflected_inertia": False},
     "plant": {"slope_deg": 0.0},
-    "plant.scale": {p: 1.0 for p in PARAMETERS},
-    "controller": {"kind": "geometric-pid", "slope_deg": 0.0, "torso_ref_deg": 105.0,
-                   "kp": 1500.0, "kd": 1250.0, "ki": 120.0, "metric": "paper",
-                   "integral_at_impact": "keep", "alpha": 0.9, "epsilon": 0.1,
-                   "torque_limit": None, "saturate": True},
-    "gait": {"switch_deg": 15.0},
+    "plant.scale": {},
+    "controller": {"kind": "geometric-pid", "slope_deg": 0.0, "torque_limit": None, "saturate": True,
+                   **{k: spec.default for k, spec in CONTROLLER_PARAMETERS.items()}},
+    "outputs": {"kind": "constant", "torso_ref_deg": None, "impact_invariant": False},
+    "gait": {"guard": "switch", "switch_deg": 15.0, "min_step_m": 0.05},
     "initial": {"phase": "swing"},
-    "simulation": {"steps": 30, "rtol": 1e-9, "atol": 1e-10, "event_tol": 1e-12,
-                   "max_step_time": 5.0, "fall_hip_height": 0.5, "sample_dt": 0.005,
-                   "max_rk_steps": 50_000},
-    "impact": {"check_normal_impulse": True, "friction": None, "check_stance_foot_lifts": True},
+    "simulation": {**SIMULATION, "steps": 30, "sample_dt": 0.005},
+    "impact": {"check_normal_impulse": IMPACT["positive_normal_impulse"], "friction": IMPACT["friction"],
+               "check_stance_foot_lifts": IMPACT["stance_foot_lifts"]},
 }
 
-REQUIRED = {"": ("name",), "initial": ("q_deg", "dq")}
+REQUIRED = {"": ("name",)}
+
+#: keys that moved, with where to
+MOVED = {("controller", "torso_ref_deg"): "outputs.torso_ref_deg"}
 
 
 def flatten(data, prefix=""):
@@ -157,15 +204,28 @@ def flatten(data, prefix=""):
     return items
 
 
-def validate(data):
-    """Check a parsed scenario and return it complete (defaults filled), as nested sections."""
+def validate(data, robot_parameters):
+    """Check a parsed scenario and return it complete (defaults filled), as flat sections.
+
+    ``robot_parameters(name)`` gives the parameters (name -> default) of a robot by name or path.
+    """
     flat = flatten(data)
     out = {section: dict(values) for section, values in DEFAULTS.items()}
     for section in SCHEMA:
         out.setdefault(section, {})
+    robot_name = flat.get(("robot", "name"), DEFAULTS["robot"]["name"])
+    params = robot_parameters(text("robot.name", robot_name))
     for (section, key), value in flat.items():
-        checks = SCHEMA[section]
         dotted = f"{section}.{key}" if section else key
+        if (section, key) in MOVED:
+            raise ScenarioError(f"{dotted} is now {MOVED[(section, key)]}")
+        checks = SCHEMA[section]
+        if section in ROBOT_PARAMETER_SECTIONS and key not in checks:
+            if key not in params:
+                raise ScenarioError(f"unknown key {dotted!r}: robot {robot_name!r} has the parameters "
+                                    f"{', '.join(params) or '(none)'}")
+            out[section][key] = (positive if section == "plant.scale" else number)(dotted, value)
+            continue
         if key not in checks:
             raise ScenarioError(f"unknown key {dotted!r}" + (f" in [{section}]" if section else "")
                                 + f"; known keys: {', '.join(checks)}")

@@ -1,14 +1,11 @@
-"""Hybrid simulation: adaptive Runge-Kutta swing phases with event location, impacts, walks.
+"""Hybrid simulation: a generic integrator with dense output and events (``integrator``,
+``runge_kutta``, ``bdf``), the walker's swing phase as one of its systems (``swing``), and the
+compiled hybrid walk (``walk``) with its batches (``batch``)."""
 
-``walk`` is the plain reference path; ``walk_compiled`` the same walk compiled with numba, and
-``walk_batch`` (``walk_batch_packed`` on packed rows) many walkers in parallel on it.
-"""
-
-from .batch import BatchResult, walk_batch, walk_batch_packed
-from .compiled import walk_compiled
-from .hybrid import SimulationOptions, closed_loop, walk
-from .result import OUTCOMES, StepRecord, Trajectory, WalkResult
+from .options import ActuatorLimits, SimulationOptions, StepGuard
+from .result import StepRecord, Trajectory, WalkResult
 from .tableau import DOPRI5, Tableau
+from .walk import WalkProblem, walk
 
-__all__ = ["SimulationOptions", "walk", "walk_compiled", "walk_batch", "walk_batch_packed", "BatchResult",
-           "closed_loop", "OUTCOMES", "StepRecord", "Trajectory", "WalkResult", "DOPRI5", "Tableau"]
+__all__ = ["SimulationOptions", "ActuatorLimits", "StepGuard", "WalkProblem", "walk", "StepRecord", "Trajectory",
+           "WalkResult", "DOPRI5", "Tableau"]

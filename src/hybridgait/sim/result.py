@@ -4,20 +4,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-OUTCOMES = {
-    "completed": "walked all requested steps",
-    "fell": "the hip dropped below the fall height, or a point mass went below the surface",
-    "no_impact": "the switching surface was not reached within the step time limit",
-    "negative_normal_impulse": "impact with a non-positive normal impulse (the foot would pull on the ground)",
-    "foot_slips": "impact impulse outside the friction cone",
-    "stance_foot_stays": "the old stance foot does not leave the ground after the impact",
-    "non_finite_state": "the state became non-finite (the simulation blew up)",
-    "step_size_underflow": "the integrator could not meet its tolerance with a positive step",
-    "step_limit_exceeded": "the swing phase needed more integrator steps than simulation.max_rk_steps "
-                           "(too stiff for the explicit method: lower the gains or raise the limit)",
-    "torque_limit_exceeded": "a hip torque exceeded the controller's torque limit",
-}
-
+from ..outcomes import Outcome
 
 @dataclass
 class StepRecord:
@@ -106,6 +93,6 @@ class WalkResult:
             "scenario": self.scenario,
             "outcome": self.outcome,
             "steps_completed": self.steps_completed,
-            "message": self.message or OUTCOMES.get(self.outcome, ""),
+            "message": self.message or Outcome.from_label(self.outcome).description,
             "steps": [s.to_dict() for s in self.steps],
         }

@@ -1,4 +1,4 @@
-"""One chunk of a sweep: scenario overrides in, table rows out, on the fastest path available.
+"""One chunk of a sweep: scenario overrides in, table rows out.
 
 ``evaluate_chunk`` is the only function a worker runs (local process, or Dask worker). It
 takes plain data (the base scenario as a dict, the samples as ``(index, overrides)``) and
@@ -12,6 +12,7 @@ import numpy as np
 
 from ..scenarios import Scenario, ScenarioError
 from ..model import InvalidParameter
+from ..sim import walk
 from .spec import OFFSET_KEYS, VECTOR_OFFSET_KEYS
 
 STATUSES = ("converged", "walked", "failed", "invalid")
@@ -21,13 +22,6 @@ METRIC_COLUMNS = (
     ("output_error", "REAL"), ("peak_torque", "REAL"), ("final_dq1", "REAL"), ("message", "TEXT"),
     ("run", "INTEGER"),   # the invocation that computed the row (table ``runs``: executor, path, ...)
 )
-
-
-def walker(path="auto"):
-    """``(name, walk)``: the compiled walk (``"auto"``, ``"compiled"``) or the plain one (``"plain"``)."""
-    from .. import sim
-
-    return ("plain", sim.walk) if path == "plain" else ("compiled", sim.walk_compiled)
 
 
 def apply_overrides(base, overrides):
@@ -69,7 +63,7 @@ def classify(result, steps, tolerance, window):
         row["final_step_time"] = float(last.step_time)
         row["output_error"] = float(np.sqrt(last.output_error @ last.output_error
                                             + last.output_error_rate @ last.output_error_rate))
-        row["peak_torque"] = float(max(float(np.max(s.peak_torque)) for s in recs))
+        row["peak_torque"] = float(max(float(np.max(s.peak_torque, initial=0.0)) for s in recs))
         row["final_dq1"] = float(last.pre_dq[0])
     tail = recs[-window:] if window > 1 else recs[-2:]
     if len(tail) >= 2:
@@ -90,29 +84,27 @@ def classify(result, steps, tolerance, window):
     return row
 
 
-def evaluate_sample(base, overrides, steps, tolerance, window, walk):
+def evaluate_sample(base, overrides, steps, tolerance, window):
     try:
         setup = apply_overrides(base, overrides).build(steps)
     except (ScenarioError, InvalidParameter) as exc:
         return {"status": "invalid", "outcome": "invalid_scenario", "steps_completed": 0, "message": str(exc)}
-    options = dataclasses.replace(setup.options, sample_dt=None)
-    result = walk(setup.plant, setup.controller, setup.switch_angle, setup.q0, setup.dq0, setup.steps,
-                  phase=setup.phase, options=options)
+    problem = setup.problem.replace(options=dataclasses.replace(setup.options, sample_dt=None))
+    result = walk(problem, setup.q0, setup.dq0, setup.steps, phase=setup.phase)
     return classify(result, steps, tolerance, window)
 
 
 def evaluate_chunk(task):
     """Evaluate one chunk; ``task`` is the dict ``runner.make_task`` builds.
 
-    Returns ``(path, rows)``: the path that ran ("compiled" or "plain") and one dict per
-    sample, ``{"idx": i, <metric columns>}`` (axis values are added by the runner).
+    Returns one dict per sample, ``{"idx": i, <metric columns>}`` (axis values are added by
+    the runner).
     """
     base = Scenario(task["base"], task.get("source", "<sweep>"))
-    path, walk = walker(task.get("path", "auto"))
     rows = []
     for idx, overrides in task["samples"]:
         row = {c: None for c, _ in METRIC_COLUMNS}
-        row.update(evaluate_sample(base, overrides, task["steps"], task["tolerance"], task["window"], walk))
+        row.update(evaluate_sample(base, overrides, task["steps"], task["tolerance"], task["window"]))
         row["idx"] = idx
         rows.append(row)
-    return path, rows
+    return rows

@@ -8,6 +8,7 @@ command again computes exactly those. The library never prints: progress goes to
 ``progress`` callback as a ``Progress`` record after every chunk.
 """
 
+import dataclasses
 import json
 import math
 import os
@@ -19,12 +20,14 @@ from pathlib import Path
 
 import numpy as np
 
-from .evaluate import evaluate_chunk, walker
+from ..sim import walk
+from .evaluate import evaluate_chunk
 from .spec import OFFSET_KEYS, VECTOR_OFFSET_KEYS, SweepSpec, load_sweep
 from .store import SweepStore
 
 MAX_CHUNK = 128
 CHUNKS_PER_WORKER = 24
+PATH = "compiled"    # the table's runs.path column: the walk that computed a run (one since v0.2)
 
 
 @dataclass(frozen=True)
@@ -52,7 +55,7 @@ class SweepRun:
     computed: int          # rows this run added
     done: int              # rows in the table now
     wall_s: float
-    path: str              # "compiled" or "plain"
+    path: str              # "compiled"
     executor: str
     workers: int
     chunk_size: int
@@ -68,7 +71,7 @@ def default_chunk_size(n_missing, workers):
     return max(1, min(MAX_CHUNK, math.ceil(n_missing / (max(1, workers) * CHUNKS_PER_WORKER))))
 
 
-def settle_gait(spec, walk):
+def settle_gait(spec):
     """The pre-impact state after ``basin.settle_steps`` steps of the base scenario: the centre
     of a basin sweep (a point on, or very near, the gait's periodic orbit)."""
     from .evaluate import apply_overrides
@@ -77,10 +80,8 @@ def settle_gait(spec, walk):
     scenario = apply_overrides(spec.scenario, fixed)
     steps = int(spec.basin.get("settle_steps", 40))
     setup = scenario.build(steps)
-    import dataclasses
-
-    result = walk(setup.plant, setup.controller, setup.switch_angle, setup.q0, setup.dq0, steps,
-                  phase=setup.phase, options=dataclasses.replace(setup.options, sample_dt=None))
+    problem = setup.problem.replace(options=dataclasses.replace(setup.options, sample_dt=None))
+    result = walk(problem, setup.q0, setup.dq0, steps, phase=setup.phase)
     if result.outcome != "completed":
         raise RuntimeError(f"basin centre: the base scenario does not walk {steps} steps ({result.outcome})")
     last = result.steps[-1]
@@ -98,13 +99,13 @@ def base_data(spec, center):
     return scenario.data
 
 
-def make_tasks(spec, base, samples, chunk_size, path):
+def make_tasks(spec, base, samples, chunk_size):
     offsets = {k: v for k, v in spec.fixed.items() if k in OFFSET_KEYS or k in VECTOR_OFFSET_KEYS}
     tasks = []
     for start in range(0, len(samples), chunk_size):
         part = samples[start:start + chunk_size]
         tasks.append({"base": base, "source": spec.scenario.source, "steps": spec.steps,
-                      "tolerance": spec.tolerance, "window": spec.window, "path": path,
+                      "tolerance": spec.tolerance, "window": spec.window,
                       "samples": [(i, {**offsets, **values}) for i, values in part]})
     return tasks
 
@@ -157,27 +158,25 @@ def _dask(tasks, dask):
             client.close()
 
 
-def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None, path="auto", max_chunks=None):
+def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None, max_chunks=None):
     """Run (or finish) a sweep into the folder ``out``; returns a ``SweepRun``.
 
     ``spec``: a ``SweepSpec``, a built-in sweep name or a sweep TOML path. ``workers``: local
     processes (default: all cores; 1 runs in this process). ``dask``: a scheduler address or a
     ``distributed.Client``; the same chunks then run on that cluster. ``progress``: called
-    with a ``Progress`` after each chunk. ``path``: "auto" (compiled when available),
-    "plain" or "compiled". ``max_chunks``: stop after that many chunks (a deliberate partial
-    run, as if killed; the tests use it).
+    with a ``Progress`` after each chunk. ``max_chunks``: stop after that many chunks (a
+    deliberate partial run, as if killed; the tests use it).
     """
     if not isinstance(spec, SweepSpec):
         spec = load_sweep(spec)
     workers = workers or os.cpu_count() or 1
     store = SweepStore(out, spec)
     try:
-        used_path, walk = walker(path)
         center = None
         if spec.basin is not None and spec.basin.get("center", "gait") == "gait":
             stored = store.get_meta("basin_center")
             if stored is None:
-                center = settle_gait(spec, walk)
+                center = settle_gait(spec)
                 with store.con:
                     store.set_meta("basin_center", json.dumps(center))
             else:
@@ -188,18 +187,17 @@ def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None
         missing = [s for s in samples if s[0] not in done]
         if chunk_size is None:
             chunk_size = spec.chunk_size or default_chunk_size(len(missing), 1 if dask is not None else workers)
-        tasks = make_tasks(spec, base_data(spec, center), missing, chunk_size, path)
+        tasks = make_tasks(spec, base_data(spec, center), missing, chunk_size)
         if max_chunks is not None:
             tasks = tasks[:max_chunks]
         executor = "dask" if dask is not None else ("serial" if workers == 1 else "processes")
-        run = store.start_run(workers if dask is None else None, executor, used_path, chunk_size)
+        run = store.start_run(workers if dask is None else None, executor, PATH, chunk_size)
         initial, computed, t0 = len(done), 0, time.perf_counter()
         if progress:
             progress(Progress(initial, len(spec), 0, initial, 0.0))
         source = _dask(tasks, dask) if dask is not None else _local(tasks, workers)
         try:
-            for chunk_path, rows in source:
-                used_path = chunk_path
+            for rows in source:
                 for r in rows:
                     r["run"] = run
                     v = values[r["idx"]]
@@ -210,9 +208,9 @@ def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None
                     progress(Progress(initial + computed, len(spec), computed, initial, time.perf_counter() - t0))
         finally:
             wall = time.perf_counter() - t0
-            store.finish_run(run, computed, wall, used_path)
+            store.finish_run(run, computed, wall, PATH)
         return SweepRun(name=spec.name, table=store.path, total=len(spec), computed=computed,
-                        done=store.count(), wall_s=wall, path=used_path, executor=executor,
+                        done=store.count(), wall_s=wall, path=PATH, executor=executor,
                         workers=workers, chunk_size=chunk_size)
     finally:
         store.close()

@@ -1,6 +1,7 @@
 """An animation of one walk (GIF always, MP4 when ffmpeg is present): the slope at its true
-inclination, the three links, the hip and torso masses, footprints of past steps, the time
-and step count, and a marker at each impact. The view follows the hip along the slope.
+inclination, every link of the robot (one colour per physical leg), its point masses (the hip's
+and the bodies' labelled), footprints of past steps, the time and step count, and a marker at
+each impact. The view follows the hip along the slope.
 
 Every frame is drawn by ``WalkScene.draw(t)`` from ``pose.trajectory_poses``; the frame
 shown at time ``t`` is the last trajectory sample at or before ``t`` (``pose.sample_at``).
@@ -13,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from . import style
-from .pose import HIP_MASS, TORSO_MASS, footprints, ground_line, sample_at, surface_to_world, trajectory_poses
+from .pose import footprints, ground_line, labelled_masses, mass_marker_sizes, sample_at, surface_to_world, trajectory_poses
 from .walk_figures import _pyplot
 
 DEG = 180.0 / np.pi
@@ -44,41 +45,43 @@ def frame_times(result, fps=25.0):
 class WalkScene:
     """A matplotlib figure of the walker that ``draw(t)`` moves to time ``t``.
 
-    The artists are attributes (``stance_leg``, ``swing_leg``, ``torso``, ``hip_mass``,
-    ``torso_mass``, ``leg_masses``, ``footprints``, ``impact``, ``clock``), so tests can read
-    what was drawn; ``pixel(point)`` maps a world point to (column, row) of ``frame()``.
+    The artists are attributes (``links``, one line per link in the model's order; ``masses``,
+    one marker per point mass; ``mass_labels``; ``footprints``, ``impact``, ``clock``), so
+    tests can read what was drawn; ``pixel(point)`` maps a world point to (column, row) of
+    ``frame()``.
     """
 
-    def __init__(self, result, model, title="", size=(6.4, 4.0), dpi=100, view_width=3.4):
+    def __init__(self, result, model, title="", size=(6.4, 4.0), dpi=100, view_width=None):
         if result.trajectory is None or not len(result.trajectory.t):
             raise ValueError("the walk has no trajectory to animate (simulate with trajectory=True)")
         plt = _pyplot()
         self.result, self.model = result, model
-        self.poses = trajectory_poses(model, result.trajectory)
+        self.poses = p = trajectory_poses(model, result.trajectory)
         self.feet = footprints(model, result)
         self.impact_times = np.array([s.t_impact for s in result.steps])
-        self.view_width = view_width
+        height = float(np.max(np.linalg.norm(p.links - p.hip[:, None, None, :], axis=-1)))
+        self.view_width = view_width or max(3.4, 3.4 * height / 1.75)
         self.fig = fig = plt.figure(figsize=size, dpi=dpi)
         self.ax = ax = fig.add_axes((0, 0, 1, 1))
         ax.set_aspect("equal")
         ax.set_axis_off()
-        self.view_height = view_width * size[1] / size[0]
+        self.view_height = self.view_width * size[1] / size[0]
         along = np.concatenate((result.trajectory.stance_x, [self._surface_x(self.feet[-1])]))
-        draw_ground(ax, model, along.min() - 2 * view_width, along.max() + 2 * view_width)
+        w = self.view_width
+        draw_ground(ax, model, along.min() - 2 * w, along.max() + 2 * w)
         self.hip_trace, = ax.plot([], [], color=style.HIP_TRACE_COLOR, lw=1.0, ls="--", zorder=3)
         self.footprints = ax.scatter(np.zeros(0), np.zeros(0), marker="^", s=46, zorder=4, linewidths=0.6,
                                      edgecolors="k")
         kw = dict(lw=4.0, solid_capstyle="round", zorder=5)
-        self.stance_leg, = ax.plot([], [], **kw)
-        self.swing_leg, = ax.plot([], [], **kw)
-        self.torso, = ax.plot([], [], color=style.TORSO_COLOR, **kw)
-        self.leg_masses, = ax.plot([], [], "o", ms=6, color=style.LEG_MASS_COLOR, zorder=6)
-        self.hip_mass, = ax.plot([], [], "o", ms=13, color=style.HIP_MASS_COLOR, mec="white", mew=1.2, zorder=7)
-        self.torso_mass, = ax.plot([], [], "o", ms=17, color=style.TORSO_MASS_COLOR, mec="white", mew=1.2,
-                                   zorder=7)
-        label = dict(fontsize=9, fontweight="bold", zorder=8, ha="left", va="bottom")
-        self.hip_label = ax.text(0, 0, f"$M_H$ {model.M_H:g} kg", color=style.HIP_MASS_COLOR, **label)
-        self.torso_label = ax.text(0, 0, f"$M_T$ {model.M_T:g} kg", color=style.TORSO_MASS_COLOR, **label)
+        self.links = [ax.plot([], [], color=style.TORSO_COLOR, **kw)[0] for _ in p.groups]
+        sizes = mass_marker_sizes(p.mass_values)
+        self.labelled = labelled_masses(model)
+        self.masses = [ax.plot([], [], "o", ms=ms, color=style.MASS_COLORS[k in self.labelled],
+                               mec="white" if k in self.labelled else None, mew=1.2, zorder=6 + (k in self.labelled))[0]
+                       for k, ms in enumerate(sizes)]
+        label = dict(fontsize=9, fontweight="bold", zorder=8, ha="left", va="bottom", color=style.MASS_COLORS[True])
+        self.mass_labels = {k: ax.text(0, 0, f"{p.mass_names[k]} {p.mass_values[k]:.3g} kg", **label)
+                            for k in self.labelled}
         self.impact, = ax.plot([], [], "o", ms=26, mfc="none", mec=style.IMPACT_COLOR, mew=2.5, zorder=9)
         self.impact_text = ax.text(0.5, 0.06, "", transform=ax.transAxes, ha="center", fontsize=11,
                                    color=style.IMPACT_COLOR, fontweight="bold", zorder=10,
@@ -93,7 +96,7 @@ class WalkScene:
                     arrowprops=dict(arrowstyle="-|>", color="0.35", lw=1.4), zorder=10)
         ax.text(0.945, 0.69, "g", transform=ax.transAxes, ha="right", va="center", fontsize=10, color="0.35",
                 style="italic", zorder=10)
-        ax.text(0.02, 0.03, f"\N{BLACK CIRCLE} leg masses m = {model.m:g} kg    \N{BLACK UP-POINTING TRIANGLE} footprints",
+        ax.text(0.02, 0.03, "\N{BLACK CIRCLE} link masses    \N{BLACK UP-POINTING TRIANGLE} footprints",
                 transform=ax.transAxes, fontsize=8, color="0.2", bbox=box, zorder=10)
         self.n_steps = len(result.steps)
 
@@ -106,19 +109,15 @@ class WalkScene:
         p = self.poses
         i = int(sample_at(p.t, t))
         legs = style.LEG_COLORS
-        stance, swing, torso = p.links(i)
-        self.stance_leg.set_data(stance[:, 0], stance[:, 1])
-        self.stance_leg.set_color(legs[p.stance_leg[i]])
-        self.swing_leg.set_data(swing[:, 0], swing[:, 1])
-        self.swing_leg.set_color(legs[1 - p.stance_leg[i]])
-        self.torso.set_data(torso[:, 0], torso[:, 1])
-        leg_m = p.masses[i, [0, 2]]
-        self.leg_masses.set_data(leg_m[:, 0], leg_m[:, 1])
-        hip, tm = p.masses[i, HIP_MASS], p.masses[i, TORSO_MASS]
-        self.hip_mass.set_data([hip[0]], [hip[1]])
-        self.torso_mass.set_data([tm[0]], [tm[1]])
-        self.hip_label.set_position((hip[0] - 0.30, hip[1] + 0.07))
-        self.torso_label.set_position((tm[0] + 0.07, tm[1] + 0.06))
+        for k, artist in enumerate(self.links):
+            ends = p.links[i, k]
+            artist.set_data(ends[:, 0], ends[:, 1])
+            leg = p.leg_of(k, i)
+            artist.set_color(style.TORSO_COLOR if leg is None else legs[leg])
+        for k, artist in enumerate(self.masses):
+            artist.set_data([p.masses[i, k, 0]], [p.masses[i, k, 1]])
+        for k, text in self.mass_labels.items():
+            text.set_position((p.masses[i, k, 0] + 0.07, p.masses[i, k, 1] + 0.06))
         impacts = int(np.searchsorted(self.impact_times, p.t[i], side="right"))
         feet = self.feet[: impacts + 1]
         self.footprints.set_offsets(feet)

@@ -9,9 +9,13 @@ import numpy as np
 
 from .walk_figures import outputs_figure, phase_portrait_figure, step_time_figure
 
-STEP_COLUMNS = ("index", "step_time", "t_impact", "q1_pre", "q2_pre", "q3_pre", "dq1_pre", "dq2_pre", "dq3_pre",
-                "q1_post", "q2_post", "q3_post", "dq1_post", "dq2_post", "dq3_post", "impulse_t", "impulse_n",
-                "q_e1", "q_e2", "dq_e1", "dq_e2", "peak_u1", "peak_u2", "min_swing_foot_height", "step_length")
+def step_columns(n, p, m):
+    """The header of ``steps.csv`` for ``n`` coordinates, ``p`` outputs and ``m`` inputs."""
+    q = lambda name: [f"{name}{i + 1}" for i in range(n)]  # noqa: E731
+    return (["index", "step_time", "t_impact"] + [c + "_pre" for c in q("q") + q("dq")]
+            + [c + "_post" for c in q("q") + q("dq")] + ["impulse_t", "impulse_n"]
+            + [f"q_e{i + 1}" for i in range(p)] + [f"dq_e{i + 1}" for i in range(p)]
+            + [f"peak_u{i + 1}" for i in range(m)] + ["min_swing_foot_height", "step_length"])
 
 
 def step_rows(result):
@@ -28,7 +32,8 @@ def write_walk(result, scenario, out):
     csv_path = out / "steps.csv"
     with csv_path.open("w", newline="") as fh:
         writer = csv.writer(fh)
-        writer.writerow(STEP_COLUMNS)
+        c = scenario.controller()
+        writer.writerow(step_columns(c.nominal.n, c.outputs.p, c.nominal.m))
         writer.writerows(step_rows(result))
     paths.append(csv_path)
     json_path = out / "result.json"

@@ -23,19 +23,20 @@ def orbit_portrait_figure(trajectory, title=""):
     return fig
 
 
-def restricted_map_figure(hzd, fixed_point=None, dq1_range=(0.05, 3.0), title=""):
-    """The HZD restricted map ``dq1- -> dq1-`` of the next step, against the identity."""
+def restricted_map_figure(hzd, fixed_point=None, dtheta_range=(0.05, 3.0), title=""):
+    """The HZD restricted map ``theta'- -> theta'-`` of the next step, against the identity
+    (``theta = q1`` for the paper's outputs)."""
     plt = _pyplot()
-    x = np.linspace(*dq1_range, 200)
+    x = np.linspace(*dtheta_range, 200)
     y = np.array([hzd.restricted_map(v) for v in x])
     fig, ax = plt.subplots(figsize=(4.8, 4.2), constrained_layout=True)
     ax.plot(x, y, lw=1.4, color="#1f5fa8", label=f"restricted map ({hzd.projection})")
     ax.plot(x, x, "k--", lw=0.8, label="identity")
     if fixed_point is not None:
-        ax.plot([fixed_point.pre_impact_dq1], [fixed_point.pre_impact_dq1], "o", color="#d62728",
-                label=f"fixed point {fixed_point.pre_impact_dq1:.3f} rad/s, slope {fixed_point.multiplier:.3f}")
-    ax.set_xlabel("pre-impact dq1, step k (rad/s)")
-    ax.set_ylabel("pre-impact dq1, step k+1 (rad/s)")
+        ax.plot([fixed_point.pre_impact_dtheta], [fixed_point.pre_impact_dtheta], "o", color="#d62728",
+                label=f"fixed point {fixed_point.pre_impact_dtheta:.3f} rad/s, slope {fixed_point.multiplier:.3f}")
+    ax.set_xlabel("pre-impact phase rate, step k (rad/s)")
+    ax.set_ylabel("pre-impact phase rate, step k+1 (rad/s)")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     ax.set_title(title or "hybrid zero dynamics")

@@ -21,7 +21,20 @@
   var speedSel = document.getElementById("speed");
   var stepEl = document.getElementById("step-number");
   var timeEl = document.getElementById("time-readout");
-  var e1El = document.getElementById("error-1"), e2El = document.getElementById("error-2");
+  var SERIES = ["#1f5fa8", "#2ca02c", "#9467bd", "#8c564b", "#17becf", "#bcbd22"];
+  var readouts = document.getElementById("error-readouts");
+  var errorEls = D.errorLabels.map(function (name, k) {
+    var span = document.createElement("span");
+    span.className = "error-readout";
+    span.style.color = SERIES[k % SERIES.length];
+    span.appendChild(document.createTextNode((k ? ", " : "") + name + " = "));
+    var value = document.createElement("span");
+    value.id = "error-" + (k + 1);
+    value.textContent = "0";
+    span.appendChild(value);
+    readouts.appendChild(span);
+    return value;
+  });
   var rows = document.querySelectorAll("#step-table tbody tr");
   document.getElementById("step-total").textContent = String(D.steps);
   scrub.min = String(T0); scrub.max = String(T1); scrub.step = "0.001";
@@ -124,19 +137,18 @@
     for (var f = 0; f <= impacts && 2 * f < D.footprints.length; f++) {
       triangle(view, [D.footprints[2 * f], D.footprints[2 * f + 1]], 7, C.legs[f % 2]);
     }
-    var leg = D.stanceLeg[i];
-    line(view, pt("stanceFoot", i), hip, C.legs[leg], 6);
-    line(view, hip, pt("swingFoot", i), C.legs[1 - leg], 6);
-    line(view, hip, pt("torso", i), C.torso, 6);
-    var lm = D.legMasses;
-    dot(view, [lm[4 * i], lm[4 * i + 1]], 5, C.legMass);
-    dot(view, [lm[4 * i + 2], lm[4 * i + 3]], 5, C.legMass);
-    dot(view, hip, 10, C.hipMass, "#fff");
-    var torso = pt("torso", i);
-    dot(view, torso, 13, C.torsoMass, "#fff");
-    var hp = view.px(hip), tp = view.px(torso);
-    label("M_H " + D.masses.M_H + " kg", hp[0] - 100, hp[1] - 12, C.hipMass);
-    label("M_T " + D.masses.M_T + " kg", tp[0] + 14, tp[1] - 12, C.torsoMass);
+    var leg = D.stanceLeg[i], L = D.linkGroups.length, K = D.massSizes.length;
+    for (var k = 0; k < L; k++) {
+      var o = 4 * (L * i + k), group = D.linkGroups[k];
+      var color = group === "body" ? C.torso : C.legs[group === "stance" ? leg : 1 - leg];
+      line(view, [D.links[o], D.links[o + 1]], [D.links[o + 2], D.links[o + 3]], color, 6);
+    }
+    for (var m = 0; m < K; m++) {
+      var mp = [D.masses[2 * (K * i + m)], D.masses[2 * (K * i + m) + 1]];
+      var named = D.massLabels[m] !== undefined;
+      dot(view, mp, D.massSizes[m], named ? C.bodyMass : C.legMass, named ? "#fff" : null);
+      if (named) { var lp = view.px(mp); label(D.massLabels[m], lp[0] + 14, lp[1] - 12, C.bodyMass); }
+    }
     // impact marker
     if (impacts > 0 && ti - D.impactTimes[impacts - 1] <= IMPACT_FLASH) {
       var age = (ti - D.impactTimes[impacts - 1]) / IMPACT_FLASH;
@@ -159,13 +171,12 @@
     ctx.beginPath(); ctx.moveTo(W - 30, 100); ctx.lineTo(W - 18, 100); ctx.lineTo(W - 24, 112); ctx.closePath(); ctx.fill();
     label("g", W - 34, 88, "#555", "italic 14px serif", "right");
     box(8, H - 30, 330, 22);
-    label("\u25cf leg masses m = " + D.masses.m + " kg    \u25b2 footprints", 16, H - 14, "#333", "12px sans-serif");
+    label("\u25cf link masses    \u25b2 footprints", 16, H - 14, "#333", "12px sans-serif");
 
     // readouts in step with the picture
     timeEl.textContent = ti.toFixed(3);
     stepEl.textContent = String(D.step[i] + 1);
-    e1El.textContent = D.errors[0][i].toFixed(3);
-    e2El.textContent = D.errors[1][i].toFixed(3);
+    errorEls.forEach(function (el, k) { el.textContent = D.errors[k][i].toFixed(3); });
     if (document.activeElement !== scrub) { scrub.value = String(state.t); }
     var row = D.step[i];
     if (row !== state.currentRow) {
@@ -192,8 +203,8 @@
     g.strokeStyle = "#ddd"; g.lineWidth = 1;
     D.impactTimes.forEach(function (t) { g.beginPath(); g.moveTo(cxOf(t), CH.top); g.lineTo(cxOf(t), h - CH.bottom); g.stroke(); });
     g.strokeStyle = "#888"; g.beginPath(); g.moveTo(CH.left, cyOf(0)); g.lineTo(w - CH.right, cyOf(0)); g.stroke();
-    ["#1f5fa8", "#2ca02c"].forEach(function (color, k) {
-      g.strokeStyle = color; g.lineWidth = 1.4; g.beginPath();
+    D.errors.forEach(function (series, k) {
+      g.strokeStyle = SERIES[k % SERIES.length]; g.lineWidth = 1.4; g.beginPath();
       for (var j = 0; j < N; j++) { var x = cxOf(D.t[j]), y = cyOf(D.errors[k][j]); if (j) { g.lineTo(x, y); } else { g.moveTo(x, y); } }
       g.stroke();
     });
@@ -202,8 +213,10 @@
     g.textAlign = "center";
     for (var s = Math.ceil(T0); s <= T1; s++) { g.fillText(s + " s", cxOf(s), h - 8); }
     g.save(); g.translate(12, h / 2); g.rotate(-Math.PI / 2); g.fillText("error (deg)", 0, 0); g.restore();
-    g.textAlign = "left"; g.fillStyle = "#1f5fa8"; g.fillText(D.errorLabels[0], CH.left + 8, CH.top + 12);
-    g.fillStyle = "#2ca02c"; g.fillText(D.errorLabels[1], CH.left + 90, CH.top + 12);
+    g.textAlign = "left";
+    D.errorLabels.forEach(function (name, k) {
+      g.fillStyle = SERIES[k % SERIES.length]; g.fillText(name, CH.left + 8 + 110 * k, CH.top + 12);
+    });
   })();
   function renderErrors(t) {
     ectx.drawImage(chart, 0, 0);

@@ -1,6 +1,6 @@
 """The walker's pose in the world frame: the one place that turns a trajectory into drawable
-geometry. The GIF/MP4 animation, the snapshot strip and the HTML player (as exported data)
-all draw what this module computes.
+geometry, for any tree of links. The GIF/MP4 animation, the snapshot strip and the HTML
+player (as exported data) all draw what this module computes.
 
 The model works in the surface frame: x along the walking surface in the walking direction,
 y along its normal, the current stance foot at the origin. Here a point ``p`` of the swing
@@ -13,7 +13,9 @@ walking direction) and gravity points straight down (-y). The origin of the worl
 the first stance foot.
 
 Leg labels swap at every impact (the relabelling ``R``); the physical leg that is the stance
-leg in swing phase ``k`` is leg ``k % 2``, which lets a drawing keep one colour per leg.
+leg in swing phase ``k`` is leg ``k % 2``, which lets a drawing keep one colour per leg: a
+link of group "stance" belongs to physical leg ``stance_leg``, one of group "swing" to the
+other, a "body" link to neither.
 """
 
 from dataclasses import dataclass
@@ -36,7 +38,7 @@ def surface_to_world(points, stance_x, slope):
 
 def _positions(coefficients, q):
     """``sum_i a_i (sin q_i, cos q_i)`` for rows ``a`` of ``coefficients`` (k, n) and samples
-    ``q`` (N, n): shape (N, k, 2). The vectorised form of ``kernels.point_position``."""
+    ``q`` (N, n): shape (N, k, 2). The vectorised form of ``PlanarBiped.positions``."""
     s, c = np.sin(q), np.cos(q)
     return np.stack((s @ coefficients.T, c @ coefficients.T), axis=-1)
 
@@ -45,54 +47,58 @@ def _positions(coefficients, q):
 class Poses:
     """World-frame geometry of the walker at N samples (all arrays have N rows).
 
-    ``stance_foot``, ``hip``, ``swing_foot``: (N, 2) link end points; ``masses``: (N, k, 2)
-    the point masses in the model's order (for the three-link biped: stance-leg mass, hip
-    ``M_H``, swing-leg mass, torso ``M_T``); ``torso``: (N, 2) the torso mass, end of the
-    torso link; ``stance_leg``: (N,) which physical leg (0 or 1) is the stance leg.
+    ``links``: (N, L, 2, 2) the two ends of every link (the model's coordinates' order), with
+    ``groups`` (L,) "stance", "swing" or "body"; ``masses``: (N, K, 2) the point masses (the
+    model's order, ``mass_values`` kg, ``mass_names``); ``stance_foot``, ``hip``,
+    ``swing_foot``: (N, 2); ``stance_leg``: (N,) which physical leg (0 or 1) is the stance leg.
     """
 
     t: np.ndarray
     step: np.ndarray
+    links: np.ndarray
+    groups: tuple
+    masses: np.ndarray
+    mass_values: np.ndarray
+    mass_names: tuple
     stance_foot: np.ndarray
     hip: np.ndarray
     swing_foot: np.ndarray
-    torso: np.ndarray
-    masses: np.ndarray
     stance_leg: np.ndarray
 
     def __len__(self):
         return len(self.t)
 
-    def at(self, i):
-        """The pose of sample ``i`` as a dict of (2,) points (and the masses (k, 2))."""
-        return {"stance_foot": self.stance_foot[i], "hip": self.hip[i], "swing_foot": self.swing_foot[i],
-                "torso": self.torso[i], "masses": self.masses[i]}
+    def leg_of(self, link, i):
+        """The physical leg (0, 1) of ``link`` at sample ``i``, or None for a body."""
+        group = self.groups[link]
+        if group == "body":
+            return None
+        return int(self.stance_leg[i]) if group == "stance" else 1 - int(self.stance_leg[i])
 
-    def links(self, i):
-        """Polylines (stance leg, swing leg, torso) of sample ``i``, each (2, 2)."""
-        return (np.array([self.stance_foot[i], self.hip[i]]), np.array([self.hip[i], self.swing_foot[i]]),
-                np.array([self.hip[i], self.torso[i]]))
-
-
-TORSO_MASS = 3  # row of the torso mass in ThreeLinkBiped's point masses
-HIP_MASS = 1
+    def mass(self, name, i):
+        """World position of the point mass called ``name`` at sample ``i``."""
+        return self.masses[i, self.mass_names.index(name)]
 
 
 def walker_poses(model, q, stance_x, t=None, step=None):
     """World-frame poses of ``model`` (a ``PlanarBiped``) at configurations ``q`` (N, n)
     with stance feet at ``stance_x`` (N,) along the surface."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
-    stance_x = np.broadcast_to(np.asarray(stance_x, dtype=float), (q.shape[0],))
+    N = q.shape[0]
+    stance_x = np.broadcast_to(np.asarray(stance_x, dtype=float), (N,))
     slope = model.slope
-    rows = np.vstack((model.hip, model.swing_foot, model.coefficients))
-    local = _positions(rows, q)
-    world = surface_to_world(local, stance_x[:, None], slope)
-    hip, swing_foot, masses = world[:, 0], world[:, 1], world[:, 2:]
-    stance_foot = surface_to_world(np.zeros((q.shape[0], 2)), stance_x, slope)
-    step = np.zeros(q.shape[0], dtype=int) if step is None else np.asarray(step, dtype=int)
-    t = np.arange(q.shape[0], dtype=float) if t is None else np.asarray(t, dtype=float)
-    return Poses(t=t, step=step, stance_foot=stance_foot, hip=hip, swing_foot=swing_foot,
-                 torso=masses[:, TORSO_MASS], masses=masses, stance_leg=step % 2)
+    L = len(model.links)
+    ends = np.vstack([np.vstack((link.lower, link.upper)) for link in model.links])
+    rows = np.vstack((model.hip, model.swing_foot, model.coefficients, ends))
+    world = surface_to_world(_positions(rows, q), stance_x[:, None], slope)
+    K = model.coefficients.shape[0]
+    step = np.zeros(N, dtype=int) if step is None else np.asarray(step, dtype=int)
+    t = np.arange(N, dtype=float) if t is None else np.asarray(t, dtype=float)
+    return Poses(t=t, step=step, links=world[:, 2 + K:].reshape(N, L, 2, 2),
+                 groups=tuple(link.group for link in model.links), masses=world[:, 2:2 + K],
+                 mass_values=np.asarray(model.masses, float), mass_names=tuple(model.tree.mass_names),
+                 stance_foot=surface_to_world(np.zeros((N, 2)), stance_x, slope), hip=world[:, 0],
+                 swing_foot=world[:, 1], stance_leg=step % 2)
 
 
 def trajectory_poses(model, trajectory):
@@ -118,3 +124,17 @@ def footprints(model, result):
 def ground_line(model, x_from, x_to):
     """World end points of the walking surface from ``x_from`` to ``x_to`` along it (m)."""
     return surface_to_world(np.array([[x_from, 0.0], [x_to, 0.0]]), 0.0, model.slope)
+
+
+def mass_marker_sizes(values, largest=17.0, smallest=5.0):
+    """Marker sizes (points) growing with the cube root of each mass, the heaviest ``largest``."""
+    values = np.asarray(values, float)
+    if not values.size or values.max() <= 0:
+        return np.full(values.shape, smallest)
+    return np.maximum(smallest, largest * np.cbrt(values / values.max()))
+
+
+def labelled_masses(model):
+    """Indices of the masses worth a label: the hip's and every body's (not the leg segments')."""
+    groups = {link.name: link.group for link in model.links}
+    return [k for k, name in enumerate(model.tree.mass_names) if groups.get(name, "body") == "body"]

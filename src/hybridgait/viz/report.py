@@ -19,12 +19,9 @@ from importlib import resources
 import numpy as np
 
 from . import style
-from .pose import footprints, trajectory_poses
+from .pose import footprints, labelled_masses, mass_marker_sizes, trajectory_poses
 
 DEG = 180.0 / np.pi
-ERROR_LABELS = ("q3 - q3_ref", "q1 + q2")
-
-
 def _flat(a, digits=4):
     return [round(float(v), digits) for v in np.asarray(a).ravel()]
 
@@ -34,23 +31,25 @@ def player_data(result, model, controller):
     footprints, impact times and output errors (deg)."""
     tr = result.trajectory
     p = trajectory_poses(model, tr)
-    e = (tr.q @ controller.outputs.H.T - controller.outputs.ref) * DEG
+    e = controller.outputs.along(tr.q, tr.dq)[0] * DEG
     return {
         "t": _flat(tr.t, 6),
         "step": [int(k) for k in tr.step],
         "stanceFoot": _flat(p.stance_foot),
         "hip": _flat(p.hip),
         "swingFoot": _flat(p.swing_foot),
-        "torso": _flat(p.torso),
-        "legMasses": _flat(p.masses[:, [0, 2]]),
+        "links": _flat(p.links),
+        "linkGroups": list(p.groups),
+        "masses": _flat(p.masses),
+        "massSizes": [round(float(v) / 1.7, 2) for v in mass_marker_sizes(p.mass_values)],
+        "massLabels": {str(k): f"{p.mass_names[k]} {p.mass_values[k]:.3g} kg" for k in labelled_masses(model)},
         "stanceLeg": [int(k) for k in p.stance_leg],
         "footprints": _flat(footprints(model, result)),
         "impactTimes": _flat([s.t_impact for s in result.steps], 6),
-        "errors": [_flat(e[:, 0], 3), _flat(e[:, 1], 3)],
-        "errorLabels": list(ERROR_LABELS),
+        "errors": [_flat(e[:, k], 3) for k in range(e.shape[1])],
+        "errorLabels": controller.outputs.labels(),
         "steps": len(result.steps),
         "slopeDeg": round(float(model.slope * DEG), 4),
-        "masses": {"m": model.m, "M_H": model.M_H, "M_T": model.M_T},
         "colors": style.as_dict(),
     }
 
@@ -58,8 +57,9 @@ def player_data(result, model, controller):
 def step_table_rows(result):
     for s in result.steps:
         yield (s.index + 1, f"{s.t_impact:.3f}", f"{s.step_time:.4f}", f"{s.step_length:.4f}",
-               f"{s.pre_q[0] * DEG:.3f}", f"{s.pre_dq[0]:.4f}", f"{np.abs(s.output_error).max() * DEG:.2e}",
-               f"{np.abs(s.output_error_rate).max():.2e}", f"{s.impulse[1]:.3f}", f"{s.peak_torque.max():.2f}",
+               f"{s.pre_q[0] * DEG:.3f}", f"{s.pre_dq[0]:.4f}", f"{np.max(np.abs(s.output_error), initial=0) * DEG:.2e}",
+               f"{np.max(np.abs(s.output_error_rate), initial=0):.2e}", f"{s.impulse[1]:.3f}",
+               f"{np.max(s.peak_torque, initial=0):.2f}",
                f"{s.min_swing_foot_height * 1e3:.2f}")
 
 

@@ -130,7 +130,7 @@ def restricted_map(data):
     from .orbit_figures import restricted_map_figure
 
     setup = load_scenario("paper-fig2").build()
-    h = HybridZeroDynamics(setup.plant, setup.switch_angle, setup.controller.outputs.ref[0])
+    h = HybridZeroDynamics.of(setup.problem)
     return restricted_map_figure(h, h.fixed_point(), title="paper-fig2: HZD restricted map")
 
 

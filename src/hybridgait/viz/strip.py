@@ -6,7 +6,7 @@ import numpy as np
 
 from . import style
 from .animation import _pyplot, draw_ground
-from .pose import HIP_MASS, TORSO_MASS, footprints, trajectory_poses
+from .pose import footprints, labelled_masses, mass_marker_sizes, trajectory_poses
 
 FORMATS = (".png", ".svg", ".pdf")
 
@@ -33,7 +33,7 @@ def strip_figure(result, model, first_step=1, last_step=2, per_step=4, title="")
     idx = strip_samples(result, first_step, last_step, per_step)
     times = p.t[idx]
     feet = footprints(model, result)[first_step - 1: last_step + 1]
-    pts = np.concatenate([p.masses[idx].reshape(-1, 2), p.stance_foot[idx], p.swing_foot[idx], feet])
+    pts = np.concatenate([p.links[idx].reshape(-1, 2), p.masses[idx].reshape(-1, 2), feet])
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     span = hi - lo
     fig, ax = plt.subplots(figsize=(max(4.0, 1.9 * span[0] + 1.2), max(2.6, 1.9 * span[1] + 0.9)),
@@ -43,16 +43,17 @@ def strip_figure(result, model, first_step=1, last_step=2, per_step=4, title="")
     along = np.array([f[0] * c + f[1] * s for f in feet])
     draw_ground(ax, model, along.min() - 3.0, along.max() + 3.0)
     ax.scatter(feet[:, 0], feet[:, 1], marker="^", s=40, zorder=4, edgecolors="k", linewidths=0.6,
-               c=[style.LEG_COLORS[j % 2] for j in range(first_step - 1, last_step + 1)])
+               c=[style.LEG_COLORS[j % 2] for j in range(first_step - 1, first_step - 1 + len(feet))])
     alphas = np.linspace(0.3, 1.0, len(idx))
+    sizes = 0.5 * mass_marker_sizes(p.mass_values)
+    labelled = labelled_masses(model)
     for a, i in zip(alphas, idx):
-        stance, swing, torso = p.links(i)
         kw = dict(lw=2.4, solid_capstyle="round", alpha=a, zorder=5)
-        ax.plot(*stance.T, color=style.LEG_COLORS[p.stance_leg[i]], **kw)
-        ax.plot(*swing.T, color=style.LEG_COLORS[1 - p.stance_leg[i]], **kw)
-        ax.plot(*torso.T, color=style.TORSO_COLOR, **kw)
-        ax.plot(*p.masses[i, HIP_MASS], "o", ms=6, color=style.HIP_MASS_COLOR, alpha=a, zorder=6)
-        ax.plot(*p.masses[i, TORSO_MASS], "o", ms=8, color=style.TORSO_MASS_COLOR, alpha=a, zorder=6)
+        for k in range(len(p.groups)):
+            leg = p.leg_of(k, i)
+            ax.plot(*p.links[i, k].T, color=style.TORSO_COLOR if leg is None else style.LEG_COLORS[leg], **kw)
+        for k in labelled:
+            ax.plot(*p.masses[i, k], "o", ms=sizes[k], color=style.BODY_MASS_COLOR, alpha=a, zorder=6)
     ax.plot(p.hip[idx[0]: idx[-1] + 1, 0], p.hip[idx[0]: idx[-1] + 1, 1], color=style.HIP_TRACE_COLOR, lw=0.9,
             ls="--", zorder=3)
     pad = 0.15

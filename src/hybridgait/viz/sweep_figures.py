@@ -5,9 +5,9 @@ from collections import Counter
 
 import numpy as np
 
-from ..sim.result import OUTCOMES
+from ..outcomes import LABELS
 
-ORDER = ["converged", "walked"] + [o for o in OUTCOMES if o != "completed"] + ["invalid_scenario"]
+ORDER = ["converged", "walked"] + [o for o in LABELS if o != "completed"] + ["invalid_scenario"]
 COLORS = {"converged": "#1a9850", "walked": "#a6d96a", "fell": "#d73027", "no_impact": "#fdae61",
           "negative_normal_impulse": "#f46d43", "foot_slips": "#fee08b", "stance_foot_stays": "#c51b7d",
           "non_finite_state": "#542788", "step_size_underflow": "#8073ac", "torque_limit_exceeded": "#4575b4",

@@ -28,12 +28,14 @@ def step_time_figure(result, title=""):
 
 
 def phase_portrait_figure(result, title=""):
-    """The trajectory projected onto ``(q1, dq1, dq3)``; the circle marks the initial point."""
+    """The trajectory projected onto ``(q1, dq1, dq_n)`` (``dq3``, the torso's rate, for the
+    three-link walker); the circle marks the initial point."""
     plt = _pyplot()
     fig = plt.figure(figsize=(5.5, 4.6), constrained_layout=True)
     ax = fig.add_subplot(projection="3d")
     tr = result.trajectory
-    q1, dq1, dq3 = tr.q[:, 0] * DEG, tr.dq[:, 0], tr.dq[:, 2]
+    last = tr.n
+    q1, dq1, dq3 = tr.q[:, 0] * DEG, tr.dq[:, 0], tr.dq[:, last - 1]
     for k in np.unique(tr.step):
         sel = tr.step == k
         shade = 0.25 + 0.75 * (k + 1) / (tr.step.max() + 1)
@@ -41,29 +43,32 @@ def phase_portrait_figure(result, title=""):
     ax.scatter([q1[0]], [dq1[0]], [dq3[0]], s=50, facecolors="none", edgecolors="#d62728", linewidths=1.5)
     ax.set_xlabel("q1 (deg)")
     ax.set_ylabel("dq1 (rad/s)")
-    ax.set_zlabel("dq3 (rad/s)")
-    ax.set_title(title or f"{result.scenario}: trajectory on (q1, dq1, dq3)")
+    ax.set_zlabel(f"dq{last} (rad/s)")
+    ax.set_title(title or f"{result.scenario}: trajectory on (q1, dq1, dq{last})")
     return fig
 
 
 def outputs_figure(result, controller, title=""):
-    """Output errors ``q_e = (q3 - q3_ref, q1 + q2)`` and hip torques against time."""
+    """Every output ``y`` (for the paper: ``q3 - q3_ref``, ``q1 + q2``) and every torque against time."""
     plt = _pyplot()
     tr = result.trajectory
-    e = tr.q @ controller.outputs.H.T - controller.outputs.ref
-    fig, axes = plt.subplots(3, 1, figsize=(7, 6.4), sharex=True, constrained_layout=True)
-    labels = ("q3 - q3_ref (deg)", "q1 + q2 (deg)")
-    for ax, series, label in zip(axes[:2], e.T, labels):
+    e = controller.outputs.along(tr.q, tr.dq)[0]
+    p = e.shape[1]
+    fig, axes = plt.subplots(p + 1, 1, figsize=(7, 2.1 * (p + 1)), sharex=True, constrained_layout=True)
+    axes = np.atleast_1d(axes)
+    labels = [f"{name} (deg)" for name in controller.outputs.labels()]
+    for ax, series, label in zip(axes[:p], e.T, labels):
         ax.plot(tr.t, series * DEG, lw=0.9, color="#1f5fa8")
         ax.axhline(0.0, color="k", lw=0.5)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    for i, color in enumerate(("#d62728", "#2ca02c")):
-        axes[2].plot(tr.t, tr.u[:, i], lw=0.9, color=color, label=f"u{i + 1}")
-    axes[2].set_ylabel("torque (N m)")
-    axes[2].set_xlabel("time (s)")
-    axes[2].legend(loc="upper right", fontsize=8)
-    axes[2].grid(alpha=0.3)
+    for i in range(tr.u.shape[1]):
+        axes[p].plot(tr.t, tr.u[:, i], lw=0.9, label=f"u{i + 1}")
+    axes[p].set_ylabel("torque (N m)")
+    axes[p].set_xlabel("time (s)")
+    if tr.u.shape[1]:
+        axes[p].legend(loc="upper right", fontsize=8)
+    axes[p].grid(alpha=0.3)
     for ax in axes:
         for s in result.steps:
             ax.axvline(s.t_impact, color="0.6", lw=0.4, ls=":")

@@ -86,9 +86,7 @@ def reproduce(out, progress=None, jobs=None, **sizes):
 
     ctx.progress("figures")
     figures = write_figures(data, out)
-    from ..return_map import default_walker
-
-    sizes_used = {"walker": default_walker().__name__, "monte_carlo": ctx.monte_carlo, "seed": ctx.seed, "slope grid": f"{ctx.slope_min}..{ctx.slope_max} deg, 1 deg"}
+    sizes_used = {"monte_carlo": ctx.monte_carlo, "seed": ctx.seed, "slope grid": f"{ctx.slope_min}..{ctx.slope_max} deg, 1 deg"}
     report = out / "REPRODUCTION.md"
     report.write_text(report_markdown(data, figures, sizes_used))
     return report

@@ -48,7 +48,7 @@ def part_fig2(ctx, metric):
     setup = sc.build()
     hzd = {}
     for projection in ("momentum", "velocity"):
-        h = HybridZeroDynamics(setup.plant, setup.switch_angle, setup.controller.outputs.ref[0], projection)
+        h = HybridZeroDynamics.of(setup.problem, projection)
         fp = h.fixed_point()
         hzd[projection] = None if fp is None else {**fp.to_dict(), "delta": fp.delta, "v_zero": fp.v_zero}
     return {"metric": metric, "walk": walk, "long_walk": _brief(long), "orbit": orbit, "hzd": hzd}

@@ -6,22 +6,19 @@ import math
 
 import numpy as np
 
-from ...scenarios import Setup, load_scenario
+from ...scenarios import load_scenario
+from ...sim import walk
 from ..orbit import output_distance
-from ..return_map import default_walker
 
 DEG = math.pi / 180.0
 
 
 def setup_of(scenario, phase=None):
-    """``scenario.build()``, or with the initial state read as ``phase`` instead (no foot check:
-    the other reading of a caption may start with the swing foot below the surface)."""
+    """``scenario.build()``, or with the initial state read as ``phase`` instead (no start
+    check: the other reading of a caption may start with the swing foot below the surface)."""
     if phase is None or phase == scenario["initial.phase"]:
         return scenario.build()
-    return Setup(plant=scenario.plant_model(), controller=scenario.controller(),
-                 switch_angle=scenario["gait.switch_deg"] * DEG, q0=np.array(scenario["initial.q_deg"]) * DEG,
-                 dq0=np.array(scenario["initial.dq"], float), phase=phase, steps=scenario["simulation.steps"],
-                 options=scenario.options())
+    return scenario.with_overrides({"initial.phase": phase}).build(check_start=False)
 
 
 def summarize(result, controller, trajectory_every=1):
@@ -43,7 +40,7 @@ def summarize(result, controller, trajectory_every=1):
     tr = result.trajectory
     if tr is not None:
         sl = slice(None, None, trajectory_every)
-        e = tr.q @ controller.outputs.H.T - controller.outputs.ref
+        e = controller.outputs.along(tr.q, tr.dq)[0]
         out["trajectory"] = {"t": tr.t[sl].tolist(), "q": tr.q[sl].tolist(), "dq": tr.dq[sl].tolist(),
                              "e": e[sl].tolist(), "u": tr.u[sl].tolist()}
     return out
@@ -58,10 +55,9 @@ def walk_summary(task):
         return {"outcome": f"invalid: {exc}", "steps_completed": 0, "step_times": [], "pre_dq1": [],
                 "z_delta": [], "euclidean": [], "q_e_max": [], "dq_e_max": [], "q_e": [], "peak_torque": [],
                 "min_foot_height": []}
-    options = dataclasses.replace(setup.options, sample_dt=task.get("sample_dt"))
-    walker = default_walker()
-    result = walker(setup.plant, setup.controller, setup.switch_angle, setup.q0, setup.dq0,
-                    task.get("steps", setup.steps), phase=setup.phase, options=options, name=scenario.name)
+    problem = setup.problem.replace(options=dataclasses.replace(setup.options, sample_dt=task.get("sample_dt")))
+    result = walk(problem, setup.q0, setup.dq0, task.get("steps", setup.steps), phase=setup.phase,
+                  name=scenario.name)
     summary = summarize(result, setup.controller)
     summary["task"] = {k: v for k, v in task.items()}
     return summary

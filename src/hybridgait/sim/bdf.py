@@ -9,8 +9,8 @@ chosen among ``k - 1, k, k + 1`` after ``k + 1`` steps of equal size.
 
 Each accepted step's dense output is the interpolating polynomial through the last ``k + 1``
 points, ``y(t_n + (theta - 1) h) = D_0 + sum_i D_i prod_{j<i} (theta - 1 + j) / (j + 1)``,
-written in powers of ``theta`` so that ``rk_nb.accepted_step`` locates the events, folds the
-swing statistics and samples exactly as for Dopri5. Measured against Dopri5 on the Fig. 4 walk
+written in powers of ``theta`` so that ``integrator.accepted_step`` locates the events and
+reports the step exactly as for a Runge-Kutta method. Measured against Dopri5 on the Fig. 4 walk
 (``benchmarks/stiff.py``): 1.9x less time per phase (1.4x per walk, where the interpolant's
 event location costs accuracy) for errors near 1e-6, slower at 1e-8 and tighter; so Dopri5
 stays the default and this is ``method="bdf"``.
@@ -21,10 +21,9 @@ from math import inf, sqrt
 import numpy as np
 from numba import njit
 
-from .closed_loop_nb import closed_loop_rhs, torque_into
-from .linalg_nb import lu_factor, lu_solve
-from .rk_nb import (NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step, append_sample, append_samples,
-                    event_value, fold_peak, initial_step)
+from ..linalg import lu_factor, lu_solve
+from .integrator import (NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step, all_finite, guards_into,
+                         initial_step, rhs)
 
 MAX_ORDER, NEWTON_MAXITER = 5, 4
 MIN_FACTOR, MAX_FACTOR = 0.2, 10.0
@@ -42,27 +41,40 @@ def rms(v, scale):
     return sqrt(s / v.size)
 
 
-@njit(cache=True)
-def step_ratio_matrix(order, factor):
-    """SciPy's ``compute_R``: re-expresses ``D`` for a step ``factor`` times as long."""
-    M = np.zeros((order + 1, order + 1))
-    M[0, :] = 1.0
+@njit(cache=True, _nrt=False)
+def step_ratio_into(order, factor, M):
+    """SciPy's ``compute_R`` into ``M[:order + 1, :order + 1]``: re-expresses ``D`` for a step
+    ``factor`` times as long."""
+    for i in range(order + 1):
+        for j in range(order + 1):
+            M[i, j] = 1.0 if i == 0 else (0.0 if j == 0 else (i - 1 - factor * j) / i)
     for i in range(1, order + 1):
-        for j in range(1, order + 1):
-            M[i, j] = (i - 1 - factor * j) / i
-    for i in range(1, order + 1):
-        M[i] *= M[i - 1]
-    return M
-
-
-@njit(cache=True)
-def change_step(D, order, factor):
-    RU = step_ratio_matrix(order, factor) @ step_ratio_matrix(order, 1.0)
-    D[:order + 1] = RU.T @ D[:order + 1]
+        for j in range(order + 1):
+            M[i, j] *= M[i - 1, j]
 
 
 @njit(cache=True, _nrt=False)
-def jacobian_into(P, C, ws, y, f, J, ytmp, fy):
+def change_step(D, order, factor, R, U, Dtmp):
+    """``D[:order + 1] = (R U)^T D[:order + 1]`` with ``R = R(factor)``, ``U = R(1)``."""
+    step_ratio_into(order, factor, R)
+    step_ratio_into(order, 1.0, U)
+    k1, nx = order + 1, D.shape[1]
+    for i in range(k1):
+        for j in range(nx):
+            a = 0.0
+            for k in range(k1):
+                ru = 0.0
+                for l in range(k1):
+                    ru += R[k, l] * U[l, i]
+                a += ru * D[k, j]
+            Dtmp[i, j] = a
+    for i in range(k1):
+        for j in range(nx):
+            D[i, j] = Dtmp[i, j]
+
+
+@njit(cache=True, _nrt=False)
+def jacobian_into(system, t, y, f, J, ytmp, fy):
     """Forward differences ``J[:, j] = (f(y + delta e_j) - f(y)) / delta``."""
     nx = y.size
     for j in range(nx):
@@ -70,7 +82,7 @@ def jacobian_into(P, C, ws, y, f, J, ytmp, fy):
         for i in range(nx):
             ytmp[i] = y[i]
         ytmp[j] += delta
-        closed_loop_rhs(P, C, ytmp, fy, ws)
+        rhs(system, t, ytmp, fy)
         for i in range(nx):
             J[i, j] = (fy[i] - f[i]) / delta
 
@@ -95,41 +107,48 @@ def interpolant(D, order, basis, coef):
 
 
 @njit(cache=True)
-def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, count, t_offset, tail):
-    """``rk_nb.integrate_swing`` by BDF: same arguments (less the tableau), same results."""
-    n, nx = P.n, y0.size
-    n_events = 3 if C.torque_limit < inf and not C.saturate else 2
-    rtol, atol, t_max, h_min = O.rtol, O.atol, O.max_step_time, O.h_min
+def integrate_bdf(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end):
+    """``runge_kutta.integrate_rk`` by BDF: same system, same statuses. Each step's ``on_step``
+    has ``fresh = False`` (the last ``rhs`` call was a Newton iterate, not the step's end)."""
+    nx = y0.size
     D = np.zeros((MAX_ORDER + 3, nx))
-    coef, basis = np.empty((MAX_ORDER + 1, nx)), np.empty(MAX_ORDER + 1)
-    f, fy, ytmp, mid, u_new = np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(P.m)
-    J, LU, piv = np.empty((nx, nx)), np.empty((nx, nx)), np.empty(nx, np.int64)
-    y, y_new, d, dy = y0.copy(), np.empty(nx), np.empty(nx), np.empty(nx)
-    scale, psi = np.empty(nx), np.empty(nx)
-    g_prev, g_new = np.empty(n_events), np.empty(n_events)
-    closed_loop_rhs(P, C, y, f, ws)
-    peak[:] = 0.0
-    fold_peak(ws.u, peak)
-    for k in range(n_events):
-        g_prev[k] = event_value(k, P, C, switch_angle, O.fall_hip_height, y, ws)
-    h = initial_step(P, C, y, f, 1, rtol, atol, ytmp, fy, ws)
-    jacobian_into(P, C, ws, y, f, J, ytmp, fy)
+    scratch = (np.empty((MAX_ORDER + 1, nx)), np.empty(MAX_ORDER + 1), np.empty(nx), np.empty(nx), np.empty(nx),
+               np.empty(nx), np.empty((nx, nx)), np.empty((nx, nx)), np.empty(nx, np.int64), np.empty(nx),
+               np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx),
+               np.empty(directions.size), np.empty(directions.size),
+               np.empty((MAX_ORDER + 1, MAX_ORDER + 1)), np.empty((MAX_ORDER + 1, MAX_ORDER + 1)),
+               np.empty((MAX_ORDER + 1, nx)))
+    return _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end, D, *scratch)
+
+
+@njit(cache=True, _nrt=False)
+def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end, D, coef, basis, f,
+              fy, ytmp, mid, J, LU, piv, y, y_new, d, dy, scale, psi, g_prev, g_new, R, U, Dtmp):
+    nx = y0.size
+    for j in range(nx):
+        y[j] = y0[j]
+    t = t0
+    rhs(system, t, y, f)
+    guards_into(system, t, y, g_prev)
+    h = initial_step(system, t, y, f, 1, rtol, atol, ytmp, fy)
+    jacobian_into(system, t, y, f, J, ytmp, fy)
     newton_tol = max(10 * 2.2e-16 / rtol, min(0.03, sqrt(rtol)))
-    D[0] = y
-    D[1] = f * h
-    t, order, n_equal, have_lu, current_jac = 0.0, np.int64(1), 0, False, True
-    lowest, next_sample, safety, status = inf, np.int64(0), 0.9, T_MAX
+    for j in range(nx):
+        D[0, j] = y[j]
+        D[1, j] = f[j] * h
+    order, n_equal, have_lu, current_jac = 1, 0, False, True
+    safety, status = 0.9, T_MAX
     attempts = 0
     while True:
         attempts += 1
-        if attempts > O.max_steps:
+        if attempts > max_steps:
             status = STEP_LIMIT
             break
         accepted, last, failed = False, False, False
         error_norm = 0.0
         while not accepted:
             if t + h >= t_max:
-                change_step(D, order, (t_max - t) / h)
+                change_step(D, order, (t_max - t) / h, R, U, Dtmp)
                 h = t_max - t
                 n_equal, have_lu, last = 0, False, True
             if h < h_min:
@@ -155,13 +174,14 @@ def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, cou
                         LU[i, i] += 1.0
                     lu_factor(LU, piv)
                     have_lu = True
-                y_new[:] = ytmp
-                d[:] = 0.0
+                for j in range(nx):
+                    y_new[j] = ytmp[j]
+                    d[j] = 0.0
                 old = -1.0
                 for k in range(NEWTON_MAXITER):
-                    closed_loop_rhs(P, C, y_new, fy, ws)
+                    rhs(system, t + h, y_new, fy)
                     n_iter = k + 1
-                    if not np.all(np.isfinite(fy)):
+                    if not all_finite(fy):
                         break
                     for j in range(nx):
                         dy[j] = c * fy[j] - psi[j] - d[j]
@@ -170,8 +190,9 @@ def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, cou
                     rate = dy_norm / old if old > 0 else -1.0
                     if rate >= 0 and (rate >= 1 or rate ** (NEWTON_MAXITER - k) / (1 - rate) * dy_norm > newton_tol):
                         break
-                    y_new += dy
-                    d += dy
+                    for j in range(nx):
+                        y_new[j] += dy[j]
+                        d[j] += dy[j]
                     if dy_norm == 0 or (rate >= 0 and rate / (1 - rate) * dy_norm < newton_tol):
                         converged = True
                         break
@@ -179,12 +200,12 @@ def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, cou
                 if not converged:
                     if current_jac:
                         break
-                    closed_loop_rhs(P, C, ytmp, fy, ws)
-                    jacobian_into(P, C, ws, ytmp, fy, J, mid, dy)
+                    rhs(system, t + h, ytmp, fy)
+                    jacobian_into(system, t + h, ytmp, fy, J, mid, dy)
                     have_lu, current_jac = False, True
             if not converged:
                 h *= 0.5
-                change_step(D, order, 0.5)
+                change_step(D, order, 0.5, R, U, Dtmp)
                 n_equal, have_lu, last = 0, False, False
                 continue
             safety = 0.9 * (2 * NEWTON_MAXITER + 1) / (2 * NEWTON_MAXITER + n_iter)
@@ -194,31 +215,30 @@ def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, cou
             if error_norm > 1:
                 factor = max(MIN_FACTOR, safety * error_norm ** (-1.0 / (order + 1)))
                 h *= factor
-                change_step(D, order, factor)
+                change_step(D, order, factor, R, U, Dtmp)
                 n_equal, last = 0, False
             else:
                 accepted = True
         if failed:
-            status = UNDERFLOW if np.all(np.isfinite(y)) else NON_FINITE
+            status = UNDERFLOW if all_finite(y) else NON_FINITE
             break
         current_jac = False
-        D[order + 2] = d - D[order + 1]
-        D[order + 1] = d
+        for j in range(nx):
+            D[order + 2, j] = d[j] - D[order + 1, j]
+            D[order + 1, j] = d[j]
         for i in range(order, -1, -1):
-            D[i] += D[i + 1]
+            for j in range(nx):
+                D[i, j] += D[i + 1, j]
         interpolant(D, order, basis, coef)
-        torque_into(C, y_new[:n], y_new[n:2 * n], y_new[2 * n:], ws, u_new)
-        fired, t_next, lowest = accepted_step(P, C, O, switch_angle, coef, t, h, y_new, u_new, g_prev, g_new,
-                                              peak, lowest, ytmp, mid, ws)
-        if O.sample_dt > 0:
-            samples, count, next_sample = append_samples(P, C, coef, t, h, t_next, O.sample_dt, next_sample, ytmp,
-                                                         ws, samples, count, t_offset, tail)
+        fired, t_next = accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp, False)
         t = t_max if last and fired < 0 else t_next
-        y[:] = y_new
+        for j in range(nx):
+            y[j] = y_new[j]
         if fired >= 0:
             status = fired
             break
-        g_prev[:] = g_new
+        for k in range(g_prev.size):
+            g_prev[k] = g_new[k]
         if last:
             break
         n_equal += 1
@@ -227,16 +247,16 @@ def integrate_swing_bdf(P, C, O, switch_angle, y0, ws, y_end, peak, samples, cou
         e_minus = ERROR_CONST[order - 1] * rms(D[order], scale) if order > 1 else inf
         e_plus = ERROR_CONST[order + 1] * rms(D[order + 2], scale) if order < MAX_ORDER else inf
         best, delta = -1.0, 0
-        for k, e in enumerate((e_minus, error_norm, e_plus)):
+        for k in range(3):
+            e = e_minus if k == 0 else (error_norm if k == 1 else e_plus)
             fac = e ** (-1.0 / (order + k)) if e > 0 else inf
             if fac > best:
                 best, delta = fac, k - 1
         order += delta
         factor = min(MAX_FACTOR, safety * best)
         h *= factor
-        change_step(D, order, factor)
+        change_step(D, order, factor, R, U, Dtmp)
         n_equal, have_lu = 0, False
-    y_end[:] = y
-    if O.sample_dt > 0:
-        samples, count = append_sample(P, C, t_offset + t, y, ws, samples, count, tail)
-    return status, t, lowest, samples, count
+    for j in range(nx):
+        y_end[j] = y[j]
+    return status, t

@@ -1,0 +1,20 @@
+"""``hybridgait robots``: list the built-in robots, their coordinates, inputs and parameters."""
+
+from ..model import builtin_robots, load_robot
+
+
+def register(sub):
+    p = sub.add_parser("robots", help="list the built-in robots (robot.name in a scenario)")
+    p.add_argument("--verbose", "-v", action="store_true", help="also the coordinates, inputs and parameters")
+    p.set_defaults(run=run)
+
+
+def run(args):
+    for name in builtin_robots():
+        robot = load_robot(name)
+        print(f"{name:15s} {robot.n} links, {robot.m} actuated, {robot.total_mass:g} kg: "
+              f"{robot.description.get('description', '')}")
+        if args.verbose:
+            print(f"{'':15s} q = ({', '.join(robot.coordinates)})")
+            print(f"{'':15s} u = ({', '.join(robot.inputs) or 'none'})")
+            print(f"{'':15s} parameters: " + ", ".join(f"{k} = {v:g}" for k, v in robot.parameters.items()))

@@ -1,0 +1,32 @@
+"""Standard input-output linearization with a PD law on the outputs (Isidori; Westervelt et
+al. 2007, ch. 6): feedback regularization with ``y'' = -K_p y - K_d y'``. With the paper's
+gains it is the geometric PD of ``geometric_pid`` with ``y`` in place of ``sin y`` and the
+identity metric, which is what a comparison at equal gains wants.
+"""
+
+from numba import njit
+
+from ..layout import Layout
+from .law import LAW_SIGNATURE, Controller
+from .geometric_pid import GeometricPID
+
+PD = Layout("PD", "kp kd")
+pd_views = PD.views
+
+
+@njit(LAW_SIGNATURE, cache=True, _nrt=False)
+def pd_law(params, q, dq, s, c, y, dy, z, v, dz, work):
+    P = pd_views(params)
+    for i in range(y.size):
+        v[i] = -P.kp * y[i] - P.kd * dy[i]
+
+
+class InputOutputPD(Controller):
+    """``InputOutputPD(nominal, outputs, kp=1500, kd=1250)``."""
+
+    kind = "io-linearization"
+    PARAMETERS = {k: GeometricPID.PARAMETERS[k] for k in ("kp", "kd")}
+    law = pd_law
+
+    def pack(self):
+        return PD.pack(kp=self.kp, kd=self.kd)

@@ -1,0 +1,118 @@
+"""What a controller is to the simulator: a law on the outputs, compiled once, plugged in.
+
+Every controller of hybridgait acts through feedback regularization (``regularization``): it
+chooses a desired output acceleration ``v = y''_des`` (and, if it has internal states ``z``,
+their rate), and the walk inverts the nominal model to get the torques. A controller module
+therefore provides two compiled functions with the signatures below, and a ``Controller``
+subclass that checks its parameters and packs them into one float row:
+
+* ``law(params, q, dq, s, c, y, dy, z, v, dz, work)``: write ``v`` and ``dz`` from the row
+  ``params``, the state, ``s = sin q``, ``c = cos q``, the outputs ``y``, ``y'`` and the states
+  ``z`` (``work``: ``work_size`` floats of scratch; the law may not allocate);
+* ``after_impact(params, z)``: update the states in place at an impact.
+
+The walk receives them as first-class function values (``numba.types.FunctionType``), so it
+is compiled once for every controller, and a controller written outside the package (a test
+file, a user's module) runs on the compiled path without recompiling it. A new controller is
+therefore one module and one line in the registry (``control.CONTROLLERS``).
+
+Each controller declares its parameters once, in ``PARAMETERS``: ``name: Parameter(default,
+rule)``; the scenario schema, the constructor's checks and the defaults all come from there.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, types
+
+_a = types.float64[::1]
+LAW_SIGNATURE = types.void(_a, _a, _a, _a, _a, _a, _a, _a, _a, _a, _a)
+AFTER_IMPACT_SIGNATURE = types.void(_a, _a)
+LAW = types.FunctionType(LAW_SIGNATURE)
+AFTER_IMPACT = types.FunctionType(AFTER_IMPACT_SIGNATURE)
+
+RULES = ("number", "positive", "non_negative", "open_unit_interval")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """A controller parameter: its default and its rule (one of ``RULES``, or a tuple of choices)."""
+
+    default: object
+    rule: object = "number"
+    doc: str = ""
+
+    def check(self, name, value):
+        """``value`` if it obeys the rule, else ``ValueError`` naming ``name``."""
+        if isinstance(self.rule, tuple):
+            if value not in self.rule:
+                raise ValueError(f"{name} must be one of {', '.join(self.rule)}; got {value!r}")
+            return value
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)) or not np.isfinite(value):
+            raise ValueError(f"{name} must be a finite number, got {value!r}")
+        value = float(value)
+        if self.rule == "positive" and not value > 0:
+            raise ValueError(f"{name} must be positive, got {value:g}")
+        if self.rule == "non_negative" and value < 0:
+            raise ValueError(f"{name} must not be negative, got {value:g}")
+        if self.rule == "open_unit_interval" and not 0 < value < 1:
+            raise ValueError(f"{name} must lie in (0, 1), got {value:g}")
+        return value
+
+
+@njit(AFTER_IMPACT_SIGNATURE, cache=True)
+def keep_states(params, z):
+    """``after_impact`` of a controller whose states carry over the impact (or that has none)."""
+
+
+class Controller:
+    """A law on the outputs ``outputs`` of the controller's own model ``nominal``.
+
+    ``nominal`` is the robot (parameters and slope) the controller assumes, never the plant.
+    Subclasses set ``kind``, ``PARAMETERS``, ``law`` and, if needed, ``after_impact``, and
+    implement ``pack`` (the float row the law reads) and ``n_states``.
+    """
+
+    kind = ""
+    PARAMETERS = {}
+    law = None
+    after_impact = keep_states
+
+    def __init__(self, nominal, outputs, **params):
+        unknown = sorted(set(params) - set(self.PARAMETERS))
+        if unknown:
+            raise ValueError(f"{self.kind or type(self).__name__} has no parameter {unknown[0]!r}; "
+                             f"its parameters: {', '.join(self.PARAMETERS) or 'none'}")
+        self.nominal, self.outputs = nominal, outputs
+        for name, spec in self.PARAMETERS.items():
+            setattr(self, name, spec.check(name, params.get(name, spec.default)))
+        if outputs.p != nominal.m:
+            raise ValueError(f"{outputs.p} outputs for {nominal.m} inputs: feedback regularization needs as "
+                             "many outputs as actuated joints")
+        self.params = np.ascontiguousarray(self.pack(), dtype=float)
+
+    n_states = 0
+
+    @property
+    def work_size(self):
+        return 1
+
+    def pack(self):
+        return np.zeros(1)
+
+    def initial_states(self):
+        return np.zeros(self.n_states)
+
+    def states_after_impact(self, z):
+        z = np.array(z, dtype=float)
+        type(self).after_impact(self.params, z)
+        return z
+
+    def desired_acceleration(self, q, dq, z=None):
+        """``(v, dz)`` of the law at a state (the compiled law, called from Python)."""
+        q, dq = np.ascontiguousarray(q, float), np.ascontiguousarray(dq, float)
+        z = self.initial_states() if z is None else np.ascontiguousarray(z, float)
+        y, dy, _, _ = self.outputs.evaluate(q, dq)
+        v, dz = np.empty(self.outputs.p), np.empty(self.n_states)
+        type(self).law(self.params, q, dq, np.sin(q), np.cos(q), y, dy, z, v, dz, np.empty(self.work_size))
+        return v, dz

@@ -1,0 +1,147 @@
+"""Robot files: a planar biped described in TOML, checked key by key.
+
+A robot file (the built-in ones are in ``robots/`` beside this module)::
+
+    name = "three-link"
+    description = "..."
+    g = 9.81                       # m/s^2 (optional)
+
+    [parameters]                   # named numbers that link fields may use in arithmetic
+    m = 1.0                        # (scenarios override them: robot.m, plant.scale.m)
+    r = 1.0
+
+    [hip]
+    mass = "M_H"                   # point mass at the hip, kg (optional)
+
+    [[leg]]                        # one leg's segments from the hip down; both legs alike
+    name = "leg"
+    length = "r"                   # m
+    mass = "m"                     # kg
+    com = "r / 2"                  # m from the segment's upper joint, along it
+    inertia = 0.0                  # kg m^2 about the centre of mass (optional)
+
+    [[body]]                       # links above the hip, each hung from "hip" or an earlier body
+    name = "torso"
+    length = "l"
+    mass = "M_T"
+    com = "l"                      # m from the joint with its parent
+
+    [[actuator]]
+    name = "hip"
+    between = ["leg", "torso"]     # positive on the second link, negative on the first
+    gear_ratio = 50                # optional: for the motor's reflected inertia
+    rotor_inertia = 3.32e-4        # optional, kg m^2
+
+    [outputs]                      # optional defaults for a scenario's virtual constraints
+    H0 = [[0, 0, 1], [1, 1, 0]]
+    phase = [1, 0, 0]
+
+The coordinates, their order and the geometry are those of ``tree``.
+"""
+
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+
+from .tree import InvalidParameter
+
+TOP_KEYS = ("name", "description", "reference", "g", "parameters", "hip", "leg", "body", "actuator", "outputs")
+LINK_KEYS = ("name", "length", "mass", "com", "inertia")
+BODY_KEYS = LINK_KEYS + ("parent",)
+ACTUATOR_KEYS = ("name", "between", "gear_ratio", "rotor_inertia")
+OUTPUT_KEYS = ("H0", "phase")
+
+
+def builtin_robots():
+    folder = resources.files(__package__).joinpath("robots")
+    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def _check_keys(item, allowed, where):
+    if not isinstance(item, dict):
+        raise InvalidParameter(f"{where}: expected a table")
+    unknown = [k for k in item if k not in allowed]
+    if unknown:
+        raise InvalidParameter(f"{where}: unknown key {unknown[0]!r}; known keys: {', '.join(allowed)}")
+
+
+def _name(item, where, taken, reserved=("hip",)):
+    name = item.get("name")
+    if not isinstance(name, str) or not name:
+        raise InvalidParameter(f"{where}: missing 'name'")
+    if name in taken or name in reserved:
+        raise InvalidParameter(f"{where}: the name {name!r} is taken")
+    taken.add(name)
+    return name
+
+
+def validate_robot(data, source):
+    """The description (a dict) of a robot file, its structure checked; values are checked when
+    the tree is built with concrete parameters."""
+    _check_keys(data, TOP_KEYS, source)
+    if not isinstance(data.get("name"), str):
+        raise InvalidParameter(f"{source}: missing 'name'")
+    params = data.get("parameters", {})
+    _check_keys(params, tuple(params), f"{source} [parameters]")
+    for key, value in params.items():
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise InvalidParameter(f"{source} [parameters] {key}: expected a finite number, got {value!r}")
+    legs = data.get("leg")
+    if not isinstance(legs, list) or not legs:
+        raise InvalidParameter(f"{source}: a robot needs at least one [[leg]] segment")
+    taken = set()
+    for k, seg in enumerate(legs):
+        _check_keys(seg, LINK_KEYS, f"{source} leg[{k}]")
+        _name(seg, f"{source} leg[{k}]", taken)
+    for k, body in enumerate(data.get("body", [])):
+        _check_keys(body, BODY_KEYS, f"{source} body[{k}]")
+        _name(body, f"{source} body[{k}]", taken)
+    _check_keys(data.get("hip", {}), ("mass",), f"{source} [hip]")
+    links = {seg["name"] for seg in legs} | {b["name"] for b in data.get("body", [])}
+    actuators = set()
+    for k, act in enumerate(data.get("actuator", [])):
+        where = f"{source} actuator[{k}]"
+        _check_keys(act, ACTUATOR_KEYS, where)
+        _name(act, where, actuators, reserved=())
+        between = act.get("between")
+        if not (isinstance(between, list) and len(between) == 2 and all(b in links for b in between)):
+            raise InvalidParameter(f"{where}.between: expected two link names of {sorted(links)}, got {between!r}")
+        if between[0] == between[1]:
+            raise InvalidParameter(f"{where}.between: a joint needs two different links, got {between!r}")
+    n = 2 * len(legs) + len(data.get("body", []))
+    outputs = data.get("outputs", {})
+    _check_keys(outputs, OUTPUT_KEYS, f"{source} [outputs]")
+    if "phase" in outputs and (not isinstance(outputs["phase"], list) or len(outputs["phase"]) != n):
+        raise InvalidParameter(f"{source} [outputs] phase: expected {n} numbers (one per coordinate)")
+    if "H0" in outputs and (not isinstance(outputs["H0"], list)
+                            or any(not isinstance(r, list) or len(r) != n for r in outputs["H0"])):
+        raise InvalidParameter(f"{source} [outputs] H0: expected rows of {n} numbers (one per coordinate)")
+    g = data.get("g", 9.81)
+    if isinstance(g, bool) or not isinstance(g, (int, float)) or not g > 0:
+        raise InvalidParameter(f"{source}: g must be a positive number, got {g!r}")
+    return data
+
+
+def load_robot_file(name_or_path):
+    """A built-in robot by name (see ``builtin_robots``) or a robot TOML file by path: its
+    validated description."""
+    name_or_path = str(name_or_path)
+    if name_or_path in builtin_robots():
+        text = resources.files(__package__).joinpath("robots", name_or_path + ".toml").read_text(encoding="utf-8")
+        source = f"built-in robot {name_or_path}"
+    else:
+        path = Path(name_or_path)
+        if not path.is_file():
+            raise InvalidParameter(f"no built-in robot or file named {name_or_path!r}; "
+                                   f"built-in: {', '.join(builtin_robots())}")
+        try:
+            text = path.read_text(encoding="utf-8-sig")
+        except UnicodeDecodeError:
+            raise InvalidParameter(f"{path}: not a UTF-8 text file") from None
+        source = str(path)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InvalidParameter(f"{source}: not valid TOML ({exc})") from None
+    return validate_robot(data, source)

@@ -1,0 +1,201 @@
+"""A planar biped as a tree of rigid links, from its description (a robot file).
+
+A robot file describes the *physical* robot: the segments of one leg from the hip down to
+the foot (both legs alike), the links above the hip (a torso, ...), point masses at the hip,
+and the actuated joints. This module turns it into the constant arrays of the equations of
+motion in absolute angles (``kernels``), for the swing phase with the stance foot pinned at
+the origin of the surface frame.
+
+Coordinates ``q``, each an absolute angle from the surface normal, positive in the walking
+direction: the stance leg's segments from the foot up, the swing leg's segments from the hip
+down, then the bodies in file order. A segment's angle is the direction from its lower end to
+its upper end (for a leg: towards the hip); a body's, from the joint with its parent to its
+far end. With ``e(t) = (sin t, cos t)`` every point of the robot is then
+``p = sum_i a_i e(q_i)`` for a constant row ``a``:
+
+* stance segment ``k`` (from the foot): lower end ``sum_{j<k} L_j e(q_j)``, upper end ``+ L_k e(q_k)``;
+  the hip is the upper end of the last one;
+* swing segment ``k`` (from the hip): upper end the lower end of the one above, lower end
+  ``- L_k e(q_k)``; the swing foot is the lower end of the last one;
+* body ``b``: from its parent's far end (the hip for ``parent = "hip"``), far end ``+ L_b e(q_b)``.
+
+A centre of mass lies on its link's axis: ``com`` metres from the segment's *upper* joint for a
+leg segment (from the hip for a thigh, from the knee for a shin, as in the Westervelt et al.
+book and FROST), from the parent joint for a body. ``inertia`` is about the centre of mass.
+
+Actuator ``between = [a, b]`` applies a torque ``u`` positive on link ``b`` and negative on
+link ``a`` (generalized force ``u (e_b - e_a)`` in absolute angles, since the work is
+``u (dq_b - dq_a)``); a joint of the leg gives two inputs, stance leg first. With
+``gear_ratio`` ``N`` and ``rotor_inertia`` ``I_r`` the motor's reflected inertia adds
+``I_r N^2 (e_b - e_a)(e_b - e_a)^T`` to the (constant part of the) mass matrix when asked for
+(the rotor's own mass and gyroscopic terms are neglected).
+
+At impact the legs swap roles: ``R`` exchanges each stance segment's angle with the swing
+segment of the same physical segment; bodies keep theirs.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .expressions import ExpressionError, evaluate
+
+
+class InvalidParameter(ValueError):
+    """A robot description or parameter that no physical robot can have."""
+
+
+@dataclass(frozen=True)
+class Link:
+    """One link of the tree for drawing and reporting: end rows (``p = a e(q)``) and its group."""
+
+    name: str              # e.g. "stance thigh", "torso"
+    group: str             # "stance", "swing" or "body"
+    lower: np.ndarray      # coefficient row of the end nearer the stance foot along the tree
+    upper: np.ndarray      # row of the other end
+
+
+@dataclass(frozen=True)
+class Tree:
+    """The arrays of one robot (see the module notes), and the names that go with them."""
+
+    coordinates: tuple     # names of q_i
+    inputs: tuple          # names of u_k
+    coefficients: np.ndarray   # (K, n) rows of the point masses (centres of mass)
+    masses: np.ndarray     # (K,)
+    mass_names: tuple      # (K,)
+    inertia: np.ndarray    # (n, n) constant part of the mass matrix: link and rotor inertias
+    hip: np.ndarray        # (n,)
+    swing_foot: np.ndarray # (n,)
+    B: np.ndarray          # (n, m)
+    relabel: np.ndarray    # (n, n)
+    links: tuple           # Link, one per coordinate
+
+
+def _number(value, parameters, where):
+    try:
+        return evaluate(value, parameters, where)
+    except ExpressionError as exc:
+        raise InvalidParameter(str(exc)) from None
+
+
+def _field(item, key, parameters, where, default=None, minimum=None, positive=False):
+    if key not in item:
+        if default is None:
+            raise InvalidParameter(f"{where}: missing {key!r}")
+        return float(default)
+    value = _number(item[key], parameters, f"{where}.{key}")
+    shown = f"{where}.{key} = {item[key]!r}" + ("" if isinstance(item[key], (int, float)) else f" = {value:g}")
+    if positive and not value > 0:
+        raise InvalidParameter(f"{shown} must be positive")
+    if minimum is not None and value < minimum:
+        raise InvalidParameter(f"{shown} must not be negative")
+    return value
+
+
+def build_tree(description, parameters, reflected_inertia=False):
+    """The ``Tree`` of a validated robot description with these parameter values."""
+    legs, bodies = description["leg"], description.get("body", [])
+    ns, nb = len(legs), len(bodies)
+    n = 2 * ns + nb
+    stance = list(range(ns - 1, -1, -1))          # coordinate of leg segment j (from the hip), stance leg
+    swing = [ns + j for j in range(ns)]            # ... swing leg
+    e = np.eye(n)
+    rows, masses, names = [], [], []
+    links = [None] * n
+    inertia = np.zeros((n, n))
+    seg = []
+    for j, s in enumerate(legs):
+        where = f"leg[{j}] ({s['name']})"
+        L = _field(s, "length", parameters, where, positive=True)
+        mass = _field(s, "mass", parameters, where, minimum=0.0)
+        com = _field(s, "com", parameters, where, minimum=0.0)
+        if com > L:
+            raise InvalidParameter(f"{where}.com = {com:g} m lies beyond the segment (length {L:g} m)")
+        J = _field(s, "inertia", parameters, where, default=0.0, minimum=0.0)
+        seg.append((s["name"], L, mass, com, J))
+    # stance leg, from the foot up
+    lower = np.zeros(n)
+    for j in reversed(range(ns)):
+        name, L, mass, com, J = seg[j]
+        i = stance[j]
+        upper = lower + L * e[i]
+        links[i] = Link(f"stance {name}", "stance", lower, upper)
+        rows.append(upper - com * e[i])
+        masses.append(mass)
+        names.append(f"stance {name}")
+        inertia[i, i] += J
+        lower = upper
+    hip = lower.copy()
+    rows.append(hip.copy())
+    masses.append(_field(description.get("hip", {}), "mass", parameters, "hip", default=0.0, minimum=0.0))
+    names.append("hip")
+    # swing leg, from the hip down
+    upper = hip
+    for j in range(ns):
+        name, L, mass, com, J = seg[j]
+        i = swing[j]
+        lower = upper - L * e[i]
+        links[i] = Link(f"swing {name}", "swing", lower, upper)
+        rows.append(upper - com * e[i])
+        masses.append(mass)
+        names.append(f"swing {name}")
+        inertia[i, i] += J
+        upper = lower
+    swing_foot = upper.copy()
+    # bodies
+    far = {"hip": hip}
+    body_index = {}
+    for b, body in enumerate(bodies):
+        where = f"body[{b}] ({body['name']})"
+        parent = body.get("parent", "hip")
+        if parent not in far:
+            raise InvalidParameter(f"{where}.parent = {parent!r}: not 'hip' or an earlier body")
+        L = _field(body, "length", parameters, where, positive=True)
+        mass = _field(body, "mass", parameters, where, minimum=0.0)
+        com = _field(body, "com", parameters, where, minimum=0.0)
+        if com > L:
+            raise InvalidParameter(f"{where}.com = {com:g} m lies beyond the link (length {L:g} m)")
+        J = _field(body, "inertia", parameters, where, default=0.0, minimum=0.0)
+        i = 2 * ns + b
+        start = far[parent]
+        links[i] = Link(body["name"], "body", start, start + L * e[i])
+        far[body["name"]] = start + L * e[i]
+        body_index[body["name"]] = i
+        rows.append(start + com * e[i])
+        masses.append(mass)
+        names.append(body["name"])
+        inertia[i, i] += J
+    # actuators
+    segment_index = {s["name"]: j for j, s in enumerate(legs)}
+    columns, inputs = [], []
+    for k, act in enumerate(description.get("actuator", [])):
+        where = f"actuator[{k}] ({act['name']})"
+        a, b = act["between"]
+        N = _field(act, "gear_ratio", parameters, where, default=0.0, minimum=0.0)
+        Ir = _field(act, "rotor_inertia", parameters, where, default=0.0, minimum=0.0)
+        pairs = []
+        if a in segment_index or b in segment_index:
+            for leg_name, leg in (("stance", stance), ("swing", swing)):
+                ends = [leg[segment_index[x]] if x in segment_index else body_index[x] for x in (a, b)]
+                pairs.append((f"{leg_name} {act['name']}", ends))
+        else:
+            pairs.append((act["name"], [body_index[a], body_index[b]]))
+        for label, (ia, ib) in pairs:
+            col = e[ib] - e[ia]
+            columns.append(col)
+            inputs.append(label)
+            if reflected_inertia:
+                inertia += Ir * N * N * np.outer(col, col)
+    relabel = np.zeros((n, n))
+    for j in range(ns):
+        relabel[stance[j], swing[j]] = relabel[swing[j], stance[j]] = 1.0
+    for b in range(nb):
+        relabel[2 * ns + b, 2 * ns + b] = 1.0
+    keep = [k for k, mass in enumerate(masses) if mass > 0]
+    coordinates = tuple(link.name for link in links)
+    return Tree(coordinates=coordinates, inputs=tuple(inputs),
+                coefficients=np.array([rows[k] for k in keep]).reshape(-1, n),
+                masses=np.array([masses[k] for k in keep]), mass_names=tuple(names[k] for k in keep),
+                inertia=inertia, hip=hip, swing_foot=swing_foot,
+                B=np.array(columns).T.reshape(n, len(columns)), relabel=relabel, links=tuple(links))

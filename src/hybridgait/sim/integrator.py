@@ -1,0 +1,200 @@
+"""What every integration method shares: the system's hooks, dense output, events.
+
+The integrators (``runge_kutta``, ``bdf``) know nothing about walkers. They integrate a
+*system*: a named tuple of the caller's data whose class provides three hooks,
+
+* ``rhs(system, t, y, dydt)``: write ``y' = f(t, y)``;
+* ``guard(system, k, t, y)``: the value of guard ``k``; an event fires where guard ``k``
+  crosses zero in ``directions[k]`` (+1 upward, -1 downward);
+* ``on_step(system, t, h, coef, t_end, y_end, fresh)``: an accepted step from ``t`` (of size
+  ``h``) that ends at ``t_end`` (earlier than ``t + h`` when an event cut it) in state
+  ``y_end``; ``coef`` is the step's dense output, ``y(t + theta h) = sum_d coef[d] theta^d``;
+  ``fresh`` says that the last ``rhs`` call was at ``y_end`` (what the caller cached there is
+  current).
+
+A class registers its hooks with ``implements(hook, cls)``; numba resolves them from the
+system's type when it compiles an integrator for it (an overload: no call through a pointer,
+and the compiled integrator is cached per system type). Without the JIT
+(``NUMBA_DISABLE_JIT=1``) the same hooks are found in a table, so the same source runs as
+plain Python.
+
+Every method writes its steps' dense output as a polynomial in ``theta`` (``coef``), so event
+location (a safeguarded Illinois iteration on the dense output, to ``event_tol`` in time, never
+a sign check on the steps alone) and ``on_step`` are the same for all methods.
+"""
+
+from math import sqrt
+
+import numpy as np
+from numba import njit, types
+from numba.extending import overload
+
+# integrator statuses besides "event k fired" (k >= 0)
+T_MAX, NON_FINITE, UNDERFLOW, STEP_LIMIT = -1, -2, -3, -4
+SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
+
+_HOOKS = {}
+
+
+def _dispatch(name, system):
+    try:
+        return _HOOKS[(name, type(system))]
+    except KeyError:
+        raise TypeError(f"{type(system).__name__} does not implement {name!r}") from None
+
+
+def rhs(system, t, y, dydt):
+    _dispatch("rhs", system)(system, t, y, dydt)
+
+
+def guard(system, k, t, y):
+    return _dispatch("guard", system)(system, k, t, y)
+
+
+def on_step(system, t, h, coef, t_end, y_end, fresh):
+    _dispatch("on_step", system)(system, t, h, coef, t_end, y_end, fresh)
+
+
+def _is(system, cls):
+    return isinstance(system, types.NamedTuple) and system.instance_class is cls
+
+
+def implements(hook, cls):
+    """Register the decorated function as ``hook`` (``rhs``, ``guard`` or ``on_step``) for
+    systems of the named-tuple class ``cls``. Its parameters must be named as the hook's; it is
+    compiled without the reference-counting runtime (it may not allocate)."""
+
+    def register(fn):
+        _HOOKS[(hook.__name__, cls)] = fn
+        if hook is rhs:
+            @overload(rhs, jit_options={"_nrt": False})
+            def _rhs(system, t, y, dydt):
+                if _is(system, cls):
+                    return fn
+        elif hook is guard:
+            @overload(guard, jit_options={"_nrt": False})
+            def _guard(system, k, t, y):
+                if _is(system, cls):
+                    return fn
+        elif hook is on_step:
+            @overload(on_step, jit_options={"_nrt": False})
+            def _on_step(system, t, h, coef, t_end, y_end, fresh):
+                if _is(system, cls):
+                    return fn
+        else:
+            raise ValueError(f"{hook!r} is not an integrator hook")
+        return fn
+
+    return register
+
+
+@njit(cache=True, _nrt=False)
+def poly_into(coef, theta, out):
+    """``out = sum_d coef[d] theta^d`` (Horner): a step's dense output at ``t + theta h``."""
+    deg = coef.shape[0] - 1
+    for j in range(out.size):
+        v = coef[deg, j]
+        for d in range(deg - 1, -1, -1):
+            v = v * theta + coef[d, j]
+        out[j] = v
+
+
+@njit(cache=True, _nrt=False)
+def rms_scaled(v, y0, y1, rtol, atol):
+    """``sqrt(mean((v / (atol + rtol max(|y0|, |y1|)))^2))``."""
+    s = 0.0
+    for j in range(v.size):
+        r = v[j] / (atol + rtol * max(abs(y0[j]), abs(y1[j])))
+        s += r * r
+    return sqrt(s / v.size)
+
+
+@njit(cache=True, _nrt=False)
+def all_finite(v):
+    for j in range(v.size):
+        if not np.isfinite(v[j]):
+            return False
+    return True
+
+
+@njit(cache=True, _nrt=False)
+def initial_step(system, t, y0, f0, order, rtol, atol, ytmp, f1):
+    """Hairer, Norsett & Wanner's starting step size (*Solving ODEs I*, II.4; SciPy's)."""
+    d0 = rms_scaled(y0, y0, y0, rtol, atol)
+    d1 = rms_scaled(f0, y0, y0, rtol, atol)
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    for j in range(y0.size):
+        ytmp[j] = y0[j] + h0 * f0[j]
+    rhs(system, t + h0, ytmp, f1)
+    for j in range(y0.size):
+        ytmp[j] = f1[j] - f0[j]
+    d2 = rms_scaled(ytmp, y0, y0, rtol, atol) / h0
+    if d1 <= 1e-15 and d2 <= 1e-15:
+        h1 = max(1e-6, h0 * 1e-3)
+    else:
+        h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1))
+    return min(100 * h0, h1)
+
+
+@njit(cache=True, _nrt=False)
+def locate_root(system, k, coef, t, h, g0, g1, tol, ytmp):
+    """``theta`` in ``[0, 1]`` where guard ``k`` changes sign on the dense output.
+
+    ``g0`` (at ``theta = 0``) is nonzero; ``g1`` may be zero (a root at the end of the step).
+    The bracket is kept by comparing signs with the ``b`` end.
+    """
+    a, b, ga, gb = 0.0, 1.0, g0, g1
+    side = 0
+    xtol = tol / abs(h)
+    for _ in range(200):
+        if b - a <= xtol:
+            break
+        c = (a * gb - b * ga) / (gb - ga)
+        if not a < c < b:
+            c = 0.5 * (a + b)
+        poly_into(coef, c, ytmp)
+        gc = guard(system, k, t + c * h, ytmp)
+        if gc == 0.0:
+            return c
+        if (gc > 0) == (gb > 0):
+            b, gb = c, gc
+            if side == -1:
+                ga *= 0.5
+            side = -1
+        else:
+            a, ga = c, gc
+            if side == 1:
+                gb *= 0.5
+            side = 1
+    return b
+
+
+@njit(cache=True, _nrt=False)
+def guards_into(system, t, y, g):
+    for k in range(g.size):
+        g[k] = guard(system, k, t, y)
+
+
+@njit(cache=True, _nrt=False)
+def accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp, fresh):
+    """Events and ``on_step`` of a step accepted from ``t`` to ``t + h``.
+
+    The earliest event inside the step cuts it short: ``y_new`` becomes the event state.
+    Returns ``(guard that fired or -1, end time)``; ``g_new`` holds the guards at ``y_new``
+    (at the uncut end when no event fired).
+    """
+    fired, theta_fired = -1, 2.0
+    guards_into(system, t + h, y_new, g_new)
+    for k in range(g_new.size):
+        crossed = (g_prev[k] < 0 <= g_new[k]) if directions[k] > 0 else (g_prev[k] > 0 >= g_new[k])
+        if crossed:
+            theta = locate_root(system, k, coef, t, h, g_prev[k], g_new[k], event_tol, ytmp)
+            if theta < theta_fired:
+                fired, theta_fired = k, theta
+    t_end = t + h
+    if fired >= 0:
+        t_end = t + theta_fired * h
+        poly_into(coef, theta_fired, y_new)
+        fresh = False
+    on_step(system, t, h, coef, t_end, y_new, fresh)
+    return fired, t_end

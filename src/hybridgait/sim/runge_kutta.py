@@ -1,0 +1,129 @@
+"""Adaptive explicit Runge-Kutta integration of a system (``integrator``), for any tableau.
+
+The method is data (``tableau``); the stepping lives here once. Step-size control follows
+Hairer, Norsett & Wanner, *Solving ODEs I*, II.4: the error is the RMS of ``h K^T E``
+scaled by ``atol + rtol max(|y0|, |y1|)``, and the step grows or shrinks by
+``0.9 err^(-1/(q+1))`` within ``[0.2, 10]`` (``q`` the order of the embedded estimate). The
+continuous extension ``y(t + theta h) = y + h K^T P (theta, theta^2, ...)`` is the dense
+output that events are located on. First-same-as-last tableaux reuse ``f(y_new)``.
+"""
+
+import numpy as np
+from numba import njit
+
+from .integrator import (MAX_FACTOR, MIN_FACTOR, NON_FINITE, SAFETY, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step,
+                         all_finite, guards_into, initial_step, rhs, rms_scaled)
+
+
+@njit(cache=True, _nrt=False)
+def rk_step(system, tab_C, tab_A, tab_B, tab_E, t, y, h, K, y_new, err, ytmp):
+    """One step from ``y`` (with ``K[0] = f(y)``): fills ``K`` (stages and ``f(y_new)``), ``y_new``, ``err``."""
+    s, nx = tab_B.size, y.size
+    for i in range(1, s):
+        for j in range(nx):
+            a = 0.0
+            for l in range(i):
+                a += tab_A[i, l] * K[l, j]
+            ytmp[j] = y[j] + h * a
+        rhs(system, t + tab_C[i] * h, ytmp, K[i])
+    for j in range(nx):
+        b = 0.0
+        for l in range(s):
+            b += tab_B[l] * K[l, j]
+        y_new[j] = y[j] + h * b
+    rhs(system, t + h, y_new, K[s])
+    for j in range(nx):
+        e = 0.0
+        for l in range(s + 1):
+            e += tab_E[l] * K[l, j]
+        err[j] = h * e
+
+
+@njit(cache=True, _nrt=False)
+def dense_coefficients(tab_P, y0, h, K, coef):
+    """``coef[d]`` of the continuous extension ``y0 + h K^T P (theta, theta^2, ..) = sum_d coef[d] theta^d``."""
+    nx = y0.size
+    for j in range(nx):
+        coef[0, j] = y0[j]
+    for d in range(tab_P.shape[1]):
+        for j in range(nx):
+            a = 0.0
+            for i in range(K.shape[0]):
+                a += tab_P[i, d] * K[i, j]
+            coef[d + 1, j] = h * a
+
+
+@njit(cache=True)
+def integrate_rk(system, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, directions, y0, t0, t_max, rtol, atol,
+                 event_tol, h_min, max_steps, y_end):
+    """Integrate from ``(t0, y0)`` until the first event or ``t_max``.
+
+    Writes the end state to ``y_end``; returns ``(status, t_end)``, ``status`` the guard that
+    fired or one of ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT`` (more than
+    ``max_steps`` attempted steps: too stiff for an explicit method).
+    """
+    nx, s = y0.size, tab_B.size
+    K = np.empty((s + 1, nx))
+    coef = np.empty((tab_P.shape[1] + 1, nx))
+    y, y_new, err = y0.copy(), np.empty(nx), np.empty(nx)
+    ytmp, fy = np.empty(nx), np.empty(nx)
+    g_prev, g_new = np.empty(directions.size), np.empty(directions.size)
+    t = t0
+    rhs(system, t, y, K[0])
+    fy[:] = K[0]
+    guards_into(system, t, y, g_prev)
+    h = initial_step(system, t, y, fy, error_order, rtol, atol, ytmp, y_new)
+    return _rk_loop(system, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, directions, t, t_max, h, rtol, atol,
+                    event_tol, h_min, max_steps, K, coef, y, y_new, err, ytmp, fy, g_prev, g_new, y_end)
+
+
+@njit(cache=True, _nrt=False)
+def _rk_loop(system, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, directions, t, t_max, h, rtol, atol, event_tol,
+             h_min, max_steps, K, coef, y, y_new, err, ytmp, fy, g_prev, g_new, y_end):
+    s = tab_B.size
+    exponent = -1.0 / (error_order + 1)
+    status = T_MAX
+    attempts = 0
+    while True:
+        attempts += 1
+        if attempts > max_steps:
+            status = STEP_LIMIT
+            break
+        if t + h > t_max:
+            h = t_max - t
+        for j in range(fy.size):
+            K[0, j] = fy[j]
+        rk_step(system, tab_C, tab_A, tab_B, tab_E, t, y, h, K, y_new, err, ytmp)
+        if not all_finite(y_new):
+            if h > h_min:
+                h *= MIN_FACTOR
+                continue
+            status = NON_FINITE
+            break
+        en = rms_scaled(err, y, y_new, rtol, atol)
+        if en > 1.0:
+            h *= max(MIN_FACTOR, SAFETY * en ** exponent)
+            if h < h_min:
+                status = UNDERFLOW
+                break
+            continue
+        dense_coefficients(tab_P, y, h, K, coef)
+        fired, t_next = accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp, True)
+        if fired >= 0:
+            t = t_next
+            for j in range(y.size):
+                y[j] = y_new[j]
+            status = fired
+            break
+        t = t_next
+        for j in range(y.size):
+            y[j], y_new[j] = y_new[j], y[j]
+            fy[j] = K[s, j]
+        for k in range(g_prev.size):
+            g_prev[k] = g_new[k]
+        if t >= t_max:
+            break
+        h *= min(MAX_FACTOR, SAFETY * en ** exponent) if en > 0 else MAX_FACTOR
+    for j in range(y.size):
+        y_end[j] = y[j]
+    return status, t

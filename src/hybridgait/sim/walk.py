@@ -1,0 +1,314 @@
+"""The hybrid walk: swing phase until the step's guard, impact, relabelling, repeat.
+
+``walk_core`` (compiled) runs the whole N-step loop without returning to the interpreter,
+on the problem's float rows (``WalkProblem.rows``) and the controller's compiled law, which
+it receives as first-class function values: it is compiled once, for every robot and every
+controller. The impact map is applied where the step's guard fires whether or not the swing
+foot touches the ground there (for the paper's ``q1 = q1_ref``: its Assumption 1); the swing
+foot's lowest height is recorded so that scuffing stays visible. A walk ends with an
+``Outcome``, never an exception: a walker that falls is a result.
+
+``walk`` is the Python entry point: it packs nothing (the problem did), calls ``walk_core``
+in chunks of steps (so that a long walk reports progress and stops on Ctrl-C between chunks)
+and builds the ``WalkResult``.
+
+numba caches each compiled function on disk keyed on its own source file only: after editing
+a kernel, delete the ``.nbi``/``.nbc`` files under ``src/hybridgait`` so that its callers
+recompile too.
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit, types
+
+from ..control.law import AFTER_IMPACT, LAW
+from ..control.outputs import outputs_into, outputs_views
+from ..layout import Layout
+from ..model.impact import impact_violation
+from ..model.kernels import impact_into, point_advance, robot_views
+from ..outcomes import Outcome
+from .bdf import integrate_bdf
+from .integrator import NON_FINITE, T_MAX, UNDERFLOW
+from .options import LIMITS, OPTIONS, ActuatorLimits, SimulationOptions
+from .result import StepRecord, Trajectory, WalkResult
+from .runge_kutta import integrate_rk
+from .swing import FALL, STEP_END, TORQUE_LIMIT, append_sample, fold_peak, guard_views, new_swing, torque_into
+from .tableau import DOPRI5
+
+limits_views, options_views = LIMITS.views, OPTIONS.views
+RECORD = Layout("Record", "step_time:1 t_impact:1 pre:nx post:nx impulse:2 output_error:p output_error_rate:p "
+                          "peak_torque:m min_swing_foot_height:1 step_length:1", extern=("nx", "p", "m"))
+record_views = RECORD.views
+BDF = 1
+
+_f, _i = types.float64, types.int64
+_v, _m = types.float64[::1], types.float64[:, ::1]
+WALK_SIGNATURE = types.Tuple((_i, _i, types.boolean, _m, _i))(
+    LAW, AFTER_IMPACT, _v, _v, _v, _v, _v, _v, _v, _i, _v, types.boolean, _i, _v, _m, _v, _v, _m, _i, _v, _m,
+    types.boolean, _v, _v, _m)
+
+
+@njit(cache=True)
+def _status_outcome(status):
+    if status == FALL:
+        return Outcome.FELL
+    if status == TORQUE_LIMIT:
+        return Outcome.TORQUE_LIMIT_EXCEEDED
+    if status == T_MAX:
+        return Outcome.NO_IMPACT
+    if status == NON_FINITE:
+        return Outcome.NON_FINITE_STATE
+    if status == UNDERFLOW:
+        return Outcome.STEP_SIZE_UNDERFLOW
+    return Outcome.STEP_LIMIT_EXCEEDED
+
+
+@njit(cache=True)
+def _append(out, count, rows):
+    """``out`` with ``rows`` appended after its first ``count`` rows (grown by doubling)."""
+    need = count + rows.shape[0]
+    if need > out.shape[0]:
+        grown = np.empty((max(need, 2 * out.shape[0] + 16), out.shape[1]))
+        grown[:count] = out[:count]
+        out = grown
+    out[count:need] = rows
+    return out, need
+
+
+@njit(cache=True)
+def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
+              pre_impact, steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, start, records, keep_all,
+              final_state, summary, samples):
+    """Walk ``steps`` steps from ``x0 = (q, dq, z)``; see the module notes.
+
+    ``start = (t, step index, stance foot position)`` where this chunk of a walk begins.
+    Step ``k``'s record goes to ``records[k]`` (``keep_all``) or always to ``records[0]``.
+    ``summary`` gets the largest output error norm ``sqrt(|y|^2 + |y'|^2)`` at an impact and
+    the peak ``|u_i|`` over the steps. Returns ``(outcome, steps completed, final state
+    written?, samples, number of samples)``; sample rows ``(t, x, u, step, stance_x)``.
+    """
+    P, N, O, G = robot_views(plant), robot_views(nominal), outputs_views(outputs), guard_views(guard)
+    L, Opt = limits_views(limits), options_views(options)
+    n, m, p = P.n, P.m, O.p
+    nx = x0.size
+    n_z = nx - 2 * n
+    rows = int(np.floor(Opt.max_step_time / Opt.sample_dt)) + 3 if Opt.sample_dt > 0 else 1
+    S = new_swing(P, N, O, G, law, params, work_size, n_z, L.torque_limit, L.saturate != 0, Opt.fall_hip_height,
+                  Opt.sample_dt, rows)
+    directions = np.array([1.0 if G.kind == 0 else -1.0, -1.0, -1.0])
+    if not (L.torque_limit < np.inf and L.saturate == 0):
+        directions = directions[:2]
+    x, x_minus = x0.copy(), np.empty(nx)
+    q_plus, dq_plus, impulse = np.empty(n), np.empty(n), np.empty(2)
+    s = np.empty(n)
+    summary[:] = 0.0
+    n_samples = np.int64(0)
+    check_normal, friction, check_lift = Opt.check_normal_impulse != 0, Opt.friction, Opt.check_stance_foot_lifts != 0
+    if pre_impact:
+        vy = impact_into(P, x[:n], x[n:2 * n], q_plus, dq_plus, impulse)
+        bad = impact_violation(check_normal, friction, check_lift, impulse, vy)
+        if bad != Outcome.COMPLETED:
+            final_state[:] = x
+            return bad, 0, True, samples, n_samples
+        x[:n], x[n:2 * n] = q_plus, dq_plus
+        after_impact(params, x[2 * n:])
+    t_walk, stance_x = start[0], start[2]
+    for k in range(steps):
+        S.tail[0], S.tail[1], S.tail[2] = t_walk, start[1] + k, stance_x
+        S.counts[0], S.counts[1] = 0, 0
+        S.lowest[0] = np.inf
+        S.peak[:] = 0.0
+        torque_into(S, x)
+        fold_peak(S)
+        if Opt.method == BDF:
+            status, t_step = integrate_bdf(S, directions, x, 0.0, Opt.max_step_time, Opt.rtol, Opt.atol,
+                                           Opt.event_tol, Opt.h_min, Opt.max_steps, x_minus)
+        else:
+            status, t_step = integrate_rk(S, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, directions, x, 0.0,
+                                          Opt.max_step_time, Opt.rtol, Opt.atol, Opt.event_tol, Opt.h_min,
+                                          Opt.max_steps, x_minus)
+        if Opt.sample_dt > 0:
+            append_sample(S, t_step, x_minus)
+            samples, n_samples = _append(samples, n_samples, S.samples[:S.counts[0]])
+        if status != STEP_END:
+            final_state[:] = x_minus
+            return _status_outcome(status), k, True, samples, n_samples
+        vy = impact_into(P, x_minus[:n], x_minus[n:2 * n], q_plus, dq_plus, impulse)
+        R = record_views(records[k] if keep_all else records[0], nx, p, m)
+        R.step_time[0] = t_step
+        R.t_impact[0] = t_walk + t_step
+        R.pre[:] = x_minus
+        R.post[:n], R.post[n:2 * n], R.post[2 * n:] = q_plus, dq_plus, x_minus[2 * n:]
+        after_impact(params, R.post[2 * n:])
+        R.impulse[:] = impulse
+        outputs_into(O, x_minus[:n], x_minus[n:2 * n], S.h, S.dh, S.ddh, S.y, S.dy, S.Jy, S.bias)
+        norm2 = 0.0
+        for i in range(p):
+            R.output_error[i], R.output_error_rate[i] = S.y[i], S.dy[i]
+            norm2 += S.y[i] * S.y[i] + S.dy[i] * S.dy[i]
+        summary[0] = max(summary[0], np.sqrt(norm2))
+        R.peak_torque[:] = S.peak
+        for i in range(m):
+            summary[1 + i] = max(summary[1 + i], S.peak[i])
+        for j in range(n):
+            s[j] = np.sin(x_minus[j])
+        step_length = point_advance(P.foot, s)
+        R.min_swing_foot_height[0], R.step_length[0] = S.lowest[0], step_length
+        t_walk += t_step
+        stance_x += step_length
+        x[:] = R.post
+        bad = impact_violation(check_normal, friction, check_lift, impulse, vy)
+        if bad != Outcome.COMPLETED:
+            final_state[:] = x_minus
+            return bad, k + 1, True, samples, n_samples
+        if not np.all(np.isfinite(x)):
+            return Outcome.NON_FINITE_STATE, k + 1, False, samples, n_samples
+    final_state[:] = x
+    return Outcome.COMPLETED, steps, True, samples, n_samples
+
+
+@njit(WALK_SIGNATURE, cache=True)
+def walk_entry(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
+               pre_impact, steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, start, records, keep_all,
+               final_state, summary, samples):
+    """``walk_core`` from Python. The explicit signature makes the controller's ``law`` and
+    ``after_impact`` function values (not the dispatchers themselves), so this is compiled and
+    cached once for every controller; ``walk_core`` itself is compiled lazily beneath it (numba
+    optimizes that body markedly better than the same body under an explicit signature:
+    measured 20 ms against 29 ms for a 30-step walk)."""
+    return walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
+                     pre_impact, steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, start, records, keep_all,
+                     final_state, summary, samples)
+
+
+@dataclass(frozen=True, eq=False)
+class WalkProblem:
+    """Everything a walk needs but its initial state: the plant (the true robot and slope), the
+    controller (with its own nominal model and outputs), where a step ends, the actuators'
+    limits and the simulation options. ``rows`` are its compiled form, packed once."""
+
+    plant: object
+    controller: object
+    guard: object
+    options: SimulationOptions = field(default_factory=SimulationOptions)
+    limits: ActuatorLimits = field(default_factory=ActuatorLimits)
+
+    def __post_init__(self):
+        c = self.controller
+        if c.nominal.n != self.plant.n or c.nominal.m != self.plant.m:
+            raise ValueError(f"the controller's model has {c.nominal.n} coordinates and {c.nominal.m} inputs, "
+                             f"the plant {self.plant.n} and {self.plant.m}")
+        object.__setattr__(self, "rows", (self.plant.row, c.nominal.row, c.outputs.row, c.params, self.guard.pack(),
+                                          self.limits.pack(), self.options.pack()))
+
+    @property
+    def n(self):
+        return self.plant.n
+
+    @property
+    def n_states(self):
+        return self.controller.n_states
+
+    def replace(self, **changes):
+        from dataclasses import replace
+
+        return replace(self, **changes)
+
+    def initial_state(self, q0, dq0, z0=None):
+        z = self.controller.initial_states() if z0 is None else np.asarray(z0, float)
+        return np.concatenate((np.asarray(q0, float), np.asarray(dq0, float), z))
+
+    def record_width(self):
+        return RECORD.size(nx=2 * self.n + self.n_states, p=self.controller.outputs.p, m=self.plant.m)
+
+
+def tableau_arrays(tab=DOPRI5):
+    """The arguments ``(C, A, B, E, P, error_order)`` of ``walk_core`` for an explicit tableau."""
+    return (*(np.ascontiguousarray(a, dtype=float) for a in (tab.C, tab.A, tab.B, tab.E, tab.P)), tab.error_order)
+
+
+def step_records(records, n, n_states, p, m, first=0):
+    """``StepRecord`` objects from packed record rows."""
+    out = []
+    for k, rec in enumerate(records):
+        f = RECORD.read(rec, 2 * n + n_states, p, m)
+        out.append(StepRecord(
+            index=first + k, step_time=float(f.step_time[0]), t_impact=float(f.t_impact[0]),
+            pre_q=f.pre[:n].copy(), pre_dq=f.pre[n:2 * n].copy(), pre_z=f.pre[2 * n:].copy(),
+            post_q=f.post[:n].copy(), post_dq=f.post[n:2 * n].copy(), post_z=f.post[2 * n:].copy(),
+            impulse=f.impulse.copy(), output_error=f.output_error.copy(),
+            output_error_rate=f.output_error_rate.copy(), peak_torque=f.peak_torque.copy(),
+            min_swing_foot_height=float(f.min_swing_foot_height[0]), step_length=float(f.step_length[0])))
+    return out
+
+
+CHUNK_STEPS = 500
+
+
+def compilation_cached():
+    """Whether the compiled walk is in numba's on-disk cache (False: the first walk compiles it,
+    which takes about a minute on two cores; True also where a custom ``NUMBA_CACHE_DIR`` hides it)."""
+    import os
+    from pathlib import Path
+
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return True
+    return any((Path(__file__).parent / "__pycache__").glob("walk.walk_entry-*.nbi"))
+
+
+def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None, chunk_steps=CHUNK_STEPS):
+    """Simulate ``steps`` steps from ``(q0, dq0)`` (and the controller's states ``z0``).
+
+    ``phase="swing"``: the state at ``t = 0`` of a swing phase (a post-impact state is one);
+    ``phase="pre-impact"``: a state on the step's guard, impacted at ``t = 0`` first.
+    The compiled walk runs ``chunk_steps`` steps at a time; after each chunk ``progress(steps
+    done)`` is called, and a Ctrl-C (which Python delivers only between chunks) raises
+    ``KeyboardInterrupt`` carrying the steps walked so far as its ``result``.
+    """
+    if phase not in ("swing", "pre-impact"):
+        raise ValueError(f"phase must be 'swing' or 'pre-impact', got {phase!r}")
+    c = problem.controller
+    n, m, p, n_z = problem.n, problem.plant.m, c.outputs.p, c.n_states
+    x = problem.initial_state(q0, dq0, z0)
+    if x.size != 2 * n + n_z:
+        raise ValueError(f"the initial state has {x.size} entries, the walker needs {2 * n + n_z}")
+    law, after = type(c).law, type(c).after_impact
+    tab = tableau_arrays()
+    result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label)
+    start = np.zeros(3)
+    samples = np.empty((0, 1 + x.size + m + 2))
+    pieces = []
+    done, pre = 0, phase == "pre-impact"
+    final = np.empty(x.size)
+    summary = np.empty(1 + m)
+    try:
+        while True:
+            chunk = min(chunk_steps, steps - done)
+            records = np.empty((max(chunk, 1), problem.record_width()))
+            outcome, k, has_final, samples, count = walk_entry(
+                law, after, *problem.rows, c.work_size, x, pre, chunk, *tab, start, records,
+                True, final, summary, samples[:0])
+            result.steps.extend(step_records(records[:k], n, n_z, p, m, done))
+            if count:
+                pieces.append(samples[:count].copy())
+            done += k
+            result.outcome = Outcome(outcome).label
+            result.final_state = final.copy() if has_final else None
+            if outcome != Outcome.COMPLETED or done >= steps:
+                break
+            x, pre = final.copy(), False
+            last = result.steps[-1]
+            start = np.array([last.t_impact, done, start[2] + sum(s.step_length for s in result.steps[-k:])])
+            if progress is not None:
+                progress(done)
+    except KeyboardInterrupt as exc:
+        exc.result = result
+        raise
+    finally:
+        if pieces:
+            S = np.concatenate(pieces)
+            nx = x.size
+            result.trajectory = Trajectory(t=S[:, 0], x=S[:, 1:1 + nx], u=S[:, 1 + nx:1 + nx + m],
+                                           step=S[:, -2].astype(int), stance_x=S[:, -1], n=n)
+    return result
