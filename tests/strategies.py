@@ -1,9 +1,9 @@
-"""Hypothesis strategies: random robots and random states."""
+"""Hypothesis strategies: random robots (every built-in one, parameters scaled) and random states."""
 
 import numpy as np
 from hypothesis import strategies as st
 
-from hybridgait.model import ThreeLinkBiped
+from hybridgait.model import ThreeLinkBiped, builtin_robots, load_robot
 
 
 def floats(lo, hi):
@@ -21,8 +21,30 @@ def robots(draw, inertias=True):
     return ThreeLinkBiped(**kw)
 
 
+@st.composite
+def any_robot(draw):
+    """A built-in robot with every parameter scaled by U(0.7, 1.3) (centres of mass kept on their
+    links), on a random slope, with or without the motors' reflected inertia."""
+    name = draw(st.sampled_from(builtin_robots()))
+    base = load_robot(name)
+    scaled = {}
+    for key, value in base.parameters.items():
+        scaled[key] = value * draw(floats(0.7, 1.3)) if value else value
+    for key in list(scaled):          # a centre of mass may not leave its link
+        if key.startswith("c_"):
+            scaled[key] = min(scaled[key], 0.9 * scaled["l_" + key[2:]])
+        if key == "b":
+            scaled[key] = min(scaled[key], 0.9 * scaled["l"])
+    return load_robot(name, slope=draw(floats(-0.4, 0.4)), g=draw(floats(1, 20)),
+                      reflected_inertia=draw(st.booleans()), **scaled)
+
+
 def vectors(n, lo, hi):
     return st.lists(floats(lo, hi), min_size=n, max_size=n).map(np.array)
+
+
+def states(n, angle=np.pi, rate=4.0):
+    return st.tuples(vectors(n, -angle, angle), vectors(n, -rate, rate))
 
 
 angles = vectors(3, -np.pi, np.pi)

@@ -1,6 +1,7 @@
-"""The animation draws the walker's pose: its artists carry the pose's coordinates, the hip
-and torso masses appear at the pixels where the pose puts them, and the GIF's frames show
-the walker at the frame's time."""
+"""The animation draws the walker's pose: its artists carry the pose's coordinates (one line
+per link, one marker per point mass), the masses appear at the pixels where the pose puts them
+in their colours, and the GIF's frames show the walker at the frame's time. Both a three-link
+walker with a torso and the two-link compass gait."""
 
 import numpy as np
 import pytest
@@ -9,12 +10,15 @@ from matplotlib.colors import to_rgb
 import hybridgait
 from hybridgait.viz import style
 from hybridgait.viz.animation import IMPACT_FLASH, WalkScene, ffmpeg_available, frame_times, write_animation
-from hybridgait.viz.pose import HIP_MASS, TORSO_MASS, sample_at, trajectory_poses
+from hybridgait.viz.pose import labelled_masses, sample_at, trajectory_poses
+
+# the masses with a label (drawn in the body colour): the hip's and the bodies'
+LABELLED = {"paper-fig4": ("hip", "torso"), "compass-gait": ("hip",)}
 
 
-@pytest.fixture(scope="module")
-def walk():
-    scenario = hybridgait.scenarios.load_scenario("paper-fig4")
+@pytest.fixture(scope="module", params=["paper-fig4", "compass-gait"])
+def walk(request):
+    scenario = hybridgait.scenarios.load_scenario(request.param)
     return scenario, scenario.plant_model(), hybridgait.simulate(scenario, steps=4)
 
 
@@ -24,6 +28,13 @@ def scene(walk):
     s = WalkScene(result, model, title="test")
     yield s
     s.close()
+
+
+def mass_colors(model):
+    """(index, colour) of every point mass: the body colour for the labelled ones."""
+    labelled = labelled_masses(model)
+    return [(k, style.BODY_MASS_COLOR if k in labelled else style.LEG_MASS_COLOR)
+            for k in range(len(model.masses))]
 
 
 def color_at(image, col_row, radius=1):
@@ -36,20 +47,34 @@ def known_times(result):
     return [0.0, 0.5 * (t0 + result.steps[1].t_impact), result.steps[1].t_impact + 0.02, result.trajectory.t[-1]]
 
 
+def test_labelled_masses_are_the_hip_and_the_bodies(walk, scene):
+    scenario, model, _ = walk
+    names = scene.poses.mass_names
+    assert tuple(names[k] for k in labelled_masses(model)) == LABELLED[scenario.name]
+    assert sorted(scene.mass_labels) == labelled_masses(model)
+    for k, text in scene.mass_labels.items():
+        assert text.get_text() == f"{names[k]} {model.masses[k]:.3g} kg"
+
+
 def test_artists_carry_the_pose(walk, scene):
     _, model, result = walk
     poses = trajectory_poses(model, result.trajectory)
+    assert len(scene.links) == len(model.links) and len(scene.masses) == len(model.masses)
     for t in known_times(result):
         i = scene.draw(t)
         assert i == sample_at(result.trajectory.t, t)
-        stance, swing, torso = poses.links(i)
-        np.testing.assert_allclose(np.column_stack(scene.stance_leg.get_data()), stance)
-        np.testing.assert_allclose(np.column_stack(scene.swing_leg.get_data()), swing)
-        np.testing.assert_allclose(np.column_stack(scene.torso.get_data()), torso)
-        np.testing.assert_allclose(np.column_stack(scene.hip_mass.get_data())[0], poses.masses[i, HIP_MASS])
-        np.testing.assert_allclose(np.column_stack(scene.torso_mass.get_data())[0], poses.masses[i, TORSO_MASS])
-        # the physical legs keep their colours across the relabelling
-        assert to_rgb(scene.stance_leg.get_color()) == to_rgb(style.LEG_COLORS[result.trajectory.step[i] % 2])
+        for k, artist in enumerate(scene.links):
+            np.testing.assert_allclose(np.column_stack(artist.get_data()), poses.links[i, k])
+            # the physical legs keep their colours across the relabelling
+            leg = poses.leg_of(k, i)
+            want = style.TORSO_COLOR if leg is None else style.LEG_COLORS[leg]
+            assert to_rgb(artist.get_color()) == to_rgb(want)
+        stance = poses.groups.index("stance")
+        assert to_rgb(scene.links[stance].get_color()) == to_rgb(style.LEG_COLORS[result.trajectory.step[i] % 2])
+        for k, artist in enumerate(scene.masses):
+            np.testing.assert_allclose(np.column_stack(artist.get_data())[0], poses.masses[i, k])
+        for k, text in scene.mass_labels.items():   # each label beside its mass
+            assert np.linalg.norm(np.subtract(text.get_position(), poses.masses[i, k])) < 0.15
         assert f"step {result.trajectory.step[i] + 1:2d} / 4" in scene.clock.get_text()
         assert f"t = {result.trajectory.t[i]:5.2f} s" in scene.clock.get_text()
         # footprints: the first stance foot and one per impact so far
@@ -63,10 +88,9 @@ def test_masses_are_drawn_where_the_pose_puts_them(walk, scene):
     for t in known_times(result):
         i = scene.draw(t)
         image = scene.frame()
-        hip = color_at(image, scene.pixel(poses.masses[i, HIP_MASS]))
-        torso = color_at(image, scene.pixel(poses.masses[i, TORSO_MASS]))
-        np.testing.assert_allclose(hip, to_rgb(style.HIP_MASS_COLOR), atol=0.03)
-        np.testing.assert_allclose(torso, to_rgb(style.TORSO_MASS_COLOR), atol=0.03)
+        for k, color in mass_colors(model):
+            np.testing.assert_allclose(color_at(image, scene.pixel(poses.masses[i, k])), to_rgb(color), atol=0.03,
+                                       err_msg=poses.mass_names[k])
         # the view follows the walker: the hip stays at the same place in the frame
         col, row = scene.pixel(poses.hip[i])
         assert col == pytest.approx(image.shape[1] / 2, abs=1) and row == pytest.approx(0.38 * image.shape[0], abs=1)
@@ -103,14 +127,16 @@ def test_gif_frames_show_the_walker_at_their_times(walk, tmp_path):
             gif.seek(k)
             frame = np.asarray(gif.convert("RGB"))
             i = probe.draw(times[k])
-            for mass, color in ((HIP_MASS, style.HIP_MASS_COLOR), (TORSO_MASS, style.TORSO_MASS_COLOR)):
+            for mass, color in mass_colors(model):
                 np.testing.assert_allclose(color_at(frame, probe.pixel(poses.masses[i, mass])), to_rgb(color),
                                            atol=0.06)
-            # and at the world point where the torso mass was a second earlier there is none
+            # and at the world point where the top labelled mass (the torso's, the compass gait's
+            # hip) was a second earlier there is none
+            top = labelled_masses(model)[-1]
             j = sample_at(poses.t, times[k] - 1.0)
-            if np.linalg.norm(poses.masses[j, TORSO_MASS] - poses.masses[i, TORSO_MASS]) > 0.2:
-                away = color_at(frame, probe.pixel(poses.masses[j, TORSO_MASS]))
-                assert np.abs(away - to_rgb(style.TORSO_MASS_COLOR)).max() > 0.2
+            if np.linalg.norm(poses.masses[j, top] - poses.masses[i, top]) > 0.2:
+                away = color_at(frame, probe.pixel(poses.masses[j, top]))
+                assert np.abs(away - to_rgb(style.BODY_MASS_COLOR)).max() > 0.2
     probe.close()
 
 

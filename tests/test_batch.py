@@ -1,51 +1,64 @@
-"""A batch of walkers is each walker run alone."""
+"""A batch of walkers is each walker run alone, bit for bit."""
+
+import dataclasses
+import math
 
 import numpy as np
 import pytest
 
-from hybridgait.sim import walk_batch, walk_batch_packed, walk_compiled
-from hybridgait.sim.compiled import initial_state
-from hybridgait.sim.packing import pack_controller, pack_plant
+from hybridgait import SimulationOptions
+from hybridgait.sim import StepGuard, walk
+from hybridgait.sim.batch import walk_batch, walk_batch_rows
 
-from test_compiled import assert_same_walk
-from walkers import TIGHT, paper_robot, walker
+from walkers import paper_robot, walker
 
 STEPS = 3
 
 
-def mixed_walkers():
-    """Geometric PID walkers with different plants, gains, initial states and phases; one falls."""
-    plant, controller, switch, q0, dq0 = walker("pid-paper")
-    other_plant, other_controller = walker("pid-identity")[:2]
+def assert_identical(a, b):
+    assert a.outcome == b.outcome and a.steps_completed == b.steps_completed
+    for ra, rb in zip(a.steps, b.steps):
+        for name, value in vars(ra).items():
+            np.testing.assert_array_equal(value, getattr(rb, name), err_msg=name)
+    np.testing.assert_array_equal(a.final_state, b.final_state)
+
+
+def mixed_walkers(options=None):
+    """Geometric PID walkers with different plants, gains, guards, initial states and phases; one falls."""
+    problem, q0, dq0 = walker("pid-paper")
+    other = walker("pid-identity")[0]
+    if options is not None:
+        problem, other = problem.replace(options=options), other.replace(options=options)
     q_pre = q0.copy()
-    q_pre[0] = switch
+    q_pre[0] = problem.guard.value
+    later = problem.replace(plant=paper_robot(m=1.3), guard=StepGuard.switch(math.radians(16.0), [1.0, 0.0, 0.0]))
     return [
-        (plant, controller, q0, dq0),
-        (other_plant, other_controller, q0, dq0 * 1.05, "swing"),
-        (paper_robot(m=1.3), controller, q_pre, dq0, "pre-impact", [0.01, -0.02]),
-        (plant, controller, q0, np.array([0.2, -0.2, 0.0])),   # falls
-    ], switch
+        (problem, q0, dq0),
+        (other, q0, dq0 * 1.05, "swing"),
+        (later, q_pre, dq0, "pre-impact", [0.01, -0.02]),
+        (problem, q0, np.array([0.2, -0.2, 0.0])),   # falls
+    ]
 
 
-def test_batch_equals_each_walker_alone():
-    walkers, switch = mixed_walkers()
-    batch = walk_batch(walkers, switch, STEPS, options=TIGHT, records=True, workers=2)
+def alone(w):
+    problem, q0, dq0 = w[:3]
+    return walk(problem, q0, dq0, STEPS, phase=w[3] if len(w) > 3 else "swing", z0=w[4] if len(w) > 4 else None)
+
+
+@pytest.mark.parametrize("method", ["dopri5", "bdf"])
+def test_batch_equals_each_walker_alone(method):
+    walkers = mixed_walkers(dataclasses.replace(walker("pid-paper")[0].options, method=method))
+    batch = walk_batch(walkers, STEPS, records=True, workers=2)
     assert len(batch) == len(walkers)
     for i, w in enumerate(walkers):
-        plant, controller, q0, dq0 = w[:4]
-        phase = w[4] if len(w) > 4 else "swing"
-        z0 = w[5] if len(w) > 5 else None
-        alone = walk_compiled(plant, controller, switch, q0, dq0, STEPS, phase=phase, z0=z0, options=TIGHT)
-        mine = batch.walk_result(i)
-        assert_same_walk(mine, alone, atol=0.0)   # the same computation, bit for bit (and test_compiled
-        assert batch.outcome_names[i] == alone.outcome   # checks walk_compiled against walk)
+        assert_identical(batch.walk_result(i), alone(w))
     assert batch.outcome_names[-1] == "fell"
 
 
 def test_summaries_are_those_of_the_records():
-    walkers, switch = mixed_walkers()
-    full = walk_batch(walkers, switch, STEPS, options=TIGHT, records=True)
-    brief = walk_batch(walkers, switch, STEPS, options=TIGHT, workers=1)
+    walkers = mixed_walkers()
+    full = walk_batch(walkers, STEPS, records=True)
+    brief = walk_batch(walkers, STEPS, workers=1)
     assert brief.records is None
     for i in range(len(walkers)):
         steps = full.walk_result(i).steps
@@ -63,33 +76,23 @@ def test_summaries_are_those_of_the_records():
         np.testing.assert_array_equal(getattr(brief, name), getattr(full, name), err_msg=name)
 
 
-def test_packed_rows_broadcast():
-    plant, controller, switch, q0, dq0 = walker("pid-paper")
-    x0 = np.array([initial_state(controller, q0, dq0 * s) for s in (1.0, 0.95, 1.05)])
-    shared = walk_batch_packed(pack_plant(plant), pack_controller(controller), x0, STEPS, switch, options=TIGHT)
-    rows = walk_batch([(plant, controller, x[:3], x[3:6]) for x in x0], switch, STEPS, options=TIGHT)
+def test_rows_given_once_are_shared():
+    problem, q0, dq0 = walker("pid-paper")
+    x0 = np.array([problem.initial_state(q0, dq0 * s) for s in (1.0, 0.95, 1.05)])
+    shared = walk_batch_rows(problem, x0, STEPS)
+    rows = walk_batch([(problem, x[:3], x[3:6]) for x in x0], STEPS)
     np.testing.assert_array_equal(shared.pre_impact_state, rows.pre_impact_state)
     np.testing.assert_array_equal(shared.outcome, rows.outcome)
 
 
 def test_batches_refuse_what_they_cannot_do():
-    plant, controller, switch, q0, dq0 = walker("pid-paper")
-    pd = walker("pd")[1]
+    problem, q0, dq0 = walker("pid-paper")
+    pd = walker("pd")[0]
     with pytest.raises(ValueError):
-        walk_batch([(plant, controller, q0, dq0), (plant, pd, q0, dq0)], switch, STEPS)
+        walk_batch([(problem, q0, dq0), (pd, q0, dq0)], STEPS)
     with pytest.raises(ValueError):
-        walk_batch([], switch, STEPS)
+        walk_batch([], STEPS)
     with pytest.raises(ValueError):
-        walk_batch([(plant, controller, q0, dq0)], switch, STEPS).walk_result(0)
-
-
-def test_bdf_batch_equals_each_walker_alone():
-    walkers, switch = mixed_walkers()
-    batch = walk_batch(walkers, switch, STEPS, options=TIGHT, records=True, method="bdf")
-    for i, w in enumerate(walkers):
-        plant, controller, q0, dq0 = w[:4]
-        phase = w[4] if len(w) > 4 else "swing"
-        z0 = w[5] if len(w) > 5 else None
-        alone = walk_compiled(plant, controller, switch, q0, dq0, STEPS, phase=phase, z0=z0, options=TIGHT,
-                              method="bdf")
-        assert_same_walk(batch.walk_result(i), alone, atol=0.0)
+        walk_batch([(problem, q0, dq0)], STEPS).walk_result(0)
+    with pytest.raises(ValueError, match="sampled"):
+        walk_batch([(problem.replace(options=SimulationOptions(sample_dt=0.01)), q0, dq0)], STEPS)

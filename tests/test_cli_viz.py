@@ -42,6 +42,23 @@ def test_report(tmp_path):
     assert "<canvas" in html and "plant.slope_deg" in html and "20.0" in html
 
 
+def test_animate_strip_and_report_of_the_compass_gait(tmp_path):
+    """The passive two-link walker through the same commands: a GIF, a strip, a page."""
+    gif = tmp_path / "cg.gif"
+    p = run("animate", "compass-gait", "--steps", "2", "--fps", "10", "--no-mp4", "--out", str(gif))
+    assert p.returncode == 0, p.stderr
+    assert gif.read_bytes()[:6] == b"GIF89a" and f"wrote {gif}" in p.stdout
+    strip = tmp_path / "cg.svg"
+    p = run("animate", "compass-gait", "--steps", "2", "--strip", "--out", str(strip))
+    assert p.returncode == 0, p.stderr
+    assert strip.read_bytes().startswith(b"<?xml") and strip.stat().st_size > 1000
+    page = tmp_path / "cg.html"
+    p = run("report", "compass-gait", "--steps", "2", "--set", "plant.slope_deg=-4", "--out", str(page))
+    assert p.returncode == 0, p.stderr
+    html = page.read_text()
+    assert "<canvas" in html and "compass-gait" in html and '"slopeDeg":-4.0' in html
+
+
 @pytest.mark.parametrize("args", [
     ("animate", "paper-fig4", "--out", "walk.avi"),
     ("animate", "paper-fig4", "--strip", "--out", "strip.gif"),
@@ -49,6 +66,8 @@ def test_report(tmp_path):
     ("animate", "paper-fig4", "--strip", "--strip-steps", "x", "--steps", "2", "--out", "s.png"),
     ("animate", "no-such-walker"),
     ("report", "paper-fig4", "--steps", "0"),
+    ("report", "compass-gait", "--set", "robot.M_T=2"),
+    ("animate", "compass-gait", "--set", "initial.q_deg=[15.0, -15.0, 100.0]"),
 ])
 def test_refusals_are_one_line_exit_2(tmp_path, args):
     p = run(*args, cwd=tmp_path)

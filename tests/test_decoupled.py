@@ -44,7 +44,7 @@ def test_derived_terms_reconstruct_the_swing_dynamics(robot, q, dq, u):
     """With q'' of the numeric model: I_e w_e' + tau_e + tau_g^e = B_e u and the zero-dynamics row."""
     qdd = robot.acceleration(q, dq, u)
     p = robot.parameters
-    x = (p["m"], p["M_H"], p["M_T"], p["l"], p["r"], p["g"], p["slope"], q[0], 2 * (q[0] - q[2]),
+    x = (p["m"], p["M_H"], p["M_T"], p["l"], p["r"], robot.g, robot.slope, q[0], 2 * (q[0] - q[2]),
          2 * (q[0] - q[1]), dq[2], dq[0] + dq[1], dq[0])
     I_e, I_z, tau_e, tau_z, tau_ge, tau_gz, B_e, tau_uz = (np.asarray(f(*x), float) for f in _decoupled_numeric())
     w_e_dot = np.array([qdd[2], qdd[0] + qdd[1]])

@@ -1,11 +1,10 @@
-"""Passive swing conserves energy; a constant hip torque changes it by exactly its work."""
+"""Passive swings conserve energy, for every robot; constant torques change it by their work."""
 
 import numpy as np
 from hypothesis import given, settings
-from strategies import angles, robots, vectors
-
-from hybridgait.sim.rk import integrate
-from hybridgait.sim.tableau import DOPRI5
+from hypothesis import strategies as st
+from scipy.integrate import solve_ivp
+from strategies import any_robot, states, vectors
 
 
 def swing(robot, u):
@@ -16,33 +15,39 @@ def swing(robot, u):
     return f
 
 
-def energies(robot, seg):
-    return np.array([robot.energy(y[:3], y[3:]) for y in seg.y])
+def integrate(robot, u, x0, t_end):
+    sol = solve_ivp(swing(robot, u), (0.0, t_end), x0, method="DOP853", rtol=1e-11, atol=1e-12, dense_output=True)
+    assert sol.success
+    return sol.y.T
 
 
 def energy_scale(robot, x0):
     """Sum of the magnitudes of the kinetic and potential energies: what drift is relative to."""
-    return robot.kinetic_energy(x0[:3], x0[3:]) + abs(robot.potential_energy(x0[:3])) + 1e-3
+    n = robot.n
+    return robot.kinetic_energy(x0[:n], x0[n:]) + abs(robot.potential_energy(x0[:n])) + 1e-3
 
 
-@settings(max_examples=12)
-@given(robots(), angles, vectors(3, -3, 3))
-def test_passive_swing_conserves_energy(robot, q0, dq0):
+@settings(max_examples=15)
+@given(any_robot(), st.data())
+def test_passive_swing_conserves_energy(robot, data):
+    q0, dq0 = data.draw(states(robot.n, rate=3.0))
     x0 = np.concatenate((q0, dq0))
-    status, seg = integrate(swing(robot, np.zeros(2)), DOPRI5, 0.0, x0, 1.0, 1e-10, 1e-12)
-    assert status == "t_max"
-    E = energies(robot, seg)
+    n = robot.n
+    E = np.array([robot.energy(x[:n], x[n:]) for x in integrate(robot, np.zeros(robot.m), x0, 0.6)])
     assert np.max(np.abs(E - E[0])) <= 1e-8 * energy_scale(robot, x0)
 
 
-@settings(max_examples=8)
-@given(robots(), angles, vectors(3, -2, 2), vectors(2, -5, 5))
-def test_constant_torque_work_equals_energy_change(robot, q0, dq0, u):
-    """``dE/dt = u . phi'`` with ``phi = B^T q``, so ``E(t) - E(0) = u . B^T (q(t) - q(0))``."""
+@settings(max_examples=10)
+@given(any_robot(), st.data())
+def test_constant_torque_work_equals_energy_change(robot, data):
+    """``dE/dt = u . phi'`` with ``phi = B^T q`` the driven joints' angles, so
+    ``E(t) - E(0) = u . B^T (q(t) - q(0))``."""
+    q0, dq0 = data.draw(states(robot.n, rate=2.0))
+    u = data.draw(vectors(robot.m, -5, 5))
     x0 = np.concatenate((q0, dq0))
-    status, seg = integrate(swing(robot, u), DOPRI5, 0.0, x0, 0.5, 1e-10, 1e-12)
-    assert status == "t_max"
-    E = energies(robot, seg)
-    work = np.array([u @ robot.B.T @ (y[:3] - q0) for y in seg.y])
-    scale = energy_scale(robot, x0) + np.max(np.abs(work))
+    n = robot.n
+    X = integrate(robot, u, x0, 0.4)
+    E = np.array([robot.energy(x[:n], x[n:]) for x in X])
+    work = np.array([u @ robot.B.T @ (x[:n] - q0) for x in X])
+    scale = energy_scale(robot, x0) + np.max(np.abs(work), initial=0.0)
     assert np.max(np.abs(E - E[0] - work)) <= 1e-8 * scale

@@ -13,20 +13,20 @@ import pytest
 from hypothesis import assume, given
 from strategies import angles, floats, rates, robots, vectors
 
+from scipy.integrate import solve_ivp
+
 from hybridgait.control import GeometricPID, paper_outputs
-from hybridgait.control.metric import paper_metric_and_connection
+from hybridgait.control.regularization import regularize_into
 from hybridgait.model import ThreeLinkBiped
 from hybridgait.model import derivation as d
 from hybridgait.model import paper_forms as pf
-from hybridgait.sim.hybrid import closed_loop
-from hybridgait.sim.rk import integrate
-from hybridgait.sim.tableau import DOPRI5
+from hybridgait.model.kernels import differences_into, robot_views, trig_into
 
 
 def sample(robot, q, dq):
     p = robot.parameters
-    s = {d.m: p["m"], d.M_H: p["M_H"], d.M_T: p["M_T"], d.l: p["l"], d.r: p["r"], d.g: p["g"],
-         d.lam: p["slope"], d.J_L: 0.0, d.J_T: 0.0, d.q1: q[0], d.q2: q[1], d.q3: q[2],
+    s = {d.m: p["m"], d.M_H: p["M_H"], d.M_T: p["M_T"], d.l: p["l"], d.r: p["r"], d.g: robot.g,
+         d.lam: robot.slope, d.J_L: 0.0, d.J_T: 0.0, d.q1: q[0], d.q2: q[1], d.q3: q[2],
          d.dq1: dq[0], d.dq2: dq[1], d.dq3: dq[2], d.alpha: 2 * (q[0] - q[2]), d.beta: 2 * (q[0] - q[1]),
          d.omega_e1: dq[2], d.omega_e2: dq[0] + dq[1], d.omega_1: dq[0]}
     return s
@@ -46,8 +46,24 @@ def printed_geometry(metric, robot, q, dq):
 
 
 def well_conditioned(robot, outputs, q):
-    A = outputs.H @ np.linalg.solve(robot.mass_matrix(q), robot.B)
+    A = outputs.H0 @ np.linalg.solve(robot.mass_matrix(q), robot.B)
     return np.linalg.cond(A) < 1e6
+
+
+def torque(ctrl, q, dq, z):
+    """The regularized torque of ``ctrl`` (the compiled law, then ``regularize_into`` on its
+    nominal model), as the walk computes it."""
+    v, dz = ctrl.desired_acceleration(q, dq, z)
+    y, dy, Jy, bias = ctrl.outputs.evaluate(q, dq)
+    n, m, p = ctrl.nominal.n, ctrl.nominal.m, ctrl.outputs.p
+    s, c, cd, sd = np.empty(n), np.empty(n), np.empty((n, n)), np.empty((n, n))
+    trig_into(q, s, c)
+    differences_into(s, c, cd, sd)
+    u = np.empty(m)
+    regularize_into(robot_views(ctrl.nominal.row), s, c, cd, sd, np.asarray(dq, float), Jy, bias, v, u,
+                    np.empty((n, n)), np.empty(n, np.int64), np.empty(n), np.empty((m, n)), np.empty((p, m)),
+                    np.empty(p, np.int64))
+    return u, dz
 
 
 @pytest.mark.parametrize("metric", ["paper", "identity"])
@@ -58,25 +74,37 @@ def test_output_acceleration_is_the_geometric_pid_law(metric, robot, q, dq, z, r
     assume(well_conditioned(robot, outputs, q))
     kp, kd, ki = gains
     ctrl = GeometricPID(robot, outputs, kp=kp, kd=kd, ki=ki, metric=metric)
-    u = ctrl.torque(q, dq, z)
-    acc = outputs.H @ robot.acceleration(q, dq, u)
-    e, de = outputs.error(q), outputs.error_rate(dq)
+    u, dz = torque(ctrl, q, dq, z)
+    acc = outputs.H0 @ robot.acceleration(q, dq, u)
+    e, de = outputs.error(q), outputs.error_rate(q, dq)
     I_e, Gamma = printed_geometry(metric, robot, q, dq)
     eta = np.linalg.solve(I_e, np.sin(e))
     terms = [-Gamma @ de, -kp * eta, -kd * de, -ki * z]
     scale = 1.0 + max(np.max(np.abs(t)) for t in terms)
     assert np.max(np.abs(acc - sum(terms))) <= 1e-8 * scale
     # the integral state obeys I_e nabla w_I = I_e eta, i.e. w_I' = eta - Gamma w_I
-    assert np.allclose(ctrl.state_rate(q, dq, z), eta - Gamma @ z, rtol=1e-12, atol=1e-12)
+    assert np.allclose(dz, eta - Gamma @ z, rtol=1e-12, atol=1e-12)
 
 
 @given(robot=robots(inertias=False), q=angles, dq=rates)
-def test_metric_module_implements_the_printed_metric_and_connection(robot, q, dq):
-    p = (robot.m, robot.M_H, robot.M_T, robot.l, robot.r)
-    I_e, Gamma = paper_metric_and_connection(p, q, dq)
-    I_ref, Gamma_ref = printed_geometry("paper", robot, q, dq)
-    assert np.allclose(I_e, I_ref, rtol=1e-13, atol=0)
-    assert np.allclose(Gamma, Gamma_ref, rtol=1e-12, atol=1e-12)
+def test_the_configuration_error_is_the_printed_metrics(robot, q, dq):
+    """``eta = I_e^{-1} sin q_e`` of the compiled law against the paper's printed ``I_e``."""
+    outputs = paper_outputs(0.3)
+    ctrl = GeometricPID(robot, outputs, metric="paper")
+    I_ref, _ = printed_geometry("paper", robot, q, dq)
+    eta = ctrl.configuration_error(q, dq)
+    assert np.allclose(I_ref @ eta, np.sin(outputs.error(q)), rtol=1e-12, atol=1e-14)
+
+
+def test_the_papers_metric_is_refused_where_it_is_not_defined():
+    from hybridgait.control import VirtualConstraints
+    from hybridgait.model import load_robot
+
+    rabbit = load_robot("rabbit")
+    outputs = VirtualConstraints(np.eye(5)[1:], np.eye(5)[0], "constant", np.zeros((4, 1)))
+    with pytest.raises(ValueError, match="identity"):
+        GeometricPID(rabbit, outputs, metric="paper")
+    assert GeometricPID(rabbit, outputs, metric="identity").n_states == 4
 
 
 def test_paper_connection_is_compatible_with_i_e_along_a_closed_loop_trajectory():
@@ -85,24 +113,29 @@ def test_paper_connection_is_compatible_with_i_e_along_a_closed_loop_trajectory(
     robot = ThreeLinkBiped(slope=np.deg2rad(25))
     outputs = paper_outputs(np.deg2rad(110))
     ctrl = GeometricPID(robot, outputs, metric="paper")
-    f = closed_loop(robot, ctrl)
+
+    def f(t, x):
+        q, dq, z = x[:3], x[3:6], x[6:]
+        u, dz = torque(ctrl, q, dq, z)
+        return np.concatenate((dq, robot.acceleration(q, dq, u), dz))
+
     x0 = np.concatenate((np.deg2rad([-15.0, 15.0, 112.0]), [1.3, -1.4, 0.5], [0.01, -0.02]))
-    status, seg = integrate(f, DOPRI5, 0.0, x0, 0.4, 1e-12, 1e-13)
-    assert status == "t_max"
+    seg = solve_ivp(f, (0.0, 0.4), x0, method="DOP853", rtol=1e-12, atol=1e-13, dense_output=True)
+    assert seg.success
 
     def kinetic(x):
         I_e, _ = printed_geometry("paper", robot, x[:3], x[3:6])
-        w = outputs.error_rate(x[3:6])
+        w = outputs.error_rate(x[:3], x[3:6])
         return 0.5 * w @ I_e @ w
 
     h = 1e-3
     worst, gamma_part = 0.0, 0.0
     for t in np.linspace(0.02, 0.38, 19):
-        xmm, xm, x, xp, xpp = seg.sample(t + h * np.arange(-2, 3))
+        xmm, xm, x, xp, xpp = seg.sol(t + h * np.arange(-2, 3)).T
         lhs = (kinetic(xmm) - 8 * kinetic(xm) + 8 * kinetic(xp) - kinetic(xpp)) / (12 * h)
         q, dq, z = x[:3], x[3:6], x[6:]
-        w = outputs.error_rate(dq)
-        w_dot = outputs.H @ robot.acceleration(q, dq, ctrl.torque(q, dq, z))
+        w = outputs.error_rate(q, dq)
+        w_dot = outputs.H0 @ robot.acceleration(q, dq, torque(ctrl, q, dq, z)[0])
         I_e, Gamma = printed_geometry("paper", robot, q, dq)
         rhs = w @ I_e @ (w_dot + Gamma @ w)
         scale = abs(w @ I_e @ w_dot) + abs(w @ I_e @ Gamma @ w)

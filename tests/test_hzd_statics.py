@@ -7,40 +7,55 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from hybridgait.analysis import HybridZeroDynamics, lambda_max, torso_refs_for_slope
-from hybridgait.analysis.hzd import A, E
-from hybridgait.model import ThreeLinkBiped
+from hybridgait.control import paper_outputs
+from hybridgait.model import ThreeLinkBiped, builtin_robots, load_robot
 
 DEG = math.pi / 180
 
 
 def paper_hzd(projection="momentum"):
-    return HybridZeroDynamics(ThreeLinkBiped(slope=25 * DEG), 15 * DEG, 105 * DEG, projection)
+    return HybridZeroDynamics(ThreeLinkBiped(slope=25 * DEG), paper_outputs(105 * DEG), 15 * DEG, projection)
 
 
-def test_angular_momentum_rate_is_the_gravity_moment():
-    plant = ThreeLinkBiped(slope=0.2)
+@pytest.mark.parametrize("name", builtin_robots())
+def test_angular_momentum_rate_is_the_gravity_moment(name):
+    """``d/dt (1^T M q') = 1^T G`` under any torques (every robot: the torques act between links)."""
+    plant = load_robot(name, slope=0.2)
     rng = np.random.default_rng(0)
+    a = np.ones(plant.n)
     for _ in range(5):
-        q, dq, u = rng.normal(size=3), rng.normal(size=3), rng.normal(size=2)
+        q, dq, u = rng.normal(size=plant.n), rng.normal(size=plant.n), rng.normal(size=plant.m)
         ddq = plant.acceleration(q, dq, u)
         Mdot = (plant.mass_matrix(q + 1e-6 * dq) - plant.mass_matrix(q - 1e-6 * dq)) / 2e-6
-        sigma_dot = A @ (plant.mass_matrix(q) @ ddq + Mdot @ dq)
-        assert sigma_dot == pytest.approx(A @ plant.gravity(q), abs=1e-6)
+        sigma_dot = a @ (plant.mass_matrix(q) @ ddq + Mdot @ dq)
+        assert sigma_dot == pytest.approx(a @ plant.gravity(q), abs=1e-6 * (1 + abs(a @ plant.gravity(q))))
+
+
+def zero_dynamics(h, theta, dtheta):
+    """``theta''`` on ``Z``: the full model's acceleration along ``q(theta)`` written here from
+    ``a^T (M (q_theta theta'' + q_thetatheta theta'^2) + C q' - G) = 0``."""
+    d = 1e-5
+    q, qt = h.q(theta), h.q_theta(theta)
+    qtt = (h.q_theta(theta + d) - h.q_theta(theta - d)) / (2 * d)
+    dq = qt * dtheta
+    M = h.plant.mass_matrix(q)
+    rest = M @ qtt * dtheta ** 2 + h.plant.coriolis(q, dq) @ dq - h.plant.gravity(q)
+    return float(-(h.a @ rest) / (h.a @ M @ qt))
 
 
 def test_restricted_map_agrees_with_integrating_the_zero_dynamics():
     h = paper_hzd()
     dq1_minus = 1.3
-    imp_sigma = h.delta * h.inertia(h.q1_ref) * dq1_minus
-    dq1_plus = imp_sigma / h.inertia(-h.q1_ref)
+    imp_sigma = h.delta * h.inertia(h.theta_minus) * dq1_minus
+    dq1_plus = imp_sigma / h.inertia(h.theta_plus)
 
     def f(t, y):
-        return [y[1], h.zero_dynamics(y[0], y[1])]
+        return [y[1], zero_dynamics(h, y[0], y[1])]
 
     def hit(t, y):
-        return y[0] - h.q1_ref
+        return y[0] - h.theta_minus
     hit.terminal, hit.direction = True, 1
-    sol = solve_ivp(f, (0, 5), [-h.q1_ref, dq1_plus], events=hit, rtol=1e-11, atol=1e-12)
+    sol = solve_ivp(f, (0, 5), [h.theta_plus, dq1_plus], events=hit, rtol=1e-11, atol=1e-12)
     assert sol.t_events[0].size == 1
     assert h.restricted_map(dq1_minus) == pytest.approx(sol.y_events[0][0][1], rel=1e-8)
     assert h.step_time(h.restricted_map(dq1_minus)) == pytest.approx(sol.t_events[0][0], rel=1e-7)
@@ -50,9 +65,9 @@ def test_restricted_map_agrees_with_integrating_the_zero_dynamics():
 def test_fixed_point_and_slope_of_the_restricted_map(projection):
     h = paper_hzd(projection)
     fp = h.fixed_point()
-    assert h.restricted_map(fp.pre_impact_dq1) == pytest.approx(fp.pre_impact_dq1, rel=1e-12)
+    assert h.restricted_map(fp.pre_impact_dtheta) == pytest.approx(fp.pre_impact_dtheta, rel=1e-12)
     d = 1e-5
-    slope = (h.restricted_map(fp.pre_impact_dq1 + d) - h.restricted_map(fp.pre_impact_dq1 - d)) / (2 * d)
+    slope = (h.restricted_map(fp.pre_impact_dtheta + d) - h.restricted_map(fp.pre_impact_dtheta - d)) / (2 * d)
     assert slope == pytest.approx(fp.multiplier, rel=1e-6)
     assert 0 < fp.multiplier < 1
 

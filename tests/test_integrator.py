@@ -1,10 +1,17 @@
-"""The Dormand-Prince tableau, its order conditions, the integrator against SciPy, event location."""
+"""The Dormand-Prince tableau, its order conditions; the generic integrator (explicit
+Runge-Kutta and BDF) on systems defined here, outside the package, against SciPy and closed
+forms: end states, dense output, event location."""
+
+from collections import namedtuple
 
 import numpy as np
 import pytest
 from scipy.integrate import RK45, solve_ivp
 
-from hybridgait.sim.rk import integrate, locate_root
+from hybridgait.dispatch import implements
+from hybridgait.sim.bdf import BDF, MAX_ORDER, integrate_bdf
+from hybridgait.sim.integrator import guard, on_step, poly_into, rhs
+from hybridgait.sim.runge_kutta import integrate_rk
 from hybridgait.sim.tableau import DOPRI5
 
 
@@ -72,65 +79,142 @@ def test_dense_output_is_fourth_order_and_ends_on_the_step(theta):
         assert np.allclose(b_theta, np.append(DOPRI5.B, 0.0), atol=1e-15)
 
 
-def van_der_pol(t, y, mu=2.0):
-    return np.array([y[1], mu * (1 - y[0] ** 2) * y[1] - y[0]])
+# -- a system of this file: four ODEs, guards ``y[j] - c`` with directions, dense sampling ------
+
+@pytest.fixture(autouse=True, scope="module")
+def _no_disk_cache_for_this_files_types():
+    """The package's integrator functions compiled here for this file's system type must not be
+    written to the package's numba cache: its index would then name a class of this test file,
+    which no other process (a command run by another test, a user's) can unpickle."""
+    import sys
+
+    from numba.core.caching import NullCache
+    from numba.core.registry import CPUDispatcher
+
+    dispatchers = {d for name, module in list(sys.modules.items()) if name.startswith("hybridgait.sim")
+                   for d in vars(module).values() if isinstance(d, CPUDispatcher)}
+    saved = {d: d._cache for d in dispatchers}
+    for d in dispatchers:
+        d._cache = NullCache()
+    yield
+    for d, cache in saved.items():
+        d._cache = cache
 
 
-def test_integrator_agrees_with_scipy():
-    y0 = np.array([2.0, 0.0])
-    status, seg = integrate(van_der_pol, DOPRI5, 0.0, y0, 6.0, 1e-10, 1e-12)
-    assert status == "t_max" and seg.t[-1] == 6.0
-    ref = solve_ivp(van_der_pol, (0, 6.0), y0, method="DOP853", rtol=1e-13, atol=1e-14, dense_output=True)
-    assert np.allclose(seg.y[-1], ref.y[:, -1], rtol=0, atol=1e-7)
-    same = solve_ivp(van_der_pol, (0, 6.0), y0, method="RK45", rtol=1e-10, atol=1e-12)
-    assert np.allclose(seg.y[-1], same.y[:, -1], rtol=0, atol=1e-7)
-    # the dense output between the steps
+ODE = namedtuple("ODE", "kind guards times samples counts ends")
+ROTATION, VAN_DER_POL, EXPONENTIAL, RAMP, STIFF = 0, 1, 2, 3, 4
+
+
+@implements(rhs, ODE)
+def ode_rhs(system, t, y, dydt):
+    k = system.kind
+    if k == ROTATION:          # y = (sin t, cos t) from (0, 1)
+        dydt[0], dydt[1] = y[1], -y[0]
+    elif k == VAN_DER_POL:
+        dydt[0], dydt[1] = y[1], 2.0 * (1 - y[0] ** 2) * y[1] - y[0]
+    elif k == EXPONENTIAL:
+        dydt[0] = y[0]
+    elif k == RAMP:            # y0 = t, y1 = exp(-t)
+        dydt[0], dydt[1] = 1.0, -y[1]
+    else:                      # stiff linear: y0' = -1000 (y0 - cos t), y1' = y0
+        dydt[0], dydt[1] = -1000.0 * (y[0] - np.cos(t)), y[0]
+
+
+@implements(guard, ODE)
+def ode_guard(system, k, t, y):
+    return y[int(system.guards[k, 0])] - system.guards[k, 1]
+
+
+@implements(on_step, ODE)
+def ode_on_step(system, t, h, coef, t_end, y_end, fresh):
+    c = system.counts
+    while c[0] < system.times.size and system.times[c[0]] <= t_end:
+        poly_into(coef, (system.times[c[0]] - t) / h, system.samples[c[0]])
+        c[0] += 1
+    if c[1] < system.ends.shape[0]:
+        system.ends[c[1], 0], system.ends[c[1], 1] = t_end, y_end[0]
+    c[1] += 1
+
+
+def run(kind, y0, t_end, rtol, atol, guards=(), directions=(), times=(), method="rk", event_tol=1e-13):
+    g = np.array(guards, dtype=float).reshape(-1, 2)
+    system = ODE(kind, g, np.array(times, float), np.zeros((len(times), len(y0))), np.zeros(2, np.int64),
+                 np.zeros((1000, 2)))
+    y_end = np.empty(len(y0))
+    d = np.array(directions, dtype=float)
+    y0 = np.array(y0, dtype=float)
+    if method == "rk":
+        status, t = integrate_rk(DOPRI5.method(), system, d, y0, 0.0, t_end, rtol, atol, event_tol, 1e-12, 100000, y_end)
+    else:
+        status, t = integrate_bdf(BDF(MAX_ORDER), system, d, y0, 0.0, t_end, rtol, atol, event_tol, 1e-12, 100000,
+                                  y_end)
+    return status, t, y_end, system.samples, system.ends[:min(system.counts[1], 1000)], system.counts[1]
+
+
+def van_der_pol(t, y):
+    return np.array([y[1], 2.0 * (1 - y[0] ** 2) * y[1] - y[0]])
+
+
+def test_the_integrator_agrees_with_scipy_at_the_end_and_between_the_steps():
     times = np.linspace(0.0, 6.0, 97)
-    assert np.allclose(seg.sample(times), ref.sol(times).T, rtol=0, atol=1e-7)
+    status, t, y, samples, ends, _ = run(VAN_DER_POL, [2.0, 0.0], 6.0, 1e-10, 1e-12, times=times)
+    assert status == -1 and t == 6.0 and ends[-1, 0] == 6.0    # T_MAX: no guards
+    ref = solve_ivp(van_der_pol, (0, 6.0), [2.0, 0.0], method="DOP853", rtol=1e-13, atol=1e-14, dense_output=True)
+    assert np.allclose(y, ref.y[:, -1], rtol=0, atol=1e-7)
+    same = solve_ivp(van_der_pol, (0, 6.0), [2.0, 0.0], method="RK45", rtol=1e-10, atol=1e-12)
+    assert np.allclose(y, same.y[:, -1], rtol=0, atol=1e-7)
+    assert np.allclose(samples, ref.sol(times).T, rtol=0, atol=1e-7)
 
 
-def rotation(t, y):
-    return np.array([y[1], -y[0]])   # y = (sin t, cos t) from (0, 1)
-
-
-@pytest.mark.parametrize("event, t_star", [
-    ((lambda y: y[0] - 0.5, +1), np.pi / 6),          # sin t = 1/2 upward
-    ((lambda y: y[1], -1), np.pi / 2),                # cos t = 0 downward
-    ((lambda y: y[0] + np.sqrt(0.5), -1), 5 * np.pi / 4),
-    ((lambda y: y[0] - 1e-3, +1), np.arcsin(1e-3)),    # in the very first steps
+@pytest.mark.parametrize("guard_, direction, t_star", [
+    ((0, 0.5), +1, np.pi / 6),                  # sin t = 1/2 upward
+    ((1, 0.0), -1, np.pi / 2),                  # cos t = 0 downward
+    ((0, -np.sqrt(0.5)), -1, 5 * np.pi / 4),
+    ((0, 1e-3), +1, np.arcsin(1e-3)),            # in the very first steps
 ])
-def test_event_time_is_located_to_1e_10(event, t_star):
-    status, seg = integrate(rotation, DOPRI5, 0.0, np.array([0.0, 1.0]), 10.0, 1e-12, 1e-14,
-                            events=[event], event_tol=1e-13)
+@pytest.mark.parametrize("method", ["rk", "bdf"])
+def test_an_event_time_is_located_to_1e_10(guard_, direction, t_star, method):
+    status, t, y, _, _, _ = run(ROTATION, [0.0, 1.0], 10.0, 1e-12, 1e-14, [guard_], [direction], method=method)
     assert status == 0
-    assert abs(seg.t[-1] - t_star) < 1e-10
-    assert np.allclose(seg.y[-1], [np.sin(t_star), np.cos(t_star)], atol=1e-10)
+    tol = 1e-10 if method == "rk" else 1e-7     # BDF's interpolant is less accurate than its steps
+    assert abs(t - t_star) < tol
+    assert np.allclose(y, [np.sin(t_star), np.cos(t_star)], atol=tol)
 
 
 def test_the_earliest_of_several_events_fires():
-    events = [(lambda y: y[1] + 0.5, -1), (lambda y: y[0] - 0.5, +1)]
-    status, seg = integrate(rotation, DOPRI5, 0.0, np.array([0.0, 1.0]), 10.0, 1e-12, 1e-14, events=events)
-    assert status == 1 and abs(seg.t[-1] - np.pi / 6) < 1e-10
+    status, t, _, _, _, _ = run(ROTATION, [0.0, 1.0], 10.0, 1e-12, 1e-14, [(1, -0.5), (0, 0.5)], [-1, +1])
+    assert status == 1 and abs(t - np.pi / 6) < 1e-10
 
 
-def test_exponential_event():
-    status, seg = integrate(lambda t, y: y, DOPRI5, 0.0, np.array([1.0]), 5.0, 1e-12, 1e-14,
-                            events=[(lambda y: y[0] - 2.0, +1)])
-    assert status == 0 and abs(seg.t[-1] - np.log(2.0)) < 1e-10
+def test_an_exponential_event():
+    status, t, _, _, _, _ = run(EXPONENTIAL, [1.0], 5.0, 1e-12, 1e-14, [(0, 2.0)], [+1])
+    assert status == 0 and abs(t - np.log(2.0)) < 1e-10
 
 
-def test_locate_root_at_the_very_end_of_a_step():
-    """A sign change whose root is the step's end point (g1 == 0) is located there, not at 0."""
-    K = np.ones((7, 1))   # y' = 1: the dense output is exactly y0 + theta h
-    theta = locate_root(lambda y: y[0] - 1.0, DOPRI5, np.zeros(1), 1.0, K, -1.0, 0.0, 1e-12)
-    assert theta == pytest.approx(1.0, abs=1e-12)
+def test_an_event_exactly_at_the_end_of_an_accepted_step():
+    """Regression: a guard that is exactly zero at an accepted step's end fires there."""
+    _, _, _, _, ends, _ = run(RAMP, [0.0, 1.0], 10.0, 1e-6, 1e-9)
+    t3, c = ends[3]
+    status, t, y, _, _, _ = run(RAMP, [0.0, 1.0], 10.0, 1e-6, 1e-9, [(0, c)], [+1])
+    assert status == 0 and abs(t - t3) < 1e-12 and y[0] == pytest.approx(c, abs=1e-12)
 
 
-def test_event_exactly_on_an_accepted_step():
-    """Regression: an event function that is exactly zero at an accepted step's end."""
-    f = lambda t, y: np.array([1.0, -y[1]])  # noqa: E731  y0 = t
-    _, free = integrate(f, DOPRI5, 0.0, np.array([0.0, 1.0]), 10.0, 1e-6, 1e-9)
-    c = free.y[3][0]
-    status, seg = integrate(f, DOPRI5, 0.0, np.array([0.0, 1.0]), 10.0, 1e-6, 1e-9,
-                            events=[(lambda y: y[0] - c, +1)])
-    assert status == 0 and abs(seg.t[-1] - free.t[3]) < 1e-12
+def test_bdf_on_a_stiff_problem_against_scipy():
+    """``y0' = -1000 (y0 - cos t)``: an explicit method needs ~1,000 steps per unit time, BDF few."""
+    def f(t, y):
+        return np.array([-1000.0 * (y[0] - np.cos(t)), y[0]])
+    ref = solve_ivp(f, (0, 2.0), [0.0, 0.0], method="Radau", rtol=1e-12, atol=1e-14)
+    status, t, y, _, _, steps_bdf = run(STIFF, [0.0, 0.0], 2.0, 1e-8, 1e-10, method="bdf")
+    assert status == -1 and np.allclose(y, ref.y[:, -1], atol=1e-6)
+    _, _, y_rk, _, _, steps_rk = run(STIFF, [0.0, 0.0], 2.0, 1e-8, 1e-10, method="rk")
+    assert np.allclose(y_rk, ref.y[:, -1], atol=1e-6)
+    assert 5 * steps_bdf < steps_rk
+
+
+def test_the_same_hooks_run_without_the_jit():
+    """The hooks are looked up in a table when numba is off (``NUMBA_DISABLE_JIT=1``)."""
+    system = ODE(ROTATION, np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(2, np.int64), np.zeros((1, 2)))
+    out = np.empty(2)
+    rhs(system, 0.0, np.array([0.3, 0.4]), out)
+    assert np.array_equal(out, [0.4, -0.3])
+    assert guard(system._replace(guards=np.array([[1.0, 0.25]])), 0, 0.0, np.array([0.3, 0.4])) == pytest.approx(0.15)

@@ -1,11 +1,16 @@
-"""The numeric model against the sympy Lagrangian and against the paper's printed I, G, B, Gamma."""
+"""The numeric model against the sympy Lagrangian and against the paper's printed I, G, B, Gamma;
+every built-in robot against an independent sympy derivation from its robot file; the
+three-link walker against the Westervelt et al. book's printed model."""
 
 from functools import lru_cache
 
 import numpy as np
 import sympy as sp
 from hypothesis import given
-from strategies import angles, rates, robots
+from hypothesis import strategies as st
+from strategies import angles, any_robot, rates, robots, states
+
+import symbolic as sym
 
 from hybridgait.model import derivation as d
 from hybridgait.model import paper_forms as pf
@@ -24,7 +29,7 @@ def _lambdified(name):
 
 def symbolic(name, robot, q, dq=np.zeros(3)):
     p = robot.parameters
-    args = (p["m"], p["M_H"], p["M_T"], p["l"], p["r"], p["g"], p["slope"], p["leg_inertia"],
+    args = (p["m"], p["M_H"], p["M_T"], p["l"], p["r"], robot.g, robot.slope, p["leg_inertia"],
             p["torso_inertia"], *q, *dq)
     return np.asarray(_lambdified(name)(*args), dtype=float)
 
@@ -80,3 +85,57 @@ def test_skew_symmetry_of_the_numeric_model(robot, q, dq):
     """``dM/dt - 2 C`` is skew, with ``dM/dt`` from the Lagrangian and ``C`` from the model."""
     N = symbolic("Mdot", robot, q, dq) - 2 * robot.coriolis(q, dq)
     assert np.max(np.abs(N + N.T)) <= 1e-12 * max(1.0, np.max(np.abs(N)))
+
+
+@given(any_robot(), st.data())
+def test_every_robot_equals_its_own_lagrangian(robot, data):
+    """``M``, ``G - C q'``, ``T`` and ``V`` of the kernels against a sympy Lagrangian written from
+    the robot file's links (``tests/symbolic.py``), for every built-in robot."""
+    q, dq = data.draw(states(robot.n))
+    assert close(robot.mass_matrix(q), sym.evaluate_at(robot, "M", q, dq))
+    drift = robot.gravity(q) - robot.coriolis(q, dq) @ dq
+    assert close(drift, sym.evaluate_at(robot, "G", q, dq) - sym.evaluate_at(robot, "bias", q, dq), rtol=1e-11)
+    assert close(robot.kinetic_energy(q, dq), sym.evaluate_at(robot, "T", q, dq))
+    assert close(robot.potential_energy(q), sym.evaluate_at(robot, "V", q, dq))
+    assert close(robot.hip_position(q), sym.evaluate_at(robot, "hip", q))
+    assert close(robot.swing_foot_position(q), sym.evaluate_at(robot, "foot", q))
+
+
+@given(any_robot(), st.data())
+def test_the_input_matrix_is_the_virtual_work_of_the_joint_torques(robot, data):
+    """Each input is a torque between two links: ``B^T dq`` is the relative rate of the joint it
+    drives, so a rigid rotation of the whole robot does no work and ``1^T B = 0``."""
+    q, dq = data.draw(states(robot.n))
+    assert np.allclose(np.ones(robot.n) @ robot.B, 0.0)
+    for k, name in enumerate(robot.inputs):
+        assert sorted(robot.B[:, k]) == [-1.0] + [0.0] * (robot.n - 2) + [1.0], name
+
+
+# The book's three-link model, as printed in dynamics_three_link.m (D q'' + C q' + G = B u, with
+# G = dV/dq on the left): th1 stance leg, th2 swing leg, th3 torso, r, m, Mh, Mt, L.
+def book_D_C_G(r, m, Mh, Mt, L, g, q, dq):
+    th1, th2, th3 = q
+    dth1, dth2, dth3 = dq
+    D = np.array([[5 / 4 * m * r**2 + Mh * r**2 + r**2 * Mt, -1 / 2 * r**2 * np.cos(th1 - th2) * m,
+                   Mt * r * L * np.cos(-th1 + th3)],
+                  [-1 / 2 * r**2 * np.cos(th1 - th2) * m, 1 / 4 * m * r**2, 0.0],
+                  [Mt * r * L * np.cos(-th1 + th3), 0.0, L**2 * Mt]])
+    C = np.array([[0.0, -1 / 2 * r**2 * np.sin(th1 - th2) * m * dth2, -Mt * r * L * np.sin(-th1 + th3) * dth3],
+                  [1 / 2 * r**2 * np.sin(th1 - th2) * m * dth1, 0.0, 0.0],
+                  [Mt * r * L * np.sin(-th1 + th3) * dth1, 0.0, 0.0]])
+    G = np.array([-3 / 2 * r * np.sin(th1) * m * g - r * np.sin(th1) * Mh * g - r * np.sin(th1) * Mt * g,
+                  1 / 2 * r * np.sin(th2) * m * g, -L * np.sin(th3) * Mt * g])
+    return D, C, G
+
+
+@given(angles, rates)
+def test_the_book_robot_is_the_books_printed_model(q, dq):
+    from hybridgait.model import load_robot
+
+    robot = load_robot("book-three-link")
+    D, C, G = book_D_C_G(1.0, 5.0, 15.0, 10.0, 0.5, 9.8, q, dq)
+    assert robot.g == 9.8
+    assert close(robot.mass_matrix(q), D)
+    assert close(robot.coriolis(q, dq) @ dq, C @ dq)
+    assert close(robot.gravity(q), -G)
+    assert np.array_equal(robot.B, [[-1, 0], [0, -1], [1, 1]])

@@ -1,5 +1,5 @@
-"""The orbit of the Grizzle 2001 baseline: the fixed point of the return map is the gait a long
-simulation settles on, and the command line reports it."""
+"""The orbit of the Grizzle 2001 baseline (and of the passive compass gait): the fixed point of
+the return map is the gait a long simulation settles on, and the command line reports it."""
 
 import json
 import subprocess
@@ -43,8 +43,39 @@ def test_orbit_json_shape():
     assert set(d) >= {"step_time", "pre_impact", "multipliers", "stable", "hzd", "statics"}
     assert len(d["pre_impact"]["q"]) == 3 and len(d["multipliers"]) == 5
     assert set(d["multipliers"][0]) == {"re", "im", "abs"}
-    assert set(d["hzd"]) == {"pre_impact_dq1", "step_time", "multiplier"}
+    assert set(d["hzd"]) == {"pre_impact_dtheta", "step_time", "multiplier"}
     assert d["statics"]["lambda_max_deg"] > 0
+    # the zero dynamics' own gait is near the full one's
+    assert d["hzd"]["step_time"] == pytest.approx(d["step_time"], rel=0.05)
+
+
+def test_compass_gait_orbit_is_the_passive_gait():
+    """A robot with no outputs and a foot-contact guard: the fixed point is the gait a long
+    passive walk settles on, both legs on the surface at the impact; no hybrid zero dynamics
+    (nothing is controlled) and no static-balance bound (that is the three-link walker's)."""
+    r = find_orbit("compass-gait")
+    assert r.converged, r.message
+    walk = simulate("compass-gait", steps=60, trajectory=False)
+    assert walk.walked
+    assert r.step_time == pytest.approx(walk.step_times()[-1], rel=1e-7)
+    np.testing.assert_allclose(r.pre_dq, walk.steps[-1].pre_dq, atol=1e-6)
+    np.testing.assert_allclose(r.pre_q, walk.steps[-1].pre_q, atol=1e-7)
+    assert r.pre_q[0] == pytest.approx(-r.pre_q[1], abs=1e-9)    # legs symmetric about the normal
+    assert len(r.multipliers) == 3 and r.stable                  # 2 x 2 states less the section
+    assert r.multiplier_accuracy < 1e-5
+    assert r.hzd is None and r.lambda_max is None
+    d = r.to_dict()
+    assert d["hzd"] is None and d["statics"] is None and d["output_error"]["q_e"] == []
+
+
+def test_compass_gait_orbit_json():
+    p = subprocess.run([sys.executable, "-m", "hybridgait", "orbit", "compass-gait", "--json"],
+                       capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    d = json.loads(p.stdout)
+    assert d["scenario"] == "compass-gait" and d["stable"] is True
+    assert len(d["pre_impact"]["q"]) == 2 and len(d["multipliers"]) == 3
+    assert d["hzd"] is None and d["statics"] is None
 
 
 def test_falling_walker_is_a_clean_failure():

@@ -1,6 +1,7 @@
 """The report driven in a real headless browser (Debian's chromium through chromedriver, no
 browser downloads): it loads without console errors, the player moves the walker, scrubbing
-to an impact shows the right step number, and the output errors follow the player."""
+to an impact shows the right step number, and the output errors follow the player; the
+passive compass gait (two links, no outputs) plays as well."""
 
 import base64
 import hashlib
@@ -61,11 +62,28 @@ def browser():
     shutil.rmtree(profile, ignore_errors=True)
 
 
+@pytest.fixture(scope="module")
+def compass_walk(tmp_path_factory):
+    scenario = hybridgait.scenarios.load_scenario("compass-gait")
+    result = hybridgait.simulate(scenario, steps=3)
+    path = write_report(result, scenario, tmp_path_factory.mktemp("report") / "compass.html")
+    return result, path
+
+
+def _open(browser, path):
+    browser.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": RECORD_ERRORS})
+    browser.get(path.as_uri())
+    return browser
+
+
 @pytest.fixture()
 def page(browser, walk):
-    browser.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": RECORD_ERRORS})
-    browser.get(walk[1].as_uri())
-    return browser
+    return _open(browser, walk[1])
+
+
+@pytest.fixture()
+def compass_page(browser, compass_walk):
+    return _open(browser, compass_walk[1])
 
 
 def canvas_digest(driver):
@@ -73,16 +91,41 @@ def canvas_digest(driver):
     return hashlib.sha256(base64.b64decode(url.split(",", 1)[1])).hexdigest()
 
 
+def hip_pixel(driver):
+    """The canvas's colour (r, g, b) where the player puts the hip (the view follows it)."""
+    return driver.execute_script(
+        "var c = document.getElementById('walk-canvas');"
+        "var d = c.getContext('2d').getImageData(Math.round(c.width / 2), Math.round(0.38 * c.height), 1, 1).data;"
+        "return [d[0], d[1], d[2]];")
+
+
+BODY_MASS = [0xc0, 0x18, 0x2a]   # style.BODY_MASS_COLOR: the hip's mass
+
+
 def text(driver, element_id):
     return driver.execute_script(f"return document.getElementById('{element_id}').textContent")
 
 
-def test_loads_without_console_errors(page):
+def assert_no_console_errors(page):
     assert page.execute_script("return typeof window.player") == "object"
     assert page.execute_script("return window.__errors") == []
     severe = [e for e in page.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
     assert severe == []
+
+
+def test_loads_without_console_errors(page):
+    assert_no_console_errors(page)
     assert text(page, "step-number") == "1" and text(page, "step-total") == "5"
+    # one readout per output, labelled by the output
+    readouts = page.execute_script("return Array.from(document.querySelectorAll('#error-readouts > span'))"
+                                   ".map(function (s) { return s.textContent; })")
+    assert len(readouts) == 2
+    assert readouts[0].startswith("q3 - h1 = ") and readouts[1].startswith(", q1 + q2 = ")
+    assert page.execute_script("return document.getElementById('error-3')") is None
+    assert page.execute_script("return document.getElementById('error-canvas').parentNode.hidden") is False
+    for t in (0.0, 0.6):
+        page.execute_script("player.seek(arguments[0])", t)
+        assert hip_pixel(page) == pytest.approx(BODY_MASS, abs=3)
 
 
 def test_player_moves_the_walker(page):
@@ -164,3 +207,25 @@ def test_player_stops_at_the_end(page):
     assert not page.execute_script("return player.playing()")
     assert page.execute_script("return player.time()") == pytest.approx(duration)
     assert text(page, "step-number") == "5"
+
+
+def test_compass_gait_plays_without_outputs(compass_page, compass_walk):
+    page = compass_page
+    result, _ = compass_walk
+    assert_no_console_errors(page)
+    assert text(page, "step-number") == "1" and text(page, "step-total") == "3"
+    # no outputs: no readouts, and the error chart is hidden
+    assert page.execute_script("return document.querySelectorAll('#error-readouts > span').length") == 0
+    assert page.execute_script("return document.getElementById('error-1')") is None
+    assert page.execute_script("return document.getElementById('error-canvas').parentNode.hidden") is True
+    page.execute_script("player.seek(0.1)")
+    before = canvas_digest(page)
+    page.execute_script("player.seek(0.5)")
+    assert canvas_digest(page) != before
+    assert hip_pixel(page) == pytest.approx(BODY_MASS, abs=3)   # the hip mass is drawn at the hip
+    for s in result.steps[:-1]:
+        page.execute_script("player.seek(arguments[0])", s.t_impact + 0.002)
+        assert text(page, "step-number") == str(s.index + 2)
+        page.execute_script("player.seek(arguments[0])", s.t_impact - 0.003)
+        assert text(page, "step-number") == str(s.index + 1)
+    assert page.execute_script("return window.__errors") == []

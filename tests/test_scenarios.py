@@ -7,30 +7,54 @@ from hybridgait import load_scenario
 from hybridgait.scenarios import ScenarioError, builtin_names
 
 
-def test_builtin_scenarios_are_the_papers_figures_and_the_baseline():
+DEG = 3.141592653589793 / 180
+
+# coordinates and torques of each built-in scenario's robot
+SIZES = {"compass-gait": (2, 0)}
+
+
+def test_builtin_scenarios_are_the_papers_figures_the_baseline_and_the_book():
     assert set(builtin_names()) >= {"paper-fig2", "paper-fig3", "paper-fig4", "paper-fig5", "paper-fig6",
-                                    "grizzle2001"}
+                                    "grizzle2001", "book-three-link", "compass-gait"}
 
 
 @pytest.mark.parametrize("name", builtin_names())
 def test_builtin_scenario_builds(name):
     setup = load_scenario(name).build()
+    n, m = SIZES.get(name, (3, 2))
     assert setup.steps >= 20
-    assert setup.plant.n == 3
+    assert setup.plant.n == n and setup.plant.m == m
+    assert setup.q0.shape == setup.dq0.shape == (n,)
+    assert setup.problem.plant is setup.plant and setup.controller.nominal.n == n
+    # a controlled walker has one output per actuated degree of freedom; the passive one none
+    assert setup.controller.outputs.p == (n - 1 if m else 0)
+    assert len(setup.controller.outputs.labels()) == setup.controller.outputs.p
+
+
+def test_compass_gait_is_passive_on_its_slope():
+    setup = load_scenario("compass-gait").build()
+    assert setup.plant.name == "compass-gait" and setup.plant.slope == pytest.approx(-3.0 * DEG)
+    assert setup.plant.parameters == {"m": 5.0, "m_H": 10.0, "l": 1.0, "b": 0.5}
+    assert setup.controller.kind == "passive" and setup.phase == "pre-impact"
+    assert setup.plant.input_matrix().shape == (2, 0)
 
 
 def test_override_changes_plant_not_controller():
     sc = load_scenario("paper-fig4").with_overrides({"plant.slope_deg": 20.0, "plant.scale.m": 1.5})
     setup = sc.build()
-    assert setup.plant.slope == pytest.approx(20.0 * 3.141592653589793 / 180)
-    assert setup.plant.m == pytest.approx(1.5)
-    assert setup.controller.nominal.m == pytest.approx(1.0)
-    assert setup.controller.nominal.slope == pytest.approx(25.0 * 3.141592653589793 / 180)
+    assert setup.plant.slope == pytest.approx(20.0 * DEG)
+    assert setup.plant.parameters["m"] == pytest.approx(1.5)
+    assert setup.plant.parameters["M_T"] == pytest.approx(4.5)                 # paper-fig4's robot
+    assert setup.controller.nominal.parameters["m"] == pytest.approx(1.0)
+    assert setup.controller.nominal.slope == pytest.approx(25.0 * DEG)
+    assert setup.plant.masses[0] == pytest.approx(1.5) and setup.controller.nominal.masses[0] == pytest.approx(1.0)
 
 
 @pytest.mark.parametrize("overrides, words", [
     ({"plant.slope_dg": 3.0}, ["plant.slope_dg", "unknown"]),
-    ({"robot.m": -1.0}, ["robot.m", "positive"]),
+    ({"robot.m": -1.0}, ["leg", "robot.m = -1", "must not be negative"]),
+    ({"robot.M_X": 1.0}, ["robot.M_X", "M_T"]),
+    ({"controller.torso_ref_deg": 100.0}, ["controller.torso_ref_deg", "outputs.torso_ref_deg"]),
     ({"robot.m": "heavy"}, ["robot.m", "number"]),
     ({"controller.kind": "lqr"}, ["controller.kind", "geometric-pid"]),
     ({"impact.friction": -0.2}, ["impact.friction", "negative"]),
@@ -41,6 +65,20 @@ def test_override_changes_plant_not_controller():
 def test_bad_input_names_the_problem(overrides, words):
     with pytest.raises(ScenarioError) as err:
         load_scenario("paper-fig4").with_overrides(overrides).build()
+    for word in words:
+        assert word in str(err.value)
+
+
+@pytest.mark.parametrize("overrides, words", [
+    ({"robot.M_T": 2.0}, ["robot.M_T", "compass-gait", "m_H"]),
+    ({"plant.scale.M_T": 2.0}, ["plant.scale.M_T", "m_H"]),
+    ({"initial.q_deg": [15.0, -15.0, 100.0]}, ["initial.q_deg", "2 values", "stance leg, swing leg"]),
+    ({"initial.dq": [1.0]}, ["initial.dq", "2 values"]),
+    ({"robot.m_H": 0.0, "robot.m": 0.0}, ["mass matrix", "singular"]),
+])
+def test_bad_input_for_the_compass_gait_names_its_parameters(overrides, words):
+    with pytest.raises(ScenarioError) as err:
+        load_scenario("compass-gait").with_overrides(overrides).build()
     for word in words:
         assert word in str(err.value)
 

@@ -10,9 +10,9 @@ from hybridgait.viz.strip import strip_figure, strip_samples, write_strip
 MAGIC = {".png": b"\x89PNG", ".svg": b"<?xml", ".pdf": b"%PDF"}
 
 
-@pytest.fixture(scope="module")
-def walk():
-    scenario = hybridgait.scenarios.load_scenario("paper-fig4")
+@pytest.fixture(scope="module", params=["paper-fig4", "compass-gait"])
+def walk(request):
+    scenario = hybridgait.scenarios.load_scenario(request.param)
     return scenario.plant_model(), hybridgait.simulate(scenario, steps=3)
 
 
@@ -33,9 +33,12 @@ def test_the_strip_draws_the_poses(walk):
     fig, idx = strip_figure(result, model, 1, 2, per_step=3)
     poses = trajectory_poses(model, result.trajectory)
     lines = [np.column_stack(l.get_data()) for l in fig.axes[0].lines if len(l.get_xdata()) == 2]
+    assert poses.links.shape[1] == len(model.links)
     for i in idx:
-        for link in poses.links(i):
+        for link in poses.links[i]:
             assert any(l.shape == link.shape and np.allclose(l, link) for l in lines)
+    # and nothing else of two points but the ground line and the walker's links
+    assert len(lines) == 1 + len(idx) * len(model.links)
     plt.close(fig)
 
 

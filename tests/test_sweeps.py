@@ -102,10 +102,10 @@ def test_basin_extent_is_the_connected_set_around_the_centre():
 # -- running --------------------------------------------------------------------------------
 def test_a_killed_sweep_resumes_computing_only_what_is_missing(tmp_path):
     spec = tiny()
-    first = run_sweep(spec, tmp_path, workers=1, chunk_size=1, max_chunks=2, path="plain")   # "killed" after 2 chunks
+    first = run_sweep(spec, tmp_path, workers=1, chunk_size=1, max_chunks=2)   # "killed" after 2 chunks
     assert first.computed == 2 and not first.complete
     before = rows_of(tmp_path)
-    again = run_sweep(spec, tmp_path, workers=1, chunk_size=1, path="plain")
+    again = run_sweep(spec, tmp_path, workers=1, chunk_size=1)
     assert again.computed == len(spec) - 2 and again.complete
     rows = rows_of(tmp_path)
     assert [r[0] for r in rows] == list(range(len(spec)))            # exactly one row per sample
@@ -118,25 +118,25 @@ def test_a_killed_sweep_resumes_computing_only_what_is_missing(tmp_path):
 
 
 def test_a_different_spec_in_the_same_folder_is_refused(tmp_path):
-    run_sweep(tiny(), tmp_path, workers=1, max_chunks=1, chunk_size=1, path="plain")
+    run_sweep(tiny(), tmp_path, workers=1, max_chunks=1, chunk_size=1)
     with pytest.raises(SweepError, match="spec_hash"):
-        run_sweep(tiny(steps=3), tmp_path, workers=1, path="plain")
+        run_sweep(tiny(steps=3), tmp_path, workers=1)
 
 
 def test_the_table_does_not_depend_on_the_workers_or_chunks(tmp_path):
     spec = tiny()
-    run_sweep(spec, tmp_path / "one", workers=1, chunk_size=3, path="plain")
-    run_sweep(spec, tmp_path / "two", workers=2, chunk_size=1, path="plain")
+    run_sweep(spec, tmp_path / "one", workers=1, chunk_size=3)
+    run_sweep(spec, tmp_path / "two", workers=2, chunk_size=1)
     assert rows_of(tmp_path / "one") == rows_of(tmp_path / "two")
 
 
 def test_a_dask_local_cluster_gives_the_same_table(tmp_path):
     distributed = pytest.importorskip("distributed")
     spec = tiny()
-    run_sweep(spec, tmp_path / "local", workers=1, chunk_size=2, path="plain")
+    run_sweep(spec, tmp_path / "local", workers=1, chunk_size=2)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
         with distributed.Client(cluster) as client:
-            run = run_sweep(spec, tmp_path / "dask", dask=client, chunk_size=1, path="plain")
+            run = run_sweep(spec, tmp_path / "dask", dask=client, chunk_size=1)
     assert run.executor == "dask" and run.complete
     assert rows_of(tmp_path / "local") == rows_of(tmp_path / "dask")
 
@@ -148,7 +148,7 @@ def test_the_command_line_writes_table_maps_and_summary(tmp_path, capsys):
                     '[[axis]]\nkey = "plant.slope_deg"\nvalues = [25.0, 60.0]\n'
                     '[[axis]]\nkey = "plant.scale.M_T"\nvalues = [1.0]\n')
     out = tmp_path / "out"
-    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1", "--path", "plain"]) == 0
+    assert main(["sweep", str(spec), "--out", str(out), "--workers", "1"]) == 0
     captured = capsys.readouterr()
     assert "4 of 4 rows" in captured.out and "walker" in captured.err      # the bar is on stderr
     assert (out / "outcome_map.png").stat().st_size > 0 and (out / "summary.json").is_file()
@@ -160,7 +160,7 @@ def test_a_basin_sweep_centres_its_offsets_on_the_settled_gait(tmp_path):
                         "convergence": {"tolerance": 0.5, "window": 2},
                         "axis": [{"key": "initial.offset.dq1", "values": [0.0, 3.0]},
                                  {"key": "initial.offset.q3_deg", "values": [0.0]}]})
-    run_sweep(spec, tmp_path, workers=1, path="plain")
+    run_sweep(spec, tmp_path, workers=1)
     from hybridgait.sweeps import read_meta
     from hybridgait.sweeps.report import summarize
 
@@ -171,20 +171,52 @@ def test_a_basin_sweep_centres_its_offsets_on_the_settled_gait(tmp_path):
     assert summary["rows"] == 2 and "basin" in summary
 
 
-def test_the_compiled_path_gives_the_plain_paths_rows(tmp_path):
-    from hybridgait import sim
+def test_each_row_is_its_scenario_walked_alone(tmp_path):
+    """A row of the table is the classification of its sample's scenario walked on its own
+    (``hybridgait.simulate``), whichever chunk computed it; the runs record the one walk."""
+    from hybridgait import simulate
 
-    if not hasattr(sim, "walk_compiled"):
-        pytest.skip("no compiled path in this build")
     spec = tiny()
-    run_sweep(spec, tmp_path / "plain", workers=1, path="plain")
-    run = run_sweep(spec, tmp_path / "compiled", workers=1, path="compiled")
-    assert run.path == "compiled"
-    columns, plain = read_table(tmp_path / "plain")
-    compiled = read_table(tmp_path / "compiled")[1]
-    for a, b in zip(plain, compiled):
-        for name, x, y in zip(columns, a, b):
-            if isinstance(x, float):
-                assert y == pytest.approx(x, rel=1e-6, abs=1e-9), name
+    run = run_sweep(spec, tmp_path, workers=1, chunk_size=3)
+    assert run.path == "compiled" and run.complete
+    con = sqlite3.connect(tmp_path / "sweep.sqlite")
+    assert [r[0] for r in con.execute("select path from runs")] == ["compiled"]
+    columns, rows = read_table(tmp_path)
+    fixed = {"controller.slope_deg": 25.0}
+    for (i, values), row in zip(spec.samples(), rows):
+        alone = simulate(apply_overrides(spec.scenario, {**fixed, **values}), steps=spec.steps, trajectory=False)
+        want = classify(alone, spec.steps, spec.tolerance, spec.window)
+        got = dict(zip(columns, row))
+        assert got["idx"] == i and all(got[k] == v for k, v in values.items())
+        for name, value in want.items():
+            if isinstance(value, float):
+                assert got[name] == pytest.approx(value, rel=1e-12, abs=1e-15), name
             else:
-                assert x == y, name
+                assert got[name] == value, name
+
+
+def test_a_sweep_of_the_compass_gait_uses_its_parameters(tmp_path):
+    """Robot keys are the base robot's parameters: the compass gait's hip mass m_H, not the
+    three-link walker's torso mass; offsets name only coordinates the robot has."""
+    from hybridgait import simulate
+
+    data = {"name": "cg", "scenario": "compass-gait", "steps": 3,
+            "axis": [{"key": "plant.scale.m_H", "values": [1.0, 1.2]},
+                     {"key": "initial.offset.dq1", "values": [0.0, 0.05]}]}
+    spec = parse_sweep(data)
+    run_sweep(spec, tmp_path, workers=1)
+    columns, rows = read_table(tmp_path)
+    assert len(rows) == 4
+    for (i, values), row in zip(spec.samples(), rows):
+        got = dict(zip(columns, row))
+        alone = simulate(apply_overrides(spec.scenario, values), steps=3, trajectory=False)
+        assert got["status"] in ("walked", "converged") and got["steps_completed"] == 3
+        assert got["final_step_time"] == pytest.approx(alone.step_times()[-1], rel=1e-12)
+    heavier = [dict(zip(columns, r)) for r in rows if r[columns.index("plant.scale.m_H")] == 1.2]
+    assert heavier and all(r["final_step_time"] != rows[0][columns.index("final_step_time")] for r in heavier)
+    with pytest.raises(SweepError, match="m_H"):
+        parse_sweep({**data, "axis": [{"key": "plant.scale.M_T", "values": [1.5]}]})
+    with pytest.raises(SweepError, match="2 coordinates"):
+        parse_sweep({**data, "axis": [{"key": "initial.offset.q3_deg", "values": [1.0]}]})
+    with pytest.raises(SweepError, match="expected 2 numbers"):
+        parse_sweep({**data, "axis": [{"key": "initial.offset.dq", "values": [[0.1, 0.0, 0.0]]}]})

@@ -11,14 +11,21 @@ A field is ``name`` (a float), ``name:int`` (a whole number, stored as a float) 
 ``name:d1,d2`` (an array whose dimensions are integer fields declared before it, or
 integers). ``pack`` writes a row from named values; ``views`` (compiled with numba) returns
 a named tuple of views into a row, with the arrays reshaped; ``read`` is the same in plain
-Python. Dimensions that are not fields of the row (a step record's sizes, say) are
+Python. Functions compiled without numba's reference-counting runtime (``_nrt=False``, the
+allocation-free kernels) call ``borrowed_views`` instead, the same views taking no
+reference: a dispatcher compiled once in each mode would hand counted references to code
+that never releases them, or release references it never took. Dimensions that are not fields of the row (a step record's sizes, say) are
 ``extern`` names that ``views`` and ``read`` take as arguments after the row.
 
 ``views`` is generated from the declaration (so the two can never disagree) and compiled by
 the numba functions that call it; those callers live in files that numba caches, and a
-change to a layout is a change to the file that declares it, which renews their caches.
+change to a layout is a change to a source file, which renews the package's caches
+(``_cache``). The generated function, ``<name>_views``, lives in the module that declares the
+layout (numba rebuilds a cached function's environment from its module); layout names must be
+unique.
 """
 
+import sys
 from collections import namedtuple
 
 import numpy as np
@@ -29,8 +36,14 @@ class LayoutError(ValueError):
     """Values that do not fit a layout."""
 
 
+_NAMES = set()
+
+
 class Layout:
     def __init__(self, name, spec, extern=()):
+        if name in _NAMES:
+            raise LayoutError(f"a layout named {name!r} exists already (the names must be unique)")
+        _NAMES.add(name)
         self.name = name
         self.extern = tuple(extern)
         self.fields = []
@@ -50,15 +63,19 @@ class Layout:
                 self.fields.append((field, ()))
         self.names = tuple(f for f, _ in self.fields)
         self.Views = namedtuple(name, self.names)
-        self.source = self._views_source()
-        namespace = {"Views": self.Views}
+        # generated into the declaring module's namespace: numba keys compiled code on a
+        # function's module and name, and rebuilds a cached function's environment from its module
+        namespace = sys._getframe(1).f_globals
+        namespace[f"_{name}_Views"] = self.Views
+        self.source = self._views_source(f"{name}_views") + "\n\n" + self._views_source(f"{name}_borrowed_views")
         exec(compile(self.source, f"<layout {name}>", "exec"), namespace)
-        self.read = namespace["views"]
+        self.read = namespace[f"{name}_views"]
         self.views = njit(self.read)
+        self.borrowed_views = njit(_nrt=False)(namespace[f"{name}_borrowed_views"])
 
-    def _views_source(self):
+    def _views_source(self, function):
         args = ", ".join(("row",) + self.extern)
-        lines = [f"def views({args}):", "    o = 0"]
+        lines = [f"def {function}({args}):", "    o = 0"]
         for field, shape in self.fields:
             if shape == "int":
                 lines += [f"    {field} = int(row[o])", "    o += 1"]
@@ -69,7 +86,7 @@ class Layout:
                 size = " * ".join(str(d) for d in shape)
                 view = f"row[o:o + {size}]" if len(shape) == 1 else f"row[o:o + {size}].reshape(({dims},))"
                 lines += [f"    {field} = {view}", f"    o += {size}"]
-        lines.append(f"    return Views({', '.join(self.names)})")
+        lines.append(f"    return _{self.name}_Views({', '.join(self.names)})")
         return "\n".join(lines) + "\n"
 
     def dims(self, values):

@@ -39,5 +39,6 @@ def simulate_batch(scenarios, steps=None, records=False, workers=None):
     if not scenarios:
         raise ValueError("simulate_batch needs at least one scenario")
     setups = [s.build(steps) for s in scenarios]
-    walkers = [(s.problem, s.q0, s.dq0, s.phase) for s in setups]
+    walkers = [(s.problem.replace(options=dataclasses.replace(s.options, sample_dt=None)), s.q0, s.dq0, s.phase)
+               for s in setups]
     return walk_batch(walkers, setups[0].steps, records=records, workers=workers)

@@ -16,7 +16,7 @@ from ..layout import Layout
 from .law import LAW_SIGNATURE, Controller, Parameter
 
 FINITE_TIME = Layout("FiniteTime", "alpha epsilon")
-finite_time_views = FINITE_TIME.views
+finite_time_borrowed_views = FINITE_TIME.borrowed_views
 
 
 @njit(cache=True, _nrt=False)
@@ -27,7 +27,7 @@ def bhat_bernstein(x1, x2, a):
 
 @njit(LAW_SIGNATURE, cache=True, _nrt=False)
 def finite_time_law(params, q, dq, s, c, y, dy, z, v, dz, work):
-    P = finite_time_views(params)
+    P = finite_time_borrowed_views(params)
     eps = P.epsilon
     for i in range(y.size):
         v[i] = bhat_bernstein(y[i], eps * dy[i], P.alpha) / eps ** 2

@@ -26,6 +26,7 @@ from .metric import IDENTITY, METRICS, PAPER, configuration_error_into
 
 GEOMETRIC = Layout("Geometric", "kp kd ki metric:int reset:int mp:5")
 geometric_views = GEOMETRIC.views
+geometric_borrowed_views = GEOMETRIC.borrowed_views
 PAPER_GAINS = dict(kp=1500.0, kd=1250.0, ki=120.0)
 PAPER_H0 = np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]])
 INTEGRAL_AT_IMPACT = ("keep", "reset")
@@ -33,7 +34,7 @@ INTEGRAL_AT_IMPACT = ("keep", "reset")
 
 @njit(LAW_SIGNATURE, cache=True, _nrt=False)
 def geometric_law(params, q, dq, s, c, y, dy, z, v, dz, work):
-    P = geometric_views(params)
+    P = geometric_borrowed_views(params)
     p = y.size
     eta = work[:p]
     Gamma = work[p:p + p * p].reshape((p, p))
@@ -55,7 +56,7 @@ def geometric_law(params, q, dq, s, c, y, dy, z, v, dz, work):
 
 @njit(AFTER_IMPACT_SIGNATURE, cache=True, _nrt=False)
 def geometric_after_impact(params, z):
-    if geometric_views(params).reset:
+    if geometric_borrowed_views(params).reset:
         for i in range(z.size):
             z[i] = 0.0
 

@@ -11,12 +11,12 @@ from .law import LAW_SIGNATURE, Controller
 from .geometric_pid import GeometricPID
 
 PD = Layout("PD", "kp kd")
-pd_views = PD.views
+pd_borrowed_views = PD.borrowed_views
 
 
 @njit(LAW_SIGNATURE, cache=True, _nrt=False)
 def pd_law(params, q, dq, s, c, y, dy, z, v, dz, work):
-    P = pd_views(params)
+    P = pd_borrowed_views(params)
     for i in range(y.size):
         v[i] = -P.kp * y[i] - P.kd * dy[i]
 

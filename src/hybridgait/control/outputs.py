@@ -208,20 +208,24 @@ def paper_outputs(torso_ref):
 
 
 def impact_invariant(outputs, robot):
-    """Bezier outputs with ``alpha_0``, ``alpha_1`` fixed by the impact map from ``alpha_M``,
-    ``alpha_{M-1}`` (Westervelt et al. 2007, Theorem 6.5): the post-impact state of a gait on
-    ``Z`` is again on ``Z``, so ``Z`` is invariant under the impact."""
+    """Bezier outputs with ``alpha_0``, ``alpha_1`` and ``theta+`` fixed by the impact map from
+    ``alpha_M``, ``alpha_{M-1}`` and ``theta-`` (Westervelt et al. 2007, Theorem 6.5): the
+    post-impact state of a gait on ``Z`` is again on ``Z``, so ``Z`` is invariant under the impact.
+
+    On ``Z`` at the end of a step ``q- = [H0; c]^{-1} (alpha_M, theta-)``, so ``theta+ = c R q-``;
+    then ``alpha_0 = H0 q+`` puts ``q+`` on ``Z``, and ``alpha_1 = alpha_0 + (theta- - theta+)/M
+    H0 q'+ / (c q'+)`` the post-impact velocity, which is linear in ``theta'-``.
+    """
     if outputs.kind != "bezier":
         raise ValueError("impact invariance is a condition on Bezier outputs")
     a = outputs.coefficients.copy()
     M = a.shape[1] - 1
     Phi = np.vstack((outputs.H0, outputs.phase))
-    th_m, th_p = outputs.theta_minus, outputs.theta_plus
+    th_m = outputs.theta_minus
     q_minus = np.linalg.solve(Phi, np.append(a[:, M], th_m))
+    th_p = float(outputs.phase @ (robot.relabel @ q_minus))
     dq_minus = np.linalg.solve(Phi, np.append(M * (a[:, M] - a[:, M - 1]) / (th_m - th_p), 1.0))
-    result = robot.impact(q_minus, dq_minus)
-    q_plus, dq_plus = result[0], result[1]
+    q_plus, dq_plus, _ = robot.impact(q_minus, dq_minus)
     a[:, 0] = outputs.H0 @ q_plus
-    dtheta_plus = outputs.phase @ dq_plus
-    a[:, 1] = a[:, 0] + (th_m - th_p) / M * (outputs.H0 @ dq_plus) / dtheta_plus
-    return outputs.replace(coefficients=a, theta_plus=float(outputs.phase @ q_plus))
+    a[:, 1] = a[:, 0] + (th_m - th_p) / M * (outputs.H0 @ dq_plus) / (outputs.phase @ dq_plus)
+    return outputs.replace(coefficients=a, theta_plus=th_p)

@@ -53,14 +53,3 @@ def _walk(node, parameters, where, text):
         except (ZeroDivisionError, OverflowError):
             raise ExpressionError(f"{where}: {text!r} cannot be evaluated with these parameters") from None
     raise ExpressionError(f"{where}: {text!r} may use only numbers, parameter names, + - * / ** and parentheses")
-
-
-def names_in(value):
-    """The parameter names an expression uses (empty for a number)."""
-    if not isinstance(value, str):
-        return set()
-    try:
-        tree = ast.parse(value.strip(), mode="eval")
-    except SyntaxError:
-        return set()
-    return {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)}

@@ -49,16 +49,16 @@ class ImpactResult:
     q: np.ndarray          # post-impact configuration, relabelled
     dq: np.ndarray         # post-impact velocity, relabelled
     impulse: np.ndarray    # (tangential, normal) impulse on the new stance foot, N s
-    old_stance_foot_vy: float  # normal velocity of the old stance foot just after the impact, m/s
+    old_stance_foot_velocity: np.ndarray  # of the old stance foot just after the impact, surface frame, m/s
 
     def violation(self, checks):
         """The label of the first violated validity condition, or None."""
-        code = Outcome(impact_violation(*checks.flags(), self.impulse, self.old_stance_foot_vy))
+        code = Outcome(impact_violation(*checks.flags(), self.impulse, self.old_stance_foot_velocity[1]))
         return None if code == Outcome.COMPLETED else code.label
 
 
 def impact_map(model, q, dq):
     """Apply the rigid impact at pre-impact state ``(q, dq)`` and relabel the legs."""
-    q_plus, dq_plus, impulse, vy = kernels.impact(model.row, np.ascontiguousarray(q, float),
-                                                  np.ascontiguousarray(dq, float))
-    return ImpactResult(q=q_plus, dq=dq_plus, impulse=impulse, old_stance_foot_vy=float(vy))
+    q_plus, dq_plus, impulse, v = kernels.impact(model.row, np.ascontiguousarray(q, float),
+                                                 np.ascontiguousarray(dq, float))
+    return ImpactResult(q=q_plus, dq=dq_plus, impulse=impulse, old_stance_foot_velocity=v)

@@ -213,9 +213,9 @@ def point_velocity(a, q, dq):
 # -- the impact ------------------------------------------------------------------------------------
 
 @njit(cache=True)
-def impact_into(P, q, dq, q_plus, dq_plus, impulse):
-    """Post-impact, relabelled ``(q+, dq+)`` and the impulse ``(F_t, F_n)`` on the new stance
-    foot; returns the old stance foot's normal velocity just after the impact."""
+def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v):
+    """Post-impact, relabelled ``(q+, dq+)``, the impulse ``(F_t, F_n)`` on the new stance foot
+    and the old stance foot's velocity just after the impact (``old_stance_v``, surface frame)."""
     n = P.n
     N = n + 4
     K = np.zeros((N, N))
@@ -246,9 +246,8 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse):
     piv = np.empty(N, np.int64)
     lu_factor(K, piv)
     lu_solve(K, piv, rhs)
-    old_stance_vy = rhs[n + 1]
-    for j in range(n):
-        old_stance_vy += P.hip[j] * s[j] * rhs[j]
+    point_velocity_into(P.hip, s, c, rhs[:n], v)
+    old_stance_v[0], old_stance_v[1] = rhs[n] - v[0], rhs[n + 1] - v[1]
     for i in range(n):
         a, b = 0.0, 0.0
         for j in range(n):
@@ -256,16 +255,15 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse):
             b += P.R[i, j] * rhs[j]
         q_plus[i], dq_plus[i] = a, b
     impulse[0], impulse[1] = rhs[n + 2], rhs[n + 3]
-    return old_stance_vy
 
 
 @njit(cache=True)
 def impact(row, q, dq):
-    """``(q+, dq+, (F_t, F_n), old stance foot's normal velocity)`` of a robot row."""
+    """``(q+, dq+, (F_t, F_n), old stance foot's velocity)`` of a robot row."""
     P = robot_views(row)
-    q_plus, dq_plus, impulse = np.empty(P.n), np.empty(P.n), np.empty(2)
-    vy = impact_into(P, q, dq, q_plus, dq_plus, impulse)
-    return q_plus, dq_plus, impulse, vy
+    q_plus, dq_plus, impulse, v = np.empty(P.n), np.empty(P.n), np.empty(2), np.empty(2)
+    impact_into(P, q, dq, q_plus, dq_plus, impulse, v)
+    return q_plus, dq_plus, impulse, v
 
 
 @njit(cache=True)

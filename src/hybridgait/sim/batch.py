@@ -15,45 +15,42 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-from numba import njit, prange, types
+from numba import njit, prange, typeof, types
 
 from ..control.law import AFTER_IMPACT, LAW
 from ..outcomes import Outcome
 from .result import WalkResult
-from .walk import RECORD, step_records, tableau_arrays, walk_core
+from .walk import METHODS, RECORD, compiled_entry, step_records, walk_core
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
-BATCH_SIGNATURE = types.void(LAW, AFTER_IMPACT, _m, _m, _m, _m, _m, _m, _v, _i, _m, types.boolean[::1], _i, _v, _m,
-                             _v, _v, _m, _i, types.float64[:, :, ::1], types.boolean, _i[::1], _i[::1],
-                             types.boolean[::1], _m, _m)
+
+
+def batch_signature(method):
+    return types.void(LAW, AFTER_IMPACT, _m, _m, _m, _m, _m, _m, _v, _i, _m, types.boolean[::1], _i, typeof(method),
+                      types.float64[:, :, ::1], types.boolean, _i[::1], _i[::1], types.boolean[::1], _m, _m)
 
 
 @njit(cache=True, parallel=True)
 def _batch(law, after_impact, plants, nominals, outputs, params, guards, limits, options, work_size, x0, pre_impact,
-           steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, records, keep_all, outcome, steps_done, has_final,
-           final_state, summary):
+           steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary):
     N = x0.shape[0]
-    start = np.zeros(3)
     for walker in prange(N):
         i = np.int64(walker)
-        samples = np.empty((0, 1))
+        samples, start = np.empty((0, 1)), np.zeros(3)
         o, k, f, _, _ = walk_core(
             law, after_impact, plants[i if plants.shape[0] > 1 else 0], nominals[i if nominals.shape[0] > 1 else 0],
             outputs[i if outputs.shape[0] > 1 else 0], params[i if params.shape[0] > 1 else 0],
             guards[i if guards.shape[0] > 1 else 0], limits[i if limits.shape[0] > 1 else 0], options, work_size,
-            x0[i], pre_impact[i if pre_impact.size > 1 else 0], steps, tab_C, tab_A, tab_B, tab_E, tab_P,
-            error_order, start, records[i], keep_all, final_state[i], summary[i], samples)
+            x0[i], pre_impact[i if pre_impact.size > 1 else 0], steps, method, start, records[i], keep_all,
+            final_state[i], summary[i], samples)
         outcome[i], steps_done[i], has_final[i] = o, k, f
 
 
-@njit(BATCH_SIGNATURE, cache=True)
-def batch_entry(law, after_impact, plants, nominals, outputs, params, guards, limits, options, work_size, x0,
-                pre_impact, steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, records, keep_all, outcome,
-                steps_done, has_final, final_state, summary):
-    """``_batch`` from Python (see ``walk.walk_entry`` for why an explicit signature)."""
+def _batch_entry(law, after_impact, plants, nominals, outputs, params, guards, limits, options, work_size, x0,
+                 pre_impact, steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary):
+    """``_batch`` from Python (see ``walk.compiled_entry``)."""
     _batch(law, after_impact, plants, nominals, outputs, params, guards, limits, options, work_size, x0, pre_impact,
-           steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, records, keep_all, outcome, steps_done, has_final,
-           final_state, summary)
+           steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary)
 
 
 @dataclass
@@ -121,8 +118,8 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
         raise ValueError(f"initial states have {x0.shape[1]} entries, the walkers need {2 * n + n_z}")
     if problem.options.sample_dt:
         raise ValueError("batches record no sampled trajectories: set options.sample_dt to None")
-    pre = np.ascontiguousarray(np.broadcast_to(np.asarray(pre_impact, bool), (N,)) if np.ndim(pre_impact)
-                               else np.array([bool(pre_impact)]))
+    pre = np.array(np.broadcast_to(np.asarray(pre_impact, bool), (N,)) if np.ndim(pre_impact)
+                   else [bool(pre_impact)], dtype=np.bool_)
     width = RECORD.size(nx=x0.shape[1], p=p, m=m)
     recs = np.empty((N, steps if records else 1, width))
     outcome, done = np.empty(N, np.int64), np.empty(N, np.int64)
@@ -132,8 +129,10 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     if workers is not None:
         numba.set_num_threads(int(workers))
     try:
-        batch_entry(type(c).law, type(c).after_impact, *stacked, problem.rows[6], c.work_size, x0, pre, int(steps),
-                    *tableau_arrays(), recs, bool(records), outcome, done, has_final, final_state, summary)
+        method = METHODS[problem.options.method]
+        compiled_entry(_batch_entry, batch_signature(method))(
+            type(c).law, type(c).after_impact, *stacked, problem.rows[6], c.work_size, x0, pre, int(steps), method,
+            recs, bool(records), outcome, done, has_final, final_state, summary)
     finally:
         numba.set_num_threads(previous)
     last = recs[np.arange(N), np.maximum(done - 1, 0) if records else 0]

@@ -16,16 +16,21 @@ event location costs accuracy) for errors near 1e-6, slower at 1e-8 and tighter;
 stays the default and this is ``method="bdf"``.
 """
 
+from collections import namedtuple
 from math import inf, sqrt
 
 import numpy as np
 from numba import njit
 
+from ..dispatch import implements
+
 from ..linalg import lu_factor, lu_solve
 from .integrator import (NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step, all_finite, guards_into,
-                         initial_step, rhs)
+                         initial_step, integrate, rhs)
 
 MAX_ORDER, NEWTON_MAXITER = 5, 4
+#: the method as the integrator takes it (its constants are this module's)
+BDF = namedtuple("BDF", "max_order")
 MIN_FACTOR, MAX_FACTOR = 0.2, 10.0
 KAPPA = np.array([0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0])
 GAMMA = np.concatenate((np.zeros(1), np.cumsum(1.0 / np.arange(1, MAX_ORDER + 1))))
@@ -106,9 +111,9 @@ def interpolant(D, order, basis, coef):
                 coef[d, j] += D[i, j] * basis[d]
 
 
-@njit(cache=True)
-def integrate_bdf(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end):
-    """``runge_kutta.integrate_rk`` by BDF: same system, same statuses. Each step's ``on_step``
+@implements(integrate, BDF, allocates=True)
+def integrate_bdf(method, system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end):
+    """``integrator.integrate`` by BDF (``method = BDF(MAX_ORDER)``). Each step's ``on_step``
     has ``fresh = False`` (the last ``rhs`` call was a Newton iterate, not the step's end)."""
     nx = y0.size
     D = np.zeros((MAX_ORDER + 3, nx))

@@ -12,11 +12,11 @@ The integrators (``runge_kutta``, ``bdf``) know nothing about walkers. They inte
   ``fresh`` says that the last ``rhs`` call was at ``y_end`` (what the caller cached there is
   current).
 
-A class registers its hooks with ``implements(hook, cls)``; numba resolves them from the
-system's type when it compiles an integrator for it (an overload: no call through a pointer,
-and the compiled integrator is cached per system type). Without the JIT
-(``NUMBA_DISABLE_JIT=1``) the same hooks are found in a table, so the same source runs as
-plain Python.
+A class registers its hooks with ``dispatch.implements(hook, cls)``; numba resolves them from
+the system's type when it compiles an integrator for it (no call through a pointer, and the
+compiled integrator is cached per system type). Methods are data too: ``integrate(method,
+system, ...)`` resolves from the method's class (``runge_kutta.RungeKutta``, a tableau's arrays;
+``bdf.BDF``), so a walk compiles only the method it uses.
 
 Every method writes its steps' dense output as a polynomial in ``theta`` (``coef``), so event
 location (a safeguarded Illinois iteration on the dense output, to ``event_tol`` in time, never
@@ -26,66 +26,38 @@ a sign check on the steps alone) and ``on_step`` are the same for all methods.
 from math import sqrt
 
 import numpy as np
-from numba import njit, types
-from numba.extending import overload
+from numba import njit
+
+from ..dispatch import generic
 
 # integrator statuses besides "event k fired" (k >= 0)
 T_MAX, NON_FINITE, UNDERFLOW, STEP_LIMIT = -1, -2, -3, -4
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
-_HOOKS = {}
-
-
-def _dispatch(name, system):
-    try:
-        return _HOOKS[(name, type(system))]
-    except KeyError:
-        raise TypeError(f"{type(system).__name__} does not implement {name!r}") from None
-
-
+@generic
 def rhs(system, t, y, dydt):
-    _dispatch("rhs", system)(system, t, y, dydt)
+    """Write ``y' = f(t, y)`` into ``dydt``."""
 
 
+@generic
 def guard(system, k, t, y):
-    return _dispatch("guard", system)(system, k, t, y)
+    """The value of guard ``k`` at ``(t, y)``."""
 
 
+@generic
 def on_step(system, t, h, coef, t_end, y_end, fresh):
-    _dispatch("on_step", system)(system, t, h, coef, t_end, y_end, fresh)
+    """An accepted step (see the module notes)."""
 
 
-def _is(system, cls):
-    return isinstance(system, types.NamedTuple) and system.instance_class is cls
+@generic
+def integrate(method, system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end):
+    """Integrate ``system`` from ``(t0, y0)`` by ``method`` until the first event or ``t_max``.
 
-
-def implements(hook, cls):
-    """Register the decorated function as ``hook`` (``rhs``, ``guard`` or ``on_step``) for
-    systems of the named-tuple class ``cls``. Its parameters must be named as the hook's; it is
-    compiled without the reference-counting runtime (it may not allocate)."""
-
-    def register(fn):
-        _HOOKS[(hook.__name__, cls)] = fn
-        if hook is rhs:
-            @overload(rhs, jit_options={"_nrt": False})
-            def _rhs(system, t, y, dydt):
-                if _is(system, cls):
-                    return fn
-        elif hook is guard:
-            @overload(guard, jit_options={"_nrt": False})
-            def _guard(system, k, t, y):
-                if _is(system, cls):
-                    return fn
-        elif hook is on_step:
-            @overload(on_step, jit_options={"_nrt": False})
-            def _on_step(system, t, h, coef, t_end, y_end, fresh):
-                if _is(system, cls):
-                    return fn
-        else:
-            raise ValueError(f"{hook!r} is not an integrator hook")
-        return fn
-
-    return register
+    Writes the end state to ``y_end``; returns ``(status, t_end)``, ``status`` the guard that
+    fired or one of ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT`` (more than
+    ``max_steps`` attempted steps). Implemented per method class: ``runge_kutta.RungeKutta``
+    (a tableau's arrays), ``bdf.BDF``.
+    """
 
 
 @njit(cache=True, _nrt=False)
@@ -141,7 +113,7 @@ def locate_root(system, k, coef, t, h, g0, g1, tol, ytmp):
     """``theta`` in ``[0, 1]`` where guard ``k`` changes sign on the dense output.
 
     ``g0`` (at ``theta = 0``) is nonzero; ``g1`` may be zero (a root at the end of the step).
-    The bracket is kept by comparing signs with the ``b`` end.
+    The bracket is kept by comparing signs with the ``a`` end, whose value never vanishes.
     """
     a, b, ga, gb = 0.0, 1.0, g0, g1
     side = 0
@@ -156,7 +128,7 @@ def locate_root(system, k, coef, t, h, g0, g1, tol, ytmp):
         gc = guard(system, k, t + c * h, ytmp)
         if gc == 0.0:
             return c
-        if (gc > 0) == (gb > 0):
+        if (gc > 0) != (ga > 0):
             b, gb = c, gc
             if side == -1:
                 ga *= 0.5

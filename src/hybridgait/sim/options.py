@@ -14,7 +14,7 @@ H_MIN = 1e-12            # s, the smallest step before "step_size_underflow"
 MIN_SAMPLE_DT = 1e-4     # s, the finest sampling of a trajectory (bounds its memory)
 
 OPTIONS = Layout("Options", "rtol atol event_tol max_step_time fall_hip_height sample_dt h_min max_steps:int "
-                            "method:int check_normal_impulse friction check_stance_foot_lifts")
+                            "check_normal_impulse friction check_stance_foot_lifts")
 
 
 @dataclass(frozen=True)
@@ -44,8 +44,7 @@ class SimulationOptions:
         normal, friction, lifts = self.impact_checks.flags()
         return OPTIONS.pack(rtol=self.rtol, atol=self.atol, event_tol=self.event_tol, max_step_time=self.max_step_time,
                             fall_hip_height=self.fall_hip_height, sample_dt=self.sample_dt or 0.0, h_min=H_MIN,
-                            max_steps=self.max_rk_steps, method=METHODS.index(self.method),
-                            check_normal_impulse=normal, friction=friction, check_stance_foot_lifts=lifts)
+                            max_steps=self.max_rk_steps, check_normal_impulse=normal, friction=friction, check_stance_foot_lifts=lifts)
 
 
 LIMITS = Layout("Limits", "torque_limit saturate:int")

@@ -8,11 +8,17 @@ continuous extension ``y(t + theta h) = y + h K^T P (theta, theta^2, ...)`` is t
 output that events are located on. First-same-as-last tableaux reuse ``f(y_new)``.
 """
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit
 
+from ..dispatch import implements
 from .integrator import (MAX_FACTOR, MIN_FACTOR, NON_FINITE, SAFETY, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step,
-                         all_finite, guards_into, initial_step, rhs, rms_scaled)
+                         all_finite, guards_into, initial_step, integrate, rhs, rms_scaled)
+
+#: an explicit Runge-Kutta method as the integrator takes it: a tableau's arrays (``Tableau.method``)
+RungeKutta = namedtuple("RungeKutta", "C A B E P error_order")
 
 
 @njit(cache=True, _nrt=False)
@@ -53,15 +59,10 @@ def dense_coefficients(tab_P, y0, h, K, coef):
             coef[d + 1, j] = h * a
 
 
-@njit(cache=True)
-def integrate_rk(system, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, directions, y0, t0, t_max, rtol, atol,
-                 event_tol, h_min, max_steps, y_end):
-    """Integrate from ``(t0, y0)`` until the first event or ``t_max``.
-
-    Writes the end state to ``y_end``; returns ``(status, t_end)``, ``status`` the guard that
-    fired or one of ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT`` (more than
-    ``max_steps`` attempted steps: too stiff for an explicit method).
-    """
+@implements(integrate, RungeKutta, allocates=True)
+def integrate_rk(method, system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end):
+    """``integrator.integrate`` by the explicit Runge-Kutta pair ``method``."""
+    tab_C, tab_A, tab_B, tab_E, tab_P, error_order = method
     nx, s = y0.size, tab_B.size
     K = np.empty((s + 1, nx))
     coef = np.empty((tab_P.shape[1] + 1, nx))

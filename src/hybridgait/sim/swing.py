@@ -33,7 +33,8 @@ from ..control.regularization import regularize_into
 from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
 from ..model.kernels import differences_into, drift_into, mass_matrix_into, point_advance, point_height, trig_into
-from .integrator import guard, implements, on_step, poly_into, rhs
+from ..dispatch import implements
+from .integrator import guard, on_step, poly_into, rhs
 
 SWITCH, FOOT_CONTACT = 0, 1
 GUARD = Layout("Guard", "kind:int n:int c:n value min_step")

@@ -10,6 +10,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .runge_kutta import RungeKutta
+
 
 @dataclass(frozen=True, eq=False)
 class Tableau:
@@ -21,6 +23,11 @@ class Tableau:
     B: np.ndarray
     E: np.ndarray       # B - B_hat, including the FSAL stage
     P: np.ndarray       # dense output coefficients (stages+1, degree)
+
+    def method(self):
+        """The tableau as the integrator takes it (``runge_kutta.RungeKutta``)."""
+        return RungeKutta(*(np.ascontiguousarray(a, dtype=float) for a in (self.C, self.A, self.B, self.E, self.P)),
+                          self.error_order)
 
 
 DOPRI5 = Tableau(

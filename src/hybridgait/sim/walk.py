@@ -18,9 +18,10 @@ recompile too.
 """
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
-from numba import njit, types
+from numba import njit, typeof, types
 
 from ..control.law import AFTER_IMPACT, LAW
 from ..control.outputs import outputs_into, outputs_views
@@ -28,11 +29,10 @@ from ..layout import Layout
 from ..model.impact import impact_violation
 from ..model.kernels import impact_into, point_advance, robot_views
 from ..outcomes import Outcome
-from .bdf import integrate_bdf
-from .integrator import NON_FINITE, T_MAX, UNDERFLOW
+from .bdf import BDF, MAX_ORDER
+from .integrator import NON_FINITE, T_MAX, UNDERFLOW, integrate
 from .options import LIMITS, OPTIONS, ActuatorLimits, SimulationOptions
 from .result import StepRecord, Trajectory, WalkResult
-from .runge_kutta import integrate_rk
 from .swing import FALL, STEP_END, TORQUE_LIMIT, append_sample, fold_peak, guard_views, new_swing, torque_into
 from .tableau import DOPRI5
 
@@ -40,13 +40,16 @@ limits_views, options_views = LIMITS.views, OPTIONS.views
 RECORD = Layout("Record", "step_time:1 t_impact:1 pre:nx post:nx impulse:2 output_error:p output_error_rate:p "
                           "peak_torque:m min_swing_foot_height:1 step_length:1", extern=("nx", "p", "m"))
 record_views = RECORD.views
-BDF = 1
+METHODS = {"dopri5": DOPRI5.method(), "bdf": BDF(MAX_ORDER)}
 
-_f, _i = types.float64, types.int64
-_v, _m = types.float64[::1], types.float64[:, ::1]
-WALK_SIGNATURE = types.Tuple((_i, _i, types.boolean, _m, _i))(
-    LAW, AFTER_IMPACT, _v, _v, _v, _v, _v, _v, _v, _i, _v, types.boolean, _i, _v, _m, _v, _v, _m, _i, _v, _m,
-    types.boolean, _v, _v, _m)
+_i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
+
+
+def walk_signature(method):
+    """``walk_core``'s signature for an integration method (its class is part of the type)."""
+    return types.Tuple((_i, _i, types.boolean, _m, _i))(
+        LAW, AFTER_IMPACT, _v, _v, _v, _v, _v, _v, _v, _i, _v, types.boolean, _i, typeof(method), _v, _m,
+        types.boolean, _v, _v, _m)
 
 
 @njit(cache=True)
@@ -78,11 +81,11 @@ def _append(out, count, rows):
 
 @njit(cache=True)
 def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
-              pre_impact, steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, start, records, keep_all,
-              final_state, summary, samples):
+              pre_impact, steps, method, start, records, keep_all, final_state, summary, samples):
     """Walk ``steps`` steps from ``x0 = (q, dq, z)``; see the module notes.
 
-    ``start = (t, step index, stance foot position)`` where this chunk of a walk begins.
+    ``start = (t, step index, stance foot position)`` where this chunk of a walk begins; it is
+    advanced past every completed step (where the next chunk begins).
     Step ``k``'s record goes to ``records[k]`` (``keep_all``) or always to ``records[0]``.
     ``summary`` gets the largest output error norm ``sqrt(|y|^2 + |y'|^2)`` at an impact and
     the peak ``|u_i|`` over the steps. Returns ``(outcome, steps completed, final state
@@ -100,41 +103,36 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
     if not (L.torque_limit < np.inf and L.saturate == 0):
         directions = directions[:2]
     x, x_minus = x0.copy(), np.empty(nx)
-    q_plus, dq_plus, impulse = np.empty(n), np.empty(n), np.empty(2)
+    q_plus, dq_plus, impulse, v_old = np.empty(n), np.empty(n), np.empty(2), np.empty(2)
     s = np.empty(n)
     summary[:] = 0.0
     n_samples = np.int64(0)
     check_normal, friction, check_lift = Opt.check_normal_impulse != 0, Opt.friction, Opt.check_stance_foot_lifts != 0
     if pre_impact:
-        vy = impact_into(P, x[:n], x[n:2 * n], q_plus, dq_plus, impulse)
-        bad = impact_violation(check_normal, friction, check_lift, impulse, vy)
+        impact_into(P, x[:n], x[n:2 * n], q_plus, dq_plus, impulse, v_old)
+        bad = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
         if bad != Outcome.COMPLETED:
             final_state[:] = x
             return bad, 0, True, samples, n_samples
         x[:n], x[n:2 * n] = q_plus, dq_plus
         after_impact(params, x[2 * n:])
-    t_walk, stance_x = start[0], start[2]
     for k in range(steps):
-        S.tail[0], S.tail[1], S.tail[2] = t_walk, start[1] + k, stance_x
+        t_walk, stance_x = start[0], start[2]
+        S.tail[0], S.tail[1], S.tail[2] = t_walk, start[1], stance_x
         S.counts[0], S.counts[1] = 0, 0
         S.lowest[0] = np.inf
         S.peak[:] = 0.0
         torque_into(S, x)
         fold_peak(S)
-        if Opt.method == BDF:
-            status, t_step = integrate_bdf(S, directions, x, 0.0, Opt.max_step_time, Opt.rtol, Opt.atol,
-                                           Opt.event_tol, Opt.h_min, Opt.max_steps, x_minus)
-        else:
-            status, t_step = integrate_rk(S, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, directions, x, 0.0,
-                                          Opt.max_step_time, Opt.rtol, Opt.atol, Opt.event_tol, Opt.h_min,
-                                          Opt.max_steps, x_minus)
+        status, t_step = integrate(method, S, directions, x, 0.0, Opt.max_step_time, Opt.rtol, Opt.atol,
+                                   Opt.event_tol, Opt.h_min, Opt.max_steps, x_minus)
         if Opt.sample_dt > 0:
             append_sample(S, t_step, x_minus)
             samples, n_samples = _append(samples, n_samples, S.samples[:S.counts[0]])
         if status != STEP_END:
             final_state[:] = x_minus
             return _status_outcome(status), k, True, samples, n_samples
-        vy = impact_into(P, x_minus[:n], x_minus[n:2 * n], q_plus, dq_plus, impulse)
+        impact_into(P, x_minus[:n], x_minus[n:2 * n], q_plus, dq_plus, impulse, v_old)
         R = record_views(records[k] if keep_all else records[0], nx, p, m)
         R.step_time[0] = t_step
         R.t_impact[0] = t_walk + t_step
@@ -155,10 +153,9 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
             s[j] = np.sin(x_minus[j])
         step_length = point_advance(P.foot, s)
         R.min_swing_foot_height[0], R.step_length[0] = S.lowest[0], step_length
-        t_walk += t_step
-        stance_x += step_length
+        start[0], start[1], start[2] = t_walk + t_step, start[1] + 1, stance_x + step_length
         x[:] = R.post
-        bad = impact_violation(check_normal, friction, check_lift, impulse, vy)
+        bad = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
         if bad != Outcome.COMPLETED:
             final_state[:] = x_minus
             return bad, k + 1, True, samples, n_samples
@@ -168,18 +165,11 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
     return Outcome.COMPLETED, steps, True, samples, n_samples
 
 
-@njit(WALK_SIGNATURE, cache=True)
-def walk_entry(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
-               pre_impact, steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, start, records, keep_all,
-               final_state, summary, samples):
-    """``walk_core`` from Python. The explicit signature makes the controller's ``law`` and
-    ``after_impact`` function values (not the dispatchers themselves), so this is compiled and
-    cached once for every controller; ``walk_core`` itself is compiled lazily beneath it (numba
-    optimizes that body markedly better than the same body under an explicit signature:
-    measured 20 ms against 29 ms for a 30-step walk)."""
+def _walk_entry(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
+                pre_impact, steps, method, start, records, keep_all, final_state, summary, samples):
+    """``walk_core`` from Python (see ``compiled_entry``)."""
     return walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
-                     pre_impact, steps, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, start, records, keep_all,
-                     final_state, summary, samples)
+                     pre_impact, steps, method, start, records, keep_all, final_state, summary, samples)
 
 
 @dataclass(frozen=True, eq=False)
@@ -223,11 +213,6 @@ class WalkProblem:
         return RECORD.size(nx=2 * self.n + self.n_states, p=self.controller.outputs.p, m=self.plant.m)
 
 
-def tableau_arrays(tab=DOPRI5):
-    """The arguments ``(C, A, B, E, P, error_order)`` of ``walk_core`` for an explicit tableau."""
-    return (*(np.ascontiguousarray(a, dtype=float) for a in (tab.C, tab.A, tab.B, tab.E, tab.P)), tab.error_order)
-
-
 def step_records(records, n, n_states, p, m, first=0):
     """``StepRecord`` objects from packed record rows."""
     out = []
@@ -243,6 +228,17 @@ def step_records(records, n, n_states, p, m, first=0):
     return out
 
 
+@lru_cache(maxsize=None)
+def compiled_entry(function, signature):
+    """``function`` compiled for ``signature``, on first use (not at import: a cold compilation
+    takes a minute). The explicit signature makes a controller's ``law`` and ``after_impact``
+    function values rather than the dispatchers themselves, so the entry is compiled and cached
+    once for every controller; the walk beneath it is compiled lazily (numba optimizes that
+    body markedly better than the same body under an explicit signature: measured 20 ms
+    against 29 ms for a 30-step walk)."""
+    return njit(signature, cache=True)(function)
+
+
 CHUNK_STEPS = 500
 
 
@@ -254,7 +250,7 @@ def compilation_cached():
 
     if os.environ.get("NUMBA_CACHE_DIR"):
         return True
-    return any((Path(__file__).parent / "__pycache__").glob("walk.walk_entry-*.nbi"))
+    return any((Path(__file__).parent / "__pycache__").glob("walk._walk_entry-*.nbi"))
 
 
 def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None, chunk_steps=CHUNK_STEPS):
@@ -274,7 +270,8 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     if x.size != 2 * n + n_z:
         raise ValueError(f"the initial state has {x.size} entries, the walker needs {2 * n + n_z}")
     law, after = type(c).law, type(c).after_impact
-    tab = tableau_arrays()
+    method = METHODS[problem.options.method]
+    entry = compiled_entry(_walk_entry, walk_signature(method))
     result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label)
     start = np.zeros(3)
     samples = np.empty((0, 1 + x.size + m + 2))
@@ -286,9 +283,8 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
         while True:
             chunk = min(chunk_steps, steps - done)
             records = np.empty((max(chunk, 1), problem.record_width()))
-            outcome, k, has_final, samples, count = walk_entry(
-                law, after, *problem.rows, c.work_size, x, pre, chunk, *tab, start, records,
-                True, final, summary, samples[:0])
+            outcome, k, has_final, samples, count = entry(law, after, *problem.rows, c.work_size, x, pre, chunk,
+                                                          method, start, records, True, final, summary, samples[:0])
             result.steps.extend(step_records(records[:k], n, n_z, p, m, done))
             if count:
                 pieces.append(samples[:count].copy())
@@ -298,8 +294,6 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
             if outcome != Outcome.COMPLETED or done >= steps:
                 break
             x, pre = final.copy(), False
-            last = result.steps[-1]
-            start = np.array([last.t_impact, done, start[2] + sum(s.step_length for s in result.steps[-k:])])
             if progress is not None:
                 progress(done)
     except KeyboardInterrupt as exc:

@@ -62,7 +62,7 @@ from pathlib import Path
 import numpy as np
 
 from ..scenarios import Scenario, ScenarioError, load_scenario
-from ..scenarios.schema import SCHEMA
+from ..scenarios.schema import ROBOT_PARAMETER_SECTIONS, SCHEMA
 
 OFFSET_KEYS = {
     "initial.offset.q1_deg": ("q_deg", 0), "initial.offset.q2_deg": ("q_deg", 1),
@@ -79,10 +79,14 @@ class SweepError(ScenarioError):
     """A sweep file that cannot be run, with a message naming the key and the problem."""
 
 
-def is_known_key(key):
+def is_known_key(key, robot_parameters=()):
+    """A scenario key, an initial-state offset, or (in ``[robot]`` and ``[plant.scale]``) one of
+    ``robot_parameters``, the base scenario's robot's parameters."""
     if key in OFFSET_KEYS or key in VECTOR_OFFSET_KEYS:
         return True
     section, _, name = key.rpartition(".")
+    if section in ROBOT_PARAMETER_SECTIONS and name in robot_parameters:
+        return True
     return section in SCHEMA and name in SCHEMA[section]
 
 
@@ -207,6 +211,24 @@ class SweepSpec:
         return f"{self.name}: {len(self)} walkers of {self.steps} steps from {self.scenario.name}; {axes}"
 
 
+def _check_offsets(scenario, fixed, axes, source):
+    """Initial-state offsets must name coordinates the base scenario's robot has (vector
+    offsets: one number per coordinate)."""
+    offsets = [k for k in list(fixed) + [a.key for a in axes] if k in OFFSET_KEYS or k in VECTOR_OFFSET_KEYS]
+    if not offsets:
+        return
+    robot = scenario.plant_model()
+    n, names = robot.n, ", ".join(robot.coordinates)
+    for key in offsets:
+        if key in OFFSET_KEYS and OFFSET_KEYS[key][1] >= n:
+            raise SweepError(f"{source}: {key}: robot {robot.name!r} has {n} coordinates ({names})")
+    vectors = [(k, v) for k, v in fixed.items() if k in VECTOR_OFFSET_KEYS]
+    vectors += [(a.key, v) for a in axes if a.key in VECTOR_OFFSET_KEYS and a.values for v in a.values]
+    for key, value in vectors:
+        if not isinstance(value, (list, tuple)) or len(value) != n:
+            raise SweepError(f"{source}: {key}: expected {n} numbers, one per coordinate ({names}), got {value!r}")
+
+
 def parse_sweep(data, source="<memory>", base_dir=None):
     """A ``SweepSpec`` from parsed TOML, every key checked."""
     unknown = set(data) - TOP_KEYS
@@ -242,10 +264,13 @@ def parse_sweep(data, source="<memory>", base_dir=None):
             raise SweepError(f"{where} ({a['key']}): give low and high, or values")
     samples = int(rand.get("samples", 1)) if random_axes else 1
     keys = [a.key for a in axes + random_axes]
+    parameters = scenario.robot_description().get("parameters", {})
     for key in list(fixed) + keys:
-        if not is_known_key(key):
+        if not is_known_key(key, parameters):
+            robot = f"robot.<p> or plant.scale.<p> for a parameter p of the robot ({', '.join(parameters) or 'none'}), "
             raise SweepError(f"{source}: unknown sweep key {key!r}; use a scenario key (section.key, "
-                             f"e.g. plant.slope_deg) or one of {', '.join(OFFSET_KEYS)}")
+                             f"e.g. plant.slope_deg), {robot}or one of {', '.join(OFFSET_KEYS)}")
+    _check_offsets(scenario, fixed, axes + random_axes, source)
     if len(set(keys)) != len(keys):
         raise SweepError(f"{source}: an axis key appears twice")
     conv = data.get("convergence", {})

@@ -35,6 +35,7 @@
     readouts.appendChild(span);
     return value;
   });
+  if (!D.errors.length) { ecanvas.parentNode.hidden = true; }   // a walker without outputs
   var rows = document.querySelectorAll("#step-table tbody tr");
   document.getElementById("step-total").textContent = String(D.steps);
   scrub.min = String(T0); scrub.max = String(T1); scrub.step = "0.001";

@@ -103,8 +103,11 @@ def _figures(result, scenario, model):
     if result.steps:
         figs.append(("Step time", _figure_uri(step_time_figure(result))))
     if result.trajectory is not None and len(result.trajectory.t):
-        figs.append(("Output errors and torques", _figure_uri(outputs_figure(result, scenario.controller()))))
-        figs.append(("Trajectory on (q1, dq1, dq3)", _figure_uri(phase_portrait_figure(result))))
+        controller = scenario.controller()
+        if controller.outputs.p or model.m:   # a passive walker without outputs has neither
+            figs.append(("Output errors and torques", _figure_uri(outputs_figure(result, controller))))
+        n = result.trajectory.n
+        figs.append((f"Trajectory on (q1, dq1, dq{n})", _figure_uri(phase_portrait_figure(result))))
         last = int(result.trajectory.step.max()) + 1
         first = max(1, last - 1)
         fig, _ = strip_figure(result, model, first, last)

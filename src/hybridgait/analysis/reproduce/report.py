@@ -24,6 +24,12 @@ def _static_agreement(rs, rr):
     return sum(single), len(single), sum(rand), len(rand), above
 
 
+def _dtheta(hzd):
+    """The HZD fixed point's pre-impact phase rate: ``pre_impact_dtheta``, or ``pre_impact_dq1``
+    in data cached before v0.2 (the same number for these walkers, whose phase is ``q1``)."""
+    return hzd["pre_impact_dtheta"] if "pre_impact_dtheta" in hzd else hzd["pre_impact_dq1"]
+
+
 def _f(v, fmt="{:.4f}"):
     return "n/a" if v is None else fmt.format(v)
 
@@ -120,7 +126,7 @@ def claims(data):
                  ("stable (spectral radius {:.4f})".format(oi["spectral_radius"]) if oi["converged"] else "n/a")))
     hm = fi["hzd"]["momentum"]
     rows.append(("Fig. 2: dq1 = 1.168 rad/s on Z_delta", "1.168 rad/s",
-                 f"HZD fixed point: pre-impact dq1 {_f(hm['pre_impact_dtheta'])} rad/s, step {_f(hm['step_time'])} s, "
+                 f"HZD fixed point: pre-impact dq1 {_f(_dtheta(hm))} rad/s, step {_f(hm['step_time'])} s, "
                  f"slope {_f(hm['multiplier'])}; full orbit (identity) dq1 {_f(oi['pre_impact']['dq'][0] if oi['converged'] else None)}",
                  "`hybridgait orbit paper-fig2 --json` (hzd)", "consistent: the caption's dq1 is the HZD's fixed point"))
     f34 = data["fig3-fig4"]
@@ -258,9 +264,9 @@ def ambiguities(data):
     hm, hv = fi["hzd"]["momentum"], fi["hzd"]["velocity"]
     out.append("**The hybrid zero dynamics' projection.** The impact does not map `Z` into itself for these outputs "
                "(post-impact `dq_e != 0`), so the restricted map needs a projection back onto `Z`: keeping the angular "
-               f"momentum about the stance foot (the book's `sigma`): dq1* {_f(hm['pre_impact_dtheta'])} rad/s, step "
+               f"momentum about the stance foot (the book's `sigma`): dq1* {_f(_dtheta(hm))} rad/s, step "
                f"{_f(hm['step_time'])} s, slope {_f(hm['multiplier'])}; keeping dq1+: "
-               + (f"dq1* {_f(hv['pre_impact_dtheta'])} rad/s, step {_f(hv['step_time'])} s, slope {_f(hv['multiplier'])}." if hv
+               + (f"dq1* {_f(_dtheta(hv))} rad/s, step {_f(hv['step_time'])} s, slope {_f(hv['multiplier'])}." if hv
                   else "no fixed point.") + " We report the momentum projection.")
     oe = oi.get("output_error") or {}
     out.append("**The distance to `Z`.** The theorem's `Z_delta` uses `sqrt(|eta_e|^2 + |dq_e|^2)` with "

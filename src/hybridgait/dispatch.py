@@ -1,0 +1,62 @@
+"""Functions generic over the named-tuple class of their first argument, resolved when numba
+compiles a caller: the compiled code calls the implementation directly (no pointer, inlined
+where LLVM sees fit), and a caller is compiled and cached once per argument type.
+
+    @generic
+    def rhs(system, t, y, dydt):
+        "y' = f(t, y)"
+
+    @implements(rhs, Swing)
+    def swing_rhs(system, t, y, dydt):
+        ...
+
+Implementations take the generic function's parameter names. Without the JIT
+(``NUMBA_DISABLE_JIT=1``) a call looks the implementation up in a table, so the same source
+runs as plain Python. ``implements`` returns the implementation compiled on its own, for calls
+from Python.
+"""
+
+import functools
+import inspect
+
+from numba import njit, types
+from numba.extending import overload
+
+_TABLE = {}
+
+
+def generic(stub):
+    """A function dispatched on the class of its first argument."""
+    name = stub.__name__
+
+    @functools.wraps(stub)
+    def dispatch(first, *args):
+        try:
+            fn = _TABLE[(name, type(first))]
+        except KeyError:
+            raise TypeError(f"{type(first).__name__} does not implement {name!r}") from None
+        return fn(first, *args)
+
+    dispatch.parameters = list(inspect.signature(stub).parameters)
+    return dispatch
+
+
+def implements(function, cls, allocates=False):
+    """Register the decorated function as ``function`` for a first argument of named-tuple class
+    ``cls``. Unless ``allocates``, it is compiled without numba's reference-counting runtime,
+    which makes passing arrays and tuples of arrays free (it may then not allocate)."""
+    names = function.parameters
+
+    def register(fn):
+        if list(inspect.signature(fn).parameters) != names:
+            raise TypeError(f"{fn.__name__} must take the parameters of {function.__name__}: {', '.join(names)}")
+        _TABLE[(function.__name__, cls)] = fn
+        source = (f"def typing({', '.join(names)}):\n"
+                  f"    if isinstance({names[0]}, types.BaseNamedTuple) and {names[0]}.instance_class is cls:\n"
+                  f"        return fn\n")
+        namespace = {"types": types, "cls": cls, "fn": fn}
+        exec(source, namespace)
+        overload(function, jit_options={} if allocates else {"_nrt": False})(namespace["typing"])
+        return njit(cache=True, **({} if allocates else {"_nrt": False}))(fn)
+
+    return register

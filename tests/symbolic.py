@@ -1,0 +1,156 @@
+"""An independent derivation of any robot file's equations of motion with sympy, for the tests.
+
+It reads the robot description itself (the link geometry as ``docs``/``tree`` state it: stance
+leg from the foot up, swing leg from the hip down, bodies from their parent joint, centres of
+mass on the link axes), writes the Lagrangian ``T - V`` of the centres of mass and link
+inertias, and differentiates it; nothing here uses the package's coefficient rows or kernels.
+The floating-base version (hip position free) gives the impact model's ``D_e`` and ``E``.
+"""
+
+from functools import lru_cache
+
+import numpy as np
+import sympy as sp
+
+from hybridgait.model.expressions import evaluate
+
+
+def _e(t):
+    return sp.Matrix([sp.sin(t), sp.cos(t)])
+
+
+def geometry(description, parameters, q, base=None):
+    """Sympy positions ``[(mass, inertia, position, angle)]`` of every link's centre of mass,
+    plus the hip and the swing foot, for angles ``q``; the stance foot at the origin, or the
+    hip at ``base`` (a 2-vector of symbols) when given."""
+    num = lambda item, key, default=None: (evaluate(item[key], parameters, key) if key in item  # noqa: E731
+                                           else default)
+    legs, bodies = description["leg"], description.get("body", [])
+    ns = len(legs)
+    stance = [ns - 1 - j for j in range(ns)]
+    swing = [ns + j for j in range(ns)]
+    lengths = [num(s, "length") for s in legs]
+    # stance leg, foot up
+    p = sp.zeros(2, 1)
+    for j in reversed(range(ns)):
+        p = p + lengths[j] * _e(q[stance[j]])
+    hip_from_foot = p
+    shift = (base - hip_from_foot) if base is not None else sp.zeros(2, 1)
+    items = []
+    p = sp.zeros(2, 1) + shift
+    for j in reversed(range(ns)):
+        s = legs[j]
+        upper = p + lengths[j] * _e(q[stance[j]])
+        items.append((num(s, "mass"), num(s, "inertia", 0.0), upper - num(s, "com") * _e(q[stance[j]]), q[stance[j]]))
+        p = upper
+    hip = p
+    items.append((num(description.get("hip", {}), "mass", 0.0), 0.0, hip, None))
+    upper = hip
+    for j in range(ns):
+        s = legs[j]
+        items.append((num(s, "mass"), num(s, "inertia", 0.0), upper - num(s, "com") * _e(q[swing[j]]), q[swing[j]]))
+        upper = upper - lengths[j] * _e(q[swing[j]])
+    foot = upper
+    far = {"hip": hip}
+    for b, body in enumerate(bodies):
+        i = 2 * ns + b
+        start = far[body.get("parent", "hip")]
+        items.append((num(body, "mass"), num(body, "inertia", 0.0), start + num(body, "com") * _e(q[i]), q[i]))
+        far[body["name"]] = start + num(body, "length") * _e(q[i])
+    return items, hip, foot
+
+
+def rotor_terms(description, parameters, dq):
+    """``sum I_r N^2 (dq_b - dq_a)^2 / 2`` over the actuators (each joint of a leg twice)."""
+    legs, bodies = description["leg"], description.get("body", [])
+    ns = len(legs)
+    index = {"stance": {s["name"]: ns - 1 - j for j, s in enumerate(legs)},
+             "swing": {s["name"]: ns + j for j, s in enumerate(legs)}}
+    body = {b["name"]: 2 * ns + k for k, b in enumerate(bodies)}
+    T = 0
+    for act in description.get("actuator", []):
+        N = evaluate(act.get("gear_ratio", 0), parameters, "gear_ratio")
+        Ir = evaluate(act.get("rotor_inertia", 0), parameters, "rotor_inertia")
+        a, b = act["between"]
+        for leg in (("stance", "swing") if a in index["stance"] or b in index["stance"] else ("stance",)):
+            ia, ib = (index[leg].get(x, body.get(x)) for x in (a, b))
+            T += sp.Rational(1, 2) * Ir * N**2 * (dq[ib] - dq[ia]) ** 2
+    return T
+
+
+@lru_cache(maxsize=None)
+def _model(robot_key):
+    description, parameters, g, slope, reflected = _unpack(robot_key)
+    n = 2 * len(description["leg"]) + len(description.get("body", []))
+    q = sp.Matrix(sp.symbols(f"q0:{n}", real=True))
+    dq = sp.Matrix(sp.symbols(f"dq0:{n}", real=True))
+    items, hip, foot = geometry(description, parameters, q)
+    up = sp.Matrix([sp.sin(slope), sp.cos(slope)])
+    T, V = 0, 0
+    for mass, inertia, pos, angle in items:
+        vel = pos.jacobian(q) * dq
+        T += sp.Rational(1, 2) * mass * (vel.T * vel)[0]
+        if angle is not None:
+            T += sp.Rational(1, 2) * inertia * dq[list(q).index(angle)] ** 2
+        V += mass * g * (up.T * pos)[0]
+    if reflected:
+        T += rotor_terms(description, parameters, dq)
+    M = sp.hessian(T, dq)
+    bias = (sp.Matrix([sum(M[i, j].diff(q[k]) * dq[k] * dq[j] for j in range(n) for k in range(n)) for i in range(n)])
+            - sp.Matrix([T.diff(x) for x in q]))            # C(q, dq) dq
+    G = -sp.Matrix([V.diff(x) for x in q])
+    # the floating base: hip at (x, y)
+    base = sp.Matrix(sp.symbols("x_h y_h", real=True))
+    dbase = sp.Matrix(sp.symbols("dx_h dy_h", real=True))
+    fitems, fhip, ffoot = geometry(description, parameters, q, base)
+    coords, rates = sp.Matrix.vstack(q, base), sp.Matrix.vstack(dq, dbase)
+    Te = 0
+    for mass, inertia, pos, angle in fitems:
+        vel = pos.jacobian(coords) * rates
+        Te += sp.Rational(1, 2) * mass * (vel.T * vel)[0]
+        if angle is not None:
+            Te += sp.Rational(1, 2) * inertia * dq[list(q).index(angle)] ** 2
+    if reflected:
+        Te += rotor_terms(description, parameters, dq)
+    De = sp.hessian(Te, rates)
+    E = ffoot.jacobian(coords)
+    args = list(q) + list(dq)
+    fargs = list(q)
+    return {"M": sp.lambdify(args, M, "numpy"), "bias": sp.lambdify(args, bias, "numpy"),
+            "G": sp.lambdify(args, G, "numpy"), "T": sp.lambdify(args, T, "numpy"), "V": sp.lambdify(args, V, "numpy"),
+            "De": sp.lambdify(fargs, De.subs({base[0]: 0, base[1]: 0}), "numpy"),
+            "E": sp.lambdify(fargs, E, "numpy"), "hip": sp.lambdify(fargs, hip, "numpy"),
+            "hip_jacobian": sp.lambdify(fargs, hip.jacobian(q), "numpy"),
+            "foot": sp.lambdify(fargs, foot, "numpy"), "n": n}
+
+
+_KEYS = {}
+
+
+def _unpack(key):
+    return _KEYS[key]
+
+
+def model(robot):
+    """Lambdified ``M``, ``C dq``, ``G``, ``T``, ``V``, ``D_e``, ``E``, hip and foot of a ``PlanarBiped``."""
+    key = (robot.name, tuple(sorted(robot.parameters.items())), robot.g, robot.slope, robot.reflected_inertia)
+    _KEYS.setdefault(key, (robot.description, dict(robot.parameters), robot.g, robot.slope, robot.reflected_inertia))
+    return _model(key)
+
+
+def evaluate_at(robot, name, q, dq=None):
+    m = model(robot)
+    args = list(q) + ([] if name in ("De", "E", "hip", "foot") else list(dq if dq is not None else np.zeros(len(q))))
+    return np.asarray(m[name](*args), dtype=float).squeeze()
+
+
+def impact(robot, q, dq):
+    """The rigid impact from the symbolic floating-base model, before relabelling:
+    ``(dq+, hip velocity+, impulse (F_t, F_n))``."""
+    n = len(q)
+    m = model(robot)
+    De, E = np.asarray(m["De"](*q), float), np.asarray(m["E"](*q), float)
+    dqe = np.concatenate((dq, np.asarray(m["hip_jacobian"](*q), float) @ dq))
+    K = np.block([[De, -E.T], [E, np.zeros((2, 2))]])
+    sol = np.linalg.solve(K, np.concatenate((De @ dqe, np.zeros(2))))
+    return sol[:n], sol[n:n + 2], sol[n + 2:]

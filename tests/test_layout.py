@@ -1,0 +1,57 @@
+"""Flat rows declared once: ``pack`` and the generated ``views`` agree, field by field."""
+
+import numpy as np
+import pytest
+from numba import njit
+
+from hybridgait.layout import Layout, LayoutError
+
+ROBOT = Layout("TestRobot", "n:int K:int g W:n,n w:n A:K,n pair:2")
+RECORD = Layout("TestRecord", "t:1 pre:nx impulse:2", extern=("nx",))
+robot_views = ROBOT.views
+
+
+@njit
+def _sum_in_compiled_code(row):
+    P = robot_views(row)
+    return P.n, P.K, P.g, P.W.sum(), P.w.sum(), P.A[P.K - 1, P.n - 1], P.pair[1]
+
+
+def test_pack_then_views_in_python_and_in_compiled_code():
+    W, w, A = np.arange(9.0).reshape(3, 3), np.array([1.0, 2.0, 3.0]), np.arange(12.0).reshape(4, 3)
+    row = ROBOT.pack(g=9.81, W=W, w=w, A=A, pair=[5.0, 6.0])
+    assert row.size == ROBOT.size(n=3, K=4) == 2 + 1 + 9 + 3 + 12 + 2
+    v = ROBOT.read(row)
+    assert (v.n, v.K, v.g) == (3, 4, 9.81)
+    np.testing.assert_array_equal(v.W, W)
+    np.testing.assert_array_equal(v.A, A)
+    assert _sum_in_compiled_code(row) == (3, 4, 9.81, W.sum(), w.sum(), A[3, 2], 6.0)
+
+
+def test_views_are_views_and_extern_dimensions_are_arguments():
+    row = np.zeros(RECORD.size(nx=3))
+    v = RECORD.read(row, 3)
+    v.pre[:] = [1.0, 2.0, 3.0]
+    v.t[0] = 0.5
+    assert row.tolist() == [0.5, 1.0, 2.0, 3.0, 0.0, 0.0]
+
+
+@pytest.mark.parametrize("values, words", [
+    (dict(g=1.0, W=np.eye(3), w=np.ones(2), A=np.ones((1, 3)), pair=[0, 0]), ["dimension n", "3", "2"]),
+    (dict(g=1.0, W=np.eye(3), w=np.ones(3), A=np.ones((1, 3))), ["missing pair"]),
+    (dict(g=1.0, W=np.eye(3), w=np.ones(3), A=np.ones((1, 3)), pair=[0, 0, 0]), ["pair", "size 2"]),
+    (dict(g=1.0, W=np.eye(3), w=np.ones(3), A=np.ones(3), pair=[0, 0]), ["A", "2 dimensions"]),
+    (dict(g=1.0, h=2.0), ["unknown field", "h"]),
+])
+def test_values_that_do_not_fit_are_refused(values, words):
+    with pytest.raises(LayoutError) as err:
+        ROBOT.pack(**values)
+    for word in words:
+        assert word in str(err.value)
+
+
+def test_a_dimension_must_be_declared_before_use_and_names_are_unique():
+    with pytest.raises(LayoutError, match="dimension 'n'"):
+        Layout("TestBad", "W:n,n n:int")
+    with pytest.raises(LayoutError, match="exists already"):
+        Layout("Robot", "g")

@@ -1,0 +1,72 @@
+"""Robot files: every built-in one loads; a file that no robot can be is refused with a message
+naming the problem; parameters are arithmetic on names, nothing else."""
+
+import numpy as np
+import pytest
+
+from hybridgait.model import InvalidParameter, builtin_robots, load_robot
+from hybridgait.model.expressions import ExpressionError, evaluate
+
+LEG = '[[leg]]\nname = "leg"\nlength = 1.0\nmass = 5.0\ncom = 0.5\n'
+
+
+def write(tmp_path, text):
+    path = tmp_path / "robot.toml"
+    path.write_text(text)
+    return path
+
+
+def test_the_built_in_robots():
+    assert set(builtin_robots()) >= {"compass-gait", "three-link", "book-three-link", "rabbit", "rabbit-wgk2003"}
+    for name in builtin_robots():
+        robot = load_robot(name)
+        assert robot.B.shape == (robot.n, robot.m) and robot.relabel.shape == (robot.n, robot.n)
+        assert np.array_equal(robot.relabel @ robot.relabel, np.eye(robot.n))
+
+
+def test_a_compass_gait_in_five_lines(tmp_path):
+    robot = load_robot(write(tmp_path, 'name = "mine"\n[hip]\nmass = 10.0\n' + LEG))
+    assert robot.coordinates == ("stance leg", "swing leg") and robot.m == 0
+    assert robot.total_mass == pytest.approx(20.0)
+    assert np.allclose(robot.swing_foot_position([0.2, -0.2]), [2 * np.sin(0.2), 0.0])
+
+
+@pytest.mark.parametrize("text, words", [
+    ('name = "x"\n', ["[[leg]]"]),
+    ('name = "x"\ncolour = "red"\n' + LEG, ["unknown key", "colour"]),
+    ('name = "x"\n' + LEG.replace("mass = 5.0", "mass = -5.0"), ["mass", "negative"]),
+    ('name = "x"\n' + LEG.replace("length = 1.0", "length = 0.0"), ["length", "positive"]),
+    ('name = "x"\n' + LEG.replace("com = 0.5", "com = 1.5"), ["com", "beyond"]),
+    ('name = "x"\n' + LEG.replace("com = 0.5", 'com = "r / 2"'), ["unknown parameter", "r"]),
+    ('name = "x"\n' + LEG.replace("com = 0.5", 'com = "__import__(1)"'), ["only numbers"]),
+    ('name = "x"\n' + LEG + '[[actuator]]\nname = "hip"\nbetween = ["leg", "torso"]\n', ["between", "link names"]),
+    ('name = "x"\n' + LEG.replace("mass = 5.0", "mass = 0.0"), ["singular"]),
+    ('name = "x"\n' + LEG + '[outputs]\nphase = [1, 0, 0]\n', ["phase", "2 numbers"]),
+    ('name = "x"\n[parameters]\nm = "heavy"\n' + LEG, ["m", "finite number"]),
+])
+def test_a_bad_robot_file_is_refused_with_a_message_naming_the_problem(tmp_path, text, words):
+    with pytest.raises(InvalidParameter) as err:
+        load_robot(write(tmp_path, text))
+    for word in words:
+        assert word in str(err.value)
+
+
+def test_parameters_override_and_scale():
+    robot = load_robot("three-link", M_T=6.0)
+    assert robot.parameters["M_T"] == 6.0
+    assert robot.scaled(M_T=0.5).parameters["M_T"] == 3.0
+    with pytest.raises(InvalidParameter, match="no parameter"):
+        load_robot("three-link", mass=2.0)
+    with pytest.raises(InvalidParameter, match="slope"):
+        load_robot("three-link", slope=2.0)
+
+
+@pytest.mark.parametrize("text, value", [("r / 2", 0.75), ("2 * (a + r) ** 2", 2 * 3.5 ** 2), ("-a", -2.0), (3, 3.0)])
+def test_expressions(text, value):
+    assert evaluate(text, {"r": 1.5, "a": 2.0}, "x") == pytest.approx(value)
+
+
+@pytest.mark.parametrize("text", ["r.real", "r if a else 1", "open('f')", "1 / 0", "r[0]", "True"])
+def test_expressions_are_only_arithmetic(text):
+    with pytest.raises(ExpressionError):
+        evaluate(text, {"r": 1.5, "a": 2.0}, "x")
