@@ -1,9 +1,12 @@
 """What a JAX user would write: the same closed loop in ``jax.numpy``, diffrax ``Dopri5`` with
 terminal events, ``jax.vmap`` over the walkers, one ``diffeqsolve`` per step.
 
-A port of ``hybridgait.model.kernels`` (plant), ``control.regularization`` and
-``control.geometric_pid`` with the paper's metric (controller) and ``model.impact`` (impact
-map) for the benchmark's walker only; float64 throughout.
+A port of ``hybridgait.model.kernels`` (plant and impact map), ``control.regularization`` and
+``control.geometric_pid`` with the paper's metric (controller) for the benchmark's walker
+only (three links, constant outputs, a switching guard); float64 throughout. It reads the
+robot's constant arrays (``W``, ``w``, ``J``, ``B``, the coefficient rows, the hip and foot
+rows, ``R``) from the problem's plant and nominal model, and forms the impact's floating-base
+moments ``W_h = A_h^T diag(m) A_h``, ``w_h = A_h^T m`` with ``A_h = A - 1 hip^T``.
 """
 
 import jax
@@ -16,29 +19,38 @@ import jax.numpy as jnp  # noqa: E402
 import numpy as np  # noqa: E402
 import optimistix as optx  # noqa: E402
 
-from hybridgait.model.impact import floating_base_moments  # noqa: E402
-
 
 def _mass_matrix(W, J, q):
-    return W * jnp.cos(q[:, None] - q[None, :]) + jnp.diag(J)
+    return W * jnp.cos(q[:, None] - q[None, :]) + J
 
 
 def _drift(W, w, g, slope, q, dq):
     return g * w * jnp.sin(q - slope) - (W * jnp.sin(q[:, None] - q[None, :]) * dq[None, :]) @ dq
 
 
-def make_walk(plant, controller, switch_angle, rtol, atol, max_step_time=5.0, fall_hip_height=0.5):
-    """A jitted ``step(x) -> (x_plus, x_minus, t_step)`` for a batch of swing states ``x`` (N, 8)."""
-    nom = controller.nominal
-    P = {k: jnp.asarray(v) for k, v in dict(W=plant.W, w=plant.w, J=plant.link_inertia, B=plant.B,
-                                            A=plant.coefficients, hip=plant.hip, foot=plant.swing_foot,
-                                            R=plant.relabel).items()}
-    Wn, wn, Jn, Bn = (jnp.asarray(a) for a in (nom.W, nom.w, nom.link_inertia, nom.B))
-    W_h, w_h, total_mass = (jnp.asarray(a) for a in floating_base_moments(plant))
-    H, ref = jnp.asarray(controller.outputs.H), jnp.asarray(controller.outputs.ref)
+def make_walk(problem, rtol, atol):
+    """A jitted ``step(x) -> (x_plus, x_minus, t_step)`` for a batch of swing states ``x`` (N, 8)
+    of ``problem`` (a ``WalkProblem``: its plant, controller, guard; its options' step time
+    limit and fall height)."""
+    plant, controller, guard = problem.plant, problem.controller, problem.guard
+    outputs, nom = controller.outputs, controller.nominal
+    if (plant.n != 3 or outputs.kind != "constant" or controller.metric != "paper" or guard.kind != "switch"
+            or problem.limits.torque_limit is not None):
+        raise ValueError("the diffrax port is of the benchmark's walker only: three links, constant outputs, "
+                         "the paper's metric, a switching guard, no torque limit")
+    P = {k: jnp.asarray(v) for k, v in dict(W=plant.W, w=plant.w, J=plant.J, B=plant.B, A=plant.coefficients,
+                                            hip=plant.hip, foot=plant.swing_foot, R=plant.relabel).items()}
+    Wn, wn, Jn, Bn = (jnp.asarray(a) for a in (nom.W, nom.w, nom.J, nom.B))
+    A_h = plant.coefficients - plant.hip
+    W_h, w_h = jnp.asarray(A_h.T @ (plant.masses[:, None] * A_h)), jnp.asarray(A_h.T @ plant.masses)
+    total_mass = float(plant.masses.sum())
+    H, ref = jnp.asarray(outputs.H0), jnp.asarray(outputs.coefficients[:, 0])
     kp, kd, ki = controller.kp, controller.kd, controller.ki
-    m, M_H, M_T, l, r = nom.m, nom.M_H, nom.M_T, nom.l, nom.r
+    reset = controller.integral_at_impact == "reset"
+    m, M_H, M_T, l, r = (nom.parameters[k] for k in ("m", "M_H", "M_T", "l", "r"))
     g, slope, gn, slope_n = plant.g, plant.slope, nom.g, nom.slope
+    phase, switch_value = jnp.asarray(guard.phase), guard.value
+    max_step_time, fall_hip_height = problem.options.max_step_time, problem.options.fall_hip_height
 
     def rhs(t, x, args):
         q, dq, z = x[:3], x[3:6], x[6:]
@@ -57,7 +69,7 @@ def make_walk(plant, controller, switch_angle, rtol, atol, max_step_time=5.0, fa
         return jnp.concatenate((dq, acc, eta - Gamma @ z))
 
     def switching(t, y, args, **kwargs):
-        return y[0] - switch_angle
+        return phase @ y[:3] - switch_value
 
     def ground_clearance(t, y, args, **kwargs):
         c = jnp.cos(y[:3])
@@ -76,7 +88,8 @@ def make_walk(plant, controller, switch_angle, rtol, atol, max_step_time=5.0, fa
         K = jnp.zeros((7, 7)).at[:5, :5].set(D).at[:5, 5:].set(-E.T).at[5:, :5].set(E)
         dqe = jnp.concatenate((dq, jnp.array([P["hip"] @ (c * dq), -P["hip"] @ (s * dq)])))
         sol = jnp.linalg.solve(K, jnp.concatenate((D @ dqe, jnp.zeros(2))))
-        return jnp.concatenate((P["R"] @ q, P["R"] @ sol[:3], x[6:]))
+        z = jnp.zeros_like(x[6:]) if reset else x[6:]
+        return jnp.concatenate((P["R"] @ q, P["R"] @ sol[:3], z))
 
     event = diffrax.Event(cond_fn=(switching, ground_clearance), root_finder=optx.Newton(rtol=1e-12, atol=1e-12))
 

@@ -9,7 +9,10 @@ order 4 with an embedded order-3 solution, stiffly accurate and L-stable. For th
     y_1 = y + sum_j a_5j k_j + k_5 + k_6,                    error estimate k_6,
 
 ``J`` by forward differences at every step (``n_x`` extra evaluations), ``W`` factored by
-``linalg_nb.lu_factor``. Step control: ``h *= min(6, max(0.2, 0.9 err^(-1/4)))``.
+``hybridgait.linalg.lu_factor``. Step control: ``h *= min(6, max(0.2, 0.9 err^(-1/4)))``,
+starting from the integrator's ``initial_step``. The closed loop is the package's swing phase
+as a system of its integrator (``hybridgait.sim.swing.Swing``, evaluated by
+``integrator.rhs``, which counts the evaluations in ``S.counts[2]``).
 Coefficients as published (``rodas.f``, ``METH = 1``).
 
 Integration over a fixed interval only (``stiff.py`` integrates each swing phase over its
@@ -22,10 +25,8 @@ from math import sqrt
 import numpy as np
 from numba import njit
 
-from hybridgait.sim.closed_loop_nb import closed_loop_rhs
-from hybridgait.sim.linalg_nb import lu_factor, lu_solve
-from hybridgait.sim.rk import MIN_FACTOR, SAFETY
-from hybridgait.sim.rk_nb import initial_step, rms_scaled
+from hybridgait.linalg import lu_factor, lu_solve
+from hybridgait.sim.integrator import MIN_FACTOR, SAFETY, all_finite, initial_step, rhs, rms_scaled
 
 GAMMA = 0.25
 A = np.array([
@@ -46,20 +47,27 @@ C = np.array([
 
 
 @njit(cache=True)
-def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
-    """Integrate the closed loop from ``y0`` over ``[0, T]``; returns ``y(T)`` (``ws`` counts the evaluations).
+def rodas4_interval(S, y0, T, rtol, atol, A, Cc, reuse):
+    """Integrate the system ``S`` (a ``Swing``) from ``y0`` over ``[0, T]``; returns ``y(T)``.
 
     The Jacobian is kept for up to ``reuse`` accepted steps and refreshed after a rejection
     (``reuse = 1``: a fresh one at every step, as the method's order conditions assume).
+    Allocates the scratch here; the stepping runs without numba's runtime (``_nrt=False``),
+    as the package's integrators' loops do.
     """
     nx = y0.size
-    y, f0, ytmp, fy = y0.copy(), np.empty(nx), np.empty(nx), np.empty(nx)
-    J, Wm = np.empty((nx, nx)), np.empty((nx, nx))
-    piv = np.empty(nx, np.int64)
-    K = np.empty((6, nx))
+    y = y0.copy()
+    _rodas4_loop(S, y, T, rtol, atol, A, Cc, reuse, np.empty(nx), np.empty(nx), np.empty(nx),
+                 np.empty((nx, nx)), np.empty((nx, nx)), np.empty(nx, np.int64), np.empty((6, nx)))
+    return y
+
+
+@njit(cache=True, _nrt=False)
+def _rodas4_loop(S, y, T, rtol, atol, A, Cc, reuse, f0, ytmp, fy, J, Wm, piv, K):
+    nx = y.size
     t, age = 0.0, reuse
-    closed_loop_rhs(P, C_, y, f0, ws)
-    h = initial_step(P, C_, y, f0, 3, rtol, atol, ytmp, fy, ws)
+    rhs(S, t, y, f0)
+    h = initial_step(S, t, y, f0, 3, rtol, atol, ytmp, fy)
     while t < T:
         if t + h > T:
             h = T - t
@@ -67,9 +75,10 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
             if age >= reuse:
                 for j in range(nx):                   # forward-difference Jacobian at y
                     delta = sqrt(2.2e-16) * max(abs(y[j]), 1e-5)
-                    ytmp[:] = y
+                    for i in range(nx):
+                        ytmp[i] = y[i]
                     ytmp[j] += delta
-                    closed_loop_rhs(P, C_, ytmp, fy, ws)
+                    rhs(S, t, ytmp, fy)
                     for i in range(nx):
                         J[i, j] = (fy[i] - f0[i]) / delta
                 age = 0
@@ -80,7 +89,8 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
             lu_factor(Wm, piv)
             for s in range(6):
                 if s == 0:
-                    fy[:] = f0
+                    for j in range(nx):
+                        fy[j] = f0[j]
                 else:
                     row = min(s, 4)                 # the last stage starts from the embedded solution
                     for j in range(nx):
@@ -88,7 +98,7 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
                         for l in range(row):
                             a += A[row, l] * K[l, j]
                         ytmp[j] = y[j] + a
-                    closed_loop_rhs(P, C_, ytmp, fy, ws)
+                    rhs(S, t, ytmp, fy)
                 for j in range(nx):
                     c = 0.0
                     for l in range(s):
@@ -98,14 +108,14 @@ def rodas4_interval(P, C_, ws, y0, T, rtol, atol, A, Cc, reuse):
             for j in range(nx):                     # y1 = (y + sum a_5j k_j + k_5) + k_6
                 ytmp[j] = ytmp[j] + K[5, j]
             err = rms_scaled(K[5], y, ytmp, rtol, atol)
-            if err <= 1.0 and np.all(np.isfinite(ytmp)):
+            if err <= 1.0 and all_finite(ytmp):
                 break
             h *= max(MIN_FACTOR, SAFETY * err ** -0.25) if np.isfinite(err) else MIN_FACTOR
             if age > 0:
                 age = reuse
         age += 1
         t += h
-        y[:] = ytmp
-        closed_loop_rhs(P, C_, y, f0, ws)
+        for j in range(nx):
+            y[j] = ytmp[j]
+        rhs(S, t, y, f0)
         h *= min(6.0, max(MIN_FACTOR, SAFETY * err ** -0.25)) if err > 0 else 6.0
-    return y

@@ -4,10 +4,11 @@
     python benchmarks/run.py --quick    # smaller SciPy and diffrax subsets
 
 1. One walker, 30 steps of the paper's Fig. 4 set-up (``scenario.paper_fig4``): the compiled
-   walk (the faster of its methods, Dopri5 or BDF, for each target) against SciPy
-   ``solve_ivp`` (RK45, DOP853, LSODA) driving the same model, each at the
-   loosest tolerance (of 1e-5, 1e-6, ...) that brings its error against a tight reference
-   below the target (``accuracy.py``); the table gives the tolerance and error reached.
+   walk ``hybridgait.walk`` (the faster of its methods, Dopri5 or BDF, for each target) against
+   SciPy ``solve_ivp`` (RK45, DOP853, LSODA) driving the same model in NumPy
+   (``numpy_walker.py``), each at the loosest tolerance (of 1e-5, 1e-6, ...) that brings its
+   error against a tight reference below the target (``accuracy.py``); the table gives the
+   tolerance and error reached.
 2. 2,000 walkers, initial states perturbed (angles +-0.5 deg, rates +-2 %), 30 steps each:
    walkers per second of ``walk_batch`` against a loop of the best SciPy method and against
    diffrax (JAX, Dopri5, vmap over walkers), the last two estimated on subsets.
@@ -31,11 +32,11 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from accuracy import TOLERANCES, loosest_meeting, timed, walk_error  # noqa: E402
-from scenario import STEPS, paper_fig4  # noqa: E402
+from scenario import STEPS, options, paper_fig4, pre_states  # noqa: E402
 from scipy_walk import scipy_walk  # noqa: E402
 
-from hybridgait import SimulationOptions  # noqa: E402
-from hybridgait.sim import walk_batch, walk_compiled  # noqa: E402
+from hybridgait import walk  # noqa: E402
+from hybridgait.sim.batch import walk_batch  # noqa: E402
 
 TARGETS = (1e-6, 1e-8)
 SCIPY_METHODS = ("RK45", "DOP853", "LSODA")
@@ -46,8 +47,8 @@ FIRST_RESULT = """
 import time; t0 = time.perf_counter()
 import sys; sys.path.insert(0, {here!r})
 from scenario import paper_fig4, STEPS
-from hybridgait.sim import walk_compiled
-r = walk_compiled(*paper_fig4(), STEPS)
+from hybridgait import walk
+r = walk(*paper_fig4(), STEPS)
 assert r.outcome == "completed"
 print(time.perf_counter() - t0)
 """
@@ -64,21 +65,24 @@ def machine():
         pass
     import numba
     import scipy
-    return (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python "
+    text = (f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python "
             f"{platform.python_version()}, numba {numba.__version__}, SciPy {scipy.__version__}")
-
-
-def options(rtol):
-    return SimulationOptions(rtol=rtol, atol=rtol / 10)
-
-
-def pre_states(result):
-    return [np.concatenate((s.pre_q, s.pre_dq, s.pre_z)) for s in result.steps]
+    try:
+        from importlib.metadata import version
+        text += f", JAX {version('jax')} / diffrax {version('diffrax')}"
+    except Exception:   # not installed
+        pass
+    return text
 
 
 def compiled_run(walker, method):
+    problem, q0, dq0 = walker
+    problems = {}
+
     def run(rtol):
-        r = walk_compiled(*walker, STEPS, options=options(rtol), method=method)
+        if rtol not in problems:
+            problems[rtol] = problem.replace(options=options(rtol, method))
+        r = walk(problems[rtol], q0, dq0, STEPS)
         return r.step_times(), pre_states(r)
     return run
 
@@ -95,24 +99,25 @@ def fastest_compiled(walker, reference):
 
 
 def scipy_run(walker, method):
-    plant, controller, switch, q0, dq0 = walker
-    x0 = np.concatenate((q0, dq0, controller.initial_states()))
+    problem, q0, dq0 = walker
+    x0 = problem.initial_state(q0, dq0)
 
     def run(rtol):
-        times, states, _ = scipy_walk(plant, controller, switch, x0, STEPS, method, rtol, rtol / 10)
+        times, states, _ = scipy_walk(problem, x0, STEPS, method, rtol, rtol / 10)
         return times, states
     return run
 
 
-def perturbed_walkers(count, seed=1):
-    """The Fig. 4 walker first, then ``count - 1`` with perturbed initial states."""
-    plant, controller, switch, q0, dq0 = paper_fig4()
+def perturbed_walkers(count, problem=None, seed=1):
+    """``(problem, q0, dq0)`` of the Fig. 4 walker first, then ``count - 1`` with perturbed
+    initial states, all sharing one ``problem`` (the Fig. 4 problem unless given)."""
+    fig4, q0, dq0 = paper_fig4()
+    problem = fig4 if problem is None else problem
     rng = np.random.default_rng(seed)
-    walkers = [(plant, controller, q0, dq0)]
+    walkers = [(problem, q0, dq0)]
     for _ in range(count - 1):
-        walkers.append((plant, controller, q0 + np.radians(rng.uniform(-0.5, 0.5, 3)),
-                        dq0 * (1 + rng.uniform(-0.02, 0.02, 3))))
-    return walkers, switch
+        walkers.append((problem, q0 + np.radians(rng.uniform(-0.5, 0.5, 3)), dq0 * (1 + rng.uniform(-0.02, 0.02, 3))))
+    return walkers
 
 
 def fresh_process(cache_dir):
@@ -133,9 +138,10 @@ def main():
     print(f"machine: {machine()}", flush=True)
 
     # 0. reference and warm-up (compiles or loads the cache)
-    tight = walk_compiled(*walker, STEPS, options=SimulationOptions(rtol=1e-13, atol=1e-14))
+    problem, q0, dq0 = walker
+    tight = walk(problem.replace(options=options(1e-13)), q0, dq0, STEPS)
     reference = (tight.step_times(), np.array(pre_states(tight)))
-    check = walk_compiled(*walker, STEPS, options=SimulationOptions(rtol=1e-12, atol=1e-13))
+    check = walk(problem.replace(options=options(1e-12)), q0, dq0, STEPS)
     print(f"reference: compiled Dopri5 at rtol 1e-13; it moves by "
           f"{walk_error(check.step_times(), pre_states(check), reference):.1e} at rtol 1e-12", flush=True)
 
@@ -161,20 +167,19 @@ def main():
     # 2. batch, at the looser target
     target = TARGETS[0]
     method, rtol = ours[target][:2]
-    walkers, switch = perturbed_walkers(BATCH)
-    kwargs = dict(options=options(rtol), method=method)
-    walk_batch(walkers[:4], switch, STEPS, **kwargs)   # warm-up
-    seconds, batch = timed(lambda: walk_batch(walkers, switch, STEPS, **kwargs), 2)
-    one_core, _ = timed(lambda: walk_batch(walkers[:200], switch, STEPS, workers=1, **kwargs), 1)
+    walkers = perturbed_walkers(BATCH, problem.replace(options=options(rtol, method)))
+    walk_batch(walkers[:4], STEPS)   # warm-up
+    seconds, batch = timed(lambda: walk_batch(walkers, STEPS), 2)
+    one_core, _ = timed(lambda: walk_batch(walkers[:200], STEPS, workers=1), 1)
     walked = int(np.sum(batch.steps_completed == STEPS))
     ours_rate = BATCH / seconds
     rows.append((f"2. {BATCH} walkers x 30 steps, error <= {target:.0e}: walkers/s",
                  f"{ours_rate:.0f}/s ({method}; {walked} walked 30 steps; 1 thread: {200 / one_core:.0f}/s)",
                  "", None))
     scipy_method, _, scipy_rtol = best_scipy[target]
-    scipy_seconds, _ = timed(lambda: [scipy_walk(p, c, switch, np.concatenate((q, dq, c.initial_states())), STEPS,
-                                                 scipy_method, scipy_rtol, scipy_rtol / 10)
-                                      for p, c, q, dq in walkers[:scipy_subset]], 1)
+    scipy_seconds, _ = timed(lambda: [scipy_walk(p, p.initial_state(q, dq), STEPS, scipy_method, scipy_rtol,
+                                                 scipy_rtol / 10)
+                                      for p, q, dq in walkers[:scipy_subset]], 1)
     scipy_rate = scipy_subset / scipy_seconds
     rows.append(("   vs a SciPy loop", f"{ours_rate:.0f}/s",
                  f"SciPy {scipy_method} loop (rtol {scipy_rtol:.0e}), {scipy_subset} walkers: {scipy_rate:.2f}/s",
@@ -187,8 +192,8 @@ def main():
     try:
         from diffrax_walk import diffrax_walk_batch, make_walk
         dx_rtol = loosest_meeting(compiled_run(walker, "dopri5"), reference, (target,))[target][0]
-        step = make_walk(walker[0], walker[1], switch, dx_rtol, dx_rtol / 10)
-        x0 = np.array([np.concatenate((q, dq, c.initial_states())) for _, c, q, dq in walkers[:diffrax_subset]])
+        step = make_walk(problem, dx_rtol, dx_rtol / 10)
+        x0 = np.array([p.initial_state(q, dq) for p, q, dq in walkers[:diffrax_subset]])
         diffrax_walk_batch(step, x0, STEPS)   # compiles for this batch shape
         dx_seconds, (times, states) = timed(lambda: diffrax_walk_batch(step, x0, STEPS), 1)
         dx_err = walk_error(times[0], states[0], reference)

@@ -10,19 +10,32 @@ import math
 
 import numpy as np
 
-from hybridgait import ThreeLinkBiped
+from hybridgait import SimulationOptions, ThreeLinkBiped
 from hybridgait.control import GeometricPID, paper_outputs
+from hybridgait.sim import StepGuard, WalkProblem
 
 STEPS = 30
 SWITCH_ANGLE = math.radians(15.0)
 
 
 def paper_fig4(torso_multiplier=1.0, leg_multiplier=1.0):
-    """``(plant, controller, switch_angle, q0, dq0)``; multipliers scale the plant's ``M_T`` and ``m``."""
+    """``(problem, q0, dq0)``; multipliers scale the plant's ``M_T`` and ``m``. The problem has
+    the default options (``options`` below sets the tolerance and the method)."""
     nominal = ThreeLinkBiped(m=1.0, M_H=1.0, M_T=3.0, l=0.75, r=1.0, slope=math.radians(25.0))
     plant = nominal.scaled(M_T=torso_multiplier, m=leg_multiplier)
     controller = GeometricPID(nominal, paper_outputs(math.radians(110.0)), kp=1500.0, kd=1250.0, ki=120.0,
                               metric="paper")
+    problem = WalkProblem(plant, controller, StepGuard.switch(SWITCH_ANGLE, [1.0, 0.0, 0.0]))
     q0 = np.radians([11.25, -15.0, 112.0])
     dq0 = np.array([1.3, -1.4, 0.0])
-    return plant, controller, SWITCH_ANGLE, q0, dq0
+    return problem, q0, dq0
+
+
+def options(rtol, method="dopri5"):
+    """The benchmark's options at a tolerance: ``atol = rtol / 10``."""
+    return SimulationOptions(rtol=rtol, atol=rtol / 10, method=method)
+
+
+def pre_states(result):
+    """The pre-impact states ``(q, q', z)`` of a ``WalkResult``'s steps."""
+    return [np.concatenate((s.pre_q, s.pre_dq, s.pre_z)) for s in result.steps]

@@ -18,8 +18,10 @@ from Python.
 
 import functools
 import inspect
+import warnings
 
 from numba import njit, types
+from numba.core.errors import NumbaIRAssumptionWarning
 from numba.extending import overload
 
 _TABLE = {}
@@ -41,13 +43,20 @@ def generic(stub):
     return dispatch
 
 
-def implements(function, cls, allocates=False):
+def implements(function, cls, allocates=False, inline="never"):
     """Register the decorated function as ``function`` for a first argument of named-tuple class
     ``cls``. Unless ``allocates``, it is compiled without numba's reference-counting runtime,
-    which makes passing arrays and tuples of arrays free (it may then not allocate)."""
+    which makes passing arrays and tuples of arrays free (it may then not allocate).
+    ``inline="always"`` inlines it into its callers at numba's level (no call, no copy of a
+    large argument tuple; more code to compile)."""
     names = function.parameters
 
     def register(fn):
+        if inline == "always":
+            # numba's IR inliner warns ("variable ... is not in scope", an internal pedantic check
+            # it asks to report) when an inlined function's variables live in a caller's loop;
+            # the code is right. Silenced for this function's variables only.
+            warnings.filterwarnings("ignore", message=rf"variable '{fn.__name__}_v\d+", category=NumbaIRAssumptionWarning)
         if list(inspect.signature(fn).parameters) != names:
             raise TypeError(f"{fn.__name__} must take the parameters of {function.__name__}: {', '.join(names)}")
         _TABLE[(function.__name__, cls)] = fn
@@ -56,7 +65,7 @@ def implements(function, cls, allocates=False):
                   f"        return fn\n")
         namespace = {"types": types, "cls": cls, "fn": fn}
         exec(source, namespace)
-        overload(function, jit_options={} if allocates else {"_nrt": False})(namespace["typing"])
+        overload(function, jit_options={} if allocates else {"_nrt": False}, inline=inline)(namespace["typing"])
         return njit(cache=True, **({} if allocates else {"_nrt": False}))(fn)
 
     return register

@@ -48,3 +48,17 @@ def lu_solve(LU, piv, b):
         for j in range(i + 1, n):
             s -= LU[i, j] * b[j]
         b[i] = s / LU[i, i]
+
+
+@njit(cache=True, _nrt=False)
+def copy_into(dst, src, offset=0):
+    """``dst[offset:offset + src.size] = src`` as a loop (numpy's slice assignment compiles its
+    broadcasting checks and their error messages into every caller)."""
+    for j in range(src.size):
+        dst[offset + j] = src[j]
+
+
+@njit(cache=True, _nrt=False)
+def fill(dst, value):
+    for j in range(dst.size):
+        dst[j] = value

@@ -70,6 +70,13 @@ class HybridZeroDynamics:
         except ValueError:
             return None
 
+    @property
+    def phase_rate_name(self):
+        """``"dq1"`` for the phase ``theta = q1`` (the paper's), else ``"phase rate"``."""
+        c = self.outputs.phase
+        unit = np.flatnonzero(c)
+        return f"dq{unit[0] + 1}" if unit.size == 1 and c[unit[0]] == 1 else "phase rate"
+
     def q(self, theta):
         h = self.outputs.desired(theta)[0]
         return np.linalg.solve(self.Phi, np.append(h, theta))

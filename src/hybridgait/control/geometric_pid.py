@@ -36,13 +36,12 @@ INTEGRAL_AT_IMPACT = ("keep", "reset")
 def geometric_law(params, q, dq, s, c, y, dy, z, v, dz, work):
     P = geometric_borrowed_views(params)
     p = y.size
-    eta = work[:p]
-    Gamma = work[p:p + p * p].reshape((p, p))
+    eta, Gamma = work[:p], work[p:p + p * p]          # Gamma row by row
     configuration_error_into(P.metric, P.mp, s, c, dq, y, eta, Gamma)
     for i in range(p):
         g_de = 0.0
         for j in range(p):
-            g_de += Gamma[i, j] * dy[j]
+            g_de += Gamma[i * p + j] * dy[j]
         acc = -g_de - P.kp * eta[i] - P.kd * dy[i]
         if z.size:
             acc -= P.ki * z[i]
@@ -50,7 +49,7 @@ def geometric_law(params, q, dq, s, c, y, dy, z, v, dz, work):
     for i in range(z.size):
         g_z = 0.0
         for j in range(p):
-            g_z += Gamma[i, j] * z[j]
+            g_z += Gamma[i * p + j] * z[j]
         dz[i] = eta[i] - g_z
 
 
@@ -65,7 +64,7 @@ def geometric_after_impact(params, z):
 def _configuration_error(params, q, dq, y):
     P = geometric_views(params)
     p = y.size
-    eta, Gamma = np.empty(p), np.empty((p, p))
+    eta, Gamma = np.empty(p), np.empty(p * p)
     configuration_error_into(P.metric, P.mp, np.sin(q), np.cos(q), dq, y, eta, Gamma)
     return eta
 

@@ -20,7 +20,8 @@ outputs. Two metrics:
   (The paper's ``D`` is ``16 det M / (M_T m l^2 r^4)``, see ``hybridgait.model.derivation``.)
 
 ``configuration_error_into`` writes the configuration error ``eta`` (``I eta = sin y``) and
-``Gamma``, from ``s = sin q`` and ``c = cos q`` (the double angles follow by products).
+``Gamma`` (row by row into a flat array), from ``s = sin q`` and ``c = cos q`` (the double
+angles follow by products).
 """
 
 from math import sin
@@ -42,7 +43,8 @@ def paper_metric_terms(m, M_H, M_T, l, r, cos_alpha, sin_alpha, cos_beta, sin_be
 
 @njit(cache=True, _nrt=False)
 def configuration_error_into(metric, mp, s, c, dq, y, eta, Gamma):
-    """``eta`` and ``Gamma`` of metric ``metric`` (``mp = (m, M_H, M_T, l, r)`` for ``PAPER``)."""
+    """``eta`` and ``Gamma`` (flat, ``Gamma[i p + j]``) of metric ``metric`` (``mp = (m, M_H, M_T,
+    l, r)`` for ``PAPER``)."""
     p = y.size
     if metric == PAPER:
         l, r = mp[3], mp[4]
@@ -51,10 +53,10 @@ def configuration_error_into(metric, mp, s, c, dq, y, eta, Gamma):
         D, dD, sk = paper_metric_terms(mp[0], mp[1], mp[2], l, r, ca * ca - sa * sa, 2.0 * sa * ca,
                                        cb * cb - sb * sb, 2.0 * sb * cb, 2.0 * (dq[0] - dq[2]), 2.0 * (dq[0] - dq[1]))
         eta[0], eta[1] = sin(y[0]) / (D * l * l), sin(y[1]) / (D * r * r)
-        Gamma[0, 0], Gamma[0, 1] = 0.5 * dD / D, sk / (D * l * l)
-        Gamma[1, 0], Gamma[1, 1] = -sk / (D * r * r), 0.5 * dD / D
+        Gamma[0], Gamma[1] = 0.5 * dD / D, sk / (D * l * l)
+        Gamma[2], Gamma[3] = -sk / (D * r * r), 0.5 * dD / D
         return
     for i in range(p):
         eta[i] = sin(y[i])
         for j in range(p):
-            Gamma[i, j] = 0.0
+            Gamma[i * p + j] = 0.0

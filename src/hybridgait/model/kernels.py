@@ -31,7 +31,7 @@ then the legs are relabelled with ``R``. ``D_e`` uses the hip-based moments ``W_
 [., M_total I_2]]``.
 """
 
-from math import cos, sin, sqrt
+from math import cos, sin
 
 import numpy as np
 from numba import njit
@@ -44,13 +44,13 @@ ROBOT = Layout("Robot", "n:int K:int m:int g slope cos_slope sin_slope total_mas
 robot_views = ROBOT.views
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def trig_into(q, s, c):
     for i in range(q.size):
         s[i], c[i] = sin(q[i]), cos(q[i])
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def differences_into(s, c, cd, sd):
     """``cd_ij = cos(q_i - q_j)``, ``sd_ij = sin(q_i - q_j)`` from ``s = sin q``, ``c = cos q``."""
     n = s.size
@@ -62,7 +62,7 @@ def differences_into(s, c, cd, sd):
             cd[i, j], cd[j, i], sd[i, j], sd[j, i] = a, a, b, -b
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def mass_matrix_into(P, cd, M):
     n = P.n
     for i in range(n):
@@ -70,7 +70,7 @@ def mass_matrix_into(P, cd, M):
             M[i, j] = P.W[i, j] * cd[i, j] + P.J[i, j]
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def gravity_into(P, s, c, G):
     """``G(q) = -dV/dq``; ``sin(q_i - lambda) = s_i cos(lambda) - c_i sin(lambda)``."""
     gc, gs = P.g * P.cos_slope, P.g * P.sin_slope
@@ -78,7 +78,7 @@ def gravity_into(P, s, c, G):
         G[i] = P.w[i] * (gc * s[i] - gs * c[i])
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def drift_into(P, s, c, sd, dq, out):
     """``G(q) - C(q, q') q'``."""
     n = P.n
@@ -234,7 +234,8 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v):
     K[n + 2, n], K[n + 3, n + 1] = 1.0, 1.0
     K[n, n + 2], K[n + 1, n + 3] = -1.0, -1.0
     dqe = np.empty(n + 2)
-    dqe[:n] = dq
+    for j in range(n):
+        dqe[j] = dq[j]
     v = np.empty(2)
     point_velocity_into(P.hip, s, c, dq, v)
     dqe[n], dqe[n + 1] = v[0], v[1]
@@ -264,19 +265,3 @@ def impact(row, q, dq):
     q_plus, dq_plus, impulse, v = np.empty(P.n), np.empty(P.n), np.empty(2), np.empty(2)
     impact_into(P, q, dq, q_plus, dq_plus, impulse, v)
     return q_plus, dq_plus, impulse, v
-
-
-@njit(cache=True)
-def is_positive_definite(row, q):
-    """Whether ``M(q)`` is positive definite (a Cholesky factorization exists)."""
-    M = mass_matrix(row, q)
-    n = M.shape[0]
-    L = np.zeros((n, n))
-    for j in range(n):
-        d = M[j, j] - np.sum(L[j, :j] ** 2)
-        if not d > 1e-12 * max(1.0, abs(M[j, j])):
-            return False
-        L[j, j] = sqrt(d)
-        for i in range(j + 1, n):
-            L[i, j] = (M[i, j] - np.sum(L[i, :j] * L[j, :j])) / L[j, j]
-    return True

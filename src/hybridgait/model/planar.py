@@ -68,7 +68,8 @@ class PlanarBiped:
             foot=self.swing_foot, B=self.B, R=self.relabel, W_h=rel.T @ (m[:, None] * rel), w_h=rel.T @ m)
         rng = np.random.default_rng(0)
         for q in [np.zeros(self.n)] + [rng.uniform(-math.pi, math.pi, self.n) for _ in range(4)]:
-            if not kernels.is_positive_definite(self.row, q):
+            M = self.mass_matrix(q)
+            if np.linalg.eigvalsh(M)[0] <= 1e-12 * max(1.0, np.abs(M).max()):
                 raise InvalidParameter(f"robot {self.name!r}: the mass matrix is singular "
                                        "(a link that moves carries no mass or inertia)")
 

@@ -124,7 +124,7 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     recs = np.empty((N, steps if records else 1, width))
     outcome, done = np.empty(N, np.int64), np.empty(N, np.int64)
     has_final, final_state = np.empty(N, np.bool_), np.empty((N, x0.shape[1]))
-    summary = np.empty((N, 1 + m))
+    summary = np.empty((N, 2 + m))
     previous = numba.get_num_threads()
     if workers is not None:
         numba.set_num_threads(int(workers))
@@ -144,7 +144,7 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     for a in (step_time, pre_state, summary):
         a[none] = np.nan
     return BatchResult(outcome=outcome, steps_completed=done, final_step_time=step_time, pre_impact_state=pre_state,
-                       final_state=final_state, max_output_error=summary[:, 0], peak_torque=summary[:, 1:],
+                       final_state=final_state, max_output_error=summary[:, 0], peak_torque=summary[:, 1:1 + m],
                        sizes=(n, n_z, p, m), records=recs if records else None)
 
 

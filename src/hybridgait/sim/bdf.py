@@ -25,8 +25,8 @@ from numba import njit
 from ..dispatch import implements
 
 from ..linalg import lu_factor, lu_solve
-from .integrator import (NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step, all_finite, guards_into,
-                         initial_step, integrate, rhs)
+from .integrator import (NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step, all_finite, evaluate,
+                         guards_into, initial_step, integrate)
 
 MAX_ORDER, NEWTON_MAXITER = 5, 4
 #: the method as the integrator takes it (its constants are this module's)
@@ -87,7 +87,7 @@ def jacobian_into(system, t, y, f, J, ytmp, fy):
         for i in range(nx):
             ytmp[i] = y[i]
         ytmp[j] += delta
-        rhs(system, t, ytmp, fy)
+        evaluate(system, t, ytmp, fy)
         for i in range(nx):
             J[i, j] = (fy[i] - f[i]) / delta
 
@@ -133,7 +133,7 @@ def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, m
     for j in range(nx):
         y[j] = y0[j]
     t = t0
-    rhs(system, t, y, f)
+    evaluate(system, t, y, f)
     guards_into(system, t, y, g_prev)
     h = initial_step(system, t, y, f, 1, rtol, atol, ytmp, fy)
     jacobian_into(system, t, y, f, J, ytmp, fy)
@@ -184,7 +184,7 @@ def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, m
                     d[j] = 0.0
                 old = -1.0
                 for k in range(NEWTON_MAXITER):
-                    rhs(system, t + h, y_new, fy)
+                    evaluate(system, t + h, y_new, fy)
                     n_iter = k + 1
                     if not all_finite(fy):
                         break
@@ -205,7 +205,7 @@ def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, m
                 if not converged:
                     if current_jac:
                         break
-                    rhs(system, t + h, ytmp, fy)
+                    evaluate(system, t + h, ytmp, fy)
                     jacobian_into(system, t + h, ytmp, fy, J, mid, dy)
                     have_lu, current_jac = False, True
             if not converged:

@@ -90,6 +90,14 @@ def all_finite(v):
 
 
 @njit(cache=True, _nrt=False)
+def evaluate(system, t, y, dydt):
+    """``rhs`` behind a call: where a system's ``rhs`` is inlined into its callers (``inline =
+    "always"``), the places that call it seldom call it through here, so that it is compiled
+    into few of them."""
+    rhs(system, t, y, dydt)
+
+
+@njit(cache=True, _nrt=False)
 def initial_step(system, t, y0, f0, order, rtol, atol, ytmp, f1):
     """Hairer, Norsett & Wanner's starting step size (*Solving ODEs I*, II.4; SciPy's)."""
     d0 = rms_scaled(y0, y0, y0, rtol, atol)
@@ -97,7 +105,7 @@ def initial_step(system, t, y0, f0, order, rtol, atol, ytmp, f1):
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
     for j in range(y0.size):
         ytmp[j] = y0[j] + h0 * f0[j]
-    rhs(system, t + h0, ytmp, f1)
+    evaluate(system, t + h0, ytmp, f1)
     for j in range(y0.size):
         ytmp[j] = f1[j] - f0[j]
     d2 = rms_scaled(ytmp, y0, y0, rtol, atol) / h0

@@ -76,6 +76,7 @@ class WalkResult:
     trajectory: Trajectory | None = None
     final_state: np.ndarray | None = None
     message: str = ""
+    evaluations: int = 0          # right-hand-side evaluations of the closed loop
 
     @property
     def steps_completed(self):

@@ -14,8 +14,9 @@ import numpy as np
 from numba import njit
 
 from ..dispatch import implements
+from ..linalg import copy_into
 from .integrator import (MAX_FACTOR, MIN_FACTOR, NON_FINITE, SAFETY, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step,
-                         all_finite, guards_into, initial_step, integrate, rhs, rms_scaled)
+                         all_finite, evaluate, guards_into, initial_step, integrate, rhs, rms_scaled)
 
 #: an explicit Runge-Kutta method as the integrator takes it: a tableau's arrays (``Tableau.method``)
 RungeKutta = namedtuple("RungeKutta", "C A B E P error_order")
@@ -25,19 +26,15 @@ RungeKutta = namedtuple("RungeKutta", "C A B E P error_order")
 def rk_step(system, tab_C, tab_A, tab_B, tab_E, t, y, h, K, y_new, err, ytmp):
     """One step from ``y`` (with ``K[0] = f(y)``): fills ``K`` (stages and ``f(y_new)``), ``y_new``, ``err``."""
     s, nx = tab_B.size, y.size
-    for i in range(1, s):
+    for i in range(1, s + 1):          # the stages, then f(y_new) (first same as last): one call site
+        last = i == s
+        into = y_new if last else ytmp
         for j in range(nx):
             a = 0.0
             for l in range(i):
-                a += tab_A[i, l] * K[l, j]
-            ytmp[j] = y[j] + h * a
-        rhs(system, t + tab_C[i] * h, ytmp, K[i])
-    for j in range(nx):
-        b = 0.0
-        for l in range(s):
-            b += tab_B[l] * K[l, j]
-        y_new[j] = y[j] + h * b
-    rhs(system, t + h, y_new, K[s])
+                a += (tab_B[l] if last else tab_A[i, l]) * K[l, j]
+            into[j] = y[j] + h * a
+        rhs(system, t + (h if last else tab_C[i] * h), into, K[i])
     for j in range(nx):
         e = 0.0
         for l in range(s + 1):
@@ -70,8 +67,8 @@ def integrate_rk(method, system, directions, y0, t0, t_max, rtol, atol, event_to
     ytmp, fy = np.empty(nx), np.empty(nx)
     g_prev, g_new = np.empty(directions.size), np.empty(directions.size)
     t = t0
-    rhs(system, t, y, K[0])
-    fy[:] = K[0]
+    evaluate(system, t, y, K[0])
+    copy_into(fy, K[0])
     guards_into(system, t, y, g_prev)
     h = initial_step(system, t, y, fy, error_order, rtol, atol, ytmp, y_new)
     return _rk_loop(system, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, directions, t, t_max, h, rtol, atol,

@@ -34,7 +34,7 @@ from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
 from ..model.kernels import differences_into, drift_into, mass_matrix_into, point_advance, point_height, trig_into
 from ..dispatch import implements
-from .integrator import guard, on_step, poly_into, rhs
+from .integrator import evaluate, guard, on_step, poly_into, rhs
 
 SWITCH, FOOT_CONTACT = 0, 1
 GUARD = Layout("Guard", "kind:int n:int c:n value min_step")
@@ -44,7 +44,7 @@ STEP_END, FALL, TORQUE_LIMIT = 0, 1, 2
 
 Swing = namedtuple("Swing", (
     "P N O G law params torque_limit saturate fall_height sample_dt "       # the problem
-    "s c cd sd M piv drift XB A piv_out h dh ddh y dy Jy bias v dz work u xtmp "  # scratch
+    "s c cd sd M piv drift XB A piv_out h dh ddh y dy Jy bias v dz work u xtmp f "  # scratch
     "peak lowest samples counts tail"))                                      # statistics, samples
 
 
@@ -58,7 +58,7 @@ def new_swing(P, N, O, G, law, params, work_size, n_states, torque_limit, satura
                  np.empty(n), np.empty(n), np.empty((n, n)), np.empty((n, n)), np.empty((n, n)),
                  np.empty(n, np.int64), np.empty(n), np.empty((m, n)), np.empty((p, m)), np.empty(p, np.int64),
                  np.empty(p), np.empty(p), np.empty(p), np.empty(p), np.empty(p), np.empty((p, n)), np.empty(p),
-                 np.empty(p), np.empty(n_states), np.empty(max(work_size, 1)), np.zeros(m), np.empty(nx),
+                 np.empty(p), np.empty(n_states), np.empty(max(work_size, 1)), np.zeros(m), np.empty(nx), np.empty(nx),
                  np.zeros(m), np.full(1, inf), np.empty((sample_rows, 1 + nx + m + 2)), np.zeros(3, np.int64),
                  np.zeros(3))
 
@@ -82,7 +82,15 @@ def torque_into(S, x):
             S.u[k] = min(max(S.u[k], -S.torque_limit), S.torque_limit)
 
 
-@implements(rhs, Swing)
+@njit(cache=True, _nrt=False)
+def torque_at(S, x):
+    """``S.u`` at ``x`` off the right-hand side's hot path: through ``integrator.evaluate`` (the
+    whole right-hand side, into ``S.f``), whose compiled code the integrator shares, rather than
+    another inlined copy of ``torque_into``."""
+    evaluate(S, 0.0, x, S.f)
+
+
+@implements(rhs, Swing, inline="always")
 def swing_rhs(system, t, y, dydt):
     S, x, out = system, y, dydt
     P = S.P
@@ -138,7 +146,7 @@ def swing_guard(system, k, t, y):
         return max(point_height(S.P.foot, S.c), G.min_step - point_advance(S.P.foot, S.s))
     if k == FALL:
         return ground_clearance(S, x[:n])
-    torque_into(S, x)
+    torque_at(S, x)
     peak = 0.0
     for i in range(S.u.size):
         peak = max(peak, abs(S.u[i]))
@@ -157,7 +165,7 @@ def append_sample(S, t, x):
     k = S.counts[0]
     if k >= S.samples.shape[0]:
         return
-    torque_into(S, x)
+    torque_at(S, x)
     row = S.samples[k]
     nx, m = x.size, S.u.size
     row[0] = S.tail[0] + t
@@ -174,7 +182,7 @@ def swing_on_step(system, t, h, coef, t_end, y_end, fresh):
     S = system
     n = S.P.n
     if not fresh:
-        torque_into(S, y_end)
+        torque_at(S, y_end)
     fold_peak(S)
     poly_into(coef, (0.5 * (t + t_end) - t) / h, S.xtmp)
     for j in range(n):

@@ -30,10 +30,11 @@ from ..model.impact import impact_violation
 from ..model.kernels import impact_into, point_advance, robot_views
 from ..outcomes import Outcome
 from .bdf import BDF, MAX_ORDER
-from .integrator import NON_FINITE, T_MAX, UNDERFLOW, integrate
+from ..linalg import copy_into, fill
+from .integrator import NON_FINITE, T_MAX, UNDERFLOW, all_finite, integrate
 from .options import LIMITS, OPTIONS, ActuatorLimits, SimulationOptions
 from .result import StepRecord, Trajectory, WalkResult
-from .swing import FALL, STEP_END, TORQUE_LIMIT, append_sample, fold_peak, guard_views, new_swing, torque_into
+from .swing import FALL, STEP_END, SWITCH, TORQUE_LIMIT, append_sample, fold_peak, guard_views, new_swing, torque_at
 from .tableau import DOPRI5
 
 limits_views, options_views = LIMITS.views, OPTIONS.views
@@ -72,10 +73,12 @@ def _append(out, count, rows):
     """``out`` with ``rows`` appended after its first ``count`` rows (grown by doubling)."""
     need = count + rows.shape[0]
     if need > out.shape[0]:
-        grown = np.empty((max(need, 2 * out.shape[0] + 16), out.shape[1]))
-        grown[:count] = out[:count]
+        grown = np.empty((max(need, 2 * out.shape[0] + 16), rows.shape[1]))
+        for i in range(count):
+            copy_into(grown[i], out[i])
         out = grown
-    out[count:need] = rows
+    for i in range(rows.shape[0]):
+        copy_into(out[count + i], rows[i])
     return out, need
 
 
@@ -87,8 +90,8 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
     ``start = (t, step index, stance foot position)`` where this chunk of a walk begins; it is
     advanced past every completed step (where the next chunk begins).
     Step ``k``'s record goes to ``records[k]`` (``keep_all``) or always to ``records[0]``.
-    ``summary`` gets the largest output error norm ``sqrt(|y|^2 + |y'|^2)`` at an impact and
-    the peak ``|u_i|`` over the steps. Returns ``(outcome, steps completed, final state
+    ``summary`` gets the largest output error norm ``sqrt(|y|^2 + |y'|^2)`` at an impact, the
+    peak ``|u_i|`` over the steps and, last, the number of right-hand-side evaluations. Returns ``(outcome, steps completed, final state
     written?, samples, number of samples)``; sample rows ``(t, x, u, step, stance_x)``.
     """
     P, N, O, G = robot_views(plant), robot_views(nominal), outputs_views(outputs), guard_views(guard)
@@ -99,30 +102,31 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
     rows = int(np.floor(Opt.max_step_time / Opt.sample_dt)) + 3 if Opt.sample_dt > 0 else 1
     S = new_swing(P, N, O, G, law, params, work_size, n_z, L.torque_limit, L.saturate != 0, Opt.fall_hip_height,
                   Opt.sample_dt, rows)
-    directions = np.array([1.0 if G.kind == 0 else -1.0, -1.0, -1.0])
-    if not (L.torque_limit < np.inf and L.saturate == 0):
-        directions = directions[:2]
+    directions = np.full(3 if L.torque_limit < np.inf and L.saturate == 0 else 2, -1.0)
+    directions[0] = 1.0 if G.kind == SWITCH else -1.0
     x, x_minus = x0.copy(), np.empty(nx)
     q_plus, dq_plus, impulse, v_old = np.empty(n), np.empty(n), np.empty(2), np.empty(2)
     s = np.empty(n)
-    summary[:] = 0.0
+    fill(summary, 0.0)
     n_samples = np.int64(0)
     check_normal, friction, check_lift = Opt.check_normal_impulse != 0, Opt.friction, Opt.check_stance_foot_lifts != 0
     if pre_impact:
         impact_into(P, x[:n], x[n:2 * n], q_plus, dq_plus, impulse, v_old)
         bad = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
         if bad != Outcome.COMPLETED:
-            final_state[:] = x
+            copy_into(final_state, x)
+            summary[-1] = S.counts[2]
             return bad, 0, True, samples, n_samples
-        x[:n], x[n:2 * n] = q_plus, dq_plus
+        copy_into(x, q_plus)
+        copy_into(x, dq_plus, n)
         after_impact(params, x[2 * n:])
     for k in range(steps):
         t_walk, stance_x = start[0], start[2]
         S.tail[0], S.tail[1], S.tail[2] = t_walk, start[1], stance_x
         S.counts[0], S.counts[1] = 0, 0
         S.lowest[0] = np.inf
-        S.peak[:] = 0.0
-        torque_into(S, x)
+        fill(S.peak, 0.0)
+        torque_at(S, x)
         fold_peak(S)
         status, t_step = integrate(method, S, directions, x, 0.0, Opt.max_step_time, Opt.rtol, Opt.atol,
                                    Opt.event_tol, Opt.h_min, Opt.max_steps, x_minus)
@@ -130,23 +134,26 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
             append_sample(S, t_step, x_minus)
             samples, n_samples = _append(samples, n_samples, S.samples[:S.counts[0]])
         if status != STEP_END:
-            final_state[:] = x_minus
+            copy_into(final_state, x_minus)
+            summary[-1] = S.counts[2]
             return _status_outcome(status), k, True, samples, n_samples
         impact_into(P, x_minus[:n], x_minus[n:2 * n], q_plus, dq_plus, impulse, v_old)
         R = record_views(records[k] if keep_all else records[0], nx, p, m)
         R.step_time[0] = t_step
         R.t_impact[0] = t_walk + t_step
-        R.pre[:] = x_minus
-        R.post[:n], R.post[n:2 * n], R.post[2 * n:] = q_plus, dq_plus, x_minus[2 * n:]
+        copy_into(R.pre, x_minus)
+        copy_into(R.post, q_plus)
+        copy_into(R.post, dq_plus, n)
+        copy_into(R.post, x_minus[2 * n:], 2 * n)
         after_impact(params, R.post[2 * n:])
-        R.impulse[:] = impulse
+        copy_into(R.impulse, impulse)
         outputs_into(O, x_minus[:n], x_minus[n:2 * n], S.h, S.dh, S.ddh, S.y, S.dy, S.Jy, S.bias)
         norm2 = 0.0
         for i in range(p):
             R.output_error[i], R.output_error_rate[i] = S.y[i], S.dy[i]
             norm2 += S.y[i] * S.y[i] + S.dy[i] * S.dy[i]
         summary[0] = max(summary[0], np.sqrt(norm2))
-        R.peak_torque[:] = S.peak
+        copy_into(R.peak_torque, S.peak)
         for i in range(m):
             summary[1 + i] = max(summary[1 + i], S.peak[i])
         for j in range(n):
@@ -154,14 +161,17 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
         step_length = point_advance(P.foot, s)
         R.min_swing_foot_height[0], R.step_length[0] = S.lowest[0], step_length
         start[0], start[1], start[2] = t_walk + t_step, start[1] + 1, stance_x + step_length
-        x[:] = R.post
+        copy_into(x, R.post)
         bad = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
         if bad != Outcome.COMPLETED:
-            final_state[:] = x_minus
+            copy_into(final_state, x_minus)
+            summary[-1] = S.counts[2]
             return bad, k + 1, True, samples, n_samples
-        if not np.all(np.isfinite(x)):
+        if not all_finite(x):
+            summary[-1] = S.counts[2]
             return Outcome.NON_FINITE_STATE, k + 1, False, samples, n_samples
-    final_state[:] = x
+    copy_into(final_state, x)
+    summary[-1] = S.counts[2]
     return Outcome.COMPLETED, steps, True, samples, n_samples
 
 
@@ -278,7 +288,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     pieces = []
     done, pre = 0, phase == "pre-impact"
     final = np.empty(x.size)
-    summary = np.empty(1 + m)
+    summary = np.empty(2 + m)
     try:
         while True:
             chunk = min(chunk_steps, steps - done)
@@ -286,6 +296,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
             outcome, k, has_final, samples, count = entry(law, after, *problem.rows, c.work_size, x, pre, chunk,
                                                           method, start, records, True, final, summary, samples[:0])
             result.steps.extend(step_records(records[:k], n, n_z, p, m, done))
+            result.evaluations += int(summary[-1])
             if count:
                 pieces.append(samples[:count].copy())
             done += k

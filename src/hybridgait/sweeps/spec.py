@@ -64,11 +64,9 @@ import numpy as np
 from ..scenarios import Scenario, ScenarioError, load_scenario
 from ..scenarios.schema import ROBOT_PARAMETER_SECTIONS, SCHEMA
 
-OFFSET_KEYS = {
-    "initial.offset.q1_deg": ("q_deg", 0), "initial.offset.q2_deg": ("q_deg", 1),
-    "initial.offset.q3_deg": ("q_deg", 2),
-    "initial.offset.dq1": ("dq", 0), "initial.offset.dq2": ("dq", 1), "initial.offset.dq3": ("dq", 2),
-}
+MAX_COORDINATES = 12   # offsets are offered for coordinates q1 .. q12 (a robot has 2n + bodies)
+OFFSET_KEYS = {**{f"initial.offset.q{k + 1}_deg": ("q_deg", k) for k in range(MAX_COORDINATES)},
+               **{f"initial.offset.dq{k + 1}": ("dq", k) for k in range(MAX_COORDINATES)}}
 VECTOR_OFFSET_KEYS = {"initial.offset.q_deg": "q_deg", "initial.offset.dq": "dq"}
 
 TOP_KEYS = {"name", "description", "scenario", "steps", "chunk_size", "set", "axis", "random",
@@ -269,7 +267,8 @@ def parse_sweep(data, source="<memory>", base_dir=None):
         if not is_known_key(key, parameters):
             robot = f"robot.<p> or plant.scale.<p> for a parameter p of the robot ({', '.join(parameters) or 'none'}), "
             raise SweepError(f"{source}: unknown sweep key {key!r}; use a scenario key (section.key, "
-                             f"e.g. plant.slope_deg), {robot}or one of {', '.join(OFFSET_KEYS)}")
+                             f"e.g. plant.slope_deg), {robot}or an initial-state offset (initial.offset.q1_deg, "
+                             f"initial.offset.dq1, ..., initial.offset.q_deg, initial.offset.dq)")
     _check_offsets(scenario, fixed, axes + random_axes, source)
     if len(set(keys)) != len(keys):
         raise SweepError(f"{source}: an axis key appears twice")

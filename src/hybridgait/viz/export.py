@@ -47,8 +47,10 @@ def write_walk(result, scenario, out):
         paths.append(npz)
     figures = [("step_time.png", step_time_figure(result))] if result.steps else []
     if result.trajectory is not None and len(result.trajectory.t):
-        figures += [("phase_portrait.png", phase_portrait_figure(result)),
-                    ("outputs.png", outputs_figure(result, scenario.controller()))]
+        figures.append(("phase_portrait.png", phase_portrait_figure(result)))
+        controller = scenario.controller()
+        if controller.outputs.p or controller.nominal.m:     # a passive walker has neither outputs nor torques
+            figures.append(("outputs.png", outputs_figure(result, controller)))
     import matplotlib.pyplot as plt
 
     for name, fig in figures:

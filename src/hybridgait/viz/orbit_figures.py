@@ -35,8 +35,9 @@ def restricted_map_figure(hzd, fixed_point=None, dtheta_range=(0.05, 3.0), title
     if fixed_point is not None:
         ax.plot([fixed_point.pre_impact_dtheta], [fixed_point.pre_impact_dtheta], "o", color="#d62728",
                 label=f"fixed point {fixed_point.pre_impact_dtheta:.3f} rad/s, slope {fixed_point.multiplier:.3f}")
-    ax.set_xlabel("pre-impact phase rate, step k (rad/s)")
-    ax.set_ylabel("pre-impact phase rate, step k+1 (rad/s)")
+    rate = hzd.phase_rate_name
+    ax.set_xlabel(f"pre-impact {rate}, step k (rad/s)")
+    ax.set_ylabel(f"pre-impact {rate}, step k+1 (rad/s)")
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     ax.set_title(title or "hybrid zero dynamics")
