@@ -9,7 +9,8 @@ plant) and the impact map (``kernels.impact_into``). Counts the closed-loop eval
 Fig. 4 walk by integrating its 30 swing phases from the walk's own start states exactly as
 the walk does (same system, same method, same events; the end states are checked to equal
 the walk's pre-impact states) and reading the Swing's counter; Dopri5 makes 6 new
-evaluations per attempted step (first same as last) and 2 at the start of each phase. Then
+evaluations per attempted step (first same as last), 2 at the start of each phase and 1 at
+its event (the torques there, through a whole evaluation: ``swing.torque_at``). Then
 splits one walk's measured time (``hybridgait.walk``) into right-hand-side evaluations
 (controller, plant), impacts and the rest (stepping, error norm, events, dense output).
 """
@@ -58,10 +59,13 @@ def main():
         result = walk(p, q0, dq0, STEPS)
         wall = min(_timed_walk(p, q0, dq0) for _ in range(5))
         evals = count_evaluations(p, q0, dq0, result)
-        steps = (evals - 2 * STEPS) // 6        # 6 new stages per step (FSAL), 2 at the start of each phase
+        # per phase: 2 evaluations at its start, 6 per attempted step (first same as last), and 1 at
+        # the event (its torques through a whole evaluation, ``swing.torque_at``)
+        steps, rest = divmod(evals - 3 * STEPS, 6)
         rhs = evals * rhs_ns * 1e-9
         imp = STEPS * impact_ns * 1e-9
-        print(f"rtol {rtol:.0e}: walk {wall * 1e3:.1f} ms, {steps} Dopri5 steps ({wall / steps * 1e6:.2f} us each), "
+        print(f"rtol {rtol:.0e}: walk {wall * 1e3:.1f} ms, {'' if rest == 0 else 'about '}{steps} Dopri5 steps "
+              f"({wall / steps * 1e6:.2f} us each), "
               f"{evals} RHS evaluations = {rhs / wall:.0%} of the time "
               f"(controller {evals * torque_ns * 1e-9 / wall:.0%}, "
               f"plant {evals * (rhs_ns - torque_ns) * 1e-9 / wall:.0%}), "

@@ -55,3 +55,14 @@ def test_a_dimension_must_be_declared_before_use_and_names_are_unique():
         Layout("TestBad", "W:n,n n:int")
     with pytest.raises(LayoutError, match="exists already"):
         Layout("Robot", "g")
+
+
+def test_columns_of_a_table_are_the_rows_fields_stacked():
+    rows = [RECORD.pack(nx=2, t=[float(k)], pre=[k, -k], impulse=[0.5 * k, 1.0]) for k in range(4)]
+    table = np.array(rows)
+    cols = RECORD.columns(table, nx=2)
+    for k, row in enumerate(rows):
+        v = RECORD.read(row, 2)
+        np.testing.assert_array_equal(cols.t[k], v.t)
+        np.testing.assert_array_equal(cols.pre[k], v.pre)
+        np.testing.assert_array_equal(cols.impulse[k], v.impulse)

@@ -115,6 +115,16 @@ class Layout:
             total += 1 if shape in ("int", ()) else int(np.prod([dims[d] if isinstance(d, str) else d for d in shape]))
         return total
 
+    def columns(self, table, **dims):
+        """The fields of a table of rows ``(N, size)`` as column blocks: ``(N,)`` for a scalar
+        field, ``(N, size)`` for an array field flattened (no per-row Python objects)."""
+        out, o = {}, 0
+        for field, shape in self.fields:
+            size = 1 if shape in ("int", ()) else int(np.prod([dims[d] if isinstance(d, str) else d for d in shape]))
+            out[field] = table[:, o] if shape in ("int", ()) else table[:, o:o + size]
+            o += size
+        return self.Views(**out)
+
     def pack(self, **values):
         """One row from every field's value (integer fields may be left out when an array gives them)."""
         unknown = set(values) - set(self.names) - set(self.extern)

@@ -136,11 +136,11 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     finally:
         numba.set_num_threads(previous)
     last = recs[np.arange(N), np.maximum(done - 1, 0) if records else 0]
-    views = [RECORD.read(row, x0.shape[1], p, m) for row in last]
+    columns = RECORD.columns(last, nx=x0.shape[1], p=p, m=m)
     none = done == 0
     final_state[~has_final] = np.nan
-    step_time = np.array([v.step_time[0] for v in views])
-    pre_state = np.array([v.pre for v in views]).reshape(N, -1)
+    step_time = columns.step_time[:, 0].copy()
+    pre_state = columns.pre.copy()
     for a in (step_time, pre_state, summary):
         a[none] = np.nan
     return BatchResult(outcome=outcome, steps_completed=done, final_step_time=step_time, pre_impact_state=pre_state,
