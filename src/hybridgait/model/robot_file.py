@@ -40,11 +40,12 @@ The coordinates, their order and the geometry are those of ``tree``.
 """
 
 import math
-import tomllib
 from importlib import resources
-from pathlib import Path
 
+from ..toml_files import builtin_names, read_toml
 from .tree import InvalidParameter
+
+ROBOTS = resources.files(__package__).joinpath("robots")
 
 TOP_KEYS = ("name", "description", "reference", "g", "parameters", "hip", "leg", "body", "actuator", "outputs")
 LINK_KEYS = ("name", "length", "mass", "com", "inertia")
@@ -54,8 +55,7 @@ OUTPUT_KEYS = ("H0", "phase")
 
 
 def builtin_robots():
-    folder = resources.files(__package__).joinpath("robots")
-    return sorted(p.name[:-5] for p in folder.iterdir() if p.name.endswith(".toml"))
+    return builtin_names(ROBOTS)
 
 
 def _check_keys(item, allowed, where):
@@ -126,22 +126,5 @@ def validate_robot(data, source):
 def load_robot_file(name_or_path):
     """A built-in robot by name (see ``builtin_robots``) or a robot TOML file by path: its
     validated description."""
-    name_or_path = str(name_or_path)
-    if name_or_path in builtin_robots():
-        text = resources.files(__package__).joinpath("robots", name_or_path + ".toml").read_text(encoding="utf-8")
-        source = f"built-in robot {name_or_path}"
-    else:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise InvalidParameter(f"no built-in robot or file named {name_or_path!r}; "
-                                   f"built-in: {', '.join(builtin_robots())}")
-        try:
-            text = path.read_text(encoding="utf-8-sig")
-        except UnicodeDecodeError:
-            raise InvalidParameter(f"{path}: not a UTF-8 text file") from None
-        source = str(path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise InvalidParameter(f"{source}: not valid TOML ({exc})") from None
+    data, source, _ = read_toml(name_or_path, ROBOTS, "robot", InvalidParameter)
     return validate_robot(data, source)

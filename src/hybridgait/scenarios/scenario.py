@@ -17,6 +17,8 @@ import numpy as np
 from ..control import CONTROLLERS, VirtualConstraints, impact_invariant
 from ..model import ImpactChecks, InvalidParameter, PlanarBiped, load_robot_file
 from ..sim import ActuatorLimits, SimulationOptions, StepGuard, WalkProblem
+from ..toml_files import builtin_names as toml_names
+from ..toml_files import read_toml
 from .schema import SCHEMA, ScenarioError, validate
 
 DEG = math.pi / 180.0
@@ -24,7 +26,7 @@ GROUND_TOLERANCE = 1e-9  # m: a foot this far below the surface counts as on it
 
 
 def builtin_names():
-    return sorted(p.name[:-5] for p in resources.files(__package__).iterdir() if p.name.endswith(".toml"))
+    return toml_names(resources.files(__package__))
 
 
 @dataclass(frozen=True)
@@ -257,29 +259,9 @@ class Scenario:
         return Setup(problem=problem, q0=q0, dq0=dq0, phase=phase, steps=steps or self.data["simulation"]["steps"])
 
 
-def _read(path):
-    try:
-        return path.read_text(encoding="utf-8-sig")
-    except UnicodeDecodeError:
-        raise ScenarioError(f"{path}: not a UTF-8 text file") from None
-
-
 def load_scenario(name_or_path):
     """A built-in scenario by name (see ``builtin_names``) or a TOML file by path."""
-    name_or_path = str(name_or_path)
-    if name_or_path in builtin_names():
-        text = resources.files(__package__).joinpath(name_or_path + ".toml").read_text(encoding="utf-8")
-        source = f"built-in:{name_or_path}"
-    else:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise ScenarioError(f"no built-in scenario or file named {name_or_path!r}; "
-                                f"built-in: {', '.join(builtin_names())}")
-        text, source = _read(path), str(path)
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ScenarioError(f"{source}: not valid TOML ({exc})") from None
+    data, source, _ = read_toml(name_or_path, resources.files(__package__), "scenario", ScenarioError)
     return Scenario(data, source)
 
 

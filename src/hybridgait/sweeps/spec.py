@@ -53,7 +53,6 @@ samples, and hence the table, do not depend on how (or on how many workers) they
 import hashlib
 import json
 import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from itertools import product
@@ -63,6 +62,7 @@ import numpy as np
 
 from ..scenarios import Scenario, ScenarioError, load_scenario
 from ..scenarios.schema import ROBOT_PARAMETER_SECTIONS, SCHEMA
+from ..toml_files import builtin_names, read_toml
 
 MAX_COORDINATES = 12   # offsets are offered for coordinates q1 .. q12 (a robot has 2n + bodies)
 OFFSET_KEYS = {**{f"initial.offset.q{k + 1}_deg": ("q_deg", k) for k in range(MAX_COORDINATES)},
@@ -89,7 +89,7 @@ def is_known_key(key, robot_parameters=()):
 
 
 def builtin_sweeps():
-    return sorted(p.name[:-5] for p in resources.files(__package__).iterdir() if p.name.endswith(".toml"))
+    return builtin_names(resources.files(__package__))
 
 
 def _grid_values(axis, where):
@@ -296,18 +296,5 @@ def parse_sweep(data, source="<memory>", base_dir=None):
 
 def load_sweep(name_or_path):
     """A built-in sweep by name (see ``builtin_sweeps``) or a sweep TOML file by path."""
-    name_or_path = str(name_or_path)
-    if name_or_path in builtin_sweeps():
-        text = resources.files(__package__).joinpath(name_or_path + ".toml").read_text()
-        source, base_dir = f"built-in sweep {name_or_path}", None
-    else:
-        path = Path(name_or_path)
-        if not path.is_file():
-            raise SweepError(f"no built-in sweep or file named {name_or_path!r}; "
-                             f"built-in: {', '.join(builtin_sweeps())}")
-        text, source, base_dir = path.read_text(), str(path), path.parent
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SweepError(f"{source}: not valid TOML ({exc})") from None
-    return parse_sweep(data, source, base_dir)
+    data, source, path = read_toml(name_or_path, resources.files(__package__), "sweep", SweepError)
+    return parse_sweep(data, source, None if path is None else path.parent)
