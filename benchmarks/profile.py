@@ -10,7 +10,7 @@ Fig. 4 walk by integrating its 30 swing phases from the walk's own start states 
 the walk does (same system, same method, same events; the end states are checked to equal
 the walk's pre-impact states) and reading the Swing's counter; Dopri5 makes 6 new
 evaluations per attempted step (first same as last), 2 at the start of each phase and 1 at
-its event (the torques there, through a whole evaluation: ``swing.torque_at``). Then
+its event (its statistics there, through a whole evaluation: ``swing.current``). Then
 splits one walk's measured time (``hybridgait.walk``) into right-hand-side evaluations
 (controller, plant), impacts and the rest (stepping, error norm, events, dense output).
 """
@@ -60,7 +60,7 @@ def main():
         wall = min(_timed_walk(p, q0, dq0) for _ in range(5))
         evals = count_evaluations(p, q0, dq0, result)
         # per phase: 2 evaluations at its start, 6 per attempted step (first same as last), and 1 at
-        # the event (its torques through a whole evaluation, ``swing.torque_at``)
+        # the event (its statistics through a whole evaluation, ``swing.current``)
         steps, rest = divmod(evals - 3 * STEPS, 6)
         rhs = evals * rhs_ns * 1e-9
         imp = STEPS * impact_ns * 1e-9

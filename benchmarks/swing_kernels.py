@@ -59,7 +59,7 @@ from hybridgait.control.law import LAW  # noqa: E402
 from hybridgait.control.outputs import outputs_views  # noqa: E402
 from hybridgait.model.kernels import impact_into, robot_views  # noqa: E402
 from hybridgait.sim.integrator import integrate, rhs  # noqa: E402
-from hybridgait.sim.options import H_MIN  # noqa: E402
+from hybridgait.sim.options import H_MIN, LIMITS, ActuatorLimits, Contact, limits_row  # noqa: E402
 from hybridgait.sim.swing import guard_views, new_swing, torque_into  # noqa: E402
 from hybridgait.sim.walk import METHODS, compiled_entry  # noqa: E402
 
@@ -67,13 +67,16 @@ from rodas4 import A as RODAS_A, C as RODAS_C, rodas4_interval  # noqa: E402
 
 _i, _f, _v, _m = types.int64, types.float64, types.float64[::1], types.float64[:, ::1]
 RHS, TORQUE, IMPACT = 0, 1, 2
+NO_LIMITS = limits_row(ActuatorLimits(), Contact())
+limits_views = LIMITS.views
 
 
 @njit(cache=True)
 def _swing(law, plant, nominal, outputs, params, guard, work_size, n_states, fall_height):
-    """The Swing of ``walk_core`` for actuators without limits and no sampling."""
+    """The Swing of ``walk_core`` for actuators without limits, an ideal floor and no sampling."""
     P, N, O, G = robot_views(plant), robot_views(nominal), outputs_views(outputs), guard_views(guard)
-    return new_swing(P, N, O, G, law, params, work_size, n_states, np.inf, True, fall_height, 0.0, 1)
+    L = limits_views(NO_LIMITS.copy())
+    return new_swing(P, N, O, G, L, law, params, work_size, n_states, fall_height, 0.0, 1)
 
 
 # -- kernel timing ----------------------------------------------------------------------------------

@@ -157,20 +157,20 @@ def result(F_t, F_n, v_old_stance_y):
                         old_stance_foot_velocity=np.array([0.0, v_old_stance_y]))
 
 
-@pytest.mark.parametrize("F_t, F_n, v_y, checks, name", [
-    (0.0, 1.0, 1.0, ImpactChecks(), None),
-    (0.0, -1.0, 1.0, ImpactChecks(), "negative_normal_impulse"),
-    (0.0, 0.0, 1.0, ImpactChecks(), "negative_normal_impulse"),
-    (0.0, -1.0, -1.0, ImpactChecks(positive_normal_impulse=False), "stance_foot_stays"),
-    (0.0, -1.0, -1.0, ImpactChecks(positive_normal_impulse=False, stance_foot_lifts=False), None),
-    (0.6, 1.0, 1.0, ImpactChecks(friction=0.5), "foot_slips"),
-    (-0.6, 1.0, 1.0, ImpactChecks(friction=0.5), "foot_slips"),
-    (0.4, 1.0, 1.0, ImpactChecks(friction=0.5), None),
-    (0.6, 1.0, 0.0, ImpactChecks(friction=None), "stance_foot_stays"),
-    (0.6, -1.0, 0.0, ImpactChecks(friction=0.5), "negative_normal_impulse"),
+@pytest.mark.parametrize("F_t, F_n, v_y, checks, friction, name", [
+    (0.0, 1.0, 1.0, ImpactChecks(), None, None),
+    (0.0, -1.0, 1.0, ImpactChecks(), None, "negative_normal_impulse"),
+    (0.0, 0.0, 1.0, ImpactChecks(), None, "negative_normal_impulse"),
+    (0.0, -1.0, -1.0, ImpactChecks(positive_normal_impulse=False), None, "stance_foot_stays"),
+    (0.0, -1.0, -1.0, ImpactChecks(positive_normal_impulse=False, stance_foot_lifts=False), None, None),
+    (0.6, 1.0, 1.0, ImpactChecks(), 0.5, "foot_slips"),
+    (-0.6, 1.0, 1.0, ImpactChecks(), 0.5, "foot_slips"),
+    (0.4, 1.0, 1.0, ImpactChecks(), 0.5, None),
+    (0.6, 1.0, 0.0, ImpactChecks(), None, "stance_foot_stays"),
+    (0.6, -1.0, 0.0, ImpactChecks(), 0.5, "negative_normal_impulse"),
 ])
-def test_violation_names(F_t, F_n, v_y, checks, name):
-    assert result(F_t, F_n, v_y).violation(checks) == name
+def test_violation_names(F_t, F_n, v_y, checks, friction, name):
+    assert result(F_t, F_n, v_y).violation(checks, friction) == name
 
 
 def test_the_papers_gait_impact_is_valid():
@@ -179,7 +179,7 @@ def test_the_papers_gait_impact_is_valid():
     q = np.deg2rad([15.0, -15.0, 110.0])
     imp = impact_map(robot, q, np.array([1.3, -1.4, 0.0]))
     assert abs(robot.swing_foot_position(q)[1]) < 1e-12
-    assert imp.violation(ImpactChecks(friction=1.0)) is None
+    assert imp.violation(ImpactChecks(), friction=1.0) is None
 
 
 def _apart(robot, q):

@@ -126,7 +126,7 @@ def ode_guard(system, k, t, y):
 
 
 @implements(on_step, ODE)
-def ode_on_step(system, t, h, coef, t_end, y_end, fresh):
+def ode_on_step(system, t, h, coef, t_end, y_end):
     c = system.counts
     while c[0] < system.times.size and system.times[c[0]] <= t_end:
         poly_into(coef, (system.times[c[0]] - t) / h, system.samples[c[0]])

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import reference_walk as ref
-from hybridgait.sim import walk
+from hybridgait.sim import Contact, walk
 from walkers import KINDS, walker
 
 VECTOR_FIELDS = (("pre", "pre"), ("post", "post"), ("impulse", "impulse"), ("output_error", "output_error"),
@@ -125,11 +125,10 @@ def test_an_unknown_method_is_refused():
 
 def test_impact_checks_and_the_step_time_limit_end_a_walk():
     problem, q0, dq0 = walker("pid-paper")
-    strict = problem.replace(options=dataclasses.replace(
-        problem.options, impact_checks=dataclasses.replace(problem.options.impact_checks, friction=0.01)))
-    assert walk(strict, q0, dq0, 2).outcome == "foot_slips"
+    pre_impact = np.array([math.radians(15.0), q0[1], q0[2]])
+    strict = problem.replace(contact=Contact(friction=0.01))
+    assert walk(strict, pre_impact, dq0, 2, phase="pre-impact").outcome == "foot_slips"
     short = problem.replace(options=dataclasses.replace(problem.options, max_step_time=0.2))
     assert walk(short, q0, dq0, 3).outcome == "no_impact"
-    pre_impact = np.array([math.radians(15.0), q0[1], q0[2]])
     r = walk(problem, pre_impact, dq0, 2, phase="pre-impact", z0=[0.01, -0.02])
     assert r.steps[0].pre_z.size == 2

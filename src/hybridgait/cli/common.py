@@ -3,6 +3,7 @@
 import sys
 
 from ..scenarios import load_scenario, parse_override
+from ..scenarios.profiles import PROFILES
 from ..sim.walk import compilation_cached
 
 DEFAULT_SCENARIO = "paper-fig4"
@@ -13,6 +14,10 @@ def add_scenario_arguments(p):
                    help=f"a built-in scenario name (see 'hybridgait scenarios') or a TOML file; default {DEFAULT_SCENARIO}")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario key, e.g. --set plant.slope_deg=20 (repeatable)")
+    p.add_argument("--limits", choices=PROFILES,
+                   help="the floor and actuators: 'ideal' (the paper's model) or 'realistic' (friction 0.6, "
+                        "the swing foot at most 1 mm into the floor, torque and rate limits scaled from "
+                        "RABBIT's); default: the scenario's limits.profile")
 
 
 def add_steps_argument(p):
@@ -33,7 +38,10 @@ def bad_steps(args):
 def scenario_from(args):
     """The command's scenario with its overrides, fully checked (so that bad input is refused
     before anything slow starts); then a word on the first run's compilation, if it is due."""
-    scenario = load_scenario(args.scenario).with_overrides(dict(parse_override(s) for s in args.overrides))
+    overrides = dict(parse_override(s) for s in args.overrides)
+    if args.limits:
+        overrides["limits.profile"] = args.limits
+    scenario = load_scenario(args.scenario).with_overrides(overrides)
     scenario.build()
     announce_compilation()
     return scenario

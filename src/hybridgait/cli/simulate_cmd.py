@@ -2,10 +2,10 @@
 
 import json
 
-import numpy as np
 from pathlib import Path
 
 from ..simulate import simulate
+from ..viz.step_columns import text_table
 from .common import add_scenario_arguments, add_steps_argument, bad_steps, fail, scenario_from
 
 
@@ -18,21 +18,6 @@ def register(sub):
     p.set_defaults(run=run)
 
 
-def _max_abs(a):
-    return float(np.max(np.abs(a), initial=0.0))
-
-
-def step_table(result):
-    head = (f"{'step':>4} {'time s':>8} {'q1- deg':>8} {'dq1- r/s':>9} {'|q_e| rad':>10} {'|dq_e| r/s':>10} "
-            f"{'F_n Ns':>7} {'u_max Nm':>9} {'foot_min mm':>11}")
-    lines = [head]
-    for s in result.steps:
-        lines.append(f"{s.index:4d} {s.step_time:8.4f} {s.pre_q[0] * 57.29577951308232:8.3f} {s.pre_dq[0]:9.4f} "
-                     f"{_max_abs(s.output_error):10.2e} {_max_abs(s.output_error_rate):10.2e} "
-                     f"{s.impulse[1]:7.3f} {_max_abs(s.peak_torque):9.2f} {s.min_swing_foot_height * 1e3:11.3f}")
-    return "\n".join(lines)
-
-
 def run(args):
     if bad_steps(args):
         return fail(bad_steps(args))
@@ -42,7 +27,7 @@ def run(args):
         print(json.dumps(result.to_dict()))
     else:
         print(f"{scenario.name}: {result.outcome} after {result.steps_completed} steps")
-        print(step_table(result))
+        print(text_table(result))
     if args.out is not None:
         from ..viz.export import write_walk
 

@@ -2,9 +2,10 @@
 
 The impact itself is ``kernels.impact_into`` (the model of Grizzle, Abba & Plestan 2001). It
 is valid when the normal impulse on the new stance foot is positive, the impulse lies inside
-the friction cone ``|F_t| <= mu F_n`` (when a friction coefficient is given) and the old
-stance foot leaves the ground; ``ImpactChecks`` switches each condition on or off, and
-``impact_violation`` (compiled, shared by the walk) names the first one violated.
+the friction cone ``|F_t| <= mu F_n`` (when the floor has a friction coefficient,
+``sim.Contact``) and the old stance foot leaves the ground; ``ImpactChecks`` switches the
+first and last on or off, and ``impact_violation`` (compiled, shared by the walk) names the
+first condition violated.
 """
 
 import math
@@ -19,16 +20,14 @@ from . import kernels
 
 @dataclass(frozen=True)
 class ImpactChecks:
-    """Validity conditions of an impact. ``friction`` is the Coulomb coefficient (None: no check)."""
+    """Validity conditions of an impact besides friction (which is the floor's, ``sim.Contact``)."""
 
     positive_normal_impulse: bool = True
-    friction: float | None = None
     stance_foot_lifts: bool = True
 
     def flags(self):
-        """``(positive_normal_impulse, friction or nan, stance_foot_lifts)`` as floats, for the compiled walk."""
-        return (float(self.positive_normal_impulse), math.nan if self.friction is None else float(self.friction),
-                float(self.stance_foot_lifts))
+        """``(positive_normal_impulse, stance_foot_lifts)`` as floats, for the compiled walk."""
+        return float(self.positive_normal_impulse), float(self.stance_foot_lifts)
 
 
 @njit(cache=True)
@@ -51,9 +50,12 @@ class ImpactResult:
     impulse: np.ndarray    # (tangential, normal) impulse on the new stance foot, N s
     old_stance_foot_velocity: np.ndarray  # of the old stance foot just after the impact, surface frame, m/s
 
-    def violation(self, checks):
-        """The label of the first violated validity condition, or None."""
-        code = Outcome(impact_violation(*checks.flags(), self.impulse, self.old_stance_foot_velocity[1]))
+    def violation(self, checks, friction=None):
+        """The label of the first violated validity condition (``friction``: the floor's
+        Coulomb coefficient, None for none), or None."""
+        normal, lifts = checks.flags()
+        mu = math.nan if friction is None else float(friction)
+        code = Outcome(impact_violation(normal, mu, lifts, self.impulse, self.old_stance_foot_velocity[1]))
         return None if code == Outcome.COMPLETED else code.label
 
 

@@ -118,6 +118,21 @@ def point_velocity_into(a, s, c, dq, v):
     v[0], v[1] = vx, vy
 
 
+@njit(cache=True, _nrt=False)
+def stance_force_into(P, s, c, dq, ddq, F):
+    """``F = (F_t, F_n)``, the ground's force on the stance foot (surface frame), by Newton's law
+    for the whole robot: ``F = dp/dt + M_total g (sin lambda, cos lambda)``, with the linear
+    momentum ``p = sum_j w_j (cos q_j, -sin q_j) q'_j`` (``w = A^T m``: only point masses carry
+    momentum; link and rotor inertias do not). Needs the accelerations ``ddq`` of the swing."""
+    ft, fn = 0.0, 0.0
+    for j in range(dq.size):
+        w2 = P.w[j] * dq[j] * dq[j]
+        ft += P.w[j] * c[j] * ddq[j] - w2 * s[j]
+        fn -= P.w[j] * s[j] * ddq[j] + w2 * c[j]
+    weight = P.total_mass * P.g
+    F[0], F[1] = ft + weight * P.sin_slope, fn + weight * P.cos_slope
+
+
 # -- the Python API's kernels (each allocates its result) ------------------------------------------
 
 @njit(cache=True)
@@ -171,6 +186,16 @@ def acceleration(row, q, dq, u):
     lu_factor(M, piv)
     lu_solve(M, piv, rhs)
     return rhs
+
+
+@njit(cache=True)
+def stance_force(row, q, dq, ddq):
+    """``(F_t, F_n)`` on the stance foot at ``(q, q', q'')``."""
+    P = robot_views(row)
+    s, c, _, _ = _trig(q)
+    F = np.empty(2)
+    stance_force_into(P, s, c, dq, ddq, F)
+    return F
 
 
 @njit(cache=True)

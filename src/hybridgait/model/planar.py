@@ -3,11 +3,12 @@
 Idealizations, stated once here for every robot:
 
 * links are rigid, their centres of mass on their axes; point feet;
-* in the swing phase the stance foot is a frictionless pin: it may rotate but neither slips
-  nor lifts (checked only at impacts, see ``impact``, unless the walk is asked to check the
-  stance force);
+* in the swing phase the stance foot is a pin: it may rotate but neither slips nor lifts; the
+  force the ground must supply for that is ``stance_force``, and a walk with a friction
+  coefficient (``sim.Contact``) ends where it leaves the friction cone or pulls on the ground;
 * contact between the swing foot and the ground during the swing (scuffing) is ignored (the
-  paper's Assumption 1); the simulator records the swing foot's lowest height.
+  paper's Assumption 1) unless the walk is asked to fail on it (``sim.Contact``); the
+  simulator always records the swing foot's lowest height.
 
 The methods are thin wrappers of the compiled kernels of ``kernels`` (the same code the
 simulator runs); they take and return NumPy arrays, angles in radians.
@@ -119,6 +120,12 @@ class PlanarBiped:
     def acceleration(self, q, dq, u):
         """``q''`` of the swing phase under torques ``u``."""
         return kernels.acceleration(self.row, _vec(q), _vec(dq), _vec(u))
+
+    def stance_force(self, q, dq, u):
+        """``(F_t, F_n)``: the ground's force on the stance foot (N, surface frame) that keeps
+        it pinned while the swing moves under torques ``u``."""
+        q, dq = _vec(q), _vec(dq)
+        return kernels.stance_force(self.row, q, dq, self.acceleration(q, dq, u))
 
     # -- energy --------------------------------------------------------------------------
     def kinetic_energy(self, q, dq):

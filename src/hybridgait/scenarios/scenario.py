@@ -16,9 +16,10 @@ import numpy as np
 
 from ..control import CONTROLLERS, VirtualConstraints, impact_invariant
 from ..model import ImpactChecks, InvalidParameter, PlanarBiped, load_robot_file
-from ..sim import ActuatorLimits, SimulationOptions, StepGuard, WalkProblem
+from ..sim import ActuatorLimits, Contact, SimulationOptions, StepGuard, WalkProblem
 from ..toml_files import builtin_names as toml_names
 from ..toml_files import read_toml
+from .profiles import profile_value
 from .schema import SCHEMA, ScenarioError, validate
 
 DEG = math.pi / 180.0
@@ -84,6 +85,16 @@ class Scenario:
         section, _, key = dotted.rpartition(".")
         return self.data[section][key]
 
+    def setting(self, dotted):
+        """The value of ``section.key``, with ``"profile"`` resolved to the ``[limits]``
+        profile's value for this scenario's robot (see ``profiles``)."""
+        section, _, key = dotted.rpartition(".")
+        value = self.data[section][key]
+        if value != "profile":
+            return value
+        return profile_value(self.data["limits"]["profile"], section, key,
+                             lambda: self._robot(self.data["controller"]["slope_deg"] * DEG, {}, False))
+
     def with_overrides(self, overrides):
         """A new scenario with ``{"section.key": value}`` replaced (``plant.scale.M_T`` too)."""
         raw = copy.deepcopy(self.data)
@@ -101,7 +112,7 @@ class Scenario:
         return Scenario(nested, self.source)
 
     # -- building ------------------------------------------------------------------------
-    def _robot(self, slope, scale):
+    def _robot(self, slope, scale, reflected_inertia=None):
         r = self.data["robot"]
         params = {k: v for k, v in r.items() if k not in SCHEMA["robot"]}
         description = self.robot_description()
@@ -109,7 +120,9 @@ class Scenario:
         for key, factor in scale.items():
             params[key] = params.get(key, defaults[key]) * factor
         try:
-            return PlanarBiped(description, params, r.get("g"), slope, r["reflected_inertia"])
+            if reflected_inertia is None:
+                reflected_inertia = self.setting("robot.reflected_inertia")
+            return PlanarBiped(description, params, r.get("g"), slope, reflected_inertia)
         except InvalidParameter as exc:
             given = ", ".join(f"robot.{k} = {v:g}" for k, v in params.items())
             raise ScenarioError(f"{exc}" + (f" (with {given})" if given else "")) from None
@@ -191,11 +204,11 @@ class Scenario:
             return StepGuard.foot_contact(g["min_step_m"], robot.n)
         if not 0 < g["switch_deg"]:
             raise ScenarioError(f"gait.switch_deg: must be positive, got {g['switch_deg']:g}")
-        return StepGuard.switch(g["switch_deg"] * DEG, self.phase(robot))
+        return StepGuard.switch(g["switch_deg"] * DEG, self.phase(robot), g["min_step_m"])
 
     def options(self):
         s, i = self.data["simulation"], self.data["impact"]
-        checks = ImpactChecks(positive_normal_impulse=i["check_normal_impulse"], friction=i["friction"],
+        checks = ImpactChecks(positive_normal_impulse=i["check_normal_impulse"],
                               stance_foot_lifts=i["check_stance_foot_lifts"])
         return SimulationOptions(rtol=s["rtol"], atol=s["atol"], event_tol=s["event_tol"],
                                  max_step_time=s["max_step_time"], fall_hip_height=s["fall_hip_height"],
@@ -203,12 +216,20 @@ class Scenario:
                                  impact_checks=checks)
 
     def limits(self):
-        c = self.data["controller"]
-        return ActuatorLimits(torque_limit=c["torque_limit"], saturate=c["saturate"])
+        """The actuators' limits of ``[actuator]`` (or of the ``[limits]`` profile)."""
+        return ActuatorLimits(torque_limit=self.setting("actuator.torque_limit"),
+                              saturate=self.setting("actuator.saturate"),
+                              speed_limit=self.setting("actuator.speed_limit"))
+
+    def contact(self):
+        """The floor of ``[contact]`` (or of the ``[limits]`` profile)."""
+        return Contact(friction=self.setting("contact.friction"), scuffing=self.setting("contact.scuffing"),
+                       clearance=self.setting("contact.clearance_m"))
 
     def problem(self):
         plant = self.plant_model()
-        return WalkProblem(plant, self.controller(), self.guard(plant), self.options(), self.limits())
+        return WalkProblem(plant, self.controller(), self.guard(plant), self.options(), self.limits(),
+                           self.contact())
 
     def initial_state(self, problem):
         """``(q0, dq0)`` of ``[initial]``: given, or on the zero-dynamics manifold at the step's

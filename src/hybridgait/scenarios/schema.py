@@ -14,7 +14,8 @@ import math
 from ..control import CONTROLLER_KINDS, controller_parameters
 from ..control.outputs import KINDS as OUTPUT_KINDS
 from ..model.impact import ImpactChecks
-from ..sim.options import METHODS, MIN_SAMPLE_DT, SimulationOptions
+from ..sim.options import METHODS, MIN_SAMPLE_DT, MIN_STEP, SCUFFING, SimulationOptions
+from .profiles import PROFILE_KEYS, PROFILES
 
 
 class ScenarioError(ValueError):
@@ -91,6 +92,13 @@ def integer(low):
     return check
 
 
+def from_profile(check):
+    """``check``, or the value ``"profile"``: the ``[limits]`` profile's (see ``profiles``)."""
+    def checked(key, value):
+        return "profile" if value == "profile" else check(key, value)
+    return checked
+
+
 def choice(options):
     def check(key, value):
         if value not in options:
@@ -146,11 +154,10 @@ ROBOT_PARAMETER_SECTIONS = ("robot", "plant.scale")
 
 SCHEMA = {
     "": {"name": text, "description": text, "reading": text},
-    "robot": {"name": text, "g": positive, "reflected_inertia": boolean},
+    "robot": {"name": text, "g": positive, "reflected_inertia": from_profile(boolean)},
     "plant": {"slope_deg": angle_deg(60.0)},
     "plant.scale": {},
     "controller": {"kind": choice(CONTROLLER_KINDS), "slope_deg": angle_deg(60.0),
-                   "torque_limit": optional(positive), "saturate": boolean,
                    **{k: _parameter_check(spec) for k, spec in CONTROLLER_PARAMETERS.items()}},
     "outputs": {"kind": choice(tuple(OUTPUT_KINDS)), "H0": matrix(number), "phase": vector(number),
                 "values_deg": vector(angle_deg(360.0)), "torso_ref_deg": optional(angle_deg(180.0)),
@@ -164,29 +171,41 @@ SCHEMA = {
                    "event_tol": positive, "max_step_time": positive,
                    "fall_hip_height": non_negative, "sample_dt": optional(at_least(MIN_SAMPLE_DT)),
                    "max_rk_steps": integer(1), "method": choice(METHODS)},
-    "impact": {"check_normal_impulse": boolean, "friction": optional(non_negative),
-               "check_stance_foot_lifts": boolean},
+    "impact": {"check_normal_impulse": boolean, "check_stance_foot_lifts": boolean},
+    "limits": {"profile": choice(PROFILES)},
+    "contact": {"friction": from_profile(optional(non_negative)), "scuffing": from_profile(choice(SCUFFING)),
+                "clearance_m": from_profile(non_negative)},
+    "actuator": {"torque_limit": from_profile(optional(positive)), "saturate": from_profile(boolean),
+                 "speed_limit": from_profile(optional(positive))},
 }
 
 DEFAULTS = {
     "": {"description": "", "reading": ""},
-    "robot": {"name": "three-link", "reflected_inertia": False},
+    "robot": {"name": "three-link"},
     "plant": {"slope_deg": 0.0},
     "plant.scale": {},
-    "controller": {"kind": "geometric-pid", "slope_deg": 0.0, "torque_limit": None, "saturate": True,
+    "controller": {"kind": "geometric-pid", "slope_deg": 0.0,
                    **{k: spec.default for k, spec in CONTROLLER_PARAMETERS.items()}},
     "outputs": {"kind": "constant", "torso_ref_deg": None, "impact_invariant": False},
-    "gait": {"guard": "switch", "switch_deg": 15.0, "min_step_m": 0.05},
+    "gait": {"guard": "switch", "switch_deg": 15.0, "min_step_m": MIN_STEP},
     "initial": {"phase": "swing"},
     "simulation": {**SIMULATION, "steps": 30, "sample_dt": 0.005},
-    "impact": {"check_normal_impulse": IMPACT["positive_normal_impulse"], "friction": IMPACT["friction"],
+    "impact": {"check_normal_impulse": IMPACT["positive_normal_impulse"],
                "check_stance_foot_lifts": IMPACT["stance_foot_lifts"]},
+    "limits": {"profile": "ideal"},
+    "contact": {},
+    "actuator": {},
 }
+for _section, _key in PROFILE_KEYS:
+    DEFAULTS[_section][_key] = "profile"
 
 REQUIRED = {"": ("name",)}
 
 #: keys that moved, with where to
-MOVED = {("controller", "torso_ref_deg"): "outputs.torso_ref_deg"}
+MOVED = {("controller", "torso_ref_deg"): "outputs.torso_ref_deg",
+         ("controller", "torque_limit"): "actuator.torque_limit",
+         ("controller", "saturate"): "actuator.saturate",
+         ("impact", "friction"): "contact.friction"}
 
 
 def flatten(data, prefix=""):

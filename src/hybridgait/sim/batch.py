@@ -7,8 +7,9 @@ process start-up, no pickling). A row given once (one plant for every walker, sa
 not copied.
 
 Memory: per walker the batch keeps a summary (outcome, steps, final step time, last
-pre-impact state, final state, largest output error at an impact, peak torques), a few dozen
-floats; per-step records, ``steps`` rows per walker, only with ``records=True``.
+pre-impact state, final state, largest output error at an impact, peak torques, stance-force
+and swing-foot extremes, end time), a few dozen floats; per-step records, ``steps`` rows per
+walker, only with ``records=True``.
 """
 
 from dataclasses import dataclass
@@ -20,7 +21,7 @@ from numba import njit, prange, typeof, types
 from ..control.law import AFTER_IMPACT, LAW
 from ..outcomes import Outcome
 from .result import WalkResult
-from .walk import METHODS, RECORD, compiled_entry, step_records, walk_core
+from .walk import METHODS, RECORD, SUMMARY, compiled_entry, step_records, walk_core
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
 
@@ -59,9 +60,11 @@ class BatchResult:
 
     ``outcome`` holds ``Outcome`` codes (``outcome_names`` gives the labels).
     ``final_step_time`` and ``pre_impact_state`` are those of the last completed step,
-    ``max_output_error`` the largest ``sqrt(|y|^2 + |y'|^2)`` at an impact and
-    ``peak_torque`` the largest ``|u_i|`` over the completed steps; all NaN for a walker with
-    no completed step, as is ``final_state`` where the walk has none.
+    ``max_output_error`` the largest ``sqrt(|y|^2 + |y'|^2)`` at an impact, ``peak_torque``
+    the largest ``|u_i|``, ``max_friction_ratio`` the largest ``|F_t| / F_n``,
+    ``min_normal_force`` the smallest ``F_n`` and ``min_swing_foot_height`` the lowest swing
+    foot, over the completed steps; all NaN for a walker with no completed step, as is
+    ``final_state`` where the walk has none. ``end_time`` (s) is where each walk ended.
     """
 
     outcome: np.ndarray
@@ -71,6 +74,10 @@ class BatchResult:
     final_state: np.ndarray
     max_output_error: np.ndarray
     peak_torque: np.ndarray
+    max_friction_ratio: np.ndarray
+    min_normal_force: np.ndarray
+    min_swing_foot_height: np.ndarray
+    end_time: np.ndarray
     sizes: tuple                       # (n, n_states, p, m)
     records: np.ndarray | None = None
 
@@ -88,7 +95,8 @@ class BatchResult:
         done = int(self.steps_completed[i])
         final = None if np.isnan(self.final_state[i]).all() else self.final_state[i].copy()
         return WalkResult(scenario=name, outcome=Outcome(self.outcome[i]).label,
-                          steps=step_records(self.records[i, :done], *self.sizes), final_state=final)
+                          steps=step_records(self.records[i, :done], *self.sizes), final_state=final,
+                          end_time=float(self.end_time[i]))
 
 
 def _stack(rows, what):
@@ -124,7 +132,7 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     recs = np.empty((N, steps if records else 1, width))
     outcome, done = np.empty(N, np.int64), np.empty(N, np.int64)
     has_final, final_state = np.empty(N, np.bool_), np.empty((N, x0.shape[1]))
-    summary = np.empty((N, 2 + m))
+    summary = np.empty((N, SUMMARY.size(m=m)))
     previous = numba.get_num_threads()
     if workers is not None:
         numba.set_num_threads(int(workers))
@@ -141,10 +149,15 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     final_state[~has_final] = np.nan
     step_time = columns.step_time[:, 0].copy()
     pre_state = columns.pre.copy()
+    totals = SUMMARY.columns(summary, m=m)
+    end_time = totals.end_time[:, 0].copy()
     for a in (step_time, pre_state, summary):
         a[none] = np.nan
     return BatchResult(outcome=outcome, steps_completed=done, final_step_time=step_time, pre_impact_state=pre_state,
-                       final_state=final_state, max_output_error=summary[:, 0], peak_torque=summary[:, 1:1 + m],
+                       final_state=final_state, max_output_error=totals.max_output_error[:, 0],
+                       peak_torque=totals.peak_torque, max_friction_ratio=totals.max_friction_ratio[:, 0],
+                       min_normal_force=totals.min_normal_force[:, 0],
+                       min_swing_foot_height=totals.min_swing_foot_height[:, 0], end_time=end_time,
                        sizes=(n, n_z, p, m), records=recs if records else None)
 
 

@@ -113,8 +113,7 @@ def interpolant(D, order, basis, coef):
 
 @implements(integrate, BDF, allocates=True)
 def integrate_bdf(method, system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end):
-    """``integrator.integrate`` by BDF (``method = BDF(MAX_ORDER)``). Each step's ``on_step``
-    has ``fresh = False`` (the last ``rhs`` call was a Newton iterate, not the step's end)."""
+    """``integrator.integrate`` by BDF (``method = BDF(MAX_ORDER)``)."""
     nx = y0.size
     D = np.zeros((MAX_ORDER + 3, nx))
     scratch = (np.empty((MAX_ORDER + 1, nx)), np.empty(MAX_ORDER + 1), np.empty(nx), np.empty(nx), np.empty(nx),
@@ -235,7 +234,7 @@ def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, m
             for j in range(nx):
                 D[i, j] += D[i + 1, j]
         interpolant(D, order, basis, coef)
-        fired, t_next = accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp, False)
+        fired, t_next = accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp)
         t = t_max if last and fired < 0 else t_next
         for j in range(nx):
             y[j] = y_new[j]

@@ -6,11 +6,12 @@ The integrators (``runge_kutta``, ``bdf``) know nothing about walkers. They inte
 * ``rhs(system, t, y, dydt)``: write ``y' = f(t, y)``;
 * ``guard(system, k, t, y)``: the value of guard ``k``; an event fires where guard ``k``
   crosses zero in ``directions[k]`` (+1 upward, -1 downward);
-* ``on_step(system, t, h, coef, t_end, y_end, fresh)``: an accepted step from ``t`` (of size
+* ``on_step(system, t, h, coef, t_end, y_end)``: an accepted step from ``t`` (of size
   ``h``) that ends at ``t_end`` (earlier than ``t + h`` when an event cut it) in state
-  ``y_end``; ``coef`` is the step's dense output, ``y(t + theta h) = sum_d coef[d] theta^d``;
-  ``fresh`` says that the last ``rhs`` call was at ``y_end`` (what the caller cached there is
-  current).
+  ``y_end``; ``coef`` is the step's dense output, ``y(t + theta h) = sum_d coef[d] theta^d``.
+
+The guards of a step's end and ``on_step`` are called at the state where a first-same-as-last
+method has just evaluated ``rhs``: a system may keep what its ``rhs`` computed there.
 
 A class registers its hooks with ``dispatch.implements(hook, cls)``; numba resolves them from
 the system's type when it compiles an integrator for it (no call through a pointer, and the
@@ -45,7 +46,7 @@ def guard(system, k, t, y):
 
 
 @generic
-def on_step(system, t, h, coef, t_end, y_end, fresh):
+def on_step(system, t, h, coef, t_end, y_end):
     """An accepted step (see the module notes)."""
 
 
@@ -156,7 +157,7 @@ def guards_into(system, t, y, g):
 
 
 @njit(cache=True, _nrt=False)
-def accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp, fresh):
+def accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp):
     """Events and ``on_step`` of a step accepted from ``t`` to ``t + h``.
 
     The earliest event inside the step cuts it short: ``y_new`` becomes the event state.
@@ -175,6 +176,5 @@ def accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_to
     if fired >= 0:
         t_end = t + theta_fired * h
         poly_into(coef, theta_fired, y_new)
-        fresh = False
-    on_step(system, t, h, coef, t_end, y_new, fresh)
+    on_step(system, t, h, coef, t_end, y_new)
     return fired, t_end

@@ -1,5 +1,6 @@
-"""How a walk is simulated and where it stops: tolerances, limits, the step's end, the
-actuators. Every default lives here (the scenario files take theirs from these classes)."""
+"""How a walk is simulated and where it stops: tolerances, the step's end, the actuators'
+limits and the contact with the floor. Every default lives here (the scenario files take
+theirs from these classes)."""
 
 import math
 from dataclasses import dataclass, field
@@ -12,9 +13,11 @@ from ..model.impact import ImpactChecks
 METHODS = ("dopri5", "bdf")
 H_MIN = 1e-12            # s, the smallest step before "step_size_underflow"
 MIN_SAMPLE_DT = 1e-4     # s, the finest sampling of a trajectory (bounds its memory)
+MIN_STEP = 0.05          # m, how far ahead of the stance foot a touchdown ends a step (guard "foot")
+SCUFFING = ("ignore", "fail")
 
 OPTIONS = Layout("Options", "rtol atol event_tol max_step_time fall_hip_height sample_dt h_min max_steps:int "
-                            "check_normal_impulse friction check_stance_foot_lifts")
+                            "check_normal_impulse check_stance_foot_lifts")
 
 
 @dataclass(frozen=True)
@@ -41,37 +44,70 @@ class SimulationOptions:
         return 0 if not self.sample_dt else int(math.floor(self.max_step_time / self.sample_dt)) + 3
 
     def pack(self):
-        normal, friction, lifts = self.impact_checks.flags()
+        normal, lifts = self.impact_checks.flags()
         return OPTIONS.pack(rtol=self.rtol, atol=self.atol, event_tol=self.event_tol, max_step_time=self.max_step_time,
                             fall_hip_height=self.fall_hip_height, sample_dt=self.sample_dt or 0.0, h_min=H_MIN,
-                            max_steps=self.max_rk_steps, check_normal_impulse=normal, friction=friction, check_stance_foot_lifts=lifts)
+                            max_steps=self.max_rk_steps, check_normal_impulse=normal, check_stance_foot_lifts=lifts)
 
 
-LIMITS = Layout("Limits", "torque_limit saturate:int")
+#: the actuators' limits and the floor, one row per walker (``limits_row``)
+LIMITS = Layout("Limits", "torque_limit saturate:int speed_limit friction scuff:int clearance")
 
 
 @dataclass(frozen=True)
 class ActuatorLimits:
     """``torque_limit`` (N m, None for none) clips every torque when ``saturate``; otherwise a
-    walk whose torque exceeds it ends with ``torque_limit_exceeded``."""
+    walk whose torque exceeds it ends with ``torque_limit_exceeded``. ``speed_limit`` (rad/s,
+    None for none) bounds every actuated joint's rate ``|B^T q'|``: a walk that exceeds it
+    ends with ``speed_limit_exceeded`` (a motor cannot run faster than its top speed; nothing
+    saturates a speed)."""
 
     torque_limit: float | None = None
     saturate: bool = True
-
-    def pack(self):
-        return LIMITS.pack(torque_limit=math.inf if self.torque_limit is None else float(self.torque_limit),
-                           saturate=int(self.saturate))
+    speed_limit: float | None = None
 
     @property
     def guards_torque(self):
         return self.torque_limit is not None and not self.saturate
 
 
+@dataclass(frozen=True)
+class Contact:
+    """The floor. ``friction`` (Coulomb's ``mu``, None for a floor that holds any force): the
+    stance foot's force must stay inside the cone ``|F_t| <= mu F_n`` with ``F_n > 0`` during
+    every swing (else ``stance_foot_slips``, ``stance_foot_lifts``) and so must the impact's
+    impulse (else ``foot_slips``). ``scuffing``: ``"ignore"`` (the paper's Assumption 1) or
+    ``"fail"``: a walk ends with ``swing_foot_scuffs`` where the swing foot goes below
+    ``-clearance`` (m) while it is behind the step's end region (less than the guard's
+    ``min_step`` ahead of the stance foot), which excludes the step's start, on the floor, and
+    its touchdown."""
+
+    friction: float | None = None
+    scuffing: str = "ignore"
+    clearance: float = 0.0
+
+    def __post_init__(self):
+        if self.scuffing not in SCUFFING:
+            raise ValueError(f"scuffing must be one of {', '.join(SCUFFING)}, got {self.scuffing!r}")
+
+
+def limits_row(limits, contact):
+    """The ``LIMITS`` row of the actuators' limits and the floor."""
+    def inf_if_none(v):
+        return math.inf if v is None else float(v)
+
+    return LIMITS.pack(torque_limit=inf_if_none(limits.torque_limit), saturate=int(limits.saturate),
+                       speed_limit=inf_if_none(limits.speed_limit),
+                       friction=math.nan if contact.friction is None else float(contact.friction),
+                       scuff=int(contact.scuffing == "fail"), clearance=float(contact.clearance))
+
+
 @dataclass(frozen=True, eq=False)
 class StepGuard:
     """Where a step ends (``swing.GUARD``): ``switch``, the phase ``c q`` reaching ``value``
     upward (the paper's ``q1 = q1_ref``), or ``foot``, the swing foot reaching the surface
-    moving down at least ``min_step`` (m) ahead of the stance foot."""
+    moving down at least ``min_step`` (m) ahead of the stance foot. For either, ``min_step``
+    also bounds the region where scuffing is checked (``Contact``)."""
 
     kind: str
     phase: np.ndarray = None
@@ -79,8 +115,8 @@ class StepGuard:
     min_step: float = 0.0
 
     @classmethod
-    def switch(cls, value, phase):
-        return cls("switch", np.asarray(phase, float), float(value))
+    def switch(cls, value, phase, min_step=MIN_STEP):
+        return cls("switch", np.asarray(phase, float), float(value), float(min_step))
 
     @classmethod
     def foot_contact(cls, min_step, n):

@@ -106,7 +106,7 @@ def _rk_loop(system, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, directions,
                 break
             continue
         dense_coefficients(tab_P, y, h, K, coef)
-        fired, t_next = accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp, True)
+        fired, t_next = accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp)
         if fired >= 0:
             t = t_next
             for j in range(y.size):

@@ -6,7 +6,10 @@ The right-hand side is the plant driven by the controller::
     u = regularize(nominal model, outputs, v),   (v, z') = law(q, q', y, y', z),
     q'' = M^{-1} (G - C q' + B u)                 on the plant (the true robot and slope).
 
-Torques are clipped to ``+-torque_limit`` when the limit saturates. Guards (events):
+Torques are clipped to ``+-torque_limit`` when the limit saturates. The right-hand side keeps
+the state it was last evaluated at, its torques, accelerations and the sines and cosines of
+``q`` (``current``), so that the guards and statistics at a state the integrator has just
+evaluated cost no second evaluation. Guards (events), each ``+1`` where it does not apply:
 
 0. the end of the step: the phase ``c q`` reaching the switching value upward (the paper's
    ``q1 = q1_ref``), or the swing foot reaching the surface moving down more than
@@ -14,12 +17,21 @@ Torques are clipped to ``+-torque_limit`` when the limit saturates. Guards (even
    downward (the second term keeps the start of the step and a dip below the surface behind
    ``min_step`` from counting);
 1. a fall: ``min(hip height - fall height, lowest centre of mass height)`` crossing zero downward;
-2. with an unsaturated torque limit, ``limit - max |u_i|`` crossing zero downward.
+2. with an unsaturated torque limit, ``limit - max |u_i|`` crossing zero downward;
+3. with a speed limit, ``limit - max |(B^T q')_i|``;
+4. with a friction coefficient, the stance foot's normal force ``F_n`` (lifts);
+5. with a friction coefficient, ``mu F_n - |F_t|`` (slips);
+6. with scuffing failing, ``max(y_foot + clearance, min_step - (x_foot - x_lift), x_foot - min_step)``:
+   the swing foot below ``-clearance`` more than ``min_step`` past where it lifted off
+   (``x_lift``, at the step's start) and behind the step's end region (``min_step`` ahead of the
+   stance foot, where a foot that touches the surface ends the step, or, by a switching guard,
+   touches down early: the paper's Assumption 1, not checked).
 
-Each accepted step folds the peak ``|u_i|`` (at the accepted points) and the swing foot's
-lowest height (at the accepted points and the steps' midpoints) and, when sampling, appends
-the states at ``0, dt, 2 dt, ..`` to the sample buffer; the torques are the ones the
-right-hand side computed at the step's end (first same as last) when they are current.
+Each accepted step folds, at its end point, the peak ``|u_i|``, the peak joint rate
+``|(B^T q')_i|`` and mechanical power ``|u_i (B^T q')_i|``, the range of the stance force's
+normal component and the largest ``|F_t| / F_n`` (infinite where ``F_n <= 0``), and the swing
+foot's lowest height (at the end point and the step's midpoint); when sampling, it appends the
+states at ``0, dt, 2 dt, ..`` to the sample buffer.
 """
 
 from collections import namedtuple
@@ -32,7 +44,8 @@ from ..control.outputs import outputs_into
 from ..control.regularization import regularize_into
 from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
-from ..model.kernels import differences_into, drift_into, mass_matrix_into, point_advance, point_height, trig_into
+from ..model.kernels import (differences_into, drift_into, mass_matrix_into, point_advance, point_height,
+                             stance_force_into, trig_into)
 from ..dispatch import implements
 from .integrator import evaluate, guard, on_step, poly_into, rhs
 
@@ -40,27 +53,30 @@ SWITCH, FOOT_CONTACT = 0, 1
 GUARD = Layout("Guard", "kind:int n:int c:n value min_step")
 guard_views = GUARD.views
 
-STEP_END, FALL, TORQUE_LIMIT = 0, 1, 2
+STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS = range(7)
+GUARDS = 7
+#: the sample buffer's row: ``(t, x, u, F_t, F_n, step, stance_x)``: four columns past ``u``
+SAMPLE_EXTRA = 4
 
 Swing = namedtuple("Swing", (
-    "P N O G law params torque_limit saturate fall_height sample_dt "       # the problem
-    "s c cd sd M piv drift XB A piv_out h dh ddh y dy Jy bias v dz work u xtmp f "  # scratch
-    "peak lowest samples counts tail"))                                      # statistics, samples
+    "P N O G L law params fall_height sample_dt "                                  # the problem
+    "s c cd sd M piv drift XB A piv_out h dh ddh y dy Jy bias v dz work u acc at F sg cg xtmp f "  # scratch
+    "peak speed power force lowest lift samples counts tail"))                           # statistics, samples
 
 
 @njit(cache=True)
-def new_swing(P, N, O, G, law, params, work_size, n_states, torque_limit, saturate, fall_height, sample_dt,
-              sample_rows):
+def new_swing(P, N, O, G, L, law, params, work_size, n_states, fall_height, sample_dt, sample_rows):
     """A ``Swing`` with its scratch allocated once (a walk reuses it for every step)."""
     n, m, p = P.n, P.m, O.p
     nx = 2 * n + n_states
-    return Swing(P, N, O, G, law, params, torque_limit, saturate, fall_height, sample_dt,
+    return Swing(P, N, O, G, L, law, params, fall_height, sample_dt,
                  np.empty(n), np.empty(n), np.empty((n, n)), np.empty((n, n)), np.empty((n, n)),
                  np.empty(n, np.int64), np.empty(n), np.empty((m, n)), np.empty((p, m)), np.empty(p, np.int64),
                  np.empty(p), np.empty(p), np.empty(p), np.empty(p), np.empty(p), np.empty((p, n)), np.empty(p),
-                 np.empty(p), np.empty(n_states), np.empty(max(work_size, 1)), np.zeros(m), np.empty(nx), np.empty(nx),
-                 np.zeros(m), np.full(1, inf), np.empty((sample_rows, 1 + nx + m + 2)), np.zeros(3, np.int64),
-                 np.zeros(3))
+                 np.empty(p), np.empty(n_states), np.empty(max(work_size, 1)), np.zeros(m), np.zeros(n),
+                 np.full(nx, np.nan), np.zeros(2), np.empty(n), np.empty(n), np.empty(nx), np.empty(nx),
+                 np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(3), np.full(1, inf), np.zeros(1),
+                 np.empty((sample_rows, 1 + nx + m + SAMPLE_EXTRA)), np.zeros(3, np.int64), np.zeros(3))
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -77,17 +93,22 @@ def torque_into(S, x):
     outputs_into(S.O, q, dq, S.h, S.dh, S.ddh, S.y, S.dy, S.Jy, S.bias)
     S.law(S.params, q, dq, S.s, S.c, S.y, S.dy, z, S.v, S.dz, S.work)
     regularize_into(S.N, S.s, S.c, S.cd, S.sd, dq, S.Jy, S.bias, S.v, S.u, S.M, S.piv, S.drift, S.XB, S.A, S.piv_out)
-    if S.saturate and S.torque_limit < inf:
+    limit = S.L.torque_limit
+    if S.L.saturate != 0 and limit < inf:
         for k in range(S.u.size):
-            S.u[k] = min(max(S.u[k], -S.torque_limit), S.torque_limit)
+            S.u[k] = min(max(S.u[k], -limit), limit)
 
 
 @njit(cache=True, _nrt=False)
-def torque_at(S, x):
-    """``S.u`` at ``x`` off the right-hand side's hot path: through ``integrator.evaluate`` (the
-    whole right-hand side, into ``S.f``), whose compiled code the integrator shares, rather than
-    another inlined copy of ``torque_into``."""
-    evaluate(S, 0.0, x, S.f)
+def current(S, x):
+    """Make ``S.u``, ``S.acc``, ``S.s``, ``S.c`` those at ``x``: nothing to do where the right-hand
+    side was last evaluated at ``x``; else through ``integrator.evaluate`` (the whole right-hand
+    side, into ``S.f``), whose compiled code the integrator shares, rather than another inlined
+    copy of it."""
+    for j in range(x.size):
+        if S.at[j] != x[j]:
+            evaluate(S, 0.0, x, S.f)
+            return
 
 
 @implements(rhs, Swing, inline="always")
@@ -112,6 +133,9 @@ def swing_rhs(system, t, y, dydt):
     lu_solve(S.M, S.piv, acc)
     for i in range(n):
         out[i] = dq[i]
+        S.acc[i] = acc[i]
+    for j in range(x.size):
+        S.at[j] = x[j]
     S.counts[2] += 1
 
 
@@ -120,20 +144,37 @@ def ground_clearance(S, q):
     """``min(hip height - fall height, lowest centre of mass height)``: negative, the walker fell."""
     P = S.P
     for j in range(P.n):
-        S.c[j] = np.cos(q[j])
+        S.cg[j] = np.cos(q[j])
     lowest = inf
     hip = -S.fall_height
     for j in range(P.n):
-        hip += P.hip[j] * S.c[j]
+        hip += P.hip[j] * S.cg[j]
     for k in range(P.A.shape[0]):
-        lowest = min(lowest, point_height(P.A[k], S.c))
+        lowest = min(lowest, point_height(P.A[k], S.cg))
     return min(hip, lowest)
+
+
+@njit(cache=True, _nrt=False)
+def joint_rate(S, dq, k):
+    """Actuator ``k``'s joint rate ``(B^T q')_k``."""
+    w = 0.0
+    for i in range(dq.size):
+        w += S.P.B[i, k] * dq[i]
+    return w
+
+
+@njit(cache=True, _nrt=False)
+def stance_force_at(S, x):
+    """``S.F = (F_t, F_n)`` on the stance foot at ``x`` (see ``kernels.stance_force_into``)."""
+    current(S, x)
+    n = S.P.n
+    stance_force_into(S.P, S.s, S.c, x[n:2 * n], S.acc, S.F)
 
 
 @implements(guard, Swing)
 def swing_guard(system, k, t, y):
     S, x = system, y
-    n = S.P.n
+    n, L = S.P.n, S.L
     if k == STEP_END:
         G = S.G
         if G.kind == SWITCH:
@@ -142,30 +183,85 @@ def swing_guard(system, k, t, y):
                 theta += G.c[j] * x[j]
             return theta - G.value
         for j in range(n):
-            S.s[j], S.c[j] = np.sin(x[j]), np.cos(x[j])
-        return max(point_height(S.P.foot, S.c), G.min_step - point_advance(S.P.foot, S.s))
+            S.sg[j], S.cg[j] = np.sin(x[j]), np.cos(x[j])
+        return max(point_height(S.P.foot, S.cg), G.min_step - point_advance(S.P.foot, S.sg))
     if k == FALL:
         return ground_clearance(S, x[:n])
-    torque_at(S, x)
-    peak = 0.0
-    for i in range(S.u.size):
-        peak = max(peak, abs(S.u[i]))
-    return S.torque_limit - peak
+    if k == TORQUE_LIMIT:
+        if not (L.torque_limit < inf and L.saturate == 0):
+            return 1.0
+        current(S, x)
+        peak = 0.0
+        for i in range(S.u.size):
+            peak = max(peak, abs(S.u[i]))
+        return L.torque_limit - peak
+    if k == SPEED_LIMIT:
+        if not L.speed_limit < inf:
+            return 1.0
+        peak = 0.0
+        for i in range(S.u.size):
+            peak = max(peak, abs(joint_rate(S, x[n:2 * n], i)))
+        return L.speed_limit - peak
+    if k == STANCE_LIFTS or k == STANCE_SLIPS:
+        if L.friction != L.friction:
+            return 1.0
+        stance_force_at(S, x)
+        return S.F[1] if k == STANCE_LIFTS else L.friction * S.F[1] - abs(S.F[0])
+    if L.scuff == 0:
+        return 1.0
+    for j in range(n):
+        S.sg[j], S.cg[j] = np.sin(x[j]), np.cos(x[j])
+    advance = point_advance(S.P.foot, S.sg)
+    return max(point_height(S.P.foot, S.cg) + L.clearance, S.G.min_step - (advance - S.lift[0]),
+               advance - S.G.min_step)
 
 
 @njit(cache=True, _nrt=False)
-def fold_peak(S):
-    for i in range(S.peak.size):
+def violated_at_start(S, x):
+    """The first of the torque, speed and stance-force guards already violated (negative) at
+    ``x``, where a step starts, or -1: a guard negative from the start never crosses zero."""
+    for k in (TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS):
+        if swing_guard(S, k, 0.0, x) < 0:
+            return k
+    return -1
+
+
+@njit(cache=True, _nrt=False)
+def fold_stats(S, x):
+    """Fold the torques, joint rates, powers and stance force at ``x`` into the step's statistics."""
+    stance_force_at(S, x)
+    n = S.P.n
+    for i in range(S.u.size):
+        w = joint_rate(S, x[n:2 * n], i)
         S.peak[i] = max(S.peak[i], abs(S.u[i]))
+        S.speed[i] = max(S.speed[i], abs(w))
+        S.power[i] = max(S.power[i], abs(S.u[i] * w))
+    ft, fn = S.F[0], S.F[1]
+    S.force[0], S.force[1] = min(S.force[0], fn), max(S.force[1], fn)
+    S.force[2] = max(S.force[2], abs(ft) / fn if fn > 0 else inf)
+
+
+@njit(cache=True, _nrt=False)
+def start_stats(S, x):
+    """Reset the step's statistics, fold in its initial state ``x`` and note where the swing
+    foot lifts off."""
+    for j in range(S.P.n):
+        S.sg[j] = np.sin(x[j])
+    S.lift[0] = point_advance(S.P.foot, S.sg)
+    for i in range(S.peak.size):
+        S.peak[i], S.speed[i], S.power[i] = 0.0, 0.0, 0.0
+    S.force[0], S.force[1], S.force[2] = inf, -inf, 0.0
+    S.lowest[0] = inf
+    fold_stats(S, x)
 
 
 @njit(cache=True, _nrt=False)
 def append_sample(S, t, x):
-    """Row ``(t, x, u(x), step, stance_x)`` of the sample buffer (dropped when it is full)."""
+    """Row ``(t, x, u(x), F(x), step, stance_x)`` of the sample buffer (dropped when it is full)."""
     k = S.counts[0]
     if k >= S.samples.shape[0]:
         return
-    torque_at(S, x)
+    stance_force_at(S, x)
     row = S.samples[k]
     nx, m = x.size, S.u.size
     row[0] = S.tail[0] + t
@@ -173,24 +269,23 @@ def append_sample(S, t, x):
         row[1 + j] = x[j]
     for j in range(m):
         row[1 + nx + j] = S.u[j]
-    row[1 + nx + m], row[2 + nx + m] = S.tail[1], S.tail[2]
+    row[1 + nx + m], row[2 + nx + m] = S.F[0], S.F[1]
+    row[3 + nx + m], row[4 + nx + m] = S.tail[1], S.tail[2]
     S.counts[0] = k + 1
 
 
 @implements(on_step, Swing)
-def swing_on_step(system, t, h, coef, t_end, y_end, fresh):
+def swing_on_step(system, t, h, coef, t_end, y_end):
     S = system
     n = S.P.n
-    if not fresh:
-        torque_at(S, y_end)
-    fold_peak(S)
+    fold_stats(S, y_end)
     poly_into(coef, (0.5 * (t + t_end) - t) / h, S.xtmp)
     for j in range(n):
-        S.c[j] = np.cos(S.xtmp[j])
-    lowest = min(S.lowest[0], point_height(S.P.foot, S.c))
+        S.cg[j] = np.cos(S.xtmp[j])
+    lowest = min(S.lowest[0], point_height(S.P.foot, S.cg))
     for j in range(n):
-        S.c[j] = np.cos(y_end[j])
-    S.lowest[0] = min(lowest, point_height(S.P.foot, S.c))
+        S.cg[j] = np.cos(y_end[j])
+    S.lowest[0] = min(lowest, point_height(S.P.foot, S.cg))
     dt = S.sample_dt
     if dt > 0:
         k = S.counts[1]

@@ -32,15 +32,21 @@ from ..outcomes import Outcome
 from .bdf import BDF, MAX_ORDER
 from ..linalg import copy_into, fill
 from .integrator import NON_FINITE, T_MAX, UNDERFLOW, all_finite, integrate
-from .options import LIMITS, OPTIONS, ActuatorLimits, SimulationOptions
+from .options import LIMITS, OPTIONS, ActuatorLimits, Contact, SimulationOptions, limits_row
 from .result import StepRecord, Trajectory, WalkResult
-from .swing import FALL, STEP_END, SWITCH, TORQUE_LIMIT, append_sample, fold_peak, guard_views, new_swing, torque_at
+from .swing import (FALL, GUARDS, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, STEP_END, SWITCH,
+                    TORQUE_LIMIT, append_sample, guard_views, new_swing, start_stats, violated_at_start)
 from .tableau import DOPRI5
 
 limits_views, options_views = LIMITS.views, OPTIONS.views
 RECORD = Layout("Record", "step_time:1 t_impact:1 pre:nx post:nx impulse:2 output_error:p output_error_rate:p "
-                          "peak_torque:m min_swing_foot_height:1 step_length:1", extern=("nx", "p", "m"))
+                          "peak_torque:m min_swing_foot_height:1 step_length:1 stance_force:3 peak_power:m "
+                          "peak_speed:m", extern=("nx", "p", "m"))
 record_views = RECORD.views
+#: a walk's summary: over its completed steps, and where it ended (``end_time``, s from its start)
+SUMMARY = Layout("Summary", "max_output_error:1 peak_torque:m max_friction_ratio:1 min_normal_force:1 "
+                            "min_swing_foot_height:1 end_time:1 evaluations:1", extern=("m",))
+summary_views = SUMMARY.views
 METHODS = {"dopri5": DOPRI5.method(), "bdf": BDF(MAX_ORDER)}
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
@@ -59,6 +65,14 @@ def _status_outcome(status):
         return Outcome.FELL
     if status == TORQUE_LIMIT:
         return Outcome.TORQUE_LIMIT_EXCEEDED
+    if status == SPEED_LIMIT:
+        return Outcome.SPEED_LIMIT_EXCEEDED
+    if status == STANCE_LIFTS:
+        return Outcome.STANCE_FOOT_LIFTS
+    if status == STANCE_SLIPS:
+        return Outcome.STANCE_FOOT_SLIPS
+    if status == SCUFFS:
+        return Outcome.SWING_FOOT_SCUFFS
     if status == T_MAX:
         return Outcome.NO_IMPACT
     if status == NON_FINITE:
@@ -83,16 +97,26 @@ def _append(out, count, rows):
 
 
 @njit(cache=True)
+def _fold_summary(Sm, R, m):
+    """Fold a completed step's record into the walk's summary."""
+    for i in range(m):
+        Sm.peak_torque[i] = max(Sm.peak_torque[i], R.peak_torque[i])
+    Sm.max_friction_ratio[0] = max(Sm.max_friction_ratio[0], R.stance_force[2])
+    Sm.min_normal_force[0] = min(Sm.min_normal_force[0], R.stance_force[0])
+    Sm.min_swing_foot_height[0] = min(Sm.min_swing_foot_height[0], R.min_swing_foot_height[0])
+
+
+@njit(cache=True)
 def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
               pre_impact, steps, method, start, records, keep_all, final_state, summary, samples):
     """Walk ``steps`` steps from ``x0 = (q, dq, z)``; see the module notes.
 
     ``start = (t, step index, stance foot position)`` where this chunk of a walk begins; it is
     advanced past every completed step (where the next chunk begins).
-    Step ``k``'s record goes to ``records[k]`` (``keep_all``) or always to ``records[0]``.
-    ``summary`` gets the largest output error norm ``sqrt(|y|^2 + |y'|^2)`` at an impact, the
-    peak ``|u_i|`` over the steps and, last, the number of right-hand-side evaluations. Returns ``(outcome, steps completed, final state
-    written?, samples, number of samples)``; sample rows ``(t, x, u, step, stance_x)``.
+    Step ``k``'s record goes to ``records[k]`` (``keep_all``) or always to ``records[0]``;
+    ``summary`` is a ``SUMMARY`` row. Returns ``(outcome, steps completed, final state
+    written?, samples, number of samples)``; sample rows ``(t, x, u, F_t, F_n, step, stance_x)``.
+    A guard violated where a step starts ends the walk there (``violated_at_start``).
     """
     P, N, O, G = robot_views(plant), robot_views(nominal), outputs_views(outputs), guard_views(guard)
     L, Opt = limits_views(limits), options_views(options)
@@ -100,22 +124,24 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
     nx = x0.size
     n_z = nx - 2 * n
     rows = int(np.floor(Opt.max_step_time / Opt.sample_dt)) + 3 if Opt.sample_dt > 0 else 1
-    S = new_swing(P, N, O, G, law, params, work_size, n_z, L.torque_limit, L.saturate != 0, Opt.fall_hip_height,
-                  Opt.sample_dt, rows)
-    directions = np.full(3 if L.torque_limit < np.inf and L.saturate == 0 else 2, -1.0)
-    directions[0] = 1.0 if G.kind == SWITCH else -1.0
+    S = new_swing(P, N, O, G, L, law, params, work_size, n_z, Opt.fall_hip_height, Opt.sample_dt, rows)
+    directions = np.full(GUARDS, -1.0)
+    directions[STEP_END] = 1.0 if G.kind == SWITCH else -1.0
     x, x_minus = x0.copy(), np.empty(nx)
     q_plus, dq_plus, impulse, v_old = np.empty(n), np.empty(n), np.empty(2), np.empty(2)
     s = np.empty(n)
     fill(summary, 0.0)
+    Sm = summary_views(summary, m)
+    Sm.min_normal_force[0], Sm.min_swing_foot_height[0] = np.inf, np.inf
+    Sm.end_time[0] = start[0]
     n_samples = np.int64(0)
-    check_normal, friction, check_lift = Opt.check_normal_impulse != 0, Opt.friction, Opt.check_stance_foot_lifts != 0
+    check_normal, check_lift = Opt.check_normal_impulse != 0, Opt.check_stance_foot_lifts != 0
     if pre_impact:
         impact_into(P, x[:n], x[n:2 * n], q_plus, dq_plus, impulse, v_old)
-        bad = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
+        bad = impact_violation(check_normal, L.friction, check_lift, impulse, v_old[1])
         if bad != Outcome.COMPLETED:
             copy_into(final_state, x)
-            summary[-1] = S.counts[2]
+            Sm.evaluations[0] = S.counts[2]
             return bad, 0, True, samples, n_samples
         copy_into(x, q_plus)
         copy_into(x, dq_plus, n)
@@ -124,18 +150,24 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
         t_walk, stance_x = start[0], start[2]
         S.tail[0], S.tail[1], S.tail[2] = t_walk, start[1], stance_x
         S.counts[0], S.counts[1] = 0, 0
-        S.lowest[0] = np.inf
-        fill(S.peak, 0.0)
-        torque_at(S, x)
-        fold_peak(S)
-        status, t_step = integrate(method, S, directions, x, 0.0, Opt.max_step_time, Opt.rtol, Opt.atol,
-                                   Opt.event_tol, Opt.h_min, Opt.max_steps, x_minus)
+        start_stats(S, x)
+        status = violated_at_start(S, x)
+        t_step = 0.0
+        if status >= 0:
+            copy_into(x_minus, x)
+            if Opt.sample_dt > 0:
+                append_sample(S, 0.0, x)
+        else:
+            status, t_step = integrate(method, S, directions, x, 0.0, Opt.max_step_time, Opt.rtol, Opt.atol,
+                                       Opt.event_tol, Opt.h_min, Opt.max_steps, x_minus)
+            if Opt.sample_dt > 0:
+                append_sample(S, t_step, x_minus)
         if Opt.sample_dt > 0:
-            append_sample(S, t_step, x_minus)
             samples, n_samples = _append(samples, n_samples, S.samples[:S.counts[0]])
+        Sm.end_time[0] = t_walk + t_step
         if status != STEP_END:
             copy_into(final_state, x_minus)
-            summary[-1] = S.counts[2]
+            Sm.evaluations[0] = S.counts[2]
             return _status_outcome(status), k, True, samples, n_samples
         impact_into(P, x_minus[:n], x_minus[n:2 * n], q_plus, dq_plus, impulse, v_old)
         R = record_views(records[k] if keep_all else records[0], nx, p, m)
@@ -152,26 +184,28 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
         for i in range(p):
             R.output_error[i], R.output_error_rate[i] = S.y[i], S.dy[i]
             norm2 += S.y[i] * S.y[i] + S.dy[i] * S.dy[i]
-        summary[0] = max(summary[0], np.sqrt(norm2))
+        Sm.max_output_error[0] = max(Sm.max_output_error[0], np.sqrt(norm2))
         copy_into(R.peak_torque, S.peak)
-        for i in range(m):
-            summary[1 + i] = max(summary[1 + i], S.peak[i])
+        copy_into(R.peak_power, S.power)
+        copy_into(R.peak_speed, S.speed)
+        copy_into(R.stance_force, S.force)
         for j in range(n):
             s[j] = np.sin(x_minus[j])
         step_length = point_advance(P.foot, s)
         R.min_swing_foot_height[0], R.step_length[0] = S.lowest[0], step_length
+        _fold_summary(Sm, R, m)
         start[0], start[1], start[2] = t_walk + t_step, start[1] + 1, stance_x + step_length
         copy_into(x, R.post)
-        bad = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
+        bad = impact_violation(check_normal, L.friction, check_lift, impulse, v_old[1])
         if bad != Outcome.COMPLETED:
             copy_into(final_state, x_minus)
-            summary[-1] = S.counts[2]
+            Sm.evaluations[0] = S.counts[2]
             return bad, k + 1, True, samples, n_samples
         if not all_finite(x):
-            summary[-1] = S.counts[2]
+            Sm.evaluations[0] = S.counts[2]
             return Outcome.NON_FINITE_STATE, k + 1, False, samples, n_samples
     copy_into(final_state, x)
-    summary[-1] = S.counts[2]
+    Sm.evaluations[0] = S.counts[2]
     return Outcome.COMPLETED, steps, True, samples, n_samples
 
 
@@ -185,14 +219,15 @@ def _walk_entry(law, after_impact, plant, nominal, outputs, params, guard, limit
 @dataclass(frozen=True, eq=False)
 class WalkProblem:
     """Everything a walk needs but its initial state: the plant (the true robot and slope), the
-    controller (with its own nominal model and outputs), where a step ends, the actuators'
-    limits and the simulation options. ``rows`` are its compiled form, packed once."""
+    controller (with its own nominal model and outputs), where a step ends, the simulation
+    options, the actuators' limits and the floor. ``rows`` are its compiled form, packed once."""
 
     plant: object
     controller: object
     guard: object
     options: SimulationOptions = field(default_factory=SimulationOptions)
     limits: ActuatorLimits = field(default_factory=ActuatorLimits)
+    contact: Contact = field(default_factory=Contact)
 
     def __post_init__(self):
         c = self.controller
@@ -200,7 +235,7 @@ class WalkProblem:
             raise ValueError(f"the controller's model has {c.nominal.n} coordinates and {c.nominal.m} inputs, "
                              f"the plant {self.plant.n} and {self.plant.m}")
         object.__setattr__(self, "rows", (self.plant.row, c.nominal.row, c.outputs.row, c.params, self.guard.pack(),
-                                          self.limits.pack(), self.options.pack()))
+                                          limits_row(self.limits, self.contact), self.options.pack()))
 
     @property
     def n(self):
@@ -234,7 +269,8 @@ def step_records(records, n, n_states, p, m, first=0):
             post_q=f.post[:n].copy(), post_dq=f.post[n:2 * n].copy(), post_z=f.post[2 * n:].copy(),
             impulse=f.impulse.copy(), output_error=f.output_error.copy(),
             output_error_rate=f.output_error_rate.copy(), peak_torque=f.peak_torque.copy(),
-            min_swing_foot_height=float(f.min_swing_foot_height[0]), step_length=float(f.step_length[0])))
+            min_swing_foot_height=float(f.min_swing_foot_height[0]), step_length=float(f.step_length[0]),
+            stance_force=f.stance_force.copy(), peak_power=f.peak_power.copy(), peak_speed=f.peak_speed.copy()))
     return out
 
 
@@ -284,11 +320,11 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     entry = compiled_entry(_walk_entry, walk_signature(method))
     result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label)
     start = np.zeros(3)
-    samples = np.empty((0, 1 + x.size + m + 2))
+    samples = np.empty((0, 1 + x.size + m + SAMPLE_EXTRA))
     pieces = []
     done, pre = 0, phase == "pre-impact"
     final = np.empty(x.size)
-    summary = np.empty(2 + m)
+    summary = np.empty(SUMMARY.size(m=m))
     try:
         while True:
             chunk = min(chunk_steps, steps - done)
@@ -296,7 +332,9 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
             outcome, k, has_final, samples, count = entry(law, after, *problem.rows, c.work_size, x, pre, chunk,
                                                           method, start, records, True, final, summary, samples[:0])
             result.steps.extend(step_records(records[:k], n, n_z, p, m, done))
-            result.evaluations += int(summary[-1])
+            totals = SUMMARY.read(summary, m)
+            result.evaluations += int(totals.evaluations[0])
+            result.end_time = float(totals.end_time[0])
             if count:
                 pieces.append(samples[:count].copy())
             done += k
@@ -315,5 +353,6 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
             S = np.concatenate(pieces)
             nx = x.size
             result.trajectory = Trajectory(t=S[:, 0], x=S[:, 1:1 + nx], u=S[:, 1 + nx:1 + nx + m],
-                                           step=S[:, -2].astype(int), stance_x=S[:, -1], n=n)
+                                           force=S[:, 1 + nx + m:3 + nx + m], step=S[:, -2].astype(int),
+                                           stance_x=S[:, -1], n=n)
     return result

@@ -20,6 +20,7 @@ import numpy as np
 
 from . import style
 from .pose import footprints, labelled_masses, mass_marker_sizes, trajectory_poses
+from .step_columns import STEP_COLUMNS, step_cells
 
 DEG = 180.0 / np.pi
 def _flat(a, digits=4):
@@ -54,23 +55,12 @@ def player_data(result, model, controller):
     }
 
 
-def step_table_rows(result):
-    for s in result.steps:
-        yield (s.index + 1, f"{s.t_impact:.3f}", f"{s.step_time:.4f}", f"{s.step_length:.4f}",
-               f"{s.pre_q[0] * DEG:.3f}", f"{s.pre_dq[0]:.4f}", f"{np.max(np.abs(s.output_error), initial=0) * DEG:.2e}",
-               f"{np.max(np.abs(s.output_error_rate), initial=0):.2e}", f"{s.impulse[1]:.3f}",
-               f"{np.max(s.peak_torque, initial=0):.2f}",
-               f"{s.min_swing_foot_height * 1e3:.2f}")
-
-
-STEP_HEAD = ("step", "impact t (s)", "step time (s)", "length (m)", "q1\u207b (deg)", "dq1\u207b (rad/s)",
-             "max |q_e| (deg)", "max |dq_e| (rad/s)", "F_n (N s)", "max |u| (N m)", "foot min (mm)")
-
-
 def _step_table(result):
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in STEP_HEAD)
-    rows = "\n".join(f'<tr data-step="{r[0]}">' + "".join(f"<td>{v}</td>" for v in r) + "</tr>"
-                     for r in step_table_rows(result))
+    heads = ["step", "impact t (s)"] + [f"{h} ({u})" if u else h for h, u, _, _ in STEP_COLUMNS]
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in heads)
+    rows = "\n".join(f'<tr data-step="{s.index + 1}">'
+                     + "".join(f"<td>{html.escape(v)}</td>" for v in [str(s.index + 1), f"{s.t_impact:.3f}", *step_cells(s)])
+                     + "</tr>" for s in result.steps)
     return f'<table id="step-table"><thead><tr>{head}</tr></thead><tbody>\n{rows}\n</tbody></table>'
 
 

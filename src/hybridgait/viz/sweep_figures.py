@@ -11,7 +11,8 @@ ORDER = ["converged", "walked"] + [o for o in LABELS if o != "completed"] + ["in
 COLORS = {"converged": "#1a9850", "walked": "#a6d96a", "fell": "#d73027", "no_impact": "#fdae61",
           "negative_normal_impulse": "#f46d43", "foot_slips": "#fee08b", "stance_foot_stays": "#c51b7d",
           "non_finite_state": "#542788", "step_size_underflow": "#8073ac", "torque_limit_exceeded": "#4575b4",
-          "invalid_scenario": "#bdbdbd"}
+          "speed_limit_exceeded": "#74add1", "stance_foot_lifts": "#8c510a", "stance_foot_slips": "#dfc27d",
+          "swing_foot_scuffs": "#01665e", "invalid_scenario": "#bdbdbd"}
 
 
 def label(rec):
