@@ -148,6 +148,8 @@ def walk(spec, q0, dq0, steps, rtol=1e-12, atol=1e-12):
     records, samples = [], []
     t_walk = 0.0
     for k in range(steps):
+        if torque_margin in events and torque_margin(0.0, x) < 0:     # over the limit where the phase starts
+            return "torque_limit_exceeded", records, samples
         sol = solve_ivp(f, (0.0, 5.0), x, method="DOP853", rtol=rtol, atol=atol, events=events, dense_output=True)
         ts = np.linspace(0.0, sol.t[-1], 2001)
         samples.append((ts, sol.sol(ts).T))

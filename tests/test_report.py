@@ -1,5 +1,6 @@
-"""The HTML report is self-contained: no network references, the data it plays is the walk's,
-for the three-link walker with its two outputs and for the passive compass gait with none."""
+"""The HTML report is self-contained: no network references, the data it plays is the walk's
+(poses, output errors, the stance foot's force), for the three-link walker with its two outputs
+and for the passive compass gait with none."""
 
 import json
 import re
@@ -9,7 +10,8 @@ import pytest
 
 import hybridgait
 from hybridgait.viz.pose import labelled_masses, trajectory_poses
-from hybridgait.viz.report import report_html
+from hybridgait.viz.report import player_data, report_html
+from hybridgait.viz.walk_figures import stance_force_figure
 
 
 @pytest.fixture(scope="module", params=["paper-fig4", "compass-gait"])
@@ -40,17 +42,18 @@ def test_page_has_scenario_steps_figures_player(page):
     assert html.count('<tr data-step="') == len(result.steps)
     assert html.count('src="data:image/png;base64,') >= 2 and 'src="data:image/svg+xml;base64,' in html
     for hook in ('id="walk-canvas"', 'id="play-button"', 'id="scrub"', 'id="speed"', 'id="step-number"',
-                 'id="error-readouts"', 'id="error-canvas"'):
+                 'id="error-readouts"', 'id="error-canvas"', 'id="force-readouts"', 'id="force-canvas"'):
         assert hook in html
     # one readout per output, made by the player's script: #error-1, #error-2, ...
-    assert 'value.id = "error-" + (k + 1);' in html
+    assert 'id: "error-" + (k + 1)' in html
     n = result.trajectory.n
     captions = re.findall(r"<figcaption>(.*?)</figcaption>", html)
-    assert f"Trajectory on (q1, dq1, dq{n})" in captions
+    assert f"Trajectory on (q1, dq1, dq{n})" in captions and "Stance-foot force" in captions
     # the outputs figure only where there is something to show
     controlled = scenario.controller().outputs.p > 0
     assert ("Output errors and torques" in captions) == controlled
-    assert html.count('src="data:image/png;base64,') == 2 + controlled   # step time, trajectory (+ outputs)
+    # step time, stance force, trajectory (+ outputs)
+    assert html.count('src="data:image/png;base64,') == 3 + controlled
     assert "{{" not in html
 
 
@@ -103,3 +106,63 @@ def test_compass_gait_has_no_errors_to_show():
     data = embedded(report_html(result, scenario))
     assert data["errors"] == [] and data["errorLabels"] == []
     assert data["linkGroups"] == ["stance", "swing"] and data["massLabels"] == {"1": "hip 10 kg"}
+
+
+def test_player_data_has_the_stance_force(page):
+    """The force the page plots is the trajectory's: F_n (N) and F_t / F_n at every sample; the
+    built-in scenarios' floors are ideal (no mu)."""
+    scenario, result, html = page
+    data = embedded(html)
+    force = result.trajectory.force
+    assert len(data["normalForce"]) == len(data["frictionRatio"]) == len(result.trajectory.t)
+    np.testing.assert_allclose(data["normalForce"], force[:, 1], atol=1e-3)
+    assert np.all(force[:, 1] > 0)          # these walks press on the floor throughout
+    np.testing.assert_allclose(data["frictionRatio"], force[:, 0] / force[:, 1], atol=1e-4)
+    assert data["friction"] is None and scenario.setting("contact.friction") is None
+
+
+def test_friction_coefficient_reaches_the_player():
+    scenario = hybridgait.scenarios.load_scenario("grizzle2001").with_overrides({"limits.profile": "realistic"})
+    result = hybridgait.simulate(scenario, steps=2)
+    assert result.walked
+    data = embedded(report_html(result, scenario))
+    assert data["friction"] == pytest.approx(0.6)
+    ratio = np.asarray(data["frictionRatio"])
+    assert 0.3 < np.max(np.abs(ratio)) < 0.6     # inside the friction cone all along
+
+
+def test_friction_ratio_is_null_where_the_foot_does_not_press():
+    """JSON has no NaN: where F_n <= 0 the ratio is null (and the normal force stays)."""
+    scenario = hybridgait.scenarios.load_scenario("paper-fig4")
+    result = hybridgait.simulate(scenario, steps=1)
+    force = result.trajectory.force
+    force[3:6, 1] = [0.0, -12.5, -1e-9]
+    data = player_data(result, scenario.plant_model(), scenario.controller(), 0.7)
+    json.dumps(data, allow_nan=False)
+    assert data["frictionRatio"][3:6] == [None, None, None]
+    assert data["frictionRatio"][2] == pytest.approx(force[2, 0] / force[2, 1], abs=1e-4)
+    assert data["normalForce"][3:6] == [0.0, -12.5, 0.0]
+    assert data["friction"] == 0.7
+
+
+def test_stance_force_figure_masks_the_ratio_and_draws_the_cone():
+    scenario = hybridgait.scenarios.load_scenario("paper-fig4")
+    result = hybridgait.simulate(scenario, steps=2)
+    force = result.trajectory.force
+    force[4, 1] = -3.0
+    fig = stance_force_figure(result, friction=0.6)
+    top, bottom = fig.axes
+    np.testing.assert_allclose(top.lines[0].get_ydata(), force[:, 1])
+    ratio = np.asarray(bottom.lines[0].get_ydata())
+    assert np.isnan(ratio[4]) and np.count_nonzero(np.isnan(ratio)) == 1
+    np.testing.assert_allclose(ratio[5:], force[5:, 0] / force[5:, 1])
+    dashed = sorted(line.get_ydata()[0] for line in bottom.lines if line.get_linestyle() == "--")
+    assert dashed == pytest.approx([-0.6, 0.6])
+    impacts = [line for line in top.lines if line.get_linestyle() == ":"]
+    assert [line.get_xdata()[0] for line in impacts] == pytest.approx([s.t_impact for s in result.steps])
+    ideal = stance_force_figure(result)
+    assert not [line for line in ideal.axes[1].lines if line.get_linestyle() == "--"]
+    import matplotlib.pyplot as plt
+
+    plt.close(fig)
+    plt.close(ideal)

@@ -1,7 +1,8 @@
 """The report driven in a real headless browser (Debian's chromium through chromedriver, no
 browser downloads): it loads without console errors, the player moves the walker, scrubbing
-to an impact shows the right step number, and the output errors follow the player; the
-passive compass gait (two links, no outputs) plays as well."""
+to an impact shows the right step number, and the output errors and the stance foot's force
+follow the player, with the friction cone's edges drawn where the floor has a mu; the passive
+compass gait (two links, no outputs) plays as well."""
 
 import base64
 import hashlib
@@ -67,6 +68,14 @@ def compass_walk(tmp_path_factory):
     scenario = hybridgait.scenarios.load_scenario("compass-gait")
     result = hybridgait.simulate(scenario, steps=3)
     path = write_report(result, scenario, tmp_path_factory.mktemp("report") / "compass.html")
+    return result, path
+
+
+@pytest.fixture(scope="module")
+def friction_walk(tmp_path_factory):
+    scenario = hybridgait.scenarios.load_scenario("grizzle2001").with_overrides({"limits.profile": "realistic"})
+    result = hybridgait.simulate(scenario, steps=3)
+    path = write_report(result, scenario, tmp_path_factory.mktemp("report") / "friction.html")
     return result, path
 
 
@@ -198,6 +207,80 @@ def test_output_errors_follow_the_player(page, walk):
         assert float(text(page, "error-2")) == pytest.approx(e2, abs=2e-3)
 
 
+def test_stance_force_follows_the_player(page, walk):
+    import numpy as np
+
+    result, _ = walk
+    tr = result.trajectory
+    assert_no_console_errors(page)
+    readouts = page.execute_script("return Array.from(document.querySelectorAll('#force-readouts > span'))"
+                                   ".map(function (s) { return s.textContent; })")
+    assert len(readouts) == 2
+    assert readouts[0].startswith("F_n = ") and readouts[0].endswith(" N")
+    assert readouts[1].startswith(", F_t/F_n = ")
+    assert page.execute_script("return document.getElementById('force-canvas').parentNode.hidden") is False
+    shown = []
+    for t in (0.1, 0.5, 0.9, 1.7):
+        page.execute_script("player.seek(arguments[0])", t)
+        i = int(np.searchsorted(tr.t, t, side="right") - 1)
+        f_t, f_n = tr.force[i]
+        assert float(text(page, "force-normal")) == pytest.approx(f_n, abs=0.051)
+        assert float(text(page, "force-ratio")) == pytest.approx(f_t / f_n, abs=6e-4)
+        shown.append((text(page, "force-normal"), text(page, "force-ratio")))
+    assert len(set(shown)) == len(shown)
+    assert page.execute_script("return window.__errors") == []
+
+
+def click_chart(driver, canvas_id, fraction):
+    """Click ``canvas_id`` at ``fraction`` of the way along its time axis (52 px from the left to
+    10 px from the right, in canvas pixels)."""
+    driver.execute_script(
+        "var c = document.getElementById(arguments[0]), r = c.getBoundingClientRect();"
+        "var x = 52 + arguments[1] * (c.width - 62);"
+        "c.dispatchEvent(new MouseEvent('click', {bubbles: true, clientX: r.left + x * r.width / c.width,"
+        " clientY: r.top + r.height / 2}));", canvas_id, fraction)
+
+
+@pytest.mark.parametrize("canvas_id", ["error-canvas", "force-canvas"])
+def test_clicking_a_chart_seeks(page, canvas_id):
+    page.execute_script("player.seek(0)")
+    duration = page.execute_script("return player.duration")
+    before = text(page, "force-normal")
+    click_chart(page, canvas_id, 0.75)
+    assert page.execute_script("return player.time()") == pytest.approx(0.75 * duration, abs=0.01)
+    assert text(page, "force-normal") != before
+    assert float(text(page, "time-readout")) == pytest.approx(0.75 * duration, abs=0.01)
+
+
+FRICTION_EDGE = [0xd6, 0x27, 0x28]
+
+
+def friction_edge_pixels(driver):
+    """How many pixels of the force chart's lower (ratio) panel, right of the cursor at the
+    start, have the colour of the friction cone's edges."""
+    driver.execute_script("player.seek(0)")
+    return driver.execute_script(
+        "var c = document.getElementById('force-canvas'), g = c.getContext('2d');"
+        "var d = g.getImageData(80, c.height / 2, c.width - 80, c.height / 2).data, k = 0;"
+        "for (var j = 0; j < d.length; j += 4) {"
+        "  if (Math.abs(d[j] - arguments[0][0]) < 20 && Math.abs(d[j + 1] - arguments[0][1]) < 20"
+        "      && Math.abs(d[j + 2] - arguments[0][2]) < 20) { k++; } }"
+        "return k;", FRICTION_EDGE)
+
+
+def test_friction_cone_is_drawn_where_the_floor_has_a_mu(browser, walk, friction_walk):
+    result, path = friction_walk
+    page = _open(browser, path)
+    assert_no_console_errors(page)
+    assert friction_edge_pixels(page) > 400      # two dashed lines across the panel
+    legend = page.execute_script("return JSON.parse(document.getElementById('walk-data').textContent).friction")
+    assert legend == pytest.approx(0.6)
+    page.execute_script("player.seek(0.3)")
+    assert float(text(page, "force-normal")) > 0
+    page = _open(browser, walk[1])                # paper-fig4's ideal floor: no mu, no lines
+    assert friction_edge_pixels(page) == 0
+
+
 def test_player_stops_at_the_end(page):
     duration = page.execute_script("return player.duration")
     page.execute_script("player.seek(arguments[0]); player.play()", duration - 0.05)
@@ -210,6 +293,8 @@ def test_player_stops_at_the_end(page):
 
 
 def test_compass_gait_plays_without_outputs(compass_page, compass_walk):
+    import numpy as np
+
     page = compass_page
     result, _ = compass_walk
     assert_no_console_errors(page)
@@ -218,6 +303,11 @@ def test_compass_gait_plays_without_outputs(compass_page, compass_walk):
     assert page.execute_script("return document.querySelectorAll('#error-readouts > span').length") == 0
     assert page.execute_script("return document.getElementById('error-1')") is None
     assert page.execute_script("return document.getElementById('error-canvas').parentNode.hidden") is True
+    # the stance force is there all the same
+    assert page.execute_script("return document.getElementById('force-canvas').parentNode.hidden") is False
+    page.execute_script("player.seek(0.3)")
+    i = int(np.searchsorted(result.trajectory.t, 0.3, side="right") - 1)
+    assert float(text(page, "force-normal")) == pytest.approx(result.trajectory.force[i, 1], abs=0.051)
     page.execute_script("player.seek(0.1)")
     before = canvas_digest(page)
     page.execute_script("player.seek(0.5)")

@@ -75,7 +75,9 @@ def _record(k, t, dq1):
     return StepRecord(index=k, step_time=t, t_impact=t * (k + 1), pre_q=np.array([0.26, -0.26, 1.9]),
                       pre_dq=np.array([dq1, -dq1, 0.0]), pre_z=z, post_q=z, post_dq=z, post_z=z,
                       impulse=np.array([0.0, 1.0]), output_error=np.zeros(2), output_error_rate=np.zeros(2),
-                      peak_torque=np.array([3.0, 4.0]), min_swing_foot_height=0.0, step_length=0.5)
+                      peak_torque=np.array([3.0, 4.0]), min_swing_foot_height=-0.001 * k, step_length=0.5,
+                      stance_force=np.array([10.0 + k, 50.0, 0.3 + 0.1 * k]), peak_power=np.array([1.0, 2.0]),
+                      peak_speed=np.array([1.0, 1.0]))
 
 
 def test_converged_means_the_last_steps_repeat_within_the_tolerance():
@@ -87,6 +89,30 @@ def test_converged_means_the_last_steps_repeat_within_the_tolerance():
     row = classify(fell, 4, 1e-3, 3)
     assert row["status"] == "failed" and row["outcome"] == "fell" and row["failed_at_step"] == 2
     assert row["peak_torque"] == 4.0 and row["final_step_time"] == 0.5
+    assert row["max_friction_ratio"] == pytest.approx(0.4) and row["min_normal_force"] == 10.0
+    assert row["min_swing_foot_height"] == pytest.approx(-0.001) and row["peak_power"] == 2.0
+
+
+def test_a_limits_profile_names_the_sweep_and_sets_every_sample():
+    spec = load_sweep("tiny", "realistic")
+    assert spec.name == "tiny-realistic" and spec.fixed["limits.profile"] == "realistic"
+    assert spec.spec_hash != load_sweep("tiny").spec_hash
+
+
+def test_a_table_of_an_earlier_version_gains_the_new_metric_columns(tmp_path):
+    """A sweep table written before a metric existed is resumed, its old rows null there."""
+    spec = tiny()
+    run_sweep(spec, tmp_path, workers=1, chunk_size=1, max_chunks=1)
+    con = sqlite3.connect(tmp_path / "sweep.sqlite")
+    con.execute("ALTER TABLE samples DROP COLUMN max_friction_ratio")
+    con.commit()
+    con.close()
+    assert run_sweep(spec, tmp_path, workers=1, chunk_size=1).complete
+    columns, rows = read_table(tmp_path)
+    got = [dict(zip(columns, r)) for r in rows]
+    assert len(rows) == len(spec) and got[0]["steps_completed"] > 0 and got[0]["max_friction_ratio"] is None
+    later = [(g["steps_completed"] > 0, g["max_friction_ratio"] is not None) for g in got[1:]]
+    assert all(walked == has_ratio for walked, has_ratio in later) and any(walked for walked, _ in later)
 
 
 def test_basin_extent_is_the_connected_set_around_the_centre():

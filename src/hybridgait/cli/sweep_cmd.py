@@ -5,6 +5,7 @@ import json
 import sys
 from pathlib import Path
 
+from ..scenarios.profiles import PROFILES
 from ..sweeps import builtin_sweeps, load_sweep, run_sweep
 from ..sweeps.report import summarize, write_figures
 
@@ -19,6 +20,9 @@ def register(sub):
     p.add_argument("--no-maps", action="store_true", help="do not draw the maps")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
+    p.add_argument("--limits", choices=PROFILES,
+                   help="run every sample under this limits profile (its table and maps go to "
+                        "out/<sweep name>-<profile>); default: the sweep's own")
     p.add_argument("--list", action="store_true", help="list the built-in sweeps and exit")
     p.set_defaults(run=run)
 
@@ -75,7 +79,7 @@ def run(args):
             spec = load_sweep(name)
             print(f"{name:22s} {len(spec):6d} walkers  {spec.description}")
         return 0
-    spec = load_sweep(args.spec)
+    spec = load_sweep(args.spec, args.limits)
     out = args.out or Path("out") / spec.name
     bar = Bar(spec.name, enabled=not args.no_progress)
     if not args.json:

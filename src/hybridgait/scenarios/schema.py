@@ -48,6 +48,14 @@ def non_negative(key, value):
     return v
 
 
+def friction_coefficient(key, value):
+    """A Coulomb coefficient: non-negative, or ``inf`` (the foot never slips, yet the floor
+    still cannot pull it: the walk ends ``stance_foot_lifts`` where the normal force vanishes)."""
+    if isinstance(value, float) and value == math.inf:
+        return value
+    return non_negative(key, value)
+
+
 def open_unit_interval(key, value):
     v = _number(key, value)
     if not 0 < v < 1:
@@ -173,7 +181,7 @@ SCHEMA = {
                    "max_rk_steps": integer(1), "method": choice(METHODS)},
     "impact": {"check_normal_impulse": boolean, "check_stance_foot_lifts": boolean},
     "limits": {"profile": choice(PROFILES)},
-    "contact": {"friction": from_profile(optional(non_negative)), "scuffing": from_profile(choice(SCUFFING)),
+    "contact": {"friction": from_profile(optional(friction_coefficient)), "scuffing": from_profile(choice(SCUFFING)),
                 "clearance_m": from_profile(non_negative)},
     "actuator": {"torque_limit": from_profile(optional(positive)), "saturate": from_profile(boolean),
                  "speed_limit": from_profile(optional(positive))},

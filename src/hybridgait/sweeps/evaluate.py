@@ -19,7 +19,9 @@ STATUSES = ("converged", "walked", "failed", "invalid")
 METRIC_COLUMNS = (
     ("status", "TEXT"), ("outcome", "TEXT"), ("steps_completed", "INTEGER"), ("failed_at_step", "INTEGER"),
     ("final_step_time", "REAL"), ("step_time_change", "REAL"), ("state_change", "REAL"),
-    ("output_error", "REAL"), ("peak_torque", "REAL"), ("final_dq1", "REAL"), ("message", "TEXT"),
+    ("output_error", "REAL"), ("peak_torque", "REAL"), ("final_dq1", "REAL"),
+    ("max_friction_ratio", "REAL"), ("min_normal_force", "REAL"), ("min_swing_foot_height", "REAL"),
+    ("peak_power", "REAL"), ("end_time", "REAL"), ("message", "TEXT"),
     ("run", "INTEGER"),   # the invocation that computed the row (table ``runs``: executor, path, ...)
 )
 
@@ -57,13 +59,19 @@ def classify(result, steps, tolerance, window):
     recs = result.steps
     row = {"outcome": result.outcome, "steps_completed": len(recs), "failed_at_step": None,
            "final_step_time": None, "step_time_change": None, "state_change": None, "output_error": None,
-           "peak_torque": None, "final_dq1": None, "message": result.message or None}
+           "peak_torque": None, "final_dq1": None, "max_friction_ratio": None, "min_normal_force": None,
+           "min_swing_foot_height": None, "peak_power": None, "end_time": float(result.end_time),
+           "message": result.message or None}
     if recs:
         last = recs[-1]
         row["final_step_time"] = float(last.step_time)
         row["output_error"] = float(np.sqrt(last.output_error @ last.output_error
                                             + last.output_error_rate @ last.output_error_rate))
-        row["peak_torque"] = float(max(float(np.max(s.peak_torque, initial=0.0)) for s in recs))
+        row["peak_torque"] = max(float(np.max(s.peak_torque, initial=0.0)) for s in recs)
+        row["peak_power"] = max(float(np.max(s.peak_power, initial=0.0)) for s in recs)
+        row["max_friction_ratio"] = max(float(s.stance_force[2]) for s in recs)
+        row["min_normal_force"] = min(float(s.stance_force[0]) for s in recs)
+        row["min_swing_foot_height"] = min(float(s.min_swing_foot_height) for s in recs)
         row["final_dq1"] = float(last.pre_dq[0])
     tail = recs[-window:] if window > 1 else recs[-2:]
     if len(tail) >= 2:

@@ -294,7 +294,12 @@ def parse_sweep(data, source="<memory>", base_dir=None):
     return spec
 
 
-def load_sweep(name_or_path):
-    """A built-in sweep by name (see ``builtin_sweeps``) or a sweep TOML file by path."""
+def load_sweep(name_or_path, limits=None):
+    """A built-in sweep by name (see ``builtin_sweeps``) or a sweep TOML file by path;
+    ``limits`` (a profile of ``scenarios.profiles``) sets ``limits.profile`` for every sample
+    and names the sweep ``<name>-<profile>`` (so that its table goes to its own folder)."""
     data, source, path = read_toml(name_or_path, resources.files(__package__), "sweep", SweepError)
+    if limits is not None:
+        data = {**data, "name": f"{data.get('name', Path(source).stem)}-{limits}",
+                "set": {**data.get("set", {}), "limits.profile": limits}}
     return parse_sweep(data, source, None if path is None else path.parent)

@@ -50,6 +50,10 @@ class SweepStore:
             cols = ["idx INTEGER PRIMARY KEY"] + [f"{_q(k)}" for k in self.keys] + \
                    [f"{c} {t}" for c, t in METRIC_COLUMNS]
             self.con.execute(f"CREATE TABLE IF NOT EXISTS samples ({', '.join(cols)})")
+            present = {r[1] for r in self.con.execute("PRAGMA table_info(samples)")}
+            for c, t in METRIC_COLUMNS:      # a table from an earlier version: its rows lack the new metrics
+                if c not in present:
+                    self.con.execute(f"ALTER TABLE samples ADD COLUMN {c} {t}")
             self.con.execute("CREATE TABLE IF NOT EXISTS runs (run INTEGER PRIMARY KEY, started REAL, "
                              "finished REAL, workers INTEGER, executor TEXT, path TEXT, chunk_size INTEGER, "
                              "computed INTEGER, wall_s REAL)")

@@ -1,7 +1,9 @@
 // The walk player of a hybridgait report: draws the world-frame poses exported by
 // hybridgait.viz.pose (the same geometry as the GIF and the strip) on a canvas.
+// Under it, charts in step with the player: the output errors and the stance foot's force.
 // Test hooks: window.player.play(), pause(), seek(t), time(), playing(), sampleAt(t),
-// stepAt(t); #step-number shows the current step (1-based swing phase).
+// stepAt(t); #step-number shows the current step (1-based swing phase); #error-1, #error-2,
+// ... the output errors and #force-normal, #force-ratio the stance force at the current time.
 (function () {
   "use strict";
   var D = JSON.parse(document.getElementById("walk-data").textContent);
@@ -14,28 +16,13 @@
 
   var canvas = document.getElementById("walk-canvas");
   var ctx = canvas.getContext("2d");
-  var ecanvas = document.getElementById("error-canvas");
-  var ectx = ecanvas.getContext("2d");
   var button = document.getElementById("play-button");
   var scrub = document.getElementById("scrub");
   var speedSel = document.getElementById("speed");
   var stepEl = document.getElementById("step-number");
   var timeEl = document.getElementById("time-readout");
   var SERIES = ["#1f5fa8", "#2ca02c", "#9467bd", "#8c564b", "#17becf", "#bcbd22"];
-  var readouts = document.getElementById("error-readouts");
-  var errorEls = D.errorLabels.map(function (name, k) {
-    var span = document.createElement("span");
-    span.className = "error-readout";
-    span.style.color = SERIES[k % SERIES.length];
-    span.appendChild(document.createTextNode((k ? ", " : "") + name + " = "));
-    var value = document.createElement("span");
-    value.id = "error-" + (k + 1);
-    value.textContent = "0";
-    span.appendChild(value);
-    readouts.appendChild(span);
-    return value;
-  });
-  if (!D.errors.length) { ecanvas.parentNode.hidden = true; }   // a walker without outputs
+  var FRICTION_COLOR = "#d62728";
   var rows = document.querySelectorAll("#step-table tbody tr");
   document.getElementById("step-total").textContent = String(D.steps);
   scrub.min = String(T0); scrub.max = String(T1); scrub.step = "0.001";
@@ -177,7 +164,6 @@
     // readouts in step with the picture
     timeEl.textContent = ti.toFixed(3);
     stepEl.textContent = String(D.step[i] + 1);
-    errorEls.forEach(function (el, k) { el.textContent = D.errors[k][i].toFixed(3); });
     if (document.activeElement !== scrub) { scrub.value = String(state.t); }
     var row = D.step[i];
     if (row !== state.currentRow) {
@@ -185,46 +171,148 @@
       if (rows[row]) { rows[row].classList.add("current"); }
       state.currentRow = row;
     }
-    renderErrors(ti);
+    charts.forEach(function (chart) { chart.render(i, ti); });
   }
 
-  // output-error chart: drawn once off screen, then copied with a moving cursor
-  var chart = document.createElement("canvas");
-  chart.width = ecanvas.width; chart.height = ecanvas.height;
-  var CH = { left: 52, right: 10, top: 10, bottom: 24 };
-  var emin = Infinity, emax = -Infinity;
-  D.errors.forEach(function (s) { s.forEach(function (v) { if (v < emin) { emin = v; } if (v > emax) { emax = v; } }); });
-  if (!(emax > emin)) { emin -= 1; emax += 1; }
-  var epad = 0.08 * (emax - emin); emin -= epad; emax += epad;
-  function cxOf(t) { return CH.left + (t - T0) / (T1 - T0 || 1) * (chart.width - CH.left - CH.right); }
-  function cyOf(v) { return CH.top + (emax - v) / (emax - emin) * (chart.height - CH.top - CH.bottom); }
-  (function drawChart() {
-    var g = chart.getContext("2d"), w = chart.width, h = chart.height;
-    g.fillStyle = "#fff"; g.fillRect(0, 0, w, h);
+  // A chart of series against time in step with the player: panels stacked on one time axis,
+  // drawn once off screen and then copied with a cursor at the current time, and a readout
+  // per series ("name = value unit") that render updates; a click on the chart seeks there.
+  // panels: [{ yLabel, digits, refs: [{ value, color, dash, label }], series: [{ name, id,
+  // values, color, digits, unit }] }]; a null value is a gap in the line and a dash in the readout.
+  var CHART = { left: 52, right: 10, top: 10, bottom: 24, gap: 14 };
+  function finite(v) { return typeof v === "number" && isFinite(v); }
+
+  function valueRange(panel) {
+    var lo = Infinity, hi = -Infinity;
+    function take(v) { if (finite(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }
+    panel.series.forEach(function (s) { s.values.forEach(take); });
+    var dataLo = lo, dataHi = hi;
+    panel.refs.forEach(function (r) { take(r.value); });
+    if (!(hi > lo)) { lo -= 1; hi += 1; }
+    var pad = 0.08 * (hi - lo);
+    var ticks = panel.refs.map(function (r) { return r.value; }).concat([dataLo, dataHi]);
+    return { lo: lo - pad, hi: hi + pad, ticks: ticks };
+  }
+
+  function makeReadouts(container, series) {
+    return series.map(function (s, k) {
+      var span = document.createElement("span");
+      span.className = "series-readout";
+      span.style.color = s.color;
+      span.appendChild(document.createTextNode((k ? ", " : "") + s.name + " = "));
+      var value = document.createElement("span");
+      value.id = s.id;
+      value.textContent = "0";
+      span.appendChild(value);
+      if (s.unit) { span.appendChild(document.createTextNode(" " + s.unit)); }
+      container.appendChild(span);
+      return value;
+    });
+  }
+
+  function drawPanel(g, P, xOf) {
+    var w = g.canvas.width, bottom = P.top + P.height, panel = P.panel;
     g.strokeStyle = "#ddd"; g.lineWidth = 1;
-    D.impactTimes.forEach(function (t) { g.beginPath(); g.moveTo(cxOf(t), CH.top); g.lineTo(cxOf(t), h - CH.bottom); g.stroke(); });
-    g.strokeStyle = "#888"; g.beginPath(); g.moveTo(CH.left, cyOf(0)); g.lineTo(w - CH.right, cyOf(0)); g.stroke();
-    D.errors.forEach(function (series, k) {
-      g.strokeStyle = SERIES[k % SERIES.length]; g.lineWidth = 1.4; g.beginPath();
-      for (var j = 0; j < N; j++) { var x = cxOf(D.t[j]), y = cyOf(D.errors[k][j]); if (j) { g.lineTo(x, y); } else { g.moveTo(x, y); } }
+    D.impactTimes.forEach(function (t) {
+      g.beginPath(); g.moveTo(xOf(t), P.top); g.lineTo(xOf(t), bottom); g.stroke();
+    });
+    panel.refs.forEach(function (r) {   // on a pixel row, crisp
+      var y = Math.round(P.y(r.value)) + 0.5;
+      g.save(); g.setLineDash(r.dash || []); g.strokeStyle = r.color; g.lineWidth = 1;
+      g.beginPath(); g.moveTo(CHART.left, y); g.lineTo(w - CHART.right, y); g.stroke();
+      g.restore();
+    });
+    panel.series.forEach(function (s) {
+      g.strokeStyle = s.color; g.lineWidth = 1.4; g.beginPath();
+      var pen = false;
+      for (var j = 0; j < N; j++) {
+        if (!finite(s.values[j])) { pen = false; continue; }
+        var x = xOf(D.t[j]), y = P.y(s.values[j]);
+        if (pen) { g.lineTo(x, y); } else { g.moveTo(x, y); }
+        pen = true;
+      }
       g.stroke();
     });
     g.fillStyle = "#333"; g.font = "11px sans-serif"; g.textAlign = "right";
-    [emin + epad, 0, emax - epad].forEach(function (v) { g.fillText(v.toFixed(1), CH.left - 4, cyOf(v) + 4); });
-    g.textAlign = "center";
-    for (var s = Math.ceil(T0); s <= T1; s++) { g.fillText(s + " s", cxOf(s), h - 8); }
-    g.save(); g.translate(12, h / 2); g.rotate(-Math.PI / 2); g.fillText("error (deg)", 0, 0); g.restore();
-    g.textAlign = "left";
-    D.errorLabels.forEach(function (name, k) {
-      g.fillStyle = SERIES[k % SERIES.length]; g.fillText(name, CH.left + 8 + 110 * k, CH.top + 12);
+    var drawn = [];
+    P.range.ticks.forEach(function (v) {   // the reference lines and the data's extremes, none overlapping
+      var y = P.y(v);
+      if (!finite(v) || drawn.some(function (d) { return Math.abs(d - y) < 12; })) { return; }
+      g.fillText(v.toFixed(panel.digits), CHART.left - 4, y + 4);
+      drawn.push(y);
     });
-  })();
-  function renderErrors(t) {
-    ectx.drawImage(chart, 0, 0);
-    var x = cxOf(t);
-    ectx.strokeStyle = "#d62728"; ectx.lineWidth = 1.5;
-    ectx.beginPath(); ectx.moveTo(x, CH.top); ectx.lineTo(x, ecanvas.height - CH.bottom); ectx.stroke();
+    g.save(); g.translate(12, P.top + P.height / 2); g.rotate(-Math.PI / 2); g.textAlign = "center";
+    g.fillText(panel.yLabel, 0, 0); g.restore();
+    g.textAlign = "left";
+    var keys = panel.series.concat(panel.refs.filter(function (r) { return r.label; }));
+    keys.forEach(function (key, k) {   // on a white ground, over the lines
+      var text = key.name || key.label, x = CHART.left + 8 + 110 * k;
+      g.fillStyle = "rgba(255,255,255,0.85)"; g.fillRect(x - 2, P.top + 2, g.measureText(text).width + 4, 13);
+      g.fillStyle = key.color; g.fillText(text, x, P.top + 12);
+    });
   }
+
+  function timeChart(canvasEl, readoutsEl, panels) {
+    var off = document.createElement("canvas");
+    off.width = canvasEl.width; off.height = canvasEl.height;
+    var w = off.width, h = off.height;
+    var height = (h - CHART.top - CHART.bottom - CHART.gap * (panels.length - 1)) / panels.length;
+    function xOf(t) { return CHART.left + (t - T0) / (T1 - T0 || 1) * (w - CHART.left - CHART.right); }
+    var g = off.getContext("2d");
+    g.fillStyle = "#fff"; g.fillRect(0, 0, w, h);
+    panels.forEach(function (panel, k) {
+      var top = CHART.top + k * (height + CHART.gap), range = valueRange(panel);
+      drawPanel(g, { panel: panel, top: top, height: height, range: range,
+                     y: function (v) { return top + (range.hi - v) / (range.hi - range.lo) * height; } }, xOf);
+    });
+    g.fillStyle = "#333"; g.font = "11px sans-serif"; g.textAlign = "center";
+    for (var s = Math.ceil(T0); s <= T1; s++) { g.fillText(s + " s", xOf(s), h - 8); }
+
+    var series = [].concat.apply([], panels.map(function (panel) { return panel.series; }));
+    var values = makeReadouts(readoutsEl, series);
+    var cctx = canvasEl.getContext("2d");
+    canvasEl.addEventListener("click", function (ev) {
+      var r = canvasEl.getBoundingClientRect();
+      var x = (ev.clientX - r.left) * canvasEl.width / r.width;
+      seek(T0 + (x - CHART.left) / (w - CHART.left - CHART.right) * (T1 - T0));
+    });
+    return {
+      render: function (i, t) {
+        cctx.drawImage(off, 0, 0);
+        var x = xOf(t);
+        cctx.strokeStyle = "#d62728"; cctx.lineWidth = 1.5;
+        cctx.beginPath(); cctx.moveTo(x, CHART.top); cctx.lineTo(x, h - CHART.bottom); cctx.stroke();
+        series.forEach(function (s, k) {
+          var v = s.values[i];
+          values[k].textContent = finite(v) ? v.toFixed(s.digits) : "\u2014";
+        });
+      }
+    };
+  }
+
+  var ZERO = { value: 0, color: "#888" };
+  function frictionRefs(mu) {
+    if (mu === null || mu === undefined) { return [ZERO]; }
+    var edge = { color: FRICTION_COLOR, dash: [6, 4] };
+    return [ZERO, Object.assign({ value: mu, label: "\u00b1\u03bc = \u00b1" + mu }, edge),
+            Object.assign({ value: -mu }, edge)];
+  }
+  var errorCanvas = document.getElementById("error-canvas");
+  if (!D.errors.length) { errorCanvas.parentNode.hidden = true; }   // a walker without outputs
+  var charts = [
+    timeChart(errorCanvas, document.getElementById("error-readouts"), [{
+      yLabel: "error (deg)", digits: 1, refs: [ZERO],
+      series: D.errorLabels.map(function (name, k) {
+        return { name: name, id: "error-" + (k + 1), values: D.errors[k], color: SERIES[k % SERIES.length], digits: 3 };
+      })
+    }]),
+    timeChart(document.getElementById("force-canvas"), document.getElementById("force-readouts"), [
+      { yLabel: "F_n (N)", digits: 0, refs: [ZERO],
+        series: [{ name: "F_n", id: "force-normal", values: D.normalForce, color: SERIES[0], digits: 1, unit: "N" }] },
+      { yLabel: "F_t / F_n", digits: 2, refs: frictionRefs(D.friction),
+        series: [{ name: "F_t/F_n", id: "force-ratio", values: D.frictionRatio, color: SERIES[1], digits: 3 }] }
+    ])
+  ];
 
   function tick(now) {
     if (!state.playing) { return; }
@@ -255,11 +343,6 @@
   button.addEventListener("click", function () { if (state.playing) { pause(); } else { play(); } });
   scrub.addEventListener("input", function () { seek(Number(scrub.value)); });
   speedSel.addEventListener("change", function () { state.speed = Number(speedSel.value); });
-  ecanvas.addEventListener("click", function (ev) {
-    var r = ecanvas.getBoundingClientRect();
-    var x = (ev.clientX - r.left) * ecanvas.width / r.width;
-    seek(T0 + (x - CH.left) / (ecanvas.width - CH.left - CH.right) * (T1 - T0));
-  });
   document.addEventListener("keydown", function (ev) {
     if (ev.target && (ev.target.tagName === "INPUT" || ev.target.tagName === "SELECT")) { return; }
     if (ev.key === " ") { ev.preventDefault(); if (state.playing) { pause(); } else { play(); } }

@@ -27,12 +27,20 @@ def _flat(a, digits=4):
     return [round(float(v), digits) for v in np.asarray(a).ravel()]
 
 
-def player_data(result, model, controller):
+def player_data(result, model, controller, friction=None):
     """The JSON the page's player draws: world-frame poses at every trajectory sample, the
-    footprints, impact times and output errors (deg)."""
+    footprints, impact times, output errors (deg) and the stance foot's normal force (N) and
+    friction ratio ``F_t / F_n`` (null where ``F_n <= 0``), with the floor's ``friction``
+    coefficient (null on an ideal floor)."""
+    from .walk_figures import friction_ratio
+
     tr = result.trajectory
     p = trajectory_poses(model, tr)
     e = controller.outputs.along(tr.q, tr.dq)[0] * DEG
+
+    def or_null(a, digits):     # JSON has neither NaN nor infinity
+        return [round(float(v), digits) if np.isfinite(v) else None for v in a]
+
     return {
         "t": _flat(tr.t, 6),
         "step": [int(k) for k in tr.step],
@@ -49,6 +57,9 @@ def player_data(result, model, controller):
         "impactTimes": _flat([s.t_impact for s in result.steps], 6),
         "errors": [_flat(e[:, k], 3) for k in range(e.shape[1])],
         "errorLabels": controller.outputs.labels(),
+        "normalForce": or_null(tr.force[:, 1], 3),
+        "frictionRatio": or_null(friction_ratio(tr.force), 4),
+        "friction": None if friction is None else float(friction),
         "steps": len(result.steps),
         "slopeDeg": round(float(model.slope * DEG), 4),
         "colors": style.as_dict(),
@@ -87,7 +98,7 @@ def _figure_uri(fig, fmt="png", dpi=110):
 
 def _figures(result, scenario, model):
     from .strip import strip_figure
-    from .walk_figures import outputs_figure, phase_portrait_figure, step_time_figure
+    from .walk_figures import outputs_figure, phase_portrait_figure, stance_force_figure, step_time_figure
 
     figs = []
     if result.steps:
@@ -96,6 +107,8 @@ def _figures(result, scenario, model):
         controller = scenario.controller()
         if controller.outputs.p or model.m:   # a passive walker without outputs has neither
             figs.append(("Output errors and torques", _figure_uri(outputs_figure(result, controller))))
+        friction = scenario.setting("contact.friction")
+        figs.append(("Stance-foot force", _figure_uri(stance_force_figure(result, friction))))
         n = result.trajectory.n
         figs.append((f"Trajectory on (q1, dq1, dq{n})", _figure_uri(phase_portrait_figure(result))))
         last = int(result.trajectory.step.max()) + 1
@@ -119,7 +132,8 @@ def report_html(result, scenario, title=None):
     model = scenario.plant_model()
     title = title or f"hybridgait: {result.scenario}"
     has_player = result.trajectory is not None and len(result.trajectory.t) > 0
-    data = player_data(result, model, scenario.controller()) if has_player else None
+    friction = scenario.setting("contact.friction")
+    data = player_data(result, model, scenario.controller(), friction) if has_player else None
     description = scenario.data[""].get("description", "")
     reading = scenario.data[""].get("reading", "") or ""
     summary = (f"{html.escape(result.outcome)} after {result.steps_completed} steps "

@@ -106,19 +106,23 @@ def fig6(data):
 
 def slope_ranges(data):
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 3.4), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(7.5, 5.4), constrained_layout=True)
     labels = []
-    for i, (prefix, robot) in enumerate((("slopes-", "M_T x1.5"), ("slopes-nominal-", "nominal"))):
+    rows = [(prefix, robot, suffix, floor) for suffix, floor in (("", "ideal"), ("-realistic", "realistic"))
+            for prefix, robot in (("slopes-", "M_T x1.5"), ("slopes-nominal-", "nominal"))]
+    for i, (prefix, robot, suffix, floor) in enumerate(rows):
         for j, (kind, name) in enumerate((("geometric-pid", "PID"), ("geometric-pd", "PD"), ("finite-time", "finite time"))):
             row = 3 * i + j
-            labels.append(f"{name}, {robot}")
-            d = data.get(f"{prefix}{kind}")
+            labels.append(f"{name}, {robot}, {floor}")
+            d = data.get(f"{prefix}{kind}{suffix}")
             if not d:
                 continue
             for s, w in d["walks"].items():
                 ax.plot(float(s), row, "s", ms=4, color="#2ca02c" if w["outcome"] == "completed" else "#d62728")
     ax.axvline(25, color="k", ls="--", lw=0.8)
+    ax.axhline(5.5, color="0.5", lw=0.6)
     ax.set_yticks(range(len(labels)), labels)
+    ax.invert_yaxis()
     ax.set_xlabel("true slope (deg); controllers assume 25 deg; green: walks 30 steps, red: fails")
     ax.grid(alpha=0.3)
     return fig

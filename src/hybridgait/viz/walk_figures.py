@@ -1,5 +1,6 @@
 """Figures of one walk, in the paper's layout: step times, the trajectory projected onto
-``(q1, dq1, dq3)``, and output errors and torques against time."""
+``(q1, dq1, dq3)``, output errors and torques against time, and (in the book's layout) the
+stance foot's normal force and friction ratio against time."""
 
 import numpy as np
 
@@ -69,8 +70,48 @@ def outputs_figure(result, controller, title=""):
     if tr.u.shape[1]:
         axes[p].legend(loc="upper right", fontsize=8)
     axes[p].grid(alpha=0.3)
+    _mark_impacts(axes, result)
+    axes[0].set_title(title or f"{result.scenario}: outputs and torques")
+    return fig
+
+
+def _mark_impacts(axes, result):
+    """Dotted grey vertical lines at the impacts."""
     for ax in axes:
         for s in result.steps:
             ax.axvline(s.t_impact, color="0.6", lw=0.4, ls=":")
-    axes[0].set_title(title or f"{result.scenario}: outputs and torques")
+
+
+def friction_ratio(force):
+    """``F_t / F_n`` of each row ``(F_t, F_n)`` of ``force``; NaN where ``F_n <= 0``, where the
+    foot does not press on the floor and the ratio means nothing."""
+    force = np.asarray(force, dtype=float)
+    f_t, f_n = force[:, 0], force[:, 1]
+    return np.divide(f_t, f_n, out=np.full(f_n.shape, np.nan), where=f_n > 0)
+
+
+def stance_force_figure(result, friction=None, title=""):
+    """The floor's force on the stance foot against time, as the book plots the three-link
+    walker's: the normal force ``F_n`` (top) and the ratio ``F_t / F_n`` (bottom) with the
+    friction cone's edges ``+-mu`` where ``friction`` (the floor's ``mu``) is given. The ratio
+    is left out where ``F_n <= 0``."""
+    plt = _pyplot()
+    tr = result.trajectory
+    fig, axes = plt.subplots(2, 1, figsize=(7, 4.2), sharex=True, constrained_layout=True)
+    axes[0].plot(tr.t, tr.force[:, 1], lw=0.9, color="#1f5fa8")
+    axes[0].axhline(0.0, color="k", lw=0.5)
+    axes[0].set_ylabel("F_n (N)")
+    axes[1].plot(tr.t, friction_ratio(tr.force), lw=0.9, color="#1f5fa8")
+    axes[1].axhline(0.0, color="k", lw=0.5)
+    if friction is not None:
+        for sign in (1.0, -1.0):
+            axes[1].axhline(sign * friction, color="#d62728", lw=0.9, ls="--",
+                            label=f"\u00b1\u03bc = \u00b1{friction:g}" if sign > 0 else None)
+        axes[1].legend(loc="upper right", fontsize=8)
+    axes[1].set_ylabel("F_t / F_n")
+    axes[1].set_xlabel("time (s)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    _mark_impacts(axes, result)
+    axes[0].set_title(title or f"{result.scenario}: stance-foot force")
     return fig

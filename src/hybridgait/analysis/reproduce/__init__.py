@@ -46,16 +46,25 @@ class Context:
 
 def part_list():
     """``(name, function)`` for every part, in the order of the report."""
+    def suffix(profile):
+        return "" if profile == "ideal" else f"-{profile}"
+
+    def each_profile(name, fn, *args):
+        return [(name + suffix(p), (lambda p: lambda c: fn(c, *args, profile=p))(p)) for p in parts.PROFILES]
+
+    robustness = each_profile("robust-single", parts.part_robust_single) \
+        + each_profile("robust-random", parts.part_robust_random)
+    for k in parts.KINDS:
+        robustness += each_profile(f"slopes-{k}", parts.part_slopes, k)
+    for k in parts.KINDS:
+        robustness += each_profile(f"slopes-nominal-{k}", parts.part_slopes, k, "paper-fig3")
     return ([("statics", parts.part_statics),
              ("fig2-identity", lambda c: parts.part_fig2(c, "identity")),
              ("fig2-paper", lambda c: parts.part_fig2(c, "paper")),
-             ("fig3-fig4", parts.part_fig3_fig4),
-             ("robust-single", parts.part_robust_single),
-             ("robust-random", parts.part_robust_random)]
-            + [(f"slopes-{k}", (lambda k: lambda c: parts.part_slopes(c, k))(k)) for k in parts.KINDS]
-            + [(f"slopes-nominal-{k}", (lambda k: lambda c: parts.part_slopes(c, k, "paper-fig3"))(k))
-               for k in parts.KINDS]
-            + [("downhill", parts.part_downhill), ("grizzle", parts.part_grizzle)])
+             ("fig3-fig4", parts.part_fig3_fig4)]
+            + robustness
+            + [("limits-alone", parts.part_limits_alone),
+               ("downhill", parts.part_downhill), ("grizzle", parts.part_grizzle)])
 
 
 def reproduce(out, progress=None, jobs=None, **sizes):

@@ -11,12 +11,31 @@ import math
 import numpy as np
 
 from ...scenarios import load_scenario
+from ...scenarios.profiles import CLEARANCE, FRICTION
 from .. import statics
 from ..hzd import HybridZeroDynamics
 from ..orbit import find_orbit
 
 PARAMS = ("m", "M_H", "M_T", "l", "r")
 KINDS = ("geometric-pid", "geometric-pd", "finite-time")
+PROFILES = ("ideal", "realistic")
+#: each limit of the realistic profile alone (the others ideal), to tell which binds first
+LIMITS_ALONE = {
+    "friction": {"contact.friction": FRICTION},
+    "scuffing": {"contact.scuffing": "fail", "contact.clearance_m": CLEARANCE},
+    "actuators": {"limits.profile": "realistic", "contact.friction": "none", "contact.scuffing": "ignore"},
+}
+#: the walks whose limits are examined one by one: ``(label, scenario, overrides)``
+LIMIT_CASES = (("Fig. 3, nominal robot", "paper-fig3", {}), ("Fig. 4, true M_T x1.5", "paper-fig4", {}),
+               ("Fig. 5 PID, true 20 deg", "paper-fig5", {}),
+               ("Fig. 5 PD, true 20 deg", "paper-fig5", {"controller.kind": "geometric-pd"}),
+               ("Fig. 5 finite-time, true 20 deg", "paper-fig5", {"controller.kind": "finite-time"}),
+               ("Fig. 6, downhill", "paper-fig6", {}), ("Grizzle et al. 2001", "grizzle2001", {}))
+
+
+def profile_overrides(profile):
+    """The scenario keys of a limits profile (``ideal``: the scenarios' own, the paper's model)."""
+    return {} if profile == "ideal" else {"limits.profile": profile}
 
 
 def part_statics(ctx):
@@ -74,60 +93,70 @@ def part_fig3_fig4(ctx):
     return dict(zip(keys, ctx.map(tasks)))
 
 
-def part_robust_single(ctx):
-    ctx.progress("robustness: each parameter x0.5 and x1.5 (paper-fig3 otherwise)")
+def part_robust_single(ctx, profile="ideal"):
+    ctx.progress(f"robustness ({profile}): each parameter x0.5 and x1.5 (paper-fig3 otherwise)")
     cases = [(p, f) for p in PARAMS for f in (0.5, 1.5)]
-    tasks = [{"scenario": "paper-fig3", "steps": ctx.steps, "overrides": {f"plant.scale.{p}": f}} for p, f in cases]
-    return {"cases": [{"param": p, "factor": f, **_brief(w)} for (p, f), w in zip(cases, ctx.map(tasks))]}
+    tasks = [{"scenario": "paper-fig3", "steps": ctx.steps,
+              "overrides": {f"plant.scale.{p}": f, **profile_overrides(profile)}} for p, f in cases]
+    return {"profile": profile,
+            "cases": [{"param": p, "factor": f, **_brief(w)} for (p, f), w in zip(cases, ctx.map(tasks))]}
 
 
-def part_robust_random(ctx):
+def part_robust_random(ctx, profile="ideal"):
     rng = np.random.default_rng(ctx.seed)
     n = ctx.monte_carlo
-    ctx.progress(f"robustness: {n} random robots, all of {', '.join(PARAMS)} scaled by U(0.5, 1.5), seed {ctx.seed}")
+    ctx.progress(f"robustness ({profile}): {n} random robots, all of {', '.join(PARAMS)} scaled by U(0.5, 1.5), "
+                 f"seed {ctx.seed}")
     factors = rng.uniform(0.5, 1.5, size=(n, len(PARAMS)))
     tasks = [{"scenario": "paper-fig3", "steps": ctx.steps,
-              "overrides": {f"plant.scale.{p}": float(v) for p, v in zip(PARAMS, row)}} for row in factors]
+              "overrides": {**{f"plant.scale.{p}": float(v) for p, v in zip(PARAMS, row)}, **profile_overrides(profile)}}
+             for row in factors]
     walks = ctx.map(tasks)
-    return {"seed": ctx.seed, "n": n, "factors": factors.tolist(), "walks": [_brief(w) for w in walks]}
+    return {"profile": profile, "seed": ctx.seed, "n": n, "factors": factors.tolist(), "walks": [_brief(w) for w in walks]}
+
+
+def part_limits_alone(ctx):
+    """Each walk of ``LIMIT_CASES`` under each limit of the realistic profile alone, and under
+    all of them: which limit ends it, where."""
+    ctx.progress("limits: each limit of the realistic profile alone")
+    labels = ["ideal", *LIMITS_ALONE, "realistic"]
+    settings = [{}, *LIMITS_ALONE.values(), profile_overrides("realistic")]
+    tasks = [{"scenario": scenario, "steps": ctx.steps, "overrides": {**overrides, **extra}}
+             for _, scenario, overrides in LIMIT_CASES for extra in settings]
+    walks = iter(ctx.map(tasks))
+    return {"cases": [{"case": label, "limits": {name: _brief(next(walks)) for name in labels}}
+                      for label, _, _ in LIMIT_CASES]}
 
 
 def _brief(w):
-    return {"outcome": w["outcome"], "steps_completed": w["steps_completed"],
-            "last_step_time": w["step_times"][-1] if w["step_times"] else None,
-            "last_q_e_max": w["q_e_max"][-1] if w["q_e_max"] else None,
-            "last_z_delta": w["z_delta"][-1] if w["z_delta"] else None,
-            "step_times": w["step_times"], "q_e_max": w["q_e_max"]}
+    def last(key):
+        return w[key][-1] if w.get(key) else None
+
+    def extreme(key, fn):
+        values = [v for v in w.get(key, []) if v is not None]
+        return fn(values) if values else None
+
+    return {"outcome": w["outcome"], "steps_completed": w["steps_completed"], "end_time": w.get("end_time"),
+            "last_step_time": last("step_times"), "last_q_e_max": last("q_e_max"), "last_z_delta": last("z_delta"),
+            "step_times": w["step_times"], "q_e_max": w["q_e_max"],
+            "max_friction_ratio": extreme("max_friction_ratio", max), "min_normal_force": extreme("min_normal_force", min),
+            "peak_torque": extreme("peak_torque", max), "min_foot_height": extreme("min_foot_height", min)}
 
 
-def scan_task(kind, slope, steps=30, base="paper-fig5"):
+def scan_task(kind, slope, steps=30, base="paper-fig5", profile="ideal"):
     return {"scenario": base, "steps": steps,
-            "overrides": {"controller.kind": kind, "plant.slope_deg": float(slope)}}
+            "overrides": {"controller.kind": kind, "plant.slope_deg": float(slope), **profile_overrides(profile)}}
 
 
-def part_slopes(ctx, kind, base="paper-fig5"):
-    """True slopes (1 deg grid) walked for 30 steps by ``kind`` assuming 25 deg (``base``
-    paper-fig5: true M_T x1.5; paper-fig3: the nominal robot), scanned outwards from 25 deg
-    until the first failure on each side (a range with holes would be under-reported)."""
-    ctx.progress(f"slope range: {kind} ({base})")
-    results = {}
-
-    def scan(direction):
-        s = 25
-        while ctx.slope_min <= s <= ctx.slope_max:
-            batch = [s + direction * i for i in range(ctx.jobs) if ctx.slope_min <= s + direction * i <= ctx.slope_max]
-            for slope, w in zip(batch, ctx.map([scan_task(kind, b, ctx.steps, base) for b in batch])):
-                results[slope] = _brief(w)
-            failed = [b for b in batch if results[b]["outcome"] != "completed"]
-            if failed:
-                return
-            s = batch[-1] + direction
-
-    scan(+1)
-    scan(-1)
-    ok = sorted(s for s, w in results.items() if w["outcome"] == "completed")
-    return {"kind": kind, "base": base, "grid_deg": 1, "grid": [ctx.slope_min, ctx.slope_max], "walks": {str(k): v for k, v in sorted(results.items())},
-            "range_deg": [ok[0], ok[-1]] if ok else None}
+def part_slopes(ctx, kind, base="paper-fig5", profile="ideal"):
+    """Every true slope of the grid (1 deg) walked for 30 steps by ``kind`` assuming 25 deg
+    (``base`` paper-fig5: true M_T x1.5; paper-fig3: the nominal robot) under ``profile``; the
+    report reads every interval walked off the whole grid."""
+    ctx.progress(f"slope range: {kind} ({base}, {profile})")
+    slopes = list(range(ctx.slope_min, ctx.slope_max + 1))
+    walks = ctx.map([scan_task(kind, s, ctx.steps, base, profile) for s in slopes])
+    return {"kind": kind, "base": base, "profile": profile, "grid_deg": 1, "grid": [ctx.slope_min, ctx.slope_max],
+            "walks": {str(s): _brief(w) for s, w in zip(slopes, walks)}}
 
 
 def part_downhill(ctx):

@@ -58,12 +58,33 @@ def _walked(w):
     return w["outcome"] == "completed"
 
 
+def _intervals(d):
+    """Every interval of true slopes walked (all steps) in a slope scan, ``[[low, high], ...]``."""
+    intervals = []
+    for s in sorted(int(k) for k, w in ((d or {}).get("walks") or {}).items() if _walked(w)):
+        if intervals and s == intervals[-1][1] + 1:
+            intervals[-1][1] = s
+        else:
+            intervals.append([s, s])
+    return intervals
+
+
+def _around(d, slope=25):
+    """The interval walked that holds ``slope``, or None."""
+    return next(([a, b] for a, b in _intervals(d) if a <= slope <= b), None)
+
+
+def _width(d):
+    """How many slopes of the grid were walked."""
+    return sum(b - a + 1 for a, b in _intervals(d))
+
+
 def _range(d):
-    r = d.get("range_deg") if d else None
-    if not r:
+    intervals = _intervals(d)
+    if not intervals:
         return "none"
     lo, hi = d.get("grid", [None, None])
-    return f"{'<= ' if r[0] == lo else ''}{r[0]} .. {'>= ' if r[1] == hi else ''}{r[1]} deg"
+    return ", ".join(f"{'<= ' if a == lo else ''}{a} .. {'>= ' if b == hi else ''}{b}" for a, b in intervals) + " deg"
 
 
 def _slow_time_constants(inertia, kp=1500.0, kd=1250.0, ki=120.0):
@@ -154,7 +175,7 @@ def claims(data):
     pid = data["slopes-geometric-pid"]
     rows.append(("Uphill on inclinations the controller does not know (assumes 25 deg, M_T x1.5)", "walks",
                  f"true slopes {_range(pid)}", "`hybridgait simulate paper-fig5 --set plant.slope_deg=S`",
-                 "reproduced" if pid.get("range_deg") and pid["range_deg"][0] < 25 - 2 else "not reproduced"))
+                 "reproduced" if _around(pid) and _around(pid)[0] < 25 - 2 else "not reproduced"))
     dh = data["downhill"]
     fam = ", ".join(f"{s}: {'walks' if _walked(w) else w['outcome']}" for s, w in dh["family"].items())
     rows.append(("Downhill on 15 deg slopes (assumes -15 deg, M_T x1.5)", "walks",
@@ -165,10 +186,6 @@ def claims(data):
     pd, ft = data["slopes-geometric-pd"], data["slopes-finite-time"]
     npid, npd, nft = (data.get(f"slopes-nominal-{k}", {}) for k in ("geometric-pid", "geometric-pd", "finite-time"))
 
-    def width(d):
-        r = d.get("range_deg") if d else None
-        return 0 if not r else r[1] - r[0] + 1
-
     def at25(d):
         w = (d.get("walks") or {}).get("25") if d else None
         return "n/a" if not w else ("walks" if _walked(w) else f"{w['outcome']} at step {w['steps_completed']}")
@@ -176,21 +193,21 @@ def claims(data):
                  "PID range >> finite-time range",
                  f"true M_T x1.5: PID {_range(pid)}, PD {_range(pd)}, finite-time {_range(ft)} (at 25 deg: {at25(ft)}); "
                  f"nominal robot: PID {_range(npid)}, PD {_range(npd)}, finite-time {_range(nft)} (at 25 deg: {at25(nft)}). "
-                 "1 deg grid, 30 steps, scanned outwards from 25 deg to the first failure on each side",
+                 "every slope of a 1 deg grid, 30 steps; each interval walked",
                  "`hybridgait simulate paper-fig5 --set controller.kind=K --set plant.slope_deg=S` (paper-fig3: nominal)",
-                 "reproduced" if width(pid) > width(ft) + 2 and width(npid) > width(nft) + 2 else
-                 ("partly" if width(pid) > width(ft) + 2 else "not reproduced")))
+                 "reproduced" if _width(pid) > _width(ft) + 2 and _width(npid) > _width(nft) + 2 else
+                 ("partly" if _width(pid) > _width(ft) + 2 else "not reproduced")))
 
     def steady(d, s):
         w = d["walks"].get(str(s))
         return None if not w or not _walked(w) else w["last_q_e_max"]
     rows.append(("The benefit of integral action (PID vs PD)", "PID more robust",
-                 f"ranges (M_T x1.5): PID {width(pid)} deg, PD {width(pd)} deg; nominal robot: PID {width(npid)} deg, "
-                 f"PD {width(npd)} deg; steady max|q_e| at impact (M_T x1.5), true 25 deg: "
+                 f"ranges (M_T x1.5): PID {_width(pid)} deg, PD {_width(pd)} deg; nominal robot: PID {_width(npid)} deg, "
+                 f"PD {_width(npd)} deg; steady max|q_e| at impact (M_T x1.5), true 25 deg: "
                  f"PID {_f(steady(pid, 25), '{:.1e}')}, PD {_f(steady(pd, 25), '{:.1e}')}; true 20 deg: "
                  f"PID {_f(steady(pid, 20), '{:.1e}')}, PD {_f(steady(pd, 20), '{:.1e}')} rad",
                  "`hybridgait simulate paper-fig5 --set controller.kind=geometric-pd`",
-                 "reproduced" if width(pid) > width(pd) or width(npid) > width(npd) else
+                 "reproduced" if _width(pid) > _width(pd) or _width(npid) > _width(npd) else
                  "not reproduced: same ranges; PID's steady errors are slightly smaller"))
     og = data["grizzle"]["orbit"]
     rows.append(("Grizzle 2001 baseline on its own robot: periodic gait", "stable gait (reference)",
@@ -198,6 +215,89 @@ def claims(data):
                  f"multipliers {_mu(og, 2)}; HZD: step {_f(og['hzd']['step_time'], '{:.5f}')} s, multiplier {_f(og['hzd']['multiplier'])}",
                  "`hybridgait orbit grizzle2001 --json`", "stable" if og.get("stable") else "not stable"))
     return rows
+
+
+def _failures(walks):
+    """How the walks that did not walk every step ended: ``outcome xN (steps a-b)``, most frequent first."""
+    ends = {}
+    for w in walks:
+        if not _walked(w):
+            ends.setdefault(w["outcome"], []).append(w["steps_completed"])
+    return "; ".join(f"{o} x{len(k)} (step {min(k)}" + (f"-{max(k)})" if max(k) > min(k) else ")")
+                     for o, k in sorted(ends.items(), key=lambda e: -len(e[1]))) or "none"
+
+
+def _end(w):
+    """Where a walk ended: ``walks``, or its outcome with the step and time."""
+    if _walked(w):
+        return "walks"
+    t = w.get("end_time")
+    return f"{w['outcome']} in step {w['steps_completed'] + 1}" + ("" if t is None else f" (t = {t:.3f} s)")
+
+
+def _demands(w):
+    """What an ideal walk asks of the floor and the actuators."""
+    parts = []
+    if w.get("max_friction_ratio") is not None:
+        parts.append(f"|F_t/F_n| <= {w['max_friction_ratio']:.2f}")
+    if w.get("min_normal_force") is not None:
+        parts.append(f"F_n >= {w['min_normal_force']:.1f} N")
+    if w.get("peak_torque") is not None:
+        parts.append(f"|u| <= {w['peak_torque']:.0f} N m")
+    if w.get("min_foot_height") is not None:
+        parts.append(f"swing foot >= {w['min_foot_height'] * 1e3:.1f} mm")
+    return ", ".join(parts) or "n/a"
+
+
+def realistic_limits():
+    """The realistic profile's limits for the paper's robot: ``(friction, clearance m, torque N m, rate rad/s)``."""
+    from ...scenarios import load_scenario
+
+    sc = load_scenario("paper-fig4").with_overrides({"limits.profile": "realistic"})
+    limits, contact = sc.limits(), sc.contact()
+    return contact.friction, contact.clearance, limits.torque_limit, limits.speed_limit
+
+
+def floor_rows(data):
+    """Each robustness claim under the ideal profile (the paper's model) and the realistic one."""
+    rows = []
+    for key, label in (("robust-single", "50% uncertainty, one parameter at a time (paper-fig3)"),
+                       ("robust-random", "50% uncertainty, all five at once, random (paper-fig3)")):
+        ideal, real = data[key], data[f"{key}-realistic"]
+        wi = ideal["cases"] if "cases" in ideal else ideal["walks"]
+        wr = real["cases"] if "cases" in real else real["walks"]
+        rows.append((label, f"{sum(map(_walked, wi))}/{len(wi)} walk", f"{sum(map(_walked, wr))}/{len(wr)} walk",
+                     _failures(wr)))
+    for prefix, robot in (("slopes-", "true M_T x1.5, paper-fig5"), ("slopes-nominal-", "nominal robot, paper-fig3")):
+        for kind, name in (("geometric-pid", "PID"), ("geometric-pd", "PD"), ("finite-time", "finite-time")):
+            ideal, real = data[f"{prefix}{kind}"], data[f"{prefix}{kind}-realistic"]
+            rows.append((f"true slopes walked, {name} assuming 25 deg ({robot})", _range(ideal), _range(real),
+                         _failures(real["walks"].values())))
+    return rows
+
+
+def floor_section(data):
+    """The robustness claims again on a real floor: the side-by-side table and which limit binds first."""
+    if "robust-single-realistic" not in data:
+        return []
+    mu, clearance, torque, rate = realistic_limits()
+    lines = ["## On a real floor", "",
+             f"The same studies under `--limits realistic` (see `scenarios/profiles.py`): Coulomb friction {mu:g}, "
+             f"the swing foot at most {clearance * 1e3:g} mm into the floor away from the step's ends, torques "
+             f"saturating at {torque:.1f} N m and joint rates at most {rate:.1f} rad/s for the paper's robot (RABBIT's "
+             "published bounds, Froude-scaled). 'Ideal' is the paper's model, as above.", "",
+             "| study | ideal | realistic | how the realistic walks end |", "|---|---|---|---|"]
+    lines += ["| " + " | ".join(str(c) for c in r) + " |" for r in floor_rows(data)]
+    alone = data.get("limits-alone")
+    if alone:
+        names = list(alone["cases"][0]["limits"])
+        lines += ["", "Which limit binds first: each walk under each limit alone (the others ideal), then all of "
+                  "them; the ideal walk's demands in the last column.", "",
+                  "| walk | " + " | ".join(names) + " | the ideal walk needs |", "|---" * (len(names) + 2) + "|"]
+        for case in alone["cases"]:
+            cells = [_end(case["limits"][n]) for n in names]
+            lines.append(f"| {case['case']} | " + " | ".join(cells) + f" | {_demands(case['limits']['ideal'])} |")
+    return lines + [""]
 
 
 def table(rows):
@@ -284,7 +384,7 @@ def report_markdown(data, figures, sizes):
     lines = ["# Reproduction of the paper's claims", "",
              "Generated by `hybridgait reproduce --out out` (this file is its `REPRODUCTION.md`). Radians and seconds "
              "unless marked. Sizes of the studies: " + ", ".join(f"{k} {v}" for k, v in sizes.items()) + ".", "",
-             "## Claims", "", table(claims(data)), "## Ambiguities of the paper", ""]
+             "## Claims", "", table(claims(data)), *floor_section(data), "## Ambiguities of the paper", ""]
     for p in ambiguities(data):
         lines += [p, ""]
     lines += ["## Figures", ""]

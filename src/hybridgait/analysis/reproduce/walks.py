@@ -21,6 +21,11 @@ def setup_of(scenario, phase=None):
     return scenario.with_overrides({"initial.phase": phase}).build(check_start=False)
 
 
+def _finite(v):
+    """JSON has no infinity (a ratio where the normal force vanished): None."""
+    return float(v) if math.isfinite(v) else None
+
+
 def summarize(result, controller, trajectory_every=1):
     steps = result.steps
     dist = [output_distance(controller, s.pre_q, s.pre_dq) for s in steps]
@@ -34,8 +39,11 @@ def summarize(result, controller, trajectory_every=1):
         "q_e_max": [float(np.max(np.abs(s.output_error))) for s in steps],
         "dq_e_max": [float(np.max(np.abs(s.output_error_rate))) for s in steps],
         "q_e": [[float(v) for v in s.output_error] for s in steps],
-        "peak_torque": [float(np.max(s.peak_torque)) for s in steps],
+        "peak_torque": [float(np.max(s.peak_torque, initial=0.0)) for s in steps],
         "min_foot_height": [float(s.min_swing_foot_height) for s in steps],
+        "max_friction_ratio": [_finite(s.stance_force[2]) for s in steps],
+        "min_normal_force": [_finite(s.stance_force[0]) for s in steps],
+        "end_time": float(result.end_time),
     }
     tr = result.trajectory
     if tr is not None:
@@ -54,7 +62,7 @@ def walk_summary(task):
     except Exception as exc:  # a scenario that cannot be built is an outcome here
         return {"outcome": f"invalid: {exc}", "steps_completed": 0, "step_times": [], "pre_dq1": [],
                 "z_delta": [], "euclidean": [], "q_e_max": [], "dq_e_max": [], "q_e": [], "peak_torque": [],
-                "min_foot_height": []}
+                "min_foot_height": [], "max_friction_ratio": [], "min_normal_force": [], "end_time": 0.0}
     problem = setup.problem.replace(options=dataclasses.replace(setup.options, sample_dt=task.get("sample_dt")))
     result = walk(problem, setup.q0, setup.dq0, task.get("steps", setup.steps), phase=setup.phase,
                   name=scenario.name)
