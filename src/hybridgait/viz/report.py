@@ -31,7 +31,7 @@ def player_data(result, model, controller, friction=None):
     """The JSON the page's player draws: world-frame poses at every trajectory sample, the
     footprints, impact times, output errors (deg) and the stance foot's normal force (N) and
     friction ratio ``F_t / F_n`` (null where ``F_n <= 0``), with the floor's ``friction``
-    coefficient (null on an ideal floor)."""
+    coefficient (null on an ideal floor, and where it is infinite: no cone to draw)."""
     from .walk_figures import friction_ratio
 
     tr = result.trajectory
@@ -59,7 +59,7 @@ def player_data(result, model, controller, friction=None):
         "errorLabels": controller.outputs.labels(),
         "normalForce": or_null(tr.force[:, 1], 3),
         "frictionRatio": or_null(friction_ratio(tr.force), 4),
-        "friction": None if friction is None else float(friction),
+        "friction": float(friction) if friction is not None and np.isfinite(friction) else None,
         "steps": len(result.steps),
         "slopeDeg": round(float(model.slope * DEG), 4),
         "colors": style.as_dict(),

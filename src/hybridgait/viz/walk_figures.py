@@ -93,8 +93,8 @@ def friction_ratio(force):
 def stance_force_figure(result, friction=None, title=""):
     """The floor's force on the stance foot against time, as the book plots the three-link
     walker's: the normal force ``F_n`` (top) and the ratio ``F_t / F_n`` (bottom) with the
-    friction cone's edges ``+-mu`` where ``friction`` (the floor's ``mu``) is given. The ratio
-    is left out where ``F_n <= 0``."""
+    friction cone's edges ``+-mu`` where ``friction`` (the floor's ``mu``) is given and finite.
+    The ratio is left out where ``F_n <= 0``."""
     plt = _pyplot()
     tr = result.trajectory
     fig, axes = plt.subplots(2, 1, figsize=(7, 4.2), sharex=True, constrained_layout=True)
@@ -103,7 +103,7 @@ def stance_force_figure(result, friction=None, title=""):
     axes[0].set_ylabel("F_n (N)")
     axes[1].plot(tr.t, friction_ratio(tr.force), lw=0.9, color="#1f5fa8")
     axes[1].axhline(0.0, color="k", lw=0.5)
-    if friction is not None:
+    if friction is not None and np.isfinite(friction):
         for sign in (1.0, -1.0):
             axes[1].axhline(sign * friction, color="#d62728", lw=0.9, ls="--",
                             label=f"\u00b1\u03bc = \u00b1{friction:g}" if sign > 0 else None)
