@@ -1,6 +1,8 @@
-"""Arguments shared by the commands that take a scenario."""
+"""Arguments shared by the commands that take a scenario, and the checks of output paths."""
 
+import os
 import sys
+from pathlib import Path
 
 from ..scenarios import load_scenario, parse_override
 from ..scenarios.profiles import PROFILES
@@ -52,3 +54,31 @@ def announce_compilation():
     if not compilation_cached():
         print("hybridgait: compiling the simulator for this machine (first run only, about a minute)...",
               file=sys.stderr, flush=True)
+
+
+def unusable_folder(path):
+    """Why ``path`` cannot be an output folder (it is created when missing), or None."""
+    p = Path(path)
+    if p.exists():
+        if not p.is_dir():
+            return f"{path}: exists and is not a folder"
+        return None if os.access(p, os.W_OK | os.X_OK) else f"{path}: the folder is not writable"
+    parent = p.parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        return f"{path}: {parent} is not a folder"
+    return None if os.access(parent, os.W_OK | os.X_OK) else f"{path}: cannot create it, {parent} is not writable"
+
+
+def unusable_file(path):
+    """Why ``path`` cannot be written as an output file, or None (its folder must exist)."""
+    p = Path(path)
+    if p.is_dir():
+        return f"{path}: is a folder, not a file"
+    folder = p.parent
+    if not folder.is_dir():
+        return f"{path}: the folder {folder} does not exist"
+    if p.exists() and not os.access(p, os.W_OK):
+        return f"{path}: the file is not writable"
+    return None if os.access(folder, os.W_OK | os.X_OK) else f"{path}: the folder {folder} is not writable"
