@@ -97,3 +97,14 @@ def test_unknown_section_in_file(tmp_path):
     path.write_text('name = "x"\n[robott]\nm = 1\n[initial]\nq_deg = [-15.0, 15.0, 105.0]\ndq = [1.0, -1.0, 0.0]\n')
     with pytest.raises(ScenarioError, match=r"\[robott\]"):
         load_scenario(path)
+
+
+def test_the_limits_label_names_the_profile_and_each_key_set_apart_from_it():
+    s = load_scenario("paper-fig4")
+    assert s.limits_label() == "ideal"
+    assert s.with_overrides({"limits.profile": "realistic"}).limits_label() == "realistic"
+    mixed = s.with_overrides({"limits.profile": "realistic", "contact.friction": 0.8, "actuator.torque_limit": "none"})
+    assert mixed.limits_label() == "realistic, contact.friction = 0.8, actuator.torque_limit = None"
+    assert mixed.contact().friction == 0.8 and mixed.limits().torque_limit is None
+    assert mixed.limits().speed_limit == s.with_overrides({"limits.profile": "realistic"}).limits().speed_limit
+    assert s.with_overrides({"contact.friction": float("inf")}).contact().friction == float("inf")

@@ -15,15 +15,18 @@ def simulate(scenario, steps=None, trajectory=True, progress=None):
     """Simulate a scenario (a ``Scenario``, a built-in name or a TOML path).
 
     ``steps`` overrides ``simulation.steps``; ``trajectory=False`` skips the sampled motion;
-    ``progress(steps done)`` is called as a long walk goes. Returns a ``WalkResult`` whose
-    ``to_dict()`` is the command line's JSON.
+    ``progress(steps done)`` is called as a long walk goes. Returns a ``WalkResult`` (with the
+    limits it walked under, ``Scenario.limits_label``) whose ``to_dict()`` is the command
+    line's JSON.
     """
     scenario = _scenario(scenario)
     setup = scenario.build(steps)
     problem = setup.problem
     if not trajectory:
         problem = problem.replace(options=dataclasses.replace(problem.options, sample_dt=None))
-    return walk(problem, setup.q0, setup.dq0, setup.steps, phase=setup.phase, name=scenario.name, progress=progress)
+    result = walk(problem, setup.q0, setup.dq0, setup.steps, phase=setup.phase, name=scenario.name, progress=progress)
+    result.limits = scenario.limits_label()
+    return result
 
 
 def simulate_batch(scenarios, steps=None, records=False, workers=None):

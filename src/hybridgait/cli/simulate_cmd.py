@@ -26,7 +26,7 @@ def run(args):
     if args.json:
         print(json.dumps(result.to_dict()))
     else:
-        print(f"{scenario.name}: {result.outcome} after {result.steps_completed} steps")
+        print(f"{scenario.name}: {result.outcome} after {result.steps_completed} steps (limits: {result.limits})")
         print(text_table(result))
     if args.out is not None:
         from ..viz.export import write_walk

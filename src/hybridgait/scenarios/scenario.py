@@ -19,7 +19,7 @@ from ..model import ImpactChecks, InvalidParameter, PlanarBiped, load_robot_file
 from ..sim import ActuatorLimits, Contact, SimulationOptions, StepGuard, WalkProblem
 from ..toml_files import builtin_names as toml_names
 from ..toml_files import read_toml
-from .profiles import profile_value
+from .profiles import PROFILE_KEYS, profile_value
 from .schema import SCHEMA, ScenarioError, validate
 
 DEG = math.pi / 180.0
@@ -110,6 +110,13 @@ class Scenario:
                 target = target.setdefault(part, {})
             target.update({k: v for k, v in values.items() if v is not None})
         return Scenario(nested, self.source)
+
+    def limits_label(self):
+        """The limits a walk of this scenario runs under, as its output says: the profile, then
+        each of its keys the scenario sets otherwise (``"ideal, contact.friction = 0.8"``)."""
+        given = [f"{section}.{key} = {value}" for section, key in PROFILE_KEYS
+                 if (value := self.data[section][key]) != "profile"]
+        return ", ".join([self.data["limits"]["profile"], *given])
 
     # -- building ------------------------------------------------------------------------
     def _robot(self, slope, scale, reflected_inertia=None):

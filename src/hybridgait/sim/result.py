@@ -104,6 +104,7 @@ class WalkResult:
     message: str = ""
     evaluations: int = 0          # right-hand-side evaluations of the closed loop
     end_time: float = 0.0         # s from the start, where the walk ended (an event's time when it failed)
+    limits: str = ""              # the limits profile it walked under (a scenario's ``limits_label``)
 
     @property
     def steps_completed(self):
@@ -120,6 +121,7 @@ class WalkResult:
         return {
             "scenario": self.scenario,
             "outcome": self.outcome,
+            "limits": self.limits,
             "steps_completed": self.steps_completed,
             "end_time": self.end_time,
             "final_state": None if self.final_state is None else self.final_state.tolist(),

@@ -136,9 +136,9 @@ def report_html(result, scenario, title=None):
     data = player_data(result, model, scenario.controller(), friction) if has_player else None
     description = scenario.data[""].get("description", "")
     reading = scenario.data[""].get("reading", "") or ""
-    summary = (f"{html.escape(result.outcome)} after {result.steps_completed} steps "
-               f"({html.escape(result.message or '')})" if result.message else
-               f"{html.escape(result.outcome)} after {result.steps_completed} steps")
+    summary = (f"{html.escape(result.outcome)} after {result.steps_completed} steps"
+               + (f" ({html.escape(result.message)})" if result.message else "")
+               + f"; limits: {html.escape(scenario.limits_label())}")
     page = _resource("report_template.html")
     parts = {
         "TITLE": html.escape(title),
