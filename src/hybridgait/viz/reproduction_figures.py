@@ -123,7 +123,7 @@ def slope_ranges(data):
     ax.axhline(5.5, color="0.5", lw=0.6)
     ax.set_yticks(range(len(labels)), labels)
     ax.invert_yaxis()
-    ax.set_xlabel("true slope (deg); controllers assume 25 deg; green: walks 30 steps, red: fails")
+    ax.set_xlabel("true slope (deg), assumed 25 deg; green: walks 30 steps, red: fails")
     ax.grid(alpha=0.3)
     return fig
 

@@ -236,16 +236,17 @@ def _end(w):
 
 
 def _demands(w):
-    """What an ideal walk asks of the floor and the actuators."""
+    """What an ideal walk asks of the floor and the actuators (no ``|`` in it: a table cell)."""
     parts = []
-    if w.get("max_friction_ratio") is not None:
-        parts.append(f"|F_t/F_n| <= {w['max_friction_ratio']:.2f}")
     if w.get("min_normal_force") is not None:
-        parts.append(f"F_n >= {w['min_normal_force']:.1f} N")
+        f_n = w["min_normal_force"]
+        parts.append(f"F_n down to {f_n:.1f} N" + (" (the floor must pull)" if f_n <= 0 else ""))
+    if w.get("max_friction_ratio") is not None and not (w.get("min_normal_force") or 1.0) <= 0:
+        parts.append(f"friction ratio up to {w['max_friction_ratio']:.2f}")
     if w.get("peak_torque") is not None:
-        parts.append(f"|u| <= {w['peak_torque']:.0f} N m")
+        parts.append(f"torque up to {w['peak_torque']:.0f} N m")
     if w.get("min_foot_height") is not None:
-        parts.append(f"swing foot >= {w['min_foot_height'] * 1e3:.1f} mm")
+        parts.append(f"swing foot down to {w['min_foot_height'] * 1e3:.3g} mm")
     return ", ".join(parts) or "n/a"
 
 
