@@ -26,7 +26,7 @@ def test_simulate_is_walk_on_the_scenarios_problem(name):
     np.testing.assert_array_equal(a.trajectory.t, b.trajectory.t)
     np.testing.assert_array_equal(a.trajectory.x, b.trajectory.x)
     np.testing.assert_array_equal(a.trajectory.step, b.trajectory.step)
-    assert a.to_dict() == b.to_dict()
+    assert a.limits == sc.limits_label() == "ideal" and a.to_dict() == {**b.to_dict(), "limits": "ideal"}
     # without the sampled motion: the same steps, no trajectory
     c = simulate(sc, steps=4, trajectory=False)
     assert c.trajectory is None or not len(c.trajectory.t)

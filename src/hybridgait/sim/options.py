@@ -66,10 +66,6 @@ class ActuatorLimits:
     saturate: bool = True
     speed_limit: float | None = None
 
-    @property
-    def guards_torque(self):
-        return self.torque_limit is not None and not self.saturate
-
 
 @dataclass(frozen=True)
 class Contact:
@@ -78,9 +74,9 @@ class Contact:
     every swing (else ``stance_foot_slips``, ``stance_foot_lifts``) and so must the impact's
     impulse (else ``foot_slips``). ``scuffing``: ``"ignore"`` (the paper's Assumption 1) or
     ``"fail"``: a walk ends with ``swing_foot_scuffs`` where the swing foot goes below
-    ``-clearance`` (m) while it is behind the step's end region (less than the guard's
-    ``min_step`` ahead of the stance foot), which excludes the step's start, on the floor, and
-    its touchdown."""
+    ``-clearance`` (m) more than the guard's ``min_step`` past where it lifted off and less
+    than ``min_step`` ahead of the stance foot: away from the step's start and its touchdown.
+    ``friction = inf``: the foot never slips, but the floor still cannot pull it."""
 
     friction: float | None = None
     scuffing: str = "ignore"
