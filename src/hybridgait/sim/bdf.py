@@ -133,7 +133,7 @@ def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, m
         y[j] = y0[j]
     t = t0
     evaluate(system, t, y, f)
-    guards_into(system, t, y, g_prev)
+    guards_into(system, directions, t, y, g_prev)
     h = initial_step(system, t, y, f, 1, rtol, atol, ytmp, fy)
     jacobian_into(system, t, y, f, J, ytmp, fy)
     newton_tol = max(10 * 2.2e-16 / rtol, min(0.03, sqrt(rtol)))

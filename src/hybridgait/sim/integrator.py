@@ -5,7 +5,8 @@ The integrators (``runge_kutta``, ``bdf``) know nothing about walkers. They inte
 
 * ``rhs(system, t, y, dydt)``: write ``y' = f(t, y)``;
 * ``guard(system, k, t, y)``: the value of guard ``k``; an event fires where guard ``k``
-  crosses zero in ``directions[k]`` (+1 upward, -1 downward);
+  crosses zero in ``directions[k]`` (+1 upward, -1 downward; 0: the guard is off and never
+  evaluated);
 * ``on_step(system, t, h, coef, t_end, y_end)``: an accepted step from ``t`` (of size
   ``h``) that ends at ``t_end`` (earlier than ``t + h`` when an event cut it) in state
   ``y_end``; ``coef`` is the step's dense output, ``y(t + theta h) = sum_d coef[d] theta^d``.
@@ -151,9 +152,10 @@ def locate_root(system, k, coef, t, h, g0, g1, tol, ytmp):
 
 
 @njit(cache=True, _nrt=False)
-def guards_into(system, t, y, g):
+def guards_into(system, directions, t, y, g):
+    """``g[k]``: guard ``k`` at ``(t, y)`` where it is on (``directions[k] != 0``), else 1."""
     for k in range(g.size):
-        g[k] = guard(system, k, t, y)
+        g[k] = guard(system, k, t, y) if directions[k] != 0 else 1.0
 
 
 @njit(cache=True, _nrt=False)
@@ -165,7 +167,7 @@ def accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_to
     (at the uncut end when no event fired).
     """
     fired, theta_fired = -1, 2.0
-    guards_into(system, t + h, y_new, g_new)
+    guards_into(system, directions, t + h, y_new, g_new)
     for k in range(g_new.size):
         crossed = (g_prev[k] < 0 <= g_new[k]) if directions[k] > 0 else (g_prev[k] > 0 >= g_new[k])
         if crossed:

@@ -69,7 +69,7 @@ def integrate_rk(method, system, directions, y0, t0, t_max, rtol, atol, event_to
     t = t0
     evaluate(system, t, y, K[0])
     copy_into(fy, K[0])
-    guards_into(system, t, y, g_prev)
+    guards_into(system, directions, t, y, g_prev)
     h = initial_step(system, t, y, fy, error_order, rtol, atol, ytmp, y_new)
     return _rk_loop(system, tab_C, tab_A, tab_B, tab_E, tab_P, error_order, directions, t, t_max, h, rtol, atol,
                     event_tol, h_min, max_steps, K, coef, y, y_new, err, ytmp, fy, g_prev, g_new, y_end)

@@ -9,7 +9,8 @@ The right-hand side is the plant driven by the controller::
 Torques are clipped to ``+-torque_limit`` when the limit saturates. The right-hand side keeps
 the state it was last evaluated at, its torques, accelerations and the sines and cosines of
 ``q`` (``current``), so that the guards and statistics at a state the integrator has just
-evaluated cost no second evaluation. Guards (events), each ``+1`` where it does not apply:
+evaluated cost no second evaluation. Guards (events); a guard that does not apply is off
+(``guard_directions``: the integrator never evaluates it) and ``+1``:
 
 0. the end of the step: the phase ``c q`` reaching the switching value upward (the paper's
    ``q1 = q1_ref``), or the swing foot reaching the surface moving down more than
@@ -99,7 +100,7 @@ def torque_into(S, x):
             S.u[k] = min(max(S.u[k], -limit), limit)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def current(S, x):
     """Make ``S.u``, ``S.acc``, ``S.s``, ``S.c`` those at ``x``: nothing to do where the right-hand
     side was last evaluated at ``x``; else through ``integrator.evaluate`` (the whole right-hand
@@ -154,7 +155,26 @@ def ground_clearance(S, q):
     return min(hip, lowest)
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True)
+def guard_directions(G, L):
+    """The direction of each guard's event (``integrator.integrate``): the step's end upward
+    for a switching guard, downward otherwise; a fall and the limits downward; 0 for the limits
+    that are off (no torque limit or a saturating one, no speed limit, no friction, scuffing
+    ignored), which the integrator then never evaluates."""
+    d = np.full(GUARDS, -1.0)
+    d[STEP_END] = 1.0 if G.kind == SWITCH else -1.0
+    if not (L.torque_limit < inf and L.saturate == 0):
+        d[TORQUE_LIMIT] = 0.0
+    if not L.speed_limit < inf:
+        d[SPEED_LIMIT] = 0.0
+    if L.friction != L.friction:
+        d[STANCE_LIFTS], d[STANCE_SLIPS] = 0.0, 0.0
+    if L.scuff == 0:
+        d[SCUFFS] = 0.0
+    return d
+
+
+@njit(cache=True, _nrt=False, inline="always")
 def joint_rate(S, dq, k):
     """Actuator ``k``'s joint rate ``(B^T q')_k``."""
     w = 0.0
@@ -163,7 +183,7 @@ def joint_rate(S, dq, k):
     return w
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def stance_force_at(S, x):
     """``S.F = (F_t, F_n)`` on the stance foot at ``x`` (see ``kernels.stance_force_into``)."""
     current(S, x)
@@ -226,7 +246,7 @@ def violated_at_start(S, x):
     return -1
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def fold_stats(S, x):
     """Fold the torques, joint rates, powers and stance force at ``x`` into the step's statistics."""
     stance_force_at(S, x)

@@ -34,8 +34,8 @@ from ..linalg import copy_into, fill
 from .integrator import NON_FINITE, T_MAX, UNDERFLOW, all_finite, integrate
 from .options import LIMITS, OPTIONS, ActuatorLimits, Contact, SimulationOptions, limits_row
 from .result import StepRecord, Trajectory, WalkResult
-from .swing import (FALL, GUARDS, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, STEP_END, SWITCH,
-                    TORQUE_LIMIT, append_sample, guard_views, new_swing, start_stats, violated_at_start)
+from .swing import (FALL, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, STEP_END, TORQUE_LIMIT,
+                    append_sample, guard_directions, guard_views, new_swing, start_stats, violated_at_start)
 from .tableau import DOPRI5
 
 limits_views, options_views = LIMITS.views, OPTIONS.views
@@ -125,8 +125,7 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
     n_z = nx - 2 * n
     rows = int(np.floor(Opt.max_step_time / Opt.sample_dt)) + 3 if Opt.sample_dt > 0 else 1
     S = new_swing(P, N, O, G, L, law, params, work_size, n_z, Opt.fall_hip_height, Opt.sample_dt, rows)
-    directions = np.full(GUARDS, -1.0)
-    directions[STEP_END] = 1.0 if G.kind == SWITCH else -1.0
+    directions = guard_directions(G, L)
     x, x_minus = x0.copy(), np.empty(nx)
     q_plus, dq_plus, impulse, v_old = np.empty(n), np.empty(n), np.empty(2), np.empty(2)
     s = np.empty(n)
