@@ -113,6 +113,11 @@ class WalkResult:
     def walked(self):
         return self.outcome == "completed"
 
+    def headline(self):
+        """``"fell after 1 step"``: the outcome and the steps completed, as a person reads them."""
+        n = self.steps_completed
+        return f"{self.outcome} after {n} step{'' if n == 1 else 's'}"
+
     def step_times(self):
         return np.array([s.step_time for s in self.steps])
 

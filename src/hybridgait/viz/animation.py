@@ -1,7 +1,8 @@
 """An animation of one walk (GIF always, MP4 when ffmpeg is present): the slope at its true
 inclination, every link of the robot (one colour per physical leg), its point masses (the hip's
-and the bodies' labelled), footprints of past steps, the time and step count, and a marker at
-each impact. The view follows the hip along the slope.
+and the bodies' labelled), footprints of past steps, the time and step count, a marker at
+each impact and, on the last frame of a walk that did not complete, how it ended ("fell in step
+2"). The view follows the hip along the slope.
 
 Every frame is drawn by ``WalkScene.draw(t)`` from ``pose.trajectory_poses``; the frame
 shown at time ``t`` is the last trajectory sample at or before ``t`` (``pose.sample_at``).
@@ -14,11 +15,13 @@ from pathlib import Path
 import numpy as np
 
 from . import style
-from .pose import footprints, ground_line, labelled_masses, mass_marker_sizes, sample_at, surface_to_world, trajectory_poses
+from .pose import (ending, footprints, ground_line, labelled_masses, mass_marker_sizes, sample_at, surface_to_world,
+                   swing_phases, trajectory_poses)
 from .walk_figures import _pyplot
 
 DEG = 180.0 / np.pi
 IMPACT_FLASH = 0.25  # s: how long the impact marker stays after an impact
+MAX_FRAMES = 3000    # frames of one animation (the GIF's frames are held in memory, about 0.25 MB each)
 
 
 def draw_ground(ax, model, x_from, x_to, depth=4.0):
@@ -98,7 +101,8 @@ class WalkScene:
                 style="italic", zorder=10)
         ax.text(0.02, 0.03, "\N{BLACK CIRCLE} link masses    \N{BLACK UP-POINTING TRIANGLE} footprints",
                 transform=ax.transAxes, fontsize=8, color="0.2", bbox=box, zorder=10)
-        self.n_steps = len(result.steps)
+        self.n_steps = swing_phases(result)
+        self.ending = ending(result)
 
     def _surface_x(self, world_point):
         c, s = np.cos(self.model.slope), np.sin(self.model.slope)
@@ -123,7 +127,10 @@ class WalkScene:
         self.footprints.set_offsets(feet)
         self.footprints.set_facecolors([legs[j % 2] for j in range(len(feet))])
         recent = p.t[i] - self.impact_times[impacts - 1] if impacts else np.inf
-        if recent <= IMPACT_FLASH:
+        if self.ending and i == len(p) - 1:
+            self.impact.set_data([], [])
+            self.impact_text.set_text(self.ending)
+        elif recent <= IMPACT_FLASH:
             self.impact.set_data([self.feet[impacts, 0]], [self.feet[impacts, 1]])
             self.impact.set_alpha(1.0 - 0.7 * recent / IMPACT_FLASH)
             self.impact_text.set_text(f"impact {impacts}")
@@ -160,10 +167,11 @@ def ffmpeg_available():
     return shutil.which("ffmpeg") is not None
 
 
-def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100, hold=1.0):
+def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100, hold=1.0, progress=None):
     """Render the walk to ``out`` (a .gif; with ``mp4=True``, or ``None`` and ffmpeg present,
     also the .mp4 beside it). Each frame is drawn once and sent to both; the last one is held
-    ``hold`` seconds. Returns the paths."""
+    ``hold`` seconds; ``progress(frames drawn)`` is called after each. An interrupted or failed
+    rendering leaves no partial MP4 behind. Returns the paths."""
     from PIL import Image
 
     out = Path(out)
@@ -183,6 +191,7 @@ def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100, h
              "-movflags", "+faststart", str(mp4_path)], stdin=subprocess.PIPE, stderr=subprocess.PIPE)
     frames = []
     times = frame_times(result, fps)
+    finished = False
     try:
         for k, t in enumerate(times):
             rgb = scene.frame(t)
@@ -191,12 +200,18 @@ def write_animation(result, model, out, fps=25.0, mp4=None, title="", dpi=100, h
             if encoder is not None:
                 repeat = 1 + (int(round(hold * fps)) if k == len(times) - 1 else 0)
                 encoder.stdin.write(rgb.tobytes() * repeat)
+            if progress is not None:
+                progress(k + 1)
+        finished = True
     finally:
         scene.close()
         if encoder is not None:
             encoder.stdin.close()
             err = encoder.stderr.read().decode(errors="replace")
-            if encoder.wait() != 0:
+            failed = encoder.wait() != 0
+            if not finished or failed:
+                mp4_path.unlink(missing_ok=True)
+            if failed and finished:
                 raise RuntimeError(f"ffmpeg failed: {err.strip()}")
     ms = int(round(1000 / fps))
     durations = [ms] * (len(frames) - 1) + [ms + int(round(1000 * hold))]

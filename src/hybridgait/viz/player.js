@@ -3,7 +3,8 @@
 // Under it, charts in step with the player: the output errors and the stance foot's force.
 // Test hooks: window.player.play(), pause(), seek(t), time(), playing(), sampleAt(t),
 // stepAt(t); #step-number shows the current step (1-based swing phase); #error-1, #error-2,
-// ... the output errors and #force-normal, #force-ratio the stance force at the current time.
+// ... the output errors and #force-normal, #force-ratio the stance force at the current time;
+// #ending-readout says how a walk that did not complete ended, on its last sample.
 (function () {
   "use strict";
   var D = JSON.parse(document.getElementById("walk-data").textContent);
@@ -21,6 +22,7 @@
   var speedSel = document.getElementById("speed");
   var stepEl = document.getElementById("step-number");
   var timeEl = document.getElementById("time-readout");
+  var endingEl = document.getElementById("ending-readout");
   var SERIES = ["#1f5fa8", "#2ca02c", "#9467bd", "#8c564b", "#17becf", "#bcbd22"];
   var FRICTION_COLOR = "#d62728";
   var rows = document.querySelectorAll("#step-table tbody tr");
@@ -137,8 +139,10 @@
       dot(view, mp, D.massSizes[m], named ? C.bodyMass : C.legMass, named ? "#fff" : null);
       if (named) { var lp = view.px(mp); label(D.massLabels[m], lp[0] + 14, lp[1] - 12, C.bodyMass); }
     }
-    // impact marker
-    if (impacts > 0 && ti - D.impactTimes[impacts - 1] <= IMPACT_FLASH) {
+    // how a walk that did not complete ended, on its last sample; else the impact marker
+    if (D.ending && i === N - 1) {
+      label(D.ending, W / 2, H - 24, C.impact, "bold 16px sans-serif", "center");
+    } else if (impacts > 0 && ti - D.impactTimes[impacts - 1] <= IMPACT_FLASH) {
       var age = (ti - D.impactTimes[impacts - 1]) / IMPACT_FLASH;
       var ip = view.px([D.footprints[2 * impacts], D.footprints[2 * impacts + 1]]);
       ctx.globalAlpha = 1 - 0.7 * age;
@@ -164,6 +168,7 @@
     // readouts in step with the picture
     timeEl.textContent = ti.toFixed(3);
     stepEl.textContent = String(D.step[i] + 1);
+    endingEl.textContent = D.ending && i === N - 1 ? D.ending : "";
     if (document.activeElement !== scrub) { scrub.value = String(state.t); }
     var row = D.step[i];
     if (row !== state.currentRow) {

@@ -121,6 +121,20 @@ def footprints(model, result):
     return surface_to_world(np.stack((xs, np.zeros_like(xs)), axis=-1), 0.0, model.slope)
 
 
+def swing_phases(result):
+    """How many swing phases the trajectory shows: the completed steps, plus the one a walk that
+    failed during a swing ended in (the total of "step k / N")."""
+    return int(result.trajectory.step.max()) + 1
+
+
+def ending(result):
+    """What the last frame says about a walk that did not complete, e.g. ``"fell in step 2"``;
+    None for a completed walk."""
+    if result.walked:
+        return None
+    return f"{result.outcome.replace('_', ' ')} in step {swing_phases(result)}"
+
+
 def ground_line(model, x_from, x_to):
     """World end points of the walking surface from ``x_from`` to ``x_to`` along it (m)."""
     return surface_to_world(np.array([[x_from, 0.0], [x_to, 0.0]]), 0.0, model.slope)

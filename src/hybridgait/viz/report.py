@@ -19,8 +19,8 @@ from importlib import resources
 import numpy as np
 
 from . import style
-from .pose import footprints, labelled_masses, mass_marker_sizes, trajectory_poses
-from .step_columns import STEP_COLUMNS, step_cells
+from .pose import ending, footprints, labelled_masses, mass_marker_sizes, swing_phases, trajectory_poses
+from .step_columns import STEP_COLUMNS, legend, step_cells
 
 DEG = 180.0 / np.pi
 def _flat(a, digits=4):
@@ -31,7 +31,9 @@ def player_data(result, model, controller, friction=None):
     """The JSON the page's player draws: world-frame poses at every trajectory sample, the
     footprints, impact times, output errors (deg) and the stance foot's normal force (N) and
     friction ratio ``F_t / F_n`` (null where ``F_n <= 0``), with the floor's ``friction``
-    coefficient (null on an ideal floor, and where it is infinite: no cone to draw)."""
+    coefficient (null on an ideal floor, and where it is infinite: no cone to draw); ``steps``
+    the swing phases shown and ``ending`` what the last frame says of a walk that did not
+    complete (``pose.ending``)."""
     from .walk_figures import friction_ratio
 
     tr = result.trajectory
@@ -60,19 +62,25 @@ def player_data(result, model, controller, friction=None):
         "normalForce": or_null(tr.force[:, 1], 3),
         "frictionRatio": or_null(friction_ratio(tr.force), 4),
         "friction": float(friction) if friction is not None and np.isfinite(friction) else None,
-        "steps": len(result.steps),
+        "steps": swing_phases(result),
+        "ending": ending(result),
         "slopeDeg": round(float(model.slope * DEG), 4),
         "colors": style.as_dict(),
     }
 
 
 def _step_table(result):
-    heads = ["step", "impact t (s)"] + [f"{h} ({u})" if u else h for h, u, _, _ in STEP_COLUMNS]
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in heads)
+    heads = [("step", "the step's number, from 1"), ("impact t (s)", "the time of the step's impact")] + [
+        (f"{h} ({u})", meaning) for h, u, _, _, meaning in STEP_COLUMNS]
+    head = "".join(f'<th title="{html.escape(m)}">{html.escape(h)}</th>' for h, m in heads)
     rows = "\n".join(f'<tr data-step="{s.index + 1}">'
                      + "".join(f"<td>{html.escape(v)}</td>" for v in [str(s.index + 1), f"{s.t_impact:.3f}", *step_cells(s)])
                      + "</tr>" for s in result.steps)
     return f'<table id="step-table"><thead><tr>{head}</tr></thead><tbody>\n{rows}\n</tbody></table>'
+
+
+def _step_legend():
+    return '<ul class="legend" id="step-legend">' + "".join(f"<li>{html.escape(line)}</li>" for line in legend()) + "</ul>"
 
 
 def _scenario_table(scenario):
@@ -136,9 +144,7 @@ def report_html(result, scenario, title=None):
     data = player_data(result, model, scenario.controller(), friction) if has_player else None
     description = scenario.data[""].get("description", "")
     reading = scenario.data[""].get("reading", "") or ""
-    summary = (f"{html.escape(result.outcome)} after {result.steps_completed} steps "
-               f"({html.escape(result.message or '')})" if result.message else
-               f"{html.escape(result.outcome)} after {result.steps_completed} steps")
+    summary = html.escape(result.headline() + (f" ({result.message})" if result.message else ""))
     page = _resource("report_template.html")
     parts = {
         "TITLE": html.escape(title),
@@ -152,6 +158,7 @@ def report_html(result, scenario, title=None):
         "SUMMARY": summary,
         "SCENARIO_TABLE": _scenario_table(scenario),
         "STEP_TABLE": _step_table(result),
+        "STEP_LEGEND": _step_legend(),
         "FIGURES": _figures(result, scenario, model),
         "PLAYER_DISPLAY": "" if has_player else "hidden",
     }

@@ -6,7 +6,7 @@ import numpy as np
 
 from . import style
 from .animation import _pyplot, draw_ground
-from .pose import footprints, labelled_masses, mass_marker_sizes, trajectory_poses
+from .pose import ending, footprints, labelled_masses, mass_marker_sizes, swing_phases, trajectory_poses
 
 FORMATS = (".png", ".svg", ".pdf")
 
@@ -15,7 +15,7 @@ def strip_samples(result, first_step, last_step, per_step=4):
     """Trajectory sample indices of the strip: ``per_step`` evenly spaced samples of each swing
     phase ``first_step..last_step`` (1-based, inclusive), plus the last step's pre-impact pose."""
     step = result.trajectory.step
-    n = int(step.max()) + 1
+    n = swing_phases(result)
     if not 1 <= first_step <= last_step <= n:
         raise ValueError(f"steps {first_step}..{last_step} outside the walk's 1..{n}")
     idx = []
@@ -63,8 +63,9 @@ def strip_figure(result, model, first_step=1, last_step=2, per_step=4, title="")
     ax.set_ylabel("height (m)")
     ax.tick_params(labelsize=8)
     steps = f"step {first_step}" if first_step == last_step else f"steps {first_step}-{last_step}"
+    end = ending(result) if last_step == swing_phases(result) else None
     ax.set_title(title or f"{result.scenario}: {steps}, t = {times[0]:.2f}-{times[-1]:.2f} s, "
-                 f"slope {np.degrees(model.slope):+.1f} deg", fontsize=9)
+                 f"slope {np.degrees(model.slope):+.1f} deg" + (f"; {end}" if end else ""), fontsize=9)
     return fig, idx
 
 
