@@ -1,6 +1,7 @@
 """The columns of a walk's step table, shared by the command line and the HTML report: what a
 step did, what it asked of the floor (the stance force's range and friction ratio) and of the
-actuators (peak torque and power), and how low the swing foot went."""
+actuators (peak torque and power), and how low the swing foot went. Steps are numbered from 1
+wherever a person reads them (step k ends with impact k; ``StepRecord.index`` is k - 1)."""
 
 import numpy as np
 
@@ -11,36 +12,47 @@ def _max_abs(a):
     return float(np.max(np.abs(a), initial=0.0))
 
 
-#: ``(heading, unit, format, value of a StepRecord)``
+#: ``(heading, unit, format, value of a StepRecord, meaning)``; "-": dimensionless. The output
+#: errors span decades (large after a disturbance, 1e-6 on a settled gait): three significant
+#: digits, without an exponent where one is not needed.
 STEP_COLUMNS = (
-    ("time", "s", "{:.4f}", lambda s: s.step_time),
-    ("length", "m", "{:.4f}", lambda s: s.step_length),
-    ("q1\u207b", "deg", "{:.3f}", lambda s: s.pre_q[0] * DEG),
-    ("dq1\u207b", "rad/s", "{:.4f}", lambda s: s.pre_dq[0]),
-    ("|q_e|", "rad", "{:.2e}", lambda s: _max_abs(s.output_error)),
-    ("|dq_e|", "rad/s", "{:.2e}", lambda s: _max_abs(s.output_error_rate)),
-    ("impulse n", "N s", "{:.3f}", lambda s: s.impulse[1]),
-    ("F_n min", "N", "{:.1f}", lambda s: s.stance_force[0]),
-    ("F_n max", "N", "{:.1f}", lambda s: s.stance_force[1]),
-    ("|F_t/F_n|", "", "{:.3f}", lambda s: s.stance_force[2]),
-    ("|u| max", "N m", "{:.2f}", lambda s: _max_abs(s.peak_torque)),
-    ("power max", "W", "{:.1f}", lambda s: _max_abs(s.peak_power)),
-    ("foot min", "mm", "{:.3f}", lambda s: s.min_swing_foot_height * 1e3),
+    ("time", "s", "{:.4f}", lambda s: s.step_time, "the step's duration"),
+    ("length", "m", "{:.4f}", lambda s: s.step_length, "the swing foot's advance along the surface"),
+    ("q1\u207b", "deg", "{:.3f}", lambda s: s.pre_q[0] * DEG, "the first coordinate just before the impact"),
+    ("dq1\u207b", "rad/s", "{:.4f}", lambda s: s.pre_dq[0], "its rate just before the impact"),
+    ("max |q_e|", "deg", "{:.3g}", lambda s: _max_abs(s.output_error) * DEG,
+     "the largest output error (virtual constraint) just before the impact"),
+    ("max |dq_e|", "deg/s", "{:.3g}", lambda s: _max_abs(s.output_error_rate) * DEG, "the largest output error rate"),
+    ("impulse n", "N s", "{:.3f}", lambda s: s.impulse[1], "the impact's normal impulse on the new stance foot"),
+    ("F_n min", "N", "{:.1f}", lambda s: s.stance_force[0], "the stance foot's least normal force over the swing"),
+    ("F_n max", "N", "{:.1f}", lambda s: s.stance_force[1], "its largest normal force"),
+    ("|F_t/F_n|", "-", "{:.3f}", lambda s: s.stance_force[2],
+     "the largest friction ratio the stance foot needed (dimensionless; inf where F_n <= 0)"),
+    ("|u| max", "N m", "{:.2f}", lambda s: _max_abs(s.peak_torque), "the peak joint torque"),
+    ("power max", "W", "{:.1f}", lambda s: _max_abs(s.peak_power), "the peak mechanical power of a joint"),
+    ("foot min", "mm", "{:.3f}", lambda s: s.min_swing_foot_height * 1e3,
+     "the swing foot's lowest height over the swing (negative: below the surface)"),
 )
 
 
 def step_cells(step):
     """The formatted cells of one step, in the order of ``STEP_COLUMNS``."""
-    return [fmt.format(value(step)) for _, _, fmt, value in STEP_COLUMNS]
+    return [fmt.format(value(step)) for _, _, fmt, value, _ in STEP_COLUMNS]
+
+
+def legend():
+    """What each column means, one line each: ``heading (unit): meaning``."""
+    return ["step: the step's number, from 1 (step k ends with impact k)"] + [
+        f"{h} ({u}): {meaning}" for h, u, _, _, meaning in STEP_COLUMNS]
 
 
 def text_table(result):
-    """The step table as fixed-width text, headings and units on two lines."""
+    """The step table as fixed-width text, headings and units on two lines, steps from 1."""
     cells = [step_cells(s) for s in result.steps]
     widths = [max([len(h), len(u)] + [len(row[k]) for row in cells])
-              for k, (h, u, _, _) in enumerate(STEP_COLUMNS)]
-    first = "step " + " ".join(h.rjust(w) for (h, _, _, _), w in zip(STEP_COLUMNS, widths))
-    second = "     " + " ".join(u.rjust(w) for (_, u, _, _), w in zip(STEP_COLUMNS, widths))
-    rows = [f"{s.index:4d} " + " ".join(c.rjust(w) for c, w in zip(row, widths))
+              for k, (h, u, _, _, _) in enumerate(STEP_COLUMNS)]
+    first = "step " + " ".join(h.rjust(w) for (h, *_), w in zip(STEP_COLUMNS, widths))
+    second = "     " + " ".join(u.rjust(w) for (_, u, *_), w in zip(STEP_COLUMNS, widths))
+    rows = [f"{s.index + 1:4d} " + " ".join(c.rjust(w) for c, w in zip(row, widths))
             for s, row in zip(result.steps, cells)]
     return "\n".join([first, second.rstrip(), *rows])
