@@ -118,7 +118,11 @@ class Scenario:
         description = self.robot_description()
         defaults = description.get("parameters", {})
         for key, factor in scale.items():
-            params[key] = params.get(key, defaults[key]) * factor
+            base = params.get(key, defaults[key])
+            params[key] = base * factor
+            if not math.isfinite(params[key]):
+                raise ScenarioError(f"plant.scale.{key} = {factor:g}: robot.{key} = {base:g} times {factor:g} "
+                                    "overflows (is not a finite number); give a smaller multiplier")
         try:
             if reflected_inertia is None:
                 reflected_inertia = self.setting("robot.reflected_inertia")

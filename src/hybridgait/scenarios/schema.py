@@ -14,7 +14,7 @@ import math
 from ..control import CONTROLLER_KINDS, controller_parameters
 from ..control.outputs import KINDS as OUTPUT_KINDS
 from ..model.impact import ImpactChecks
-from ..sim.options import METHODS, MIN_SAMPLE_DT, MIN_STEP, SCUFFING, SimulationOptions
+from ..sim.options import MAX_STEPS, METHODS, MIN_SAMPLE_DT, MIN_STEP, SCUFFING, SimulationOptions
 from .profiles import PROFILE_KEYS, PROFILES
 
 
@@ -90,12 +90,14 @@ def optional(check):
     return opt
 
 
-def integer(low):
+def integer(low, high=None):
     def check(key, value):
         if isinstance(value, bool) or not isinstance(value, int):
             raise ScenarioError(f"{key}: expected an integer, got {value!r}")
         if value < low:
             raise ScenarioError(f"{key}: must be at least {low}, got {value}")
+        if high is not None and value > high:
+            raise ScenarioError(f"{key}: must be at most {high}, got {value}")
         return value
     return check
 
@@ -175,7 +177,7 @@ SCHEMA = {
     "gait": {"guard": choice(("switch", "foot")), "switch_deg": angle_deg(60.0), "min_step_m": positive},
     "initial": {"phase": choice(("swing", "pre-impact")), "q_deg": vector(angle_deg(180.0)),
                 "dq": vector(number), "zero_dynamics_dtheta": number},
-    "simulation": {"steps": integer(1), "rtol": positive, "atol": positive,
+    "simulation": {"steps": integer(1, MAX_STEPS), "rtol": positive, "atol": positive,
                    "event_tol": positive, "max_step_time": positive,
                    "fall_hip_height": non_negative, "sample_dt": optional(at_least(MIN_SAMPLE_DT)),
                    "max_rk_steps": integer(1), "method": choice(METHODS)},

@@ -13,6 +13,8 @@ from ..model.impact import ImpactChecks
 METHODS = ("dopri5", "bdf")
 H_MIN = 1e-12            # s, the smallest step before "step_size_underflow"
 MIN_SAMPLE_DT = 1e-4     # s, the finest sampling of a trajectory (bounds its memory)
+MAX_STEPS = 1_000_000    # steps of one walk (its records take about 2 kB a step)
+MAX_SAMPLES = 5_000_000  # samples a trajectory may need at most (steps x samples_per_step; about 130 B each)
 MIN_STEP = 0.05          # m, how far ahead of the stance foot a touchdown ends a step (guard "foot")
 SCUFFING = ("ignore", "fail")
 

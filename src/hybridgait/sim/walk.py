@@ -17,6 +17,7 @@ a kernel, delete the ``.nbi``/``.nbc`` files under ``src/hybridgait`` so that it
 recompile too.
 """
 
+import time
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -299,14 +300,26 @@ def compilation_cached():
     return any((Path(__file__).parent / "__pycache__").glob("walk._walk_entry-*.nbi"))
 
 
-def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None, chunk_steps=CHUNK_STEPS):
+def _next_chunk(chunk, seconds, target, cap):
+    """The size of the next chunk so that it lasts about ``target`` s, given that the last one
+    of ``chunk`` steps took ``seconds`` (at most ten times larger, at least one step)."""
+    if seconds <= 0:
+        return min(cap, 10 * chunk)
+    return int(max(1, min(cap, 10 * chunk, chunk * target / seconds)))
+
+
+def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None, chunk_steps=CHUNK_STEPS,
+         chunk_seconds=None):
     """Simulate ``steps`` steps from ``(q0, dq0)`` (and the controller's states ``z0``).
 
     ``phase="swing"``: the state at ``t = 0`` of a swing phase (a post-impact state is one);
     ``phase="pre-impact"``: a state on the step's guard, impacted at ``t = 0`` first.
     The compiled walk runs ``chunk_steps`` steps at a time; after each chunk ``progress(steps
     done)`` is called, and a Ctrl-C (which Python delivers only between chunks) raises
-    ``KeyboardInterrupt`` carrying the steps walked so far as its ``result``.
+    ``KeyboardInterrupt`` carrying the steps walked so far as its ``result``. With
+    ``chunk_seconds``, chunks start at one step and are sized to last about that long (at most
+    ``chunk_steps``), so that progress and Ctrl-C come about that often whatever a step costs.
+    The chunks do not change the walk: each step is integrated from its own start.
     """
     if phase not in ("swing", "pre-impact"):
         raise ValueError(f"phase must be 'swing' or 'pre-impact', got {phase!r}")
@@ -323,14 +336,18 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     samples = np.empty((0, 1 + x.size + m + SAMPLE_EXTRA))
     pieces = []
     done, pre = 0, phase == "pre-impact"
+    size = chunk_steps if chunk_seconds is None else 1
     final = np.empty(x.size)
     summary = np.empty(SUMMARY.size(m=m))
     try:
         while True:
-            chunk = min(chunk_steps, steps - done)
+            chunk = min(size, steps - done)
             records = np.empty((max(chunk, 1), problem.record_width()))
+            began = time.perf_counter()
             outcome, k, has_final, samples, count = entry(law, after, *problem.rows, c.work_size, x, pre, chunk,
                                                           method, start, records, True, final, summary, samples[:0])
+            if chunk_seconds is not None:
+                size = _next_chunk(chunk, time.perf_counter() - began, chunk_seconds, chunk_steps)
             result.steps.extend(step_records(records[:k], n, n_z, p, m, done))
             totals = SUMMARY.read(summary, m)
             result.evaluations += int(totals.evaluations[0])
