@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..outcomes import Outcome
 from ..scenarios import Scenario, load_scenario
 from ..sim import walk
 from . import statics
@@ -86,8 +87,9 @@ def output_distance(controller, q, dq):
             "euclidean": float(np.sqrt(e @ e + de @ de))}
 
 
-def find_orbit(scenario, warmup_steps=20, tol=1e-9, max_iter=12, h=1e-5):
-    """The period-one gait of ``scenario`` (a ``Scenario`` or a built-in name / TOML path)."""
+def find_orbit(scenario, warmup_steps=20, tol=1e-9, max_iter=12, h=1e-5, progress=None, chunk_seconds=None):
+    """The period-one gait of ``scenario`` (a ``Scenario`` or a built-in name / TOML path);
+    ``progress`` and ``chunk_seconds`` go to the warm-up walk (``sim.walk``)."""
     if not isinstance(scenario, Scenario):
         scenario = load_scenario(scenario)
     setup = scenario.build()
@@ -102,9 +104,10 @@ def find_orbit(scenario, warmup_steps=20, tol=1e-9, max_iter=12, h=1e-5):
 
     opts = dataclasses.replace(problem.options, sample_dt=None)
     warm = walk(problem.replace(options=opts), setup.q0, setup.dq0, warmup_steps, phase=setup.phase,
-                name=scenario.name)
+                name=scenario.name, progress=progress, chunk_seconds=chunk_seconds)
     if not warm.steps:
-        result.message = f"the warm-up walk took no step (outcome {warm.outcome!r})"
+        result.message = (f"the warm-up walk took no step: it ended with {warm.outcome} "
+                          f"({Outcome.from_label(warm.outcome).description})")
         return result
     last = warm.steps[-1]
     P = ReturnMap(problem)
@@ -112,7 +115,7 @@ def find_orbit(scenario, warmup_steps=20, tol=1e-9, max_iter=12, h=1e-5):
     fp = newton_fixed_point(P, x0, tol=tol, max_iter=max_iter, h=h)
     result.newton_iterations, result.residual = fp.iterations, fp.residual
     if not warm.walked:
-        note = f"warm-up walk ended after {warm.steps_completed} steps ({warm.outcome}); "
+        note = f"the warm-up walk ended with {warm.headline()}; "
     else:
         note = ""
     if not fp.converged:

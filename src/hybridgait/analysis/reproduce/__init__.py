@@ -7,8 +7,9 @@ sends it to stderr).
 """
 
 import json
+import multiprocessing
 import os
-from concurrent.futures import ProcessPoolExecutor
+import signal
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,14 +35,25 @@ class Context:
     def map(self, tasks):
         if self.jobs > 1 and len(tasks) > 1:
             if self._pool is None:
-                self._pool = ProcessPoolExecutor(self.jobs)
-            return list(self._pool.map(walk_summary, tasks))
+                self._pool = multiprocessing.Pool(self.jobs, initializer=_ignore_interrupts)
+            return self._pool.map(walk_summary, tasks)
         return [walk_summary(t) for t in tasks]
 
-    def close(self):
+    def close(self, interrupted=False):
+        """Stop the workers: at once where the run was interrupted (the part they work on is
+        lost, the parts finished are on disk), else once they are done."""
         if self._pool is not None:
-            self._pool.shutdown()
+            if interrupted:
+                self._pool.terminate()
+            else:
+                self._pool.close()
+            self._pool.join()
             self._pool = None
+
+
+def _ignore_interrupts():
+    """In a worker: Ctrl-C is the parent's to handle (it stops the workers), not each worker's."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def part_list():
@@ -88,8 +100,10 @@ def reproduce(out, progress=None, jobs=None, **sizes):
             tmp = path.with_suffix(".tmp")
             tmp.write_text(json.dumps(data[name]))
             tmp.replace(path)
-    finally:
-        ctx.close()
+    except BaseException:
+        ctx.close(interrupted=True)
+        raise
+    ctx.close()
     from ...viz.reproduction_figures import write_figures
     from .report import report_markdown
 
