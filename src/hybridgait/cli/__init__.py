@@ -5,6 +5,7 @@ import argparse
 import os
 import sys
 
+from .. import __version__
 from ..model import InvalidParameter
 from ..scenarios import ScenarioError
 from . import animate_cmd, orbit_cmd, report_cmd, reproduce_cmd, robots_cmd, scenarios_cmd, simulate_cmd, sweep_cmd
@@ -12,23 +13,43 @@ from . import animate_cmd, orbit_cmd, report_cmd, reproduce_cmd, robots_cmd, sce
 COMMANDS = [robots_cmd, scenarios_cmd, simulate_cmd, orbit_cmd, reproduce_cmd, sweep_cmd, animate_cmd, report_cmd]
 
 
+EXAMPLES = """examples:
+  hybridgait scenarios                         the built-in scenarios
+  hybridgait simulate paper-fig4 --steps 10    a walk's step table
+  hybridgait animate paper-fig4 --out walk.gif
+  hybridgait report paper-fig4 --out walk.html
+  hybridgait orbit paper-fig2
+  hybridgait COMMAND --help                    a command's options and examples"""
+
+
 def parser():
-    p = argparse.ArgumentParser(prog="hybridgait", description="Simulate, stabilize and analyse hybrid walking robots.")
-    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    p = argparse.ArgumentParser(prog="hybridgait", description="Simulate, stabilize and analyse hybrid models of "
+                                "planar walking robots.", epilog=EXAMPLES,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
     for module in COMMANDS:
         module.register(sub)
     return p
 
 
 def main(argv=None):
-    args = parser().parse_args(argv)
+    """Run the command line; returns the exit code: 0, 1 (orbit: no fixed point), 2 (bad input),
+    130 (interrupted). Without a command it prints the help and exits with 0."""
+    p = parser()
+    args = p.parse_args(argv)
+    if args.command is None:
+        p.print_help()
+        return 0
     try:
         return args.run(args) or 0
     except (ScenarioError, InvalidParameter) as exc:
         print(f"hybridgait: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("hybridgait: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as exc:
+        done = getattr(exc, "result", None)
+        print("hybridgait: interrupted" + (f" after {done.steps_completed} steps, nothing written" if done else ""),
+              file=sys.stderr)
         return 130
     except BrokenPipeError:  # the reader of our output went away (e.g. `| head`): not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

@@ -1,14 +1,30 @@
-"""Arguments shared by the commands that take a scenario, and the checks of output paths."""
+"""Arguments shared by the commands that take a scenario, the checks of numbers and output
+paths (made before any work), and the progress of long walks on a terminal."""
 
 import os
 import sys
 from pathlib import Path
 
-from ..scenarios import load_scenario, parse_override
+from ..scenarios import ScenarioError, load_scenario, parse_override
 from ..scenarios.profiles import PROFILES
+from ..sim.options import MAX_STEPS
 from ..sim.walk import compilation_cached
+from ..simulate import simulate, trajectory_size_error
+
+#: s, how long one compiled chunk of a walk lasts at most (about): progress and Ctrl-C come this often
+CHUNK_SECONDS = 0.1
 
 DEFAULT_SCENARIO = "paper-fig4"
+
+
+def add_command(sub, name, summary, description, examples, epilog=""):
+    """A subcommand's parser: ``summary`` in the list of commands, ``description`` and the
+    ``examples`` (command lines) on its ``--help`` page."""
+    import argparse
+
+    text = "examples:\n" + "\n".join(f"  {e}" for e in examples) + (f"\n\n{epilog}" if epilog else "")
+    return sub.add_parser(name, help=summary, description=description, epilog=text,
+                          formatter_class=argparse.RawDescriptionHelpFormatter)
 
 
 def add_scenario_arguments(p):
@@ -32,21 +48,64 @@ def fail(message):
     return 2
 
 
+def out_of_range(option, value, low, high):
+    """The complaint about a number ``option`` outside ``[low, high]`` (or not finite), or None."""
+    if value is None or low <= value <= high:
+        return None
+    return f"{option} must lie in [{low}, {high}], got {value}"
+
+
 def bad_steps(args):
     """The complaint about ``--steps``, or None."""
-    return "--steps must be at least 1" if args.steps is not None and args.steps < 1 else None
+    return out_of_range("--steps", args.steps, 1, MAX_STEPS)
 
 
-def scenario_from(args):
+def first_error(*complaints):
+    """The first complaint that is not None, or None."""
+    return next((c for c in complaints if c), None)
+
+
+def scenario_from(args, trajectory=False):
     """The command's scenario with its overrides, fully checked (so that bad input is refused
-    before anything slow starts); then a word on the first run's compilation, if it is due."""
+    before anything slow starts; ``trajectory``: the walk of ``args.steps`` is to be sampled, and
+    its trajectory must fit, see ``simulate.trajectory_size_error``)."""
     overrides = dict(parse_override(s) for s in args.overrides)
     if args.limits:
         overrides["limits.profile"] = args.limits
     scenario = load_scenario(args.scenario).with_overrides(overrides)
     scenario.build()
-    announce_compilation()
+    too_large = trajectory and trajectory_size_error(scenario, args.steps)
+    if too_large:
+        raise ScenarioError(too_large)
     return scenario
+
+
+class Progress:
+    """A progress bar on stderr, shown only where stderr is a terminal and only for work that
+    lasts more than half a second; ``bar(done)`` moves it, leaving closes it (also on Ctrl-C)."""
+
+    def __init__(self, description, total, unit="step"):
+        from tqdm import tqdm
+
+        self.bar = tqdm(total=total, desc=description, unit=unit, file=sys.stderr, disable=None, delay=0.5,
+                        leave=False, dynamic_ncols=True)
+
+    def __call__(self, done):
+        self.bar.update(done - self.bar.n)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.bar.close()
+
+
+def walk_scenario(scenario, steps=None, trajectory=True):
+    """``simulate`` in chunks of about ``CHUNK_SECONDS`` with a progress bar (Ctrl-C stops it
+    between two chunks), after a word on the first run's compilation, if it is due."""
+    announce_compilation()
+    with Progress(scenario.name, steps or scenario["simulation.steps"]) as bar:
+        return simulate(scenario, steps=steps, trajectory=trajectory, progress=bar, chunk_seconds=CHUNK_SECONDS)
 
 
 def announce_compilation():
@@ -57,7 +116,10 @@ def announce_compilation():
 
 
 def unusable_folder(path):
-    """Why ``path`` cannot be an output folder (it is created when missing), or None."""
+    """Why ``path`` cannot be an output folder (it is created when missing), or None (also for
+    no path)."""
+    if path is None:
+        return None
     p = Path(path)
     if p.exists():
         if not p.is_dir():
@@ -72,7 +134,10 @@ def unusable_folder(path):
 
 
 def unusable_file(path):
-    """Why ``path`` cannot be written as an output file, or None (its folder must exist)."""
+    """Why ``path`` cannot be written as an output file, or None (its folder must exist; None
+    also for no path)."""
+    if path is None:
+        return None
     p = Path(path)
     if p.is_dir():
         return f"{path}: is a folder, not a file"

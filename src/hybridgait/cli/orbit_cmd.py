@@ -2,20 +2,44 @@
 
 import dataclasses
 import json
+import sys
 from pathlib import Path
 
 from ..analysis import HybridZeroDynamics, find_orbit
 from ..sim import walk
-from .common import add_scenario_arguments, scenario_from
+from .common import (CHUNK_SECONDS, Progress, add_command, add_scenario_arguments, announce_compilation, fail,
+                     first_error, out_of_range, scenario_from, unusable_folder)
+
+MAX_WARMUP = 100_000
 
 
 def register(sub):
-    p = sub.add_parser("orbit", help="fixed point of the return map, step time, Floquet multipliers, HZD")
+    p = add_command(sub, "orbit", "fixed point of the return map, step time, Floquet multipliers, HZD",
+                    "Find the period-one gait: walk --warmup steps for a first guess, then Newton's method on the "
+                    "return map; print the step time, the pre-impact state, the Floquet multipliers with a "
+                    "stability verdict, the hybrid zero dynamics and the static-balance bound. Exit 1, with the "
+                    "reason on stderr, when no fixed point is found.",
+                    ["hybridgait orbit paper-fig2", "hybridgait orbit grizzle2001 --json",
+                     "hybridgait orbit compass-gait --out out"])
     add_scenario_arguments(p)
-    p.add_argument("--warmup", type=int, default=20, help="steps walked for the first guess (default 20)")
+    p.add_argument("--warmup", type=int, default=20,
+                   help=f"steps walked for the first guess, 1 to {MAX_WARMUP} (default 20)")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--out", type=Path, help="write the orbit's phase portrait and the restricted map here")
     p.set_defaults(run=run)
+
+
+def _signed(v):
+    """``v`` to 5 decimals with its sign, with no ``-0.00000``."""
+    return f"{v if round(v, 5) else 0.0:+.5f}"
+
+
+def multiplier_text(m, tiny=1e-9):
+    """A multiplier of the JSON (``re``, ``im``, ``abs``): a real one as a real number, a complex
+    one with its modulus; an imaginary part below ``tiny`` (relative) is rounding, dropped."""
+    if abs(m["im"]) <= tiny * max(1.0, m["abs"]):
+        return _signed(m["re"])
+    return f"{_signed(m['re'])}{_signed(m['im'])}j (|{m['abs']:.5f}|)"
 
 
 def text(result):
@@ -27,8 +51,7 @@ def text(result):
         lines.append("pre-impact dq  " + " ".join(f"{v:+.6f}" for v in d["pre_impact"]["dq"]) + " rad/s")
         if d["pre_impact"]["z"]:
             lines.append("integral z     " + " ".join(f"{v:+.3e}" for v in d["pre_impact"]["z"]))
-        lines.append("multipliers    " + ", ".join(f"{m['re']:+.5f}{m['im']:+.5f}j (|{m['abs']:.5f}|)"
-                                                   for m in d["multipliers"]))
+        lines.append("multipliers    " + ", ".join(multiplier_text(m) for m in d["multipliers"]))
         lines.append(f"accuracy       {d['multiplier_accuracy']:.1e}" if d["multiplier_accuracy"] is not None else "")
         oe = d["output_error"]
         lines.append(f"distance to Z  {oe['z_delta']:.3e} (theorem's metric), {oe['euclidean']:.3e} (Euclidean)")
@@ -63,11 +86,19 @@ def write_figures(result, scenario, out):
 
 
 def run(args):
+    problem = first_error(out_of_range("--warmup", args.warmup, 1, MAX_WARMUP), unusable_folder(args.out))
+    if problem:
+        return fail(problem)
     scenario = scenario_from(args)
-    result = find_orbit(scenario, warmup_steps=args.warmup)
+    announce_compilation()
+    with Progress(f"{scenario.name} warm-up", args.warmup) as bar:
+        result = find_orbit(scenario, warmup_steps=args.warmup, progress=bar, chunk_seconds=CHUNK_SECONDS)
     print(json.dumps(result.to_dict()) if args.json else text(result))
     if args.out is not None:
         for path in write_figures(result, scenario, args.out):
             if not args.json:
                 print(f"wrote {path}")
-    return 0 if result.converged else 1
+    if not result.converged:
+        print(f"hybridgait: no periodic gait found: {result.message}", file=sys.stderr)
+        return 1
+    return 0

@@ -1,10 +1,14 @@
 """``hybridgait robots``: list the built-in robots, their coordinates, inputs and parameters."""
 
 from ..model import builtin_robots, load_robot
+from .common import add_command
 
 
 def register(sub):
-    p = sub.add_parser("robots", help="list the built-in robots (robot.name in a scenario)")
+    p = add_command(sub, "robots", "list the built-in robots (robot.name in a scenario)",
+                    "List the built-in robots: links, actuated joints, total mass and a description; with -v also "
+                    "their coordinates, inputs and parameters (the keys of robot.* and plant.scale.* in --set).",
+                    ["hybridgait robots", "hybridgait robots -v"])
     p.add_argument("--verbose", "-v", action="store_true", help="also the coordinates, inputs and parameters")
     p.set_defaults(run=run)
 

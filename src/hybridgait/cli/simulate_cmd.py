@@ -1,32 +1,40 @@
 """``hybridgait simulate``: walk a scenario, print the step table, write figures and data."""
 
 import json
-
 from pathlib import Path
 
-from ..simulate import simulate
-from ..viz.step_columns import text_table
-from .common import add_scenario_arguments, add_steps_argument, bad_steps, fail, scenario_from
+from ..viz.step_columns import legend, text_table
+from .common import (add_command, add_scenario_arguments, add_steps_argument, bad_steps, fail, first_error,
+                     scenario_from, unusable_folder, walk_scenario)
 
 
 def register(sub):
-    p = sub.add_parser("simulate", help="simulate a scenario and print its step table")
+    p = add_command(sub, "simulate", "simulate a scenario and print its step table",
+                    "Walk a scenario (built-in or a TOML file) and print one line per step: what the step did and "
+                    "what it asked of the floor and the motors. A walker that falls is an outcome (exit 0). "
+                    "Long walks show a progress bar on a terminal; Ctrl-C stops them (exit 130).",
+                    ["hybridgait simulate paper-fig2",
+                     "hybridgait simulate paper-fig4 --set plant.slope_deg=20 --steps 50 --out out",
+                     "hybridgait simulate grizzle2001 --json"],
+                    "columns of the step table:\n" + "\n".join(f"  {line}" for line in legend()))
     add_scenario_arguments(p)
     add_steps_argument(p)
     p.add_argument("--out", type=Path, help="write figures and data into this folder")
-    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object instead of the table (radians, seconds; steps' index from 0)")
     p.set_defaults(run=run)
 
 
 def run(args):
-    if bad_steps(args):
-        return fail(bad_steps(args))
-    scenario = scenario_from(args)
-    result = simulate(scenario, steps=args.steps, trajectory=args.out is not None)
+    problem = first_error(bad_steps(args), unusable_folder(args.out))
+    if problem:
+        return fail(problem)
+    scenario = scenario_from(args, trajectory=args.out is not None)
+    result = walk_scenario(scenario, args.steps, trajectory=args.out is not None)
     if args.json:
         print(json.dumps(result.to_dict()))
     else:
-        print(f"{scenario.name}: {result.outcome} after {result.steps_completed} steps")
+        print(f"{scenario.name}: {result.headline()}")
         print(text_table(result))
     if args.out is not None:
         from ..viz.export import write_walk
