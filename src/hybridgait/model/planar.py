@@ -60,13 +60,18 @@ class PlanarBiped:
         self.coefficients, self.masses, self.J = tree.coefficients, tree.masses, tree.inertia
         self.hip, self.swing_foot, self.B, self.relabel = tree.hip, tree.swing_foot, tree.B, tree.relabel
         A, m = self.coefficients, self.masses
-        self.W = A.T @ (m[:, None] * A)
-        self.w = A.T @ m
-        rel = A - self.hip
+        with np.errstate(over="ignore", invalid="ignore"):
+            self.W = A.T @ (m[:, None] * A)
+            self.w = A.T @ m
+            rel = A - self.hip
+            W_h, w_h = rel.T @ (m[:, None] * rel), rel.T @ m
+        if not (np.all(np.isfinite(self.W)) and np.all(np.isfinite(self.J)) and np.all(np.isfinite(W_h))):
+            raise InvalidParameter(f"robot {self.name!r}: its mass matrix overflows (is not finite): a length, "
+                                   "mass or inertia is too large")
         self.row = kernels.ROBOT.pack(
             g=self.g, slope=self.slope, cos_slope=math.cos(self.slope), sin_slope=math.sin(self.slope),
             total_mass=float(m.sum()), W=self.W, w=self.w, J=self.J, A=A, masses=m, hip=self.hip,
-            foot=self.swing_foot, B=self.B, R=self.relabel, W_h=rel.T @ (m[:, None] * rel), w_h=rel.T @ m)
+            foot=self.swing_foot, B=self.B, R=self.relabel, W_h=W_h, w_h=w_h)
         rng = np.random.default_rng(0)
         for q in [np.zeros(self.n)] + [rng.uniform(-math.pi, math.pi, self.n) for _ in range(4)]:
             M = self.mass_matrix(q)
