@@ -48,12 +48,18 @@ def non_negative(key, value):
     return v
 
 
+MAX_FRICTION = 100.0   # a Coulomb coefficient beyond any floor's (rubber on concrete is about 1)
+
+
 def friction_coefficient(key, value):
-    """A Coulomb coefficient: non-negative, or ``inf`` (the foot never slips, yet the floor
-    still cannot pull it: the walk ends ``stance_foot_lifts`` where the normal force vanishes)."""
+    """A Coulomb coefficient: in ``[0, MAX_FRICTION]``, or ``inf`` (the foot never slips, yet the
+    floor still cannot pull it: the walk ends ``stance_foot_lifts`` where the normal force vanishes)."""
     if isinstance(value, float) and value == math.inf:
         return value
-    return non_negative(key, value)
+    v = non_negative(key, value)
+    if v > MAX_FRICTION:
+        raise ScenarioError(f"{key}: must be at most {MAX_FRICTION:g}, or inf for a floor that never slips; got {v:g}")
+    return v
 
 
 def open_unit_interval(key, value):
