@@ -103,7 +103,7 @@ def initial_step(system, t, y0, f0, order, rtol, atol, ytmp, f1):
     """Hairer, Norsett & Wanner's starting step size (*Solving ODEs I*, II.4; SciPy's)."""
     d0 = rms_scaled(y0, y0, y0, rtol, atol)
     d1 = rms_scaled(f0, y0, y0, rtol, atol)
-    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 else 0.01 * d0 / d1
+    h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 or not np.isfinite(d1) else 0.01 * d0 / d1
     for j in range(y0.size):
         ytmp[j] = y0[j] + h0 * f0[j]
     evaluate(system, t + h0, ytmp, f1)
@@ -114,7 +114,8 @@ def initial_step(system, t, y0, f0, order, rtol, atol, ytmp, f1):
         h1 = max(1e-6, h0 * 1e-3)
     else:
         h1 = (0.01 / max(d1, d2)) ** (1.0 / (order + 1))
-    return min(100 * h0, h1)
+    h = min(100 * h0, h1)
+    return h if h > 0 else h0   # a non-finite derivative: the first step finds the state non-finite
 
 
 @njit(cache=True, _nrt=False)
