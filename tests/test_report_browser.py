@@ -319,3 +319,31 @@ def test_compass_gait_plays_without_outputs(compass_page, compass_walk):
         page.execute_script("player.seek(arguments[0])", s.t_impact - 0.003)
         assert text(page, "step-number") == str(s.index + 1)
     assert page.execute_script("return window.__errors") == []
+
+
+@pytest.fixture(scope="module")
+def fall_walk(tmp_path_factory):
+    scenario = hybridgait.scenarios.load_scenario("paper-fig4").with_overrides({"plant.slope_deg": 45.0})
+    result = hybridgait.simulate(scenario, steps=5)
+    path = write_report(result, scenario, tmp_path_factory.mktemp("report") / "fall.html")
+    return result, path
+
+
+def test_a_walker_that_falls_plays_to_its_fall(browser, fall_walk):
+    result, path = fall_walk
+    assert result.outcome == "fell"
+    page = _open(browser, path)
+    assert_no_console_errors(page)
+    phases = result.steps_completed + 1                 # the swing it fell in is shown too
+    assert text(page, "step-total") == str(phases)
+    assert text(page, "outcome").startswith(result.headline())
+    assert text(page, "ending-readout") == ""
+    duration = page.execute_script("return player.duration")
+    page.execute_script("player.seek(arguments[0])", duration)
+    assert text(page, "step-number") == str(phases)
+    assert text(page, "ending-readout") == f"fell in step {phases}"
+    page.execute_script("player.seek(arguments[0])", duration - 0.05)
+    assert text(page, "ending-readout") == ""
+    rows = page.execute_script("return document.querySelectorAll('#step-table tbody tr').length")
+    assert rows == result.steps_completed
+    assert page.execute_script("return window.__errors") == []
