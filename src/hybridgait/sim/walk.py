@@ -17,7 +17,10 @@ a kernel, delete the ``.nbi``/``.nbc`` files under ``src/hybridgait`` so that it
 recompile too.
 """
 
+import signal
+import threading
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -308,6 +311,23 @@ def _next_chunk(chunk, seconds, target, cap):
     return int(max(1, min(cap, 10 * chunk, chunk * target / seconds)))
 
 
+@contextmanager
+def _interrupts_between_chunks():
+    """Hold a Ctrl-C that arrives during a compiled chunk until it returns (``held()`` says
+    whether one came): raised inside numba's own Python code (which boxes the chunk's results),
+    it would surface as a ``SystemError``. Only in the main thread under Python's own handler."""
+    came = []
+    if threading.current_thread() is not threading.main_thread() \
+            or signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield lambda: False
+        return
+    signal.signal(signal.SIGINT, lambda signum, frame: came.append(signum))
+    try:
+        yield lambda: bool(came)
+    finally:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None, chunk_steps=CHUNK_STEPS,
          chunk_seconds=None):
     """Simulate ``steps`` steps from ``(q0, dq0)`` (and the controller's states ``z0``).
@@ -315,7 +335,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     ``phase="swing"``: the state at ``t = 0`` of a swing phase (a post-impact state is one);
     ``phase="pre-impact"``: a state on the step's guard, impacted at ``t = 0`` first.
     The compiled walk runs ``chunk_steps`` steps at a time; after each chunk ``progress(steps
-    done)`` is called, and a Ctrl-C (which Python delivers only between chunks) raises
+    done)`` is called, and a Ctrl-C (held until the chunk returns) raises
     ``KeyboardInterrupt`` carrying the steps walked so far as its ``result``. With
     ``chunk_seconds``, chunks start at one step and are sized to last about that long (at most
     ``chunk_steps``), so that progress and Ctrl-C come about that often whatever a step costs.
@@ -339,37 +359,40 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     size = chunk_steps if chunk_seconds is None else 1
     final = np.empty(x.size)
     summary = np.empty(SUMMARY.size(m=m))
-    try:
-        while True:
-            chunk = min(size, steps - done)
-            records = np.empty((max(chunk, 1), problem.record_width()))
-            began = time.perf_counter()
-            outcome, k, has_final, samples, count = entry(law, after, *problem.rows, c.work_size, x, pre, chunk,
-                                                          method, start, records, True, final, summary, samples[:0])
-            if chunk_seconds is not None:
-                size = _next_chunk(chunk, time.perf_counter() - began, chunk_seconds, chunk_steps)
-            result.steps.extend(step_records(records[:k], n, n_z, p, m, done))
-            totals = SUMMARY.read(summary, m)
-            result.evaluations += int(totals.evaluations[0])
-            result.end_time = float(totals.end_time[0])
-            if count:
-                pieces.append(samples[:count].copy())
-            done += k
-            result.outcome = Outcome(outcome).label
-            result.final_state = final.copy() if has_final else None
-            if outcome != Outcome.COMPLETED or done >= steps:
-                break
-            x, pre = final.copy(), False
-            if progress is not None:
-                progress(done)
-    except KeyboardInterrupt as exc:
-        exc.result = result
-        raise
-    finally:
-        if pieces:
-            S = np.concatenate(pieces)
-            nx = x.size
-            result.trajectory = Trajectory(t=S[:, 0], x=S[:, 1:1 + nx], u=S[:, 1 + nx:1 + nx + m],
-                                           force=S[:, 1 + nx + m:3 + nx + m], step=S[:, -2].astype(int),
-                                           stance_x=S[:, -1], n=n)
+    with _interrupts_between_chunks() as held:
+        try:
+            while True:
+                chunk = min(size, steps - done)
+                records = np.empty((max(chunk, 1), problem.record_width()))
+                began = time.perf_counter()
+                outcome, k, has_final, samples, count = entry(law, after, *problem.rows, c.work_size, x, pre, chunk,
+                                                              method, start, records, True, final, summary, samples[:0])
+                if chunk_seconds is not None:
+                    size = _next_chunk(chunk, time.perf_counter() - began, chunk_seconds, chunk_steps)
+                result.steps.extend(step_records(records[:k], n, n_z, p, m, done))
+                totals = SUMMARY.read(summary, m)
+                result.evaluations += int(totals.evaluations[0])
+                result.end_time = float(totals.end_time[0])
+                if count:
+                    pieces.append(samples[:count].copy())
+                done += k
+                result.outcome = Outcome(outcome).label
+                result.final_state = final.copy() if has_final else None
+                if held():
+                    raise KeyboardInterrupt
+                if outcome != Outcome.COMPLETED or done >= steps:
+                    break
+                x, pre = final.copy(), False
+                if progress is not None:
+                    progress(done)
+        except KeyboardInterrupt as exc:
+            exc.result = result
+            raise
+        finally:
+            if pieces:
+                S = np.concatenate(pieces)
+                nx = x.size
+                result.trajectory = Trajectory(t=S[:, 0], x=S[:, 1:1 + nx], u=S[:, 1 + nx:1 + nx + m],
+                                               force=S[:, 1 + nx + m:3 + nx + m], step=S[:, -2].astype(int),
+                                               stance_x=S[:, -1], n=n)
     return result
