@@ -65,17 +65,20 @@ class PlanarBiped:
             self.w = A.T @ m
             rel = A - self.hip
             W_h, w_h = rel.T @ (m[:, None] * rel), rel.T @ m
-        if not (np.all(np.isfinite(self.W)) and np.all(np.isfinite(self.J)) and np.all(np.isfinite(W_h))):
+            total = float(m.sum())
+        if not all(np.all(np.isfinite(a)) for a in (self.W, self.w, self.J, W_h, w_h, total)):
             raise InvalidParameter(f"robot {self.name!r}: its mass matrix overflows (is not finite): a length, "
                                    "mass or inertia is too large")
         self.row = kernels.ROBOT.pack(
             g=self.g, slope=self.slope, cos_slope=math.cos(self.slope), sin_slope=math.sin(self.slope),
-            total_mass=float(m.sum()), W=self.W, w=self.w, J=self.J, A=A, masses=m, hip=self.hip,
+            total_mass=total, W=self.W, w=self.w, J=self.J, A=A, masses=m, hip=self.hip,
             foot=self.swing_foot, B=self.B, R=self.relabel, W_h=W_h, w_h=w_h)
         rng = np.random.default_rng(0)
         for q in [np.zeros(self.n)] + [rng.uniform(-math.pi, math.pi, self.n) for _ in range(4)]:
             M = self.mass_matrix(q)
-            if np.linalg.eigvalsh(M)[0] <= 1e-12 * max(1.0, np.abs(M).max()):
+            with np.errstate(all="ignore"):          # entries near the largest float: no warnings
+                singular = np.linalg.eigvalsh(M)[0] <= 1e-12 * max(1.0, np.abs(M).max())
+            if singular:
                 raise InvalidParameter(f"robot {self.name!r}: the mass matrix is singular "
                                        "(a link that moves carries no mass or inertia)")
 
