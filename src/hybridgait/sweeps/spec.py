@@ -61,8 +61,10 @@ from pathlib import Path
 import numpy as np
 
 from ..scenarios import Scenario, ScenarioError, load_scenario
+from ..scenarios import schema
 from ..scenarios.schema import ROBOT_PARAMETER_SECTIONS, SCHEMA
 from ..toml_files import builtin_names, read_toml
+from .budget import MAX_WALKERS, too_big
 
 MAX_COORDINATES = 12   # offsets are offered for coordinates q1 .. q12 (a robot has 2n + bodies)
 OFFSET_KEYS = {**{f"initial.offset.q{k + 1}_deg": ("q_deg", k) for k in range(MAX_COORDINATES)},
@@ -73,8 +75,35 @@ TOP_KEYS = {"name", "description", "scenario", "steps", "chunk_size", "set", "ax
             "convergence", "basin", "maps"}
 
 
+#: scenario keys that a sweep sets itself: in [set] or an axis they would have no effect
+SWEEP_OWNED = {"simulation.steps": "give the sweep's own 'steps'",
+               "simulation.sample_dt": "a sweep records no trajectories",
+               "name": "the scenario's name does not change a walk",
+               "description": "the scenario's description does not change a walk",
+               "reading": "the scenario's reading does not change a walk"}
+#: scenario keys that a basin sweep centred on the gait replaces by the settled gait's state
+GAIT_CENTRE_KEYS = ("initial.phase", "initial.q_deg", "initial.dq", "initial.zero_dynamics_dtheta")
+
+
 class SweepError(ScenarioError):
     """A sweep file that cannot be run, with a message naming the key and the problem."""
+
+
+def _rule(check):
+    """A check of the scenario schema (``check(where, value)``) that raises ``SweepError``."""
+    def checked(where, value):
+        try:
+            return check(where, value)
+        except ScenarioError as exc:
+            raise SweepError(str(exc)) from None
+    return checked
+
+
+_number, _positive, _text = _rule(schema.number), _rule(schema.positive), _rule(schema.text)
+
+
+def _integer(low):
+    return _rule(schema.integer(low))
 
 
 def is_known_key(key, robot_parameters=()):
@@ -92,29 +121,93 @@ def builtin_sweeps():
     return builtin_names(resources.files(__package__))
 
 
-def _grid_values(axis, where):
+def _table(value, where):
+    """A TOML table (``{}`` when absent), its type checked."""
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise SweepError(f"{where}: expected a table ([{where.rpartition(': ')[2]}]), got {value!r}")
+    return value
+
+
+def _tables(value, where):
+    """An array of tables (``[[axis]]``), its type checked."""
+    if value is None:
+        return []
+    if not isinstance(value, list) or not all(isinstance(t, dict) for t in value):
+        raise SweepError(f"{where}: expected an array of tables ([[{where.rpartition(': ')[2]}]]), got {value!r}")
+    return value
+
+
+def _only(table, known, where):
+    """Refuse the keys of ``table`` outside ``known``: a key that is not read has no effect."""
+    unknown = set(table) - set(known)
+    if unknown:
+        raise SweepError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}; known: {', '.join(sorted(known))}")
+
+
+def _one_of(table, groups, where):
+    """Exactly one of the alternative key ``groups`` (tuples) is given, and it completely."""
+    given = [g for g in groups if any(k in table for k in g)]
+    want = " or ".join(", ".join(g) for g in groups)
+    if len(given) != 1 or not all(k in table for k in given[0]):
+        raise SweepError(f"{where}: give {want}" + (f" (not both: {'; '.join(', '.join(g) for g in given)})"
+                                                   if len(given) > 1 else ""))
+    return given[0]
+
+
+def _values(table, where):
+    values = table["values"]
+    if not isinstance(values, list) or not values:
+        raise SweepError(f"{where}: values must be a non-empty list, got {values!r}")
+    return values
+
+
+def _grid_count(axis, where):
+    """The number of values of a grid axis, counted before they are made (an axis too long to
+    hold is refused by its length alone)."""
+    _only(axis, ("key", "values", "start", "stop", "step", "num"), where)
+    if _one_of(axis, [("values",), ("start", "stop")], where) == ("values",):
+        return len(_values(axis, where))
+    start, stop = _number(f"{where}.start", axis["start"]), _number(f"{where}.stop", axis["stop"])
+    if _one_of(axis, [("step",), ("num",)], where) == ("num",):
+        num = _integer(1)(f"{where}.num", axis["num"])
+        if num > 1 and start == stop:
+            raise SweepError(f"{where}: start equals stop, so num must be 1")
+        return num
+    step = _positive(f"{where}.step", axis["step"])
+    if stop < start:
+        raise SweepError(f"{where}: stop ({stop:g}) is below start ({start:g})")
+    count = (stop - start) / step + 1e-9
+    if not math.isfinite(count) or count >= 2 ** 62:
+        raise SweepError(f"{where}: step {step:g} makes too many values")
+    return int(math.floor(count)) + 1
+
+
+def _grid_values(axis, count):
     if "values" in axis:
-        values = list(axis["values"])
-        if not values:
-            raise SweepError(f"{where}: 'values' is empty")
-        return values
-    try:
-        start, stop = float(axis["start"]), float(axis["stop"])
-    except KeyError:
-        raise SweepError(f"{where}: give values = [...], or start and stop with step or num") from None
+        return list(axis["values"])
+    start, stop = float(axis["start"]), float(axis["stop"])
     if "num" in axis:
-        num = int(axis["num"])
-    elif "step" in axis:
-        step = float(axis["step"])
-        if step <= 0:
-            raise SweepError(f"{where}: step must be positive")
-        num = int(math.floor((stop - start) / step + 1e-9)) + 1
-        return [round(start + k * step, 12) for k in range(num)]
-    else:
-        raise SweepError(f"{where}: give step or num with start and stop")
-    if num < 1:
-        raise SweepError(f"{where}: num must be at least 1")
-    return [round(v, 12) for v in np.linspace(start, stop, num).tolist()]
+        return [round(v, 12) for v in np.linspace(start, stop, count).tolist()]
+    return [round(start + k * float(axis["step"]), 12) for k in range(count)]
+
+
+def _random_axis(axis, where):
+    _only(axis, ("key", "values", "low", "high"), where)
+    key = _key(axis, where)
+    if _one_of(axis, [("values",), ("low", "high")], where) == ("values",):
+        return Axis(key=key, values=_values(axis, where))
+    low, high = _number(f"{where}.low", axis["low"]), _number(f"{where}.high", axis["high"])
+    if not low < high:
+        raise SweepError(f"{where}: low ({low:g}) must be below high ({high:g})")
+    return Axis(key=key, low=low, high=high)
+
+
+def _key(axis, where):
+    if "key" not in axis:
+        raise SweepError(f"{where}: missing key")
+    return _text(f"{where}.key", axis["key"])
 
 
 @dataclass
@@ -227,61 +320,164 @@ def _check_offsets(scenario, fixed, axes, source):
             raise SweepError(f"{source}: {key}: expected {n} numbers, one per coordinate ({names}), got {value!r}")
 
 
-def parse_sweep(data, source="<memory>", base_dir=None):
-    """A ``SweepSpec`` from parsed TOML, every key checked."""
-    unknown = set(data) - TOP_KEYS
-    if unknown:
-        raise SweepError(f"{source}: unknown key(s) {', '.join(sorted(unknown))}; known: {', '.join(sorted(TOP_KEYS))}")
-    if "scenario" not in data:
-        raise SweepError(f"{source}: missing 'scenario' (a built-in scenario name or a TOML file)")
-    scen = str(data["scenario"])
-    if base_dir is not None and not Path(scen).is_absolute() and (Path(base_dir) / scen).is_file():
-        scen = str(Path(base_dir) / scen)
-    scenario = load_scenario(scen)
-    steps = data.get("steps", scenario.data["simulation"]["steps"])
-    if not isinstance(steps, int) or steps < 1:
-        raise SweepError(f"{source}: steps must be a positive integer")
-    fixed = dict(data.get("set", {}))
-    axes = []
-    for k, a in enumerate(data.get("axis", [])):
-        where = f"{source}: axis[{k}]"
-        if "key" not in a:
-            raise SweepError(f"{where}: missing key")
-        axes.append(Axis(key=a["key"], values=_grid_values(a, f"{where} ({a['key']})")))
-    rand = data.get("random", {})
-    random_axes = []
-    for k, a in enumerate(rand.get("axis", [])):
-        where = f"{source}: random.axis[{k}]"
-        if "key" not in a:
-            raise SweepError(f"{where}: missing key")
-        if "values" in a:
-            random_axes.append(Axis(key=a["key"], values=list(a["values"])))
-        elif "low" in a and "high" in a:
-            random_axes.append(Axis(key=a["key"], low=float(a["low"]), high=float(a["high"])))
-        else:
-            raise SweepError(f"{where} ({a['key']}): give low and high, or values")
-    samples = int(rand.get("samples", 1)) if random_axes else 1
-    keys = [a.key for a in axes + random_axes]
-    parameters = scenario.robot_description().get("parameters", {})
+def _name(value, source):
+    name = _text(f"{source}: name", value)
+    if name in ("", ".", "..") or any(c in name for c in "/\\\0"):
+        raise SweepError(f"{source}: name: {name!r} cannot name a folder (out/<name>); give one without / or \\")
+    return name
+
+
+def _scenario(value, source, base_dir):
+    name = _text(f"{source}: scenario", value)
+    if base_dir is not None and not Path(name).is_absolute() and (Path(base_dir) / name).is_file():
+        name = str(Path(base_dir) / name)
+    try:
+        return load_scenario(name)
+    except ScenarioError as exc:
+        raise SweepError(f"{source}: scenario: {exc}") from None
+
+
+def _with(scenario, overrides, where):
+    """``scenario`` with scenario-key ``overrides``, checked by the scenario's own schema."""
+    try:
+        return scenario.with_overrides(overrides)
+    except ScenarioError as exc:
+        raise SweepError(f"{where}: {exc}") from None
+
+
+def _check_values(base, key, values, where):
+    """Every value ``key`` takes must be one the scenario accepts (offsets: numbers). Numbers
+    are checked finite one by one, then against the scenario at the smallest and largest of
+    each type, so a long axis costs two checks."""
+    if key in OFFSET_KEYS or key in VECTOR_OFFSET_KEYS:
+        rule = _number if key in OFFSET_KEYS else _rule(schema.vector(schema.number))
+        for v in values:
+            rule(f"{where}: {key}", v)
+        return
+    numbers = {}
+    for v in values:
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            _number(f"{where}: {key}", v)
+            numbers.setdefault(type(v), []).append(v)
+    ends = [f(vs) for vs in numbers.values() for f in (min, max)]
+    for v in ends + [v for v in values if type(v) not in numbers]:
+        _with(base, {key: v}, where)
+    seen = set()
+    for v in values:
+        token = json.dumps(v, sort_keys=True, default=str)
+        if token in seen:
+            raise SweepError(f"{where}: {key} = {v!r} appears twice (a walker would be computed twice)")
+        seen.add(token)
+
+
+def _check_keys(fixed, keys, basin, parameters, source):
+    """Every key of [set] and the axes is one a sample uses and no other part of the sweep sets."""
     for key in list(fixed) + keys:
         if not is_known_key(key, parameters):
             robot = f"robot.<p> or plant.scale.<p> for a parameter p of the robot ({', '.join(parameters) or 'none'}), "
             raise SweepError(f"{source}: unknown sweep key {key!r}; use a scenario key (section.key, "
                              f"e.g. plant.slope_deg), {robot}or an initial-state offset (initial.offset.q1_deg, "
                              f"initial.offset.dq1, ..., initial.offset.q_deg, initial.offset.dq)")
-    _check_offsets(scenario, fixed, axes + random_axes, source)
+        if key in SWEEP_OWNED:
+            raise SweepError(f"{source}: {key} would have no effect in a sweep: {SWEEP_OWNED[key]}")
+        if basin is not None and basin.get("center", "gait") == "gait" and key in GAIT_CENTRE_KEYS:
+            raise SweepError(f"{source}: {key} would have no effect: a basin sweep with center = 'gait' starts "
+                             f"every walker from the settled gait (use initial.offset.* keys, or center = 'initial')")
     if len(set(keys)) != len(keys):
         raise SweepError(f"{source}: an axis key appears twice")
-    conv = data.get("convergence", {})
-    basin = data.get("basin")
-    if basin is not None and basin.get("center", "gait") not in ("gait", "initial"):
-        raise SweepError(f"{source}: basin.center must be 'gait' or 'initial'")
+    both = sorted(set(fixed) & set(keys))
+    if both:
+        raise SweepError(f"{source}: {', '.join(both)} is in [set] and is an axis: the [set] value would have no effect")
+
+
+def _convergence(data, steps, source):
+    conv = _table(data.get("convergence"), f"{source}: convergence")
+    _only(conv, ("tolerance", "window"), f"{source}: convergence")
+    tolerance = _positive(f"{source}: convergence.tolerance", conv.get("tolerance", 1e-3))
+    window = _integer(2)(f"{source}: convergence.window", conv.get("window", 3))
+    if "window" in conv and window > steps:
+        raise SweepError(f"{source}: convergence.window: {window} steps is longer than the walk ({steps} steps)")
+    return tolerance, window
+
+
+def _basin(data, source):
+    if "basin" not in data:
+        return None
+    basin = _table(data["basin"], f"{source}: basin")
+    _only(basin, ("center", "settle_steps"), f"{source}: basin")
+    center = _rule(schema.choice(("gait", "initial")))(f"{source}: basin.center", basin.get("center", "gait"))
+    if "settle_steps" in basin:
+        _integer(1)(f"{source}: basin.settle_steps", basin["settle_steps"])
+        if center != "gait":
+            raise SweepError(f"{source}: basin.settle_steps would have no effect with center = 'initial'")
+    return dict(basin)
+
+
+def _check_maps(spec, source):
+    """[maps] names axes of the sweep, the panel a grid axis, all three different."""
+    _only(spec.maps, ("x", "y", "panel"), f"{source}: maps")
+    grid = [a.key for a in spec.axes]
+    for role, key in spec.maps.items():
+        _text(f"{source}: maps.{role}", key)
+        if key not in spec.keys or (role == "panel" and key not in grid):
+            what = "a grid axis ([[axis]])" if role == "panel" else "an axis"
+            raise SweepError(f"{source}: maps.{role}: {key!r} is not {what} of the sweep "
+                             f"({', '.join(grid if role == 'panel' else spec.keys) or 'none'})")
+    drawn = [k for k in spec.map_axes() if k is not None]
+    if len(set(drawn)) != len(drawn):
+        raise SweepError(f"{source}: maps: x, y and panel must be different axes (panel defaults to "
+                         f"controller.kind when it is an axis); got x, y, panel = {', '.join(map(str, spec.map_axes()))}")
+
+
+def parse_sweep(data, source="<memory>", base_dir=None, max_walkers=MAX_WALKERS):
+    """A ``SweepSpec`` from parsed TOML, every key checked: a key or value that could not run,
+    or would have no effect, is refused with a ``SweepError`` naming it. A sweep of more than
+    ``max_walkers`` walkers (None: no limit), or one too big for this machine's memory, is
+    refused from its size alone, before its axes' values or samples exist."""
+    _only(data, TOP_KEYS, source)
+    if "scenario" not in data:
+        raise SweepError(f"{source}: missing 'scenario' (a built-in scenario name or a TOML file)")
+    scenario = _scenario(data["scenario"], source, base_dir)
+    name = _name(data.get("name", Path(source).stem), source)
+    description = _text(f"{source}: description", data.get("description", ""))
+    steps = _integer(1)(f"{source}: steps", data.get("steps", scenario.data["simulation"]["steps"]))
+    chunk_size = _integer(1)(f"{source}: chunk_size", data["chunk_size"]) if "chunk_size" in data else None
+    fixed = dict(_table(data.get("set"), f"{source}: set"))
+    grid = _tables(data.get("axis"), f"{source}: axis")
+    wheres = [f"{source}: axis[{k}]" for k in range(len(grid))]
+    keys = [_key(a, w) for a, w in zip(grid, wheres)]
+    counts = [_grid_count(a, f"{w} ({key})") for a, w, key in zip(grid, wheres, keys)]
+    rand = _table(data.get("random"), f"{source}: random")
+    _only(rand, ("samples", "seed", "axis"), f"{source}: random")
+    random_axes = [_random_axis(a, f"{source}: random.axis[{k}]")
+                   for k, a in enumerate(_tables(rand.get("axis"), f"{source}: random.axis"))]
+    if rand and not random_axes:
+        raise SweepError(f"{source}: [random] has no [[random.axis]]: its samples and seed would have no effect")
+    samples = _integer(1)(f"{source}: random.samples", rand.get("samples", 1))
+    seed = _integer(0)(f"{source}: random.seed", rand.get("seed", 0))
+    problem = too_big(math.prod(counts) * samples, max_walkers)
+    if problem:
+        raise SweepError(f"{source}: {problem}")
+    axes = [Axis(key=key, values=_grid_values(a, n)) for a, key, n in zip(grid, keys, counts)]
+    basin = _basin(data, source)
+    parameters = scenario.robot_description().get("parameters", {})
+    _check_keys(fixed, keys + [a.key for a in random_axes], basin, parameters, source)
+    plain = {k: v for k, v in fixed.items() if k not in OFFSET_KEYS and k not in VECTOR_OFFSET_KEYS}
+    base = _with(scenario, plain, f"{source}: set")
+    for key, value in fixed.items():
+        _check_values(base, key, [value], f"{source}: set")
+    for a, where in zip(axes, wheres):
+        _check_values(base, a.key, a.values, f"{where} ({a.key})")
+    for k, a in enumerate(random_axes):
+        _check_values(base, a.key, a.values if a.values is not None else [a.low, a.high],
+                      f"{source}: random.axis[{k}] ({a.key})")
+    _check_offsets(scenario, fixed, axes + random_axes, source)
+    tolerance, window = _convergence(data, steps, source)
     spec = SweepSpec(
-        name=str(data.get("name", Path(source).stem)), scenario=scenario, steps=steps, axes=axes,
-        random_axes=random_axes, samples_per_point=samples, seed=int(rand.get("seed", 0)), fixed=fixed,
-        tolerance=float(conv.get("tolerance", 1e-3)), window=int(conv.get("window", 3)),
-        basin=dict(basin) if basin is not None else None, chunk_size=data.get("chunk_size"),
-        description=str(data.get("description", "")), maps=dict(data.get("maps", {})))
+        name=name, scenario=scenario, steps=steps, axes=axes, random_axes=random_axes, samples_per_point=samples,
+        seed=seed, fixed=fixed, tolerance=tolerance, window=window, basin=basin, chunk_size=chunk_size,
+        description=description, maps=dict(_table(data.get("maps"), f"{source}: maps")))
+    _check_maps(spec, source)
     # Everything that changes a row goes into the hash (the base scenario's content, not its name).
     canonical = {"scenario": scenario.data, "steps": steps, "fixed": fixed,
                  "axes": [[a.key, a.values] for a in axes],
@@ -289,17 +485,16 @@ def parse_sweep(data, source="<memory>", base_dir=None):
                  "samples": samples, "seed": spec.seed, "tolerance": spec.tolerance, "window": spec.window,
                  "basin": spec.basin}
     spec.text = json.dumps(canonical, sort_keys=True, default=str)
-    if len(spec) == 0:
-        raise SweepError(f"{source}: the sweep has no samples")
     return spec
 
 
-def load_sweep(name_or_path, limits=None):
+def load_sweep(name_or_path, limits=None, max_walkers=MAX_WALKERS):
     """A built-in sweep by name (see ``builtin_sweeps``) or a sweep TOML file by path;
     ``limits`` (a profile of ``scenarios.profiles``) sets ``limits.profile`` for every sample
-    and names the sweep ``<name>-<profile>`` (so that its table goes to its own folder)."""
+    and names the sweep ``<name>-<profile>`` (so that its table goes to its own folder);
+    ``max_walkers`` as in ``parse_sweep``."""
     data, source, path = read_toml(name_or_path, resources.files(__package__), "sweep", SweepError)
     if limits is not None:
         data = {**data, "name": f"{data.get('name', Path(source).stem)}-{limits}",
-                "set": {**data.get("set", {}), "limits.profile": limits}}
-    return parse_sweep(data, source, None if path is None else path.parent)
+                "set": {**_table(data.get("set"), f"{source}: set"), "limits.profile": limits}}
+    return parse_sweep(data, source, None if path is None else path.parent, max_walkers)
