@@ -2,12 +2,17 @@
 table and maps; print the headline."""
 
 import json
+import os
 import sys
 from pathlib import Path
 
 from ..scenarios.profiles import PROFILES
 from ..sweeps import builtin_sweeps, load_sweep, run_sweep
+from ..sweeps.budget import MAX_WALKERS, estimate
+from ..sweeps.lock import folder_lock
 from ..sweeps.report import summarize, write_figures
+from ..sweeps.runner import DASK_TIMEOUT, check_options, connect, dask_workers
+from .common import announce_compilation, fail, unusable_folder
 
 
 def register(sub):
@@ -16,6 +21,11 @@ def register(sub):
     p.add_argument("--out", type=Path, help="folder for sweep.sqlite and the maps (default: out/<sweep name>)")
     p.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1: in this process)")
     p.add_argument("--dask", metavar="ADDRESS", help="run the chunks on this dask.distributed scheduler instead")
+    p.add_argument("--dask-timeout", type=float, default=DASK_TIMEOUT, metavar="S",
+                   help=f"seconds to reach the scheduler, and again for its first worker (default {DASK_TIMEOUT:g})")
+    p.add_argument("--max-walkers", type=int, default=MAX_WALKERS, metavar="N",
+                   help=f"refuse a sweep of more than N walkers (default {MAX_WALKERS:,}); a sweep that would "
+                        "not fit in this machine's memory is refused whatever N")
     p.add_argument("--chunk-size", type=int, help="samples per chunk (default: from the sweep's size)")
     p.add_argument("--no-maps", action="store_true", help="do not draw the maps")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -79,13 +89,37 @@ def run(args):
             spec = load_sweep(name)
             print(f"{name:22s} {len(spec):6d} walkers  {spec.description}")
         return 0
-    spec = load_sweep(args.spec, args.limits)
+    check_options(args.workers, args.chunk_size, args.dask_timeout)
+    if args.max_walkers < 1:
+        return fail(f"--max-walkers must be at least 1, got {args.max_walkers}")
+    spec = load_sweep(args.spec, args.limits, args.max_walkers)
     out = args.out or Path("out") / spec.name
-    bar = Bar(spec.name, enabled=not args.no_progress)
+    problem = unusable_folder(out)
+    if problem:
+        return fail(problem)
+    client = connect(args.dask, args.dask_timeout) if args.dask else None
+    try:
+        try:
+            out.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            return fail(f"{out}: cannot create the folder ({exc.strerror})")
+        with folder_lock(out):
+            workers = dask_workers(client) if client else args.workers or os.cpu_count() or 1
+            return _sweep(args, spec, out, client, workers)
+    finally:
+        if client is not None:
+            client.close()
+
+
+def _sweep(args, spec, out, client, workers):
+    """Run the sweep (its folder locked), write its maps and summary, print the headline."""
     if not args.json:
         print(spec.summary(), file=sys.stderr)
+        print(estimate(spec, workers), file=sys.stderr, flush=True)
+        announce_compilation()
+    bar = Bar(spec.name, enabled=not args.no_progress)
     try:
-        result = run_sweep(spec, out, workers=args.workers, dask=args.dask, chunk_size=args.chunk_size,
+        result = run_sweep(spec, out, workers=args.workers, dask=client, chunk_size=args.chunk_size,
                            progress=bar)
     finally:
         bar.close()
@@ -94,7 +128,7 @@ def run(args):
                    workers=result.workers, chunk_size=result.chunk_size, table=str(result.table))
     maps = [] if args.no_maps else [str(p) for p in write_figures(spec, out)]
     summary["maps"] = maps
-    (Path(out) / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=str))
     if args.json:
         print(json.dumps(summary, default=str))
         return 0

@@ -63,7 +63,7 @@ def write_figures(spec, out):
         return []
     title = f"{spec.name}: {len(rows)} of {len(spec)} walkers, {spec.steps} steps"
     paths = [sf.outcome_map(columns, rows, x, y, panel, out / "outcome_map.png", title)]
-    for metric in ("steps_completed", "final_step_time", "peak_torque", "max_friction_ratio"):
+    for metric in sf.METRICS:
         paths.append(sf.metric_map(columns, rows, x, y, metric, panel, out / f"{metric}_map.png", title))
     if spec.basin is not None:
         extent = summarize(spec, out)["basin"]["panels"]

@@ -22,9 +22,12 @@ import numpy as np
 
 from ..sim import walk
 from .evaluate import evaluate_chunk
-from .spec import OFFSET_KEYS, VECTOR_OFFSET_KEYS, SweepSpec, load_sweep
+from .lock import folder_lock
+from .spec import OFFSET_KEYS, VECTOR_OFFSET_KEYS, SweepError, SweepSpec, load_sweep
 from .store import SweepStore
 
+DASK_TIMEOUT = 20.0  # s to reach a dask scheduler, and again for its first worker
+MAX_WORKERS_PER_CORE = 4
 MAX_CHUNK = 128
 CHUNKS_PER_WORKER = 24
 PATH = "compiled"    # the table's runs.path column: the walk that computed a run (one since v0.2)
@@ -83,7 +86,7 @@ def settle_gait(spec):
     problem = setup.problem.replace(options=dataclasses.replace(setup.options, sample_dt=None))
     result = walk(problem, setup.q0, setup.dq0, steps, phase=setup.phase)
     if result.outcome != "completed":
-        raise RuntimeError(f"basin centre: the base scenario does not walk {steps} steps ({result.outcome})")
+        raise SweepError(f"basin centre: the base scenario does not walk {steps} steps ({result.outcome})")
     last = result.steps[-1]
     return {"q_deg": [float(v) for v in np.rad2deg(last.pre_q)], "dq": [float(v) for v in last.pre_dq],
             "step_time": float(last.step_time)}
@@ -142,60 +145,112 @@ def _local(tasks, workers):
     pool.shutdown(wait=True)
 
 
-def _dask(tasks, dask):
-    from distributed import Client, as_completed as dask_completed
+def _dask(tasks, client):
+    from distributed import as_completed as dask_completed
 
-    client = dask if isinstance(dask, Client) else Client(dask)
+    futures = client.map(evaluate_chunk, tasks, pure=False)
     try:
-        futures = client.map(evaluate_chunk, tasks, pure=False)
-        try:
-            for f in dask_completed(futures):
-                yield f.result()
-        finally:
-            client.cancel(futures)
+        for f in dask_completed(futures):
+            yield f.result()
+    finally:
+        client.cancel(futures)
+
+
+def check_options(workers=None, chunk_size=None, dask_timeout=DASK_TIMEOUT):
+    """Refuse (``SweepError``) local workers outside 1 .. 4 per core, a chunk size below 1, or a
+    dask timeout that is not a positive number of seconds (at most an hour)."""
+    most = MAX_WORKERS_PER_CORE * (os.cpu_count() or 1)
+    if workers is not None and not 1 <= workers <= most:
+        raise SweepError(f"--workers must be between 1 and {most} ({MAX_WORKERS_PER_CORE} per core), got {workers}")
+    if chunk_size is not None and chunk_size < 1:
+        raise SweepError(f"--chunk-size must be at least 1, got {chunk_size}")
+    if not 0 < dask_timeout <= 3600:
+        raise SweepError(f"--dask-timeout must be between 0 and 3600 s, got {dask_timeout:g}")
+
+
+def connect(address, timeout=DASK_TIMEOUT):
+    """A ``distributed.Client`` of the scheduler at ``address`` that has at least one worker;
+    ``SweepError`` when the scheduler cannot be reached within ``timeout`` seconds, or has no
+    worker after another ``timeout``."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise SweepError("--dask needs the distributed package (pip install hybridgait[dask])") from None
+    try:
+        client = Client(address, timeout=timeout)
+    except (OSError, ValueError) as exc:
+        raise SweepError(f"cannot reach the dask scheduler at {address!r}: {exc}") from None
+    try:
+        client.wait_for_workers(1, timeout=timeout)
+    except TimeoutError:
+        client.close()
+        raise SweepError(f"the dask scheduler at {address} has no workers (waited {timeout:g} s)") from None
+    return client
+
+
+def dask_workers(client):
+    """The number of threads of the cluster's workers: how many chunks run at once."""
+    return sum(client.nthreads().values())
+
+
+def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None, max_chunks=None,
+              dask_timeout=DASK_TIMEOUT):
+    """Run (or finish) a sweep into the folder ``out``; returns a ``SweepRun``.
+
+    ``spec``: a ``SweepSpec``, a built-in sweep name or a sweep TOML path. ``workers``: local
+    processes (default: all cores; 1 runs in this process). ``dask``: a scheduler address or a
+    ``distributed.Client``; the same chunks then run on that cluster (an address is connected
+    first, ``connect``, so that nothing is written when it cannot be reached). ``progress``:
+    called with a ``Progress`` after each chunk. ``max_chunks``: stop after that many chunks (a
+    deliberate partial run, as if killed; the tests use it). Only one process at a time runs a
+    sweep in ``out`` (``lock.folder_lock``; another gets ``FolderLocked``).
+    """
+    if not isinstance(spec, SweepSpec):
+        spec = load_sweep(spec)
+    check_options(workers, chunk_size, dask_timeout)
+    workers = workers or os.cpu_count() or 1
+    client = connect(dask, dask_timeout) if isinstance(dask, str) else dask
+    try:
+        Path(out).mkdir(parents=True, exist_ok=True)
+        with folder_lock(out):
+            return _run(spec, out, workers, client, chunk_size, progress, max_chunks)
     finally:
         if client is not dask:
             client.close()
 
 
-def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None, max_chunks=None):
-    """Run (or finish) a sweep into the folder ``out``; returns a ``SweepRun``.
+def _basin_center(spec, store):
+    """The settled gait a basin sweep centres on: computed once, then kept in the table."""
+    if spec.basin is None or spec.basin.get("center", "gait") != "gait":
+        return None
+    stored = store.get_meta("basin_center")
+    if stored is not None:
+        return json.loads(stored)
+    center = settle_gait(spec)
+    with store.con:
+        store.set_meta("basin_center", json.dumps(center))
+    return center
 
-    ``spec``: a ``SweepSpec``, a built-in sweep name or a sweep TOML path. ``workers``: local
-    processes (default: all cores; 1 runs in this process). ``dask``: a scheduler address or a
-    ``distributed.Client``; the same chunks then run on that cluster. ``progress``: called
-    with a ``Progress`` after each chunk. ``max_chunks``: stop after that many chunks (a
-    deliberate partial run, as if killed; the tests use it).
-    """
-    if not isinstance(spec, SweepSpec):
-        spec = load_sweep(spec)
-    workers = workers or os.cpu_count() or 1
+
+def _run(spec, out, workers, client, chunk_size, progress, max_chunks):
     store = SweepStore(out, spec)
     try:
-        center = None
-        if spec.basin is not None and spec.basin.get("center", "gait") == "gait":
-            stored = store.get_meta("basin_center")
-            if stored is None:
-                center = settle_gait(spec)
-                with store.con:
-                    store.set_meta("basin_center", json.dumps(center))
-            else:
-                center = json.loads(stored)
+        center = _basin_center(spec, store)
         samples = spec.samples()
         values = dict(samples)
         done = store.done()
         missing = [s for s in samples if s[0] not in done]
         if chunk_size is None:
-            chunk_size = spec.chunk_size or default_chunk_size(len(missing), 1 if dask is not None else workers)
+            chunk_size = spec.chunk_size or default_chunk_size(len(missing), 1 if client is not None else workers)
         tasks = make_tasks(spec, base_data(spec, center), missing, chunk_size)
         if max_chunks is not None:
             tasks = tasks[:max_chunks]
-        executor = "dask" if dask is not None else ("serial" if workers == 1 else "processes")
-        run = store.start_run(workers if dask is None else None, executor, PATH, chunk_size)
+        executor = "dask" if client is not None else ("serial" if workers == 1 else "processes")
+        run = store.start_run(workers if client is None else None, executor, PATH, chunk_size)
         initial, computed, t0 = len(done), 0, time.perf_counter()
         if progress:
             progress(Progress(initial, len(spec), 0, initial, 0.0))
-        source = _dask(tasks, dask) if dask is not None else _local(tasks, workers)
+        source = _dask(tasks, client) if client is not None else _local(tasks, workers)
         try:
             for rows in source:
                 for r in rows:

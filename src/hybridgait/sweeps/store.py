@@ -32,9 +32,7 @@ def _q(name):
 
 class SweepStore:
     def __init__(self, folder, spec):
-        self.folder = Path(folder)
-        self.folder.mkdir(parents=True, exist_ok=True)
-        self.path = self.folder / TABLE_FILE
+        self.path = Path(folder) / TABLE_FILE
         self.con = sqlite3.connect(self.path, timeout=60)
         self.con.execute("PRAGMA journal_mode=WAL")
         self.con.execute("PRAGMA synchronous=NORMAL")

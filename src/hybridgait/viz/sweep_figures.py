@@ -8,11 +8,17 @@ import numpy as np
 from ..outcomes import LABELS
 
 ORDER = ["converged", "walked"] + [o for o in LABELS if o != "completed"] + ["invalid_scenario"]
-COLORS = {"converged": "#1a9850", "walked": "#a6d96a", "fell": "#d73027", "no_impact": "#fdae61",
-          "negative_normal_impulse": "#f46d43", "foot_slips": "#fee08b", "stance_foot_stays": "#c51b7d",
-          "non_finite_state": "#542788", "step_size_underflow": "#8073ac", "torque_limit_exceeded": "#4575b4",
-          "speed_limit_exceeded": "#74add1", "stance_foot_lifts": "#8c510a", "stance_foot_slips": "#dfc27d",
-          "swing_foot_scuffs": "#01665e", "invalid_scenario": "#bdbdbd"}
+#: one colour per outcome, from Paul Tol's and Okabe & Ito's colour-blind-safe sets, chosen so
+#: that every two differ by a CIELAB distance of at least 9 in normal vision and in simulated
+#: protanopia, deuteranopia and tritanopia (Machado et al. 2009); the walking outcomes green
+COLORS = {"converged": "#117733", "walked": "#44BB99", "fell": "#EE6677", "no_impact": "#CCBB44",
+          "negative_normal_impulse": "#4477AA", "foot_slips": "#66CCEE", "stance_foot_stays": "#AA3377",
+          "non_finite_state": "#332288", "step_size_underflow": "#999933", "step_limit_exceeded": "#882255",
+          "torque_limit_exceeded": "#AA4499", "speed_limit_exceeded": "#EEDD88", "stance_foot_lifts": "#EE8866",
+          "stance_foot_slips": "#009E73", "swing_foot_scuffs": "#D55E00", "invalid_scenario": "#BBBBBB"}
+#: the metric maps a sweep draws, with their colour bars' labels (units)
+METRICS = {"steps_completed": "steps completed", "final_step_time": "final step time (s)",
+           "peak_torque": "peak torque (N m)", "max_friction_ratio": "max |F_t|/F_n over the stance"}
 
 
 def label(rec):
@@ -20,26 +26,56 @@ def label(rec):
     return rec["status"] if rec["status"] in ("converged", "walked") else rec["outcome"]
 
 
-def _grid(recs, x, y, value):
+class Scale:
+    """Where an axis draws its values. A uniform numeric grid is drawn to scale, each value the
+    centre of a cell one step wide. Any other (non-uniform, or not numbers) is drawn as equal
+    cells in the order of the values, each labelled with its value: a cell never covers a value
+    that was not sampled (slopes 20, 25, 60 are three labelled cells, not 20 to 77.5 deg)."""
+
+    def __init__(self, values):
+        values = sorted(set(values), key=lambda v: (isinstance(v, str), v))
+        numeric = all(isinstance(v, (int, float)) for v in values)
+        v = np.asarray(values, float) if numeric else None
+        self.values = values
+        self.to_scale = numeric and (len(v) < 3 or np.allclose(np.diff(v), v[1] - v[0], rtol=1e-6, atol=0))
+        self.positions = v if self.to_scale else np.arange(len(values), dtype=float)
+
+    def index(self):
+        return {v: i for i, v in enumerate(self.values)}
+
+    @property
+    def edges(self):
+        p = self.positions
+        if len(p) == 1:
+            return np.array([p[0] - 0.5, p[0] + 0.5])
+        half = 0.5 * (p[1] - p[0])
+        return np.concatenate(([p[0] - half], 0.5 * (p[1:] + p[:-1]), [p[-1] + half]))
+
+    def at(self, value):
+        """The drawing coordinate of a value (between grid values: interpolated)."""
+        return float(value) if self.to_scale else float(np.interp(value, self.values, self.positions))
+
+    def label(self, set_ticks, key):
+        """Label an axis (``set_ticks(ticks, labels)``) and return its title."""
+        if self.to_scale:
+            return key
+        step = max(1, len(self.values) // 12)
+        ticks = self.positions[::step]
+        set_ticks(ticks, [f"{v:g}" if isinstance(v, float) else str(v) for v in self.values[::step]])
+        return f"{key} (sampled values, not to scale)" if all(isinstance(v, (int, float)) for v in self.values) \
+            else key
+
+
+def _grid(recs, xs, ys, x, y, value):
     """Cells of the (x, y) grid; several samples per cell (further axes) are combined by ``value``."""
-    xs = np.array(sorted({r[x] for r in recs}), float)
-    ys = np.array(sorted({r[y] for r in recs}), float)
     cells = {}
     for r in recs:
         cells.setdefault((r[x], r[y]), []).append(r)
-    Z = np.full((len(ys), len(xs)), np.nan)
-    xi = {v: i for i, v in enumerate(xs)}
-    yi = {v: j for j, v in enumerate(ys)}
+    Z = np.full((len(ys.values), len(xs.values)), np.nan)
+    xi, yi = xs.index(), ys.index()
     for (a, b), rs in cells.items():
         Z[yi[b], xi[a]] = value(rs)
-    return xs, ys, Z
-
-
-def _edges(v):
-    if len(v) == 1:
-        return np.array([v[0] - 0.5, v[0] + 0.5])
-    mid = 0.5 * (v[1:] + v[:-1])
-    return np.concatenate(([2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]))
+    return Z
 
 
 def _panels(recs, panel):
@@ -56,58 +92,70 @@ def _figure(n):
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, n, figsize=(4.6 * n + 2.4, 4.2), squeeze=False, sharey=True)
-    return plt, fig, axes[0]
+    return fig, axes[0]
+
+
+def _records(columns, rows):
+    return [dict(zip(columns, r)) for r in rows]
+
+
+def _draw(recs, x, y, panel, what, value, **mesh):
+    """One panel per value of ``panel``, each the cells of ``value`` over ``x`` and ``y`` on
+    scales shared by all panels, titled with ``what`` and the panel; ``(fig, axes, panels,
+    xs, ys, mesh)``."""
+    xs, ys = Scale(r[x] for r in recs), Scale(r[y] for r in recs)
+    groups = _panels(recs, panel)
+    fig, axes = _figure(len(groups))
+    quad = None
+    for ax, (name, sub) in zip(axes, groups):
+        quad = ax.pcolormesh(xs.edges, ys.edges, _grid(sub, xs, ys, x, y, value), **mesh)
+        ax.set_title(what if name is None else f"{what}: {name}", fontsize=10)
+        ax.set_xlabel(xs.label(ax.set_xticks, x))
+    axes[0].set_ylabel(ys.label(axes[0].set_yticks, y))
+    return fig, axes, [name for name, _ in groups], xs, ys, quad
+
+
+def _draw_outcomes(recs, x, y, panel, what):
+    """The outcome cells (the most frequent outcome where a cell holds several samples)."""
+    from matplotlib.colors import ListedColormap
+
+    present = [c for c in ORDER if any(label(r) == c for r in recs)]
+    code = {c: i for i, c in enumerate(present)}
+    cmap = ListedColormap([COLORS[c] for c in present] or ["#ffffff"])
+    drawn = _draw(recs, x, y, panel, what, lambda rs: code[Counter(label(r) for r in rs).most_common(1)[0][0]],
+                  cmap=cmap, vmin=-0.5, vmax=max(len(present), 1) - 0.5)
+    return drawn, present
 
 
 def outcome_map(columns, rows, x, y, panel=None, path=None, title="", marks=()):
     """Categorical map of the outcome (converged, walked, or how it failed) over ``x`` and ``y``,
-    one panel per value of ``panel``; the most frequent outcome where a cell holds several
-    samples. ``marks``: ``(x, y, text)`` points drawn on every panel."""
-    from matplotlib.colors import ListedColormap
-
-    recs = [dict(zip(columns, r)) for r in rows]
-    present = [c for c in ORDER if any(label(r) == c for r in recs)]
-    code = {c: i for i, c in enumerate(present)}
-    cmap = ListedColormap([COLORS.get(c, "#000000") for c in present] or ["#ffffff"])
-    groups = _panels(recs, panel)
-    plt, fig, axes = _figure(len(groups))
-    for ax, (name, sub) in zip(axes, groups):
-        xs, ys, Z = _grid(sub, x, y, lambda rs: code[Counter(label(r) for r in rs).most_common(1)[0][0]])
-        ax.pcolormesh(_edges(xs), _edges(ys), Z, cmap=cmap, vmin=-0.5, vmax=max(len(present), 1) - 0.5)
+    one panel per value of ``panel``. ``marks``: ``(x, y, text)`` points drawn on every panel."""
+    (fig, axes, _, xs, ys, _), present = _draw_outcomes(_records(columns, rows), x, y, panel, "outcome")
+    for ax in axes:
         for mx, my, text in marks:
-            ax.plot([mx], [my], "k+", ms=12, mew=2)
+            ax.plot([xs.at(mx)], [ys.at(my)], "k+", ms=12, mew=2)
             if text:
-                ax.annotate(text, (mx, my), textcoords="offset points", xytext=(6, 6), fontsize=8)
-        ax.set_title(str(name) if name is not None else "")
-        ax.set_xlabel(x)
-    return _finish_outcome_figure(fig, axes, present, y, title, path)
+                ax.annotate(text, (xs.at(mx), ys.at(my)), textcoords="offset points", xytext=(6, 6), fontsize=8)
+    return _finish_outcome_figure(fig, present, title, path)
 
 
 def metric_map(columns, rows, x, y, metric, panel=None, path=None, title=""):
-    """Heat map of a numeric column (mean over the samples of a cell), one panel per ``panel``."""
-    recs = [dict(zip(columns, r)) for r in rows]
-    groups = _panels(recs, panel)
+    """Heat map of a numeric column (mean over the samples of a cell), one panel per ``panel``;
+    the colour bar labelled from ``METRICS`` (with its unit)."""
+    recs = _records(columns, rows)
     vals = [r[metric] for r in recs if r[metric] is not None]
-    vmin, vmax = (min(vals), max(vals)) if vals else (0, 1)
-    plt, fig, axes = _figure(len(groups))
-    mesh = None
-    for ax, (name, sub) in zip(axes, groups):
-        def mean(rs):
-            v = [r[metric] for r in rs if r[metric] is not None]
-            return float(np.mean(v)) if v else np.nan
-        xs, ys, Z = _grid(sub, x, y, mean)
-        mesh = ax.pcolormesh(_edges(xs), _edges(ys), Z, cmap="viridis", vmin=vmin, vmax=vmax)
-        ax.set_title(str(name) if name is not None else "")
-        ax.set_xlabel(x)
-    axes[0].set_ylabel(y)
+
+    def mean(rs):
+        v = [r[metric] for r in rs if r[metric] is not None]
+        return float(np.mean(v)) if v else np.nan
+
+    what = METRICS[metric]
+    fig, axes, _, _, _, mesh = _draw(recs, x, y, panel, what, mean, cmap="viridis",
+                                     vmin=min(vals, default=0), vmax=max(vals, default=1))
     fig.subplots_adjust(right=1 - 1.3 / fig.get_figwidth(), wspace=0.08)
     cax = fig.add_axes([1 - 1.1 / fig.get_figwidth(), 0.15, 0.15 / fig.get_figwidth(), 0.7])
-    fig.colorbar(mesh, cax=cax, label=metric)
-    fig.suptitle(title)
-    if path is not None:
-        fig.savefig(path, dpi=130)
-    plt.close(fig)
-    return path
+    fig.colorbar(mesh, cax=cax, label=what)
+    return _save(fig, title, path)
 
 
 def basin_plot(columns, rows, x, y, extent, panel=None, path=None, title="", center=(0.0, 0.0)):
@@ -115,40 +163,42 @@ def basin_plot(columns, rows, x, y, extent, panel=None, path=None, title="", cen
     settled gait) marked, and the box of the connected basin around it drawn."""
     from matplotlib.patches import Rectangle
 
-    recs = [dict(zip(columns, r)) for r in rows]
-    groups = _panels(recs, panel)
-    from matplotlib.colors import ListedColormap
-
-    present = [c for c in ORDER if any(label(r) == c for r in recs)]
-    code = {c: i for i, c in enumerate(present)}
-    cmap = ListedColormap([COLORS.get(c, "#000000") for c in present])
-    plt_, fig, axes = _figure(len(groups))
-    for ax, (name, sub) in zip(axes, groups):
-        xs, ys, Z = _grid(sub, x, y, lambda rs: code[Counter(label(r) for r in rs).most_common(1)[0][0]])
-        ax.pcolormesh(_edges(xs), _edges(ys), Z, cmap=cmap, vmin=-0.5, vmax=len(present) - 0.5)
-        ax.plot([center[0]], [center[1]], "k+", ms=14, mew=2)
+    (fig, axes, names, xs, ys, _), present = _draw_outcomes(_records(columns, rows), x, y, panel, "basin")
+    for ax, name in zip(axes, names):
+        ax.plot([xs.at(center[0])], [ys.at(center[1])], "k+", ms=14, mew=2)
         ext = extent.get(name) if isinstance(extent, dict) and name in extent else extent
         box = ext.get("component_box") if isinstance(ext, dict) else None
+        head = "basin" if name is None else f"basin: {name}"
         if box:
             (x0, x1), (y0, y1) = box
-            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, ec="k", ls="--", lw=1.2))
-            ax.set_title(f"{name if name is not None else ''}  basin {ext['fraction']:.0%} of grid")
+            lo = (xs.at(x0) - 0.5 * _width(xs), ys.at(y0) - 0.5 * _width(ys))
+            hi = (xs.at(x1) + 0.5 * _width(xs), ys.at(y1) + 0.5 * _width(ys))
+            ax.add_patch(Rectangle(lo, hi[0] - lo[0], hi[1] - lo[1], fill=False, ec="k", ls="--", lw=1.2))
+            ax.set_title(f"{head}, {ext['fraction']:.0%} of the grid", fontsize=10)
         else:
-            ax.set_title(f"{name if name is not None else ''}  centre not in basin")
-        ax.set_xlabel(x)
-    return _finish_outcome_figure(fig, axes, present, y, title, path)
+            ax.set_title(f"{head}, centre not in the basin", fontsize=10)
+    return _finish_outcome_figure(fig, present, title, path)
 
 
-def _finish_outcome_figure(fig, axes, present, y, title, path):
-    """The outcome legend, title and layout shared by the outcome and basin maps; save and close."""
-    import matplotlib.pyplot as plt
+def _width(scale):
+    """The width of one cell of ``scale``, in drawing coordinates."""
+    return float(np.diff(scale.edges[:2])[0])
+
+
+def _finish_outcome_figure(fig, present, title, path):
+    """The outcome legend shared by the outcome and basin maps; save and close."""
     from matplotlib.patches import Patch
 
-    axes[0].set_ylabel(y)
-    fig.legend(handles=[Patch(color=COLORS.get(c, "#000"), label=c) for c in present], loc="center right",
+    fig.legend(handles=[Patch(color=COLORS[c], label=c) for c in present], loc="center right",
                fontsize=8, frameon=False)
-    fig.suptitle(title)
     fig.subplots_adjust(right=1 - 2.3 / fig.get_figwidth(), wspace=0.08)
+    return _save(fig, title, path)
+
+
+def _save(fig, title, path):
+    import matplotlib.pyplot as plt
+
+    fig.suptitle(title)
     if path is not None:
         fig.savefig(path, dpi=130)
     plt.close(fig)
