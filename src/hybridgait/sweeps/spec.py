@@ -143,7 +143,8 @@ def _only(table, known, where):
     """Refuse the keys of ``table`` outside ``known``: a key that is not read has no effect."""
     unknown = set(table) - set(known)
     if unknown:
-        raise SweepError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}; known: {', '.join(sorted(known))}")
+        names = ", ".join(k if k.isprintable() else repr(k) for k in sorted(unknown))
+        raise SweepError(f"{where}: unknown key(s) {names}; known: {', '.join(sorted(known))}")
 
 
 def _one_of(table, groups, where):
