@@ -333,3 +333,32 @@ def test_every_outcome_has_its_own_colour_in_colour_blind_vision(vision):
     d = np.linalg.norm(lab[:, None] - lab[None], axis=-1) + 1e9 * np.eye(len(ORDER))
     i, j = np.unravel_index(np.argmin(d), d.shape)
     assert d[i, j] > 9, (vision, ORDER[i], ORDER[j], d[i, j])
+
+
+# -- Ctrl-C -----------------------------------------------------------------------------------------
+def test_ctrl_c_stops_a_sweep_within_a_second_keeping_its_rows(tmp_path):
+    """SIGINT to the coordinating process (its workers go with it), as soon as rows are stored."""
+    code = (f"import signal, sys; sys.path.insert(0, {SRC!r}); signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+            "from hybridgait.cli import main\n"
+            f"sys.exit(main(['sweep', 'uphill-torso-mass', '--out', {str(tmp_path)!r}, '--workers', '2', '--no-maps', "
+            "'--chunk-size', '4']))")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    table, deadline = tmp_path / "sweep.sqlite", time.monotonic() + 300
+    while time.monotonic() < deadline and not (table.is_file() and len(rows_in(table)) >= 8):
+        time.sleep(0.2)
+    proc.send_signal(signal.SIGINT)
+    t = time.monotonic()
+    assert proc.wait(timeout=30) == 130 and time.monotonic() - t < 1.5
+    assert len(rows_in(table)) >= 8
+
+
+def rows_in(table):
+    import sqlite3
+
+    try:
+        con = sqlite3.connect(table)
+        return con.execute("select idx from samples").fetchall()
+    except sqlite3.OperationalError:     # the table is not made yet
+        return []
+    finally:
+        con.close()

@@ -14,6 +14,7 @@ import math
 import os
 import time
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from contextlib import closing
 from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
@@ -139,8 +140,12 @@ def _local(tasks, workers):
         for f in as_completed(futures):
             yield f.result()
     except BaseException:
-        # killed or interrupted: drop the queued chunks, do not wait for the running ones
+        # interrupted, or closed early: drop the queued chunks and end the running ones now
+        # (their rows would not be stored); there is no public way before Python 3.14
+        running = list((pool._processes or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
+        for process in running:
+            process.terminate()
         raise
     pool.shutdown(wait=True)
 
@@ -252,15 +257,16 @@ def _run(spec, out, workers, client, chunk_size, progress, max_chunks):
             progress(Progress(initial, len(spec), 0, initial, 0.0))
         source = _dask(tasks, client) if client is not None else _local(tasks, workers)
         try:
-            for rows in source:
-                for r in rows:
-                    r["run"] = run
-                    v = values[r["idx"]]
-                    for k in spec.keys:
-                        r[k] = v.get(k)
-                computed += store.write(rows, run)
-                if progress:
-                    progress(Progress(initial + computed, len(spec), computed, initial, time.perf_counter() - t0))
+            with closing(source):          # an interrupt anywhere here stops the workers at once
+                for rows in source:
+                    for r in rows:
+                        r["run"] = run
+                        v = values[r["idx"]]
+                        for k in spec.keys:
+                            r[k] = v.get(k)
+                    computed += store.write(rows, run)
+                    if progress:
+                        progress(Progress(initial + computed, len(spec), computed, initial, time.perf_counter() - t0))
         finally:
             wall = time.perf_counter() - t0
             store.finish_run(run, computed, wall, PATH)
