@@ -185,6 +185,8 @@ def connect(address, timeout=DASK_TIMEOUT):
         client = Client(address, timeout=timeout)
     except (OSError, ValueError) as exc:
         raise SweepError(f"cannot reach the dask scheduler at {address!r}: {exc}") from None
+    except Exception as exc:    # something answered that is not a scheduler: its bytes fail anywhere
+        raise SweepError(f"{address} did not answer as a dask scheduler ({type(exc).__name__})") from None
     try:
         client.wait_for_workers(1, timeout=timeout)
     except TimeoutError:
