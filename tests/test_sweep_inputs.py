@@ -362,3 +362,11 @@ def rows_in(table):
         return []
     finally:
         con.close()
+
+
+def test_a_sweep_of_more_steps_than_a_walk_may_take_is_refused():
+    from hybridgait.sim.options import MAX_STEPS
+
+    with pytest.raises(SweepError, match="steps: must be at most"):
+        parse_sweep({"scenario": "paper-fig4", "steps": MAX_STEPS + 1,
+                     "axis": [{"key": "plant.slope_deg", "values": [20.0]}]})

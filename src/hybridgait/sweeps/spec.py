@@ -64,6 +64,7 @@ from ..scenarios import Scenario, ScenarioError, load_scenario
 from ..scenarios import schema
 from ..scenarios.schema import ROBOT_PARAMETER_SECTIONS, SCHEMA
 from ..toml_files import builtin_names, read_toml
+from ..sim.options import MAX_STEPS
 from .budget import MAX_WALKERS, too_big
 
 MAX_COORDINATES = 12   # offsets are offered for coordinates q1 .. q12 (a robot has 2n + bodies)
@@ -102,8 +103,8 @@ def _rule(check):
 _number, _positive, _text = _rule(schema.number), _rule(schema.positive), _rule(schema.text)
 
 
-def _integer(low):
-    return _rule(schema.integer(low))
+def _integer(low, high=None):
+    return _rule(schema.integer(low, high))
 
 
 def is_known_key(key, robot_parameters=()):
@@ -441,7 +442,7 @@ def parse_sweep(data, source="<memory>", base_dir=None, max_walkers=MAX_WALKERS)
     scenario = _scenario(data["scenario"], source, base_dir)
     name = _name(data.get("name", Path(source).stem), source)
     description = _text(f"{source}: description", data.get("description", ""))
-    steps = _integer(1)(f"{source}: steps", data.get("steps", scenario.data["simulation"]["steps"]))
+    steps = _integer(1, MAX_STEPS)(f"{source}: steps", data.get("steps", scenario.data["simulation"]["steps"]))
     chunk_size = _integer(1)(f"{source}: chunk_size", data["chunk_size"]) if "chunk_size" in data else None
     fixed = dict(_table(data.get("set"), f"{source}: set"))
     grid = _tables(data.get("axis"), f"{source}: axis")
