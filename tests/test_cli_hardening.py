@@ -285,9 +285,9 @@ def test_step_table_counts_from_one_with_units_and_plain_numbers():
 
 def test_headline_says_step_or_steps(capsys):
     code, out, _ = cli(capsys, "simulate", "paper-fig4", "--steps", 1)
-    assert code == 0 and out.startswith("paper-fig4: completed after 1 step\n")
+    assert code == 0 and out.startswith("paper-fig4: completed after 1 step (limits: ideal)\n")
     code, out, _ = cli(capsys, "simulate", "paper-fig4", "--steps", 2)
-    assert out.startswith("paper-fig4: completed after 2 steps\n")
+    assert out.startswith("paper-fig4: completed after 2 steps (limits: ideal)\n")
 
 
 # -- 7. help, version -----------------------------------------------------------------------

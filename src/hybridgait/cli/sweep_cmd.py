@@ -12,11 +12,19 @@ from ..sweeps.budget import MAX_WALKERS, estimate
 from ..sweeps.lock import folder_lock
 from ..sweeps.report import summarize, write_figures
 from ..sweeps.runner import DASK_TIMEOUT, check_options, connect, dask_workers
-from .common import announce_compilation, fail, unusable_folder
+from .common import add_command, announce_compilation, fail, unusable_folder
 
 
 def register(sub):
-    p = sub.add_parser("sweep", help="run a sweep (grid or seeded random samples of scenarios) into a table and maps")
+    p = add_command(sub, "sweep", "run a sweep (grid or seeded random samples of scenarios) into a table and maps",
+                    "Walk every sample of a sweep file (axes over scenario keys, seeded random draws) into "
+                    "OUT/sweep.sqlite, then draw its maps and print the headline. The size and an estimate of "
+                    "time and memory are printed first; a sweep above --max-walkers is refused. An interrupted "
+                    "sweep (Ctrl-C, a kill) resumes where it stopped; one sweep at a time per folder.",
+                    ["hybridgait sweep --list",
+                     "hybridgait sweep tiny --out out/tiny",
+                     "hybridgait sweep uphill-torso-mass --limits realistic --workers 2",
+                     "hybridgait sweep my-sweep.toml --dask tcp://scheduler:8786"])
     p.add_argument("spec", nargs="?", help=f"a sweep TOML file or a built-in sweep ({', '.join(builtin_sweeps())})")
     p.add_argument("--out", type=Path, help="folder for sweep.sqlite and the maps (default: out/<sweep name>)")
     p.add_argument("--workers", type=int, help="local worker processes (default: all cores; 1: in this process)")
