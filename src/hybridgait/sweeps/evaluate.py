@@ -54,7 +54,9 @@ def classify(result, steps, tolerance, window):
     from one step to the next of the step time (``|dT| / T``) and of the pre-impact state
     (``|dx|_2 / |x|_2``, ``x = (q, dq)``) is below ``tolerance``. ``walked``: all steps, not
     (yet) converged. ``failed``: the walk ended early with ``outcome`` in the step
-    ``failed_at_step`` (0-based; equals the number of steps completed).
+    ``failed_at_step`` (0-based; equals the number of steps completed). Metrics over the
+    completed steps; a non-finite one is null, but for ``max_friction_ratio``, infinite where
+    the stance foot's normal force reached zero (the floor would have had to pull it).
     """
     recs = result.steps
     row = {"outcome": result.outcome, "steps_completed": len(recs), "failed_at_step": None,
@@ -87,7 +89,7 @@ def classify(result, steps, tolerance, window):
         row["status"] = "failed"
         row["failed_at_step"] = len(recs)
     for k, v in row.items():
-        if isinstance(v, float) and not math.isfinite(v):
+        if isinstance(v, float) and not math.isfinite(v) and not (k == "max_friction_ratio" and v > 0):
             row[k] = None
     return row
 

@@ -19,6 +19,9 @@ COLORS = {"converged": "#117733", "walked": "#44BB99", "fell": "#EE6677", "no_im
 #: the metric maps a sweep draws, with their colour bars' labels (units)
 METRICS = {"steps_completed": "steps completed", "final_step_time": "final step time (s)",
            "peak_torque": "peak torque (N m)", "max_friction_ratio": "max |F_t|/F_n over the stance"}
+#: metrics drawn on a fixed range, larger values in the colour bar's "over" colour: a friction
+#: ratio beyond 2 (infinite where the floor would have to pull the foot) needs no finer shade
+METRIC_RANGES = {"max_friction_ratio": (0.0, 2.0)}
 
 
 def label(rec):
@@ -143,18 +146,21 @@ def metric_map(columns, rows, x, y, metric, panel=None, path=None, title=""):
     """Heat map of a numeric column (mean over the samples of a cell), one panel per ``panel``;
     the colour bar labelled from ``METRICS`` (with its unit)."""
     recs = _records(columns, rows)
-    vals = [r[metric] for r in recs if r[metric] is not None]
+    vals = [r[metric] for r in recs if r[metric] is not None and np.isfinite(r[metric])]
 
-    def mean(rs):
+    def mean(rs):       # an infinite mean drawn as the largest float: "over", not "no data"
         v = [r[metric] for r in rs if r[metric] is not None]
-        return float(np.mean(v)) if v else np.nan
+        return min(float(np.mean(v)), np.finfo(float).max) if v else np.nan
+
+    import matplotlib
 
     what = METRICS[metric]
-    fig, axes, _, _, _, mesh = _draw(recs, x, y, panel, what, mean, cmap="viridis",
-                                     vmin=min(vals, default=0), vmax=max(vals, default=1))
+    vmin, vmax = METRIC_RANGES.get(metric, (min(vals, default=0), max(vals, default=1)))
+    cmap = matplotlib.colormaps["viridis"].with_extremes(over="#D55E00")
+    fig, axes, _, _, _, mesh = _draw(recs, x, y, panel, what, mean, cmap=cmap, vmin=vmin, vmax=vmax)
     fig.subplots_adjust(right=1 - 1.3 / fig.get_figwidth(), wspace=0.08)
     cax = fig.add_axes([1 - 1.1 / fig.get_figwidth(), 0.15, 0.15 / fig.get_figwidth(), 0.7])
-    fig.colorbar(mesh, cax=cax, label=what)
+    fig.colorbar(mesh, cax=cax, label=what, extend="max" if metric in METRIC_RANGES else "neither")
     return _save(fig, title, path)
 
 
