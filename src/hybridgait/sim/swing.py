@@ -191,7 +191,7 @@ def stance_force_at(S, x):
     stance_force_into(S.P, S.s, S.c, x[n:2 * n], S.acc, S.F)
 
 
-@implements(guard, Swing)
+@implements(guard, Swing, inline="always")
 def swing_guard(system, k, t, y):
     S, x = system, y
     n, L = S.P.n, S.L
@@ -294,7 +294,7 @@ def append_sample(S, t, x):
     S.counts[0] = k + 1
 
 
-@implements(on_step, Swing)
+@implements(on_step, Swing, inline="always")
 def swing_on_step(system, t, h, coef, t_end, y_end):
     S = system
     n = S.P.n
