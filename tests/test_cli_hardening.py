@@ -208,8 +208,9 @@ def test_no_progress_bar_off_a_terminal(capsys):
 
 @pytest.mark.parametrize("args, words", [
     (["simulate", "--steps", 20000, "--out", "o"], ["simulation.sample_dt", "simulation.max_step_time"]),
-    (["animate", "--set", "simulation.max_step_time=1e6"], ["simulation.sample_dt"]),
+    (["animate", "--set", "simulation.max_step_time=3600"], ["simulation.sample_dt"]),
     (["report", "--set", "simulation.sample_dt=1e-9"], ["simulation.sample_dt", "at least"]),
+    (["simulate", "--set", "simulation.max_step_time=1e308"], ["simulation.max_step_time", "at most 3600"]),
 ])
 def test_a_trajectory_too_large_is_refused(capsys, tmp_path, monkeypatch, no_work, args, words):
     monkeypatch.chdir(tmp_path)

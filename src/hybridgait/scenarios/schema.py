@@ -14,7 +14,7 @@ import math
 from ..control import CONTROLLER_KINDS, controller_parameters
 from ..control.outputs import KINDS as OUTPUT_KINDS
 from ..model.impact import ImpactChecks
-from ..sim.options import MAX_STEPS, METHODS, MIN_SAMPLE_DT, MIN_STEP, SCUFFING, SimulationOptions
+from ..sim.options import MAX_STEP_TIME, MAX_STEPS, METHODS, MIN_SAMPLE_DT, MIN_STEP, SCUFFING, SimulationOptions
 from .profiles import PROFILE_KEYS, PROFILES
 
 
@@ -74,6 +74,15 @@ def at_least(low):
         v = _number(key, value)
         if not v >= low:
             raise ScenarioError(f"{key}: must be at least {low:g}, got {v:g}")
+        return v
+    return check
+
+
+def positive_at_most(high):
+    def check(key, value):
+        v = positive(key, value)
+        if v > high:
+            raise ScenarioError(f"{key}: must be at most {high:g}, got {v:g}")
         return v
     return check
 
@@ -184,7 +193,7 @@ SCHEMA = {
     "initial": {"phase": choice(("swing", "pre-impact")), "q_deg": vector(angle_deg(180.0)),
                 "dq": vector(number), "zero_dynamics_dtheta": number},
     "simulation": {"steps": integer(1, MAX_STEPS), "rtol": positive, "atol": positive,
-                   "event_tol": positive, "max_step_time": positive,
+                   "event_tol": positive, "max_step_time": positive_at_most(MAX_STEP_TIME),
                    "fall_hip_height": non_negative, "sample_dt": optional(at_least(MIN_SAMPLE_DT)),
                    "max_rk_steps": integer(1), "method": choice(METHODS)},
     "impact": {"check_normal_impulse": boolean, "check_stance_foot_lifts": boolean},

@@ -14,6 +14,7 @@ METHODS = ("dopri5", "bdf")
 H_MIN = 1e-12            # s, the smallest step before "step_size_underflow"
 MIN_SAMPLE_DT = 1e-4     # s, the finest sampling of a trajectory (bounds its memory)
 MAX_STEPS = 1_000_000    # steps of one walk (its records take about 2 kB a step)
+MAX_STEP_TIME = 3600.0   # s, the longest a swing phase may be allowed to last (bounds its sample buffer)
 MAX_SAMPLES = 5_000_000  # samples a trajectory may need at most (steps x samples_per_step; about 130 B each)
 MIN_STEP = 0.05          # m, how far ahead of the stance foot a touchdown ends a step (guard "foot")
 SCUFFING = ("ignore", "fail")
@@ -39,6 +40,8 @@ class SimulationOptions:
             raise ValueError(f"method must be one of {', '.join(METHODS)}, got {self.method!r}")
         if self.sample_dt is not None and not self.sample_dt >= MIN_SAMPLE_DT:
             raise ValueError(f"sample_dt must be at least {MIN_SAMPLE_DT:g} s, got {self.sample_dt!r}")
+        if not 0 < self.max_step_time <= MAX_STEP_TIME:
+            raise ValueError(f"max_step_time must lie in (0, {MAX_STEP_TIME:g}] s, got {self.max_step_time!r}")
 
     @property
     def samples_per_step(self):
