@@ -35,10 +35,10 @@ from ..model.kernels import impact_into, point_advance, robot_views
 from ..outcomes import Outcome
 from .bdf import BDF, MAX_ORDER
 from ..linalg import copy_into, fill
-from .integrator import NON_FINITE, T_MAX, UNDERFLOW, all_finite, integrate
+from .integrator import NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, all_finite, integrate
 from .options import LIMITS, OPTIONS, ActuatorLimits, Contact, SimulationOptions, limits_row
 from .result import StepRecord, Trajectory, WalkResult
-from .swing import (FALL, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, STEP_END, TORQUE_LIMIT,
+from .swing import (FALL, GUARDS, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, STEP_END, TORQUE_LIMIT,
                     append_sample, guard_directions, guard_views, new_swing, start_stats, violated_at_start)
 from .tableau import DOPRI5
 
@@ -63,27 +63,21 @@ def walk_signature(method):
         types.boolean, _v, _v, _m)
 
 
+#: the outcome where a swing's guard fires (``swing.FALL`` ...), and where the integrator stops
+#: otherwise (its statuses ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT``: -1 .. -4)
+GUARD_OUTCOMES = np.zeros(GUARDS, np.int64)
+for _guard, _outcome in ((FALL, Outcome.FELL), (TORQUE_LIMIT, Outcome.TORQUE_LIMIT_EXCEEDED),
+                         (SPEED_LIMIT, Outcome.SPEED_LIMIT_EXCEEDED), (STANCE_LIFTS, Outcome.STANCE_FOOT_LIFTS),
+                         (STANCE_SLIPS, Outcome.STANCE_FOOT_SLIPS), (SCUFFS, Outcome.SWING_FOOT_SCUFFS)):
+    GUARD_OUTCOMES[_guard] = _outcome
+STATUS_OUTCOMES = np.array([Outcome.NO_IMPACT, Outcome.NON_FINITE_STATE, Outcome.STEP_SIZE_UNDERFLOW,
+                            Outcome.STEP_LIMIT_EXCEEDED], np.int64)
+assert (T_MAX, NON_FINITE, UNDERFLOW, STEP_LIMIT) == (-1, -2, -3, -4)
+
+
 @njit(cache=True)
 def _status_outcome(status):
-    if status == FALL:
-        return Outcome.FELL
-    if status == TORQUE_LIMIT:
-        return Outcome.TORQUE_LIMIT_EXCEEDED
-    if status == SPEED_LIMIT:
-        return Outcome.SPEED_LIMIT_EXCEEDED
-    if status == STANCE_LIFTS:
-        return Outcome.STANCE_FOOT_LIFTS
-    if status == STANCE_SLIPS:
-        return Outcome.STANCE_FOOT_SLIPS
-    if status == SCUFFS:
-        return Outcome.SWING_FOOT_SCUFFS
-    if status == T_MAX:
-        return Outcome.NO_IMPACT
-    if status == NON_FINITE:
-        return Outcome.NON_FINITE_STATE
-    if status == UNDERFLOW:
-        return Outcome.STEP_SIZE_UNDERFLOW
-    return Outcome.STEP_LIMIT_EXCEEDED
+    return GUARD_OUTCOMES[status] if status >= 0 else STATUS_OUTCOMES[-1 - status]
 
 
 @njit(cache=True)
