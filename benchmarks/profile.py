@@ -23,7 +23,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from scenario import STEPS, options, paper_fig4, pre_states  # noqa: E402
+from scenario import STEPS, options, paper_fig4, pre_states, rabbit  # noqa: E402
 from swing_kernels import IMPACT, RHS, TORQUE, kernel_seconds, phases  # noqa: E402
 
 from hybridgait import walk  # noqa: E402
@@ -54,6 +54,11 @@ def main():
     rhs_ns, torque_ns, impact_ns = (kernel_ns(problem, k, x) for k in (RHS, TORQUE, IMPACT))
     print(f"closed-loop RHS {rhs_ns:.0f} ns (controller torque {torque_ns:.0f} ns, plant {rhs_ns - torque_ns:.0f} ns); "
           f"impact map {impact_ns:.0f} ns")
+    five, q5, dq5 = rabbit()
+    x5 = five.initial_state(q5, dq5)
+    rhs5, torque5, impact5 = (kernel_ns(five, k, x5) for k in (RHS, TORQUE, IMPACT))
+    print(f"RABBIT (5 links, 4 actuators, input-output linearization): closed-loop RHS {rhs5:.0f} ns (controller "
+          f"torque {torque5:.0f} ns, plant {rhs5 - torque5:.0f} ns); impact map {impact5:.0f} ns")
     for rtol in (1e-6, 1e-9):
         p = problem.replace(options=options(rtol))
         result = walk(p, q0, dq0, STEPS)

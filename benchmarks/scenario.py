@@ -1,4 +1,5 @@
-"""The benchmark's walker: the paper's Fig. 4 set-up (swap for ``load_scenario("paper-fig4")``).
+"""The benchmark's walker: the paper's Fig. 4 set-up (swap for ``load_scenario("paper-fig4")``);
+and, for the cost of one evaluation of a five-link closed loop, RABBIT (``rabbit``).
 
 Plant: ``ThreeLinkBiped(m=1, M_H=1, M_T=3, l=0.75, r=1)`` on a 25 deg slope; controller: the
 geometric PID with the paper's gains and metric on the nominal model, torso reference 110 deg;
@@ -11,7 +12,8 @@ import math
 import numpy as np
 
 from hybridgait import SimulationOptions, ThreeLinkBiped
-from hybridgait.control import GeometricPID, paper_outputs
+from hybridgait.control import GeometricPID, InputOutputPD, VirtualConstraints, paper_outputs
+from hybridgait.model import load_robot
 from hybridgait.sim import StepGuard, WalkProblem
 
 STEPS = 30
@@ -29,6 +31,21 @@ def paper_fig4(torso_multiplier=1.0, leg_multiplier=1.0):
     q0 = np.radians([11.25, -15.0, 112.0])
     dq0 = np.array([1.3, -1.4, 0.0])
     return problem, q0, dq0
+
+
+def rabbit():
+    """``(problem, q0, dq0)``: RABBIT (the built-in ``rabbit``, rotor inertia reflected) on level
+    ground, its four actuated joints held at the posture ``q0`` by input-output linearization
+    with PD (``kp = 1500, kd = 1250``), at a state with the legs apart and the knees bent. Only
+    its right-hand side and impact map are timed: the state need not lie on a gait (none is
+    designed for RABBIT yet)."""
+    robot = load_robot("rabbit", reflected_inertia=True)
+    q0 = np.radians([10.0, -15.0, 20.0, 35.0, 5.0])
+    dq0 = np.array([0.8, -1.0, 0.5, -2.0, 0.1])
+    H0 = np.array([[0, -1, 0, 0, 1], [0, 0, -1, 0, 1], [-1, 1, 0, 0, 0], [0, 0, 1, -1, 0]], float)
+    outputs = VirtualConstraints(H0, [0.5, 0.5, 0, 0, 0], "constant", (H0 @ q0).reshape(-1, 1))
+    controller = InputOutputPD(robot, outputs, kp=1500.0, kd=1250.0)
+    return WalkProblem(robot, controller, StepGuard.foot_contact(0.05, robot.n)), q0, dq0
 
 
 def options(rtol, method="dopri5"):
