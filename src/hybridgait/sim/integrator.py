@@ -152,14 +152,14 @@ def locate_root(system, k, coef, t, h, g0, g1, tol, ytmp):
     return b
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def guards_into(system, directions, t, y, g):
     """``g[k]``: guard ``k`` at ``(t, y)`` where it is on (``directions[k] != 0``), else 1."""
     for k in range(g.size):
         g[k] = guard(system, k, t, y) if directions[k] != 0 else 1.0
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp):
     """Events and ``on_step`` of a step accepted from ``t`` to ``t + h``.
 
