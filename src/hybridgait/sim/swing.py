@@ -10,7 +10,7 @@ Torques are clipped to ``+-torque_limit`` when the limit saturates. The right-ha
 the state it was last evaluated at, its torques, accelerations and the sines and cosines of
 ``q`` (``current``), so that the guards and statistics at a state the integrator has just
 evaluated cost no second evaluation. Guards (events); a guard that does not apply is off
-(``guard_directions``: the integrator never evaluates it) and ``+1``:
+(``guard_directions``: direction 0, never evaluated):
 
 0. the end of the step: the phase ``c q`` reaching the switching value upward (the paper's
    ``q1 = q1_ref``), or the swing foot reaching the surface moving down more than
@@ -208,27 +208,19 @@ def swing_guard(system, k, t, y):
     if k == FALL:
         return ground_clearance(S, x[:n])
     if k == TORQUE_LIMIT:
-        if not (L.torque_limit < inf and L.saturate == 0):
-            return 1.0
         current(S, x)
         peak = 0.0
         for i in range(S.u.size):
             peak = max(peak, abs(S.u[i]))
         return L.torque_limit - peak
     if k == SPEED_LIMIT:
-        if not L.speed_limit < inf:
-            return 1.0
         peak = 0.0
         for i in range(S.u.size):
             peak = max(peak, abs(joint_rate(S, x[n:2 * n], i)))
         return L.speed_limit - peak
     if k == STANCE_LIFTS or k == STANCE_SLIPS:
-        if L.friction != L.friction:
-            return 1.0
         stance_force_at(S, x)
         return S.F[1] if k == STANCE_LIFTS else L.friction * S.F[1] - abs(S.F[0])
-    if L.scuff == 0:
-        return 1.0
     for j in range(n):
         S.sg[j], S.cg[j] = np.sin(x[j]), np.cos(x[j])
     advance = point_advance(S.P.foot, S.sg)
@@ -237,11 +229,12 @@ def swing_guard(system, k, t, y):
 
 
 @njit(cache=True, _nrt=False)
-def violated_at_start(S, x):
-    """The first of the torque, speed and stance-force guards already violated (negative) at
-    ``x``, where a step starts, or -1: a guard negative from the start never crosses zero."""
+def violated_at_start(S, directions, x):
+    """The first of the torque, speed and stance-force guards that is on (``directions``) and
+    already violated (negative) at ``x``, where a step starts, or -1: a guard negative from the
+    start never crosses zero."""
     for k in (TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS):
-        if swing_guard(S, k, 0.0, x) < 0:
+        if directions[k] != 0 and swing_guard(S, k, 0.0, x) < 0:
             return k
     return -1
 

@@ -148,7 +148,7 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
         S.tail[0], S.tail[1], S.tail[2] = t_walk, start[1], stance_x
         S.counts[0], S.counts[1] = 0, 0
         start_stats(S, x)
-        status = violated_at_start(S, x)
+        status = violated_at_start(S, directions, x)
         t_step = 0.0
         if status >= 0:
             copy_into(x_minus, x)
