@@ -3,6 +3,7 @@ stderr naming the problem, no traceback, nothing written. And the maps draw only
 sampled, in colours that stay apart in colour-blind vision."""
 
 import contextlib
+import gc
 import io
 import json
 import math
@@ -149,6 +150,9 @@ def test_an_unreachable_dask_scheduler_is_one_line_and_leaves_nothing(tmp_path):
 
 def test_a_dask_scheduler_without_workers_is_one_line_and_leaves_nothing(tmp_path):
     distributed = pytest.importorskip("distributed")
+    # a Client that failed to connect in an earlier test closes itself when it is collected;
+    # collected while this in-process cluster runs, its close waited for good (seen once)
+    gc.collect()
     with distributed.LocalCluster(n_workers=0, processes=False, dashboard_address=None) as cluster:
         assert_refused(["sweep", "tiny", "--dask", cluster.scheduler_address, "--dask-timeout", "1", "--out",
                         str(tmp_path / "out")], tmp_path, "has no workers")
