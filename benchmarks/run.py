@@ -13,6 +13,10 @@
    walkers per second of ``walk_batch`` against a loop of the best SciPy method and against
    diffrax (JAX, Dopri5, vmap over walkers), the last two estimated on subsets.
 3. Time to the first result in a fresh process, numba's cache empty and filled.
+4. A basin's walkers: 2,000 of ``basin.py``'s 4-D grid around the Fig. 2 gait, walked up to
+   100 steps by the full run and with early exit at the gait's contraction ball
+   (``analysis.contraction``); walkers per second, the classification compared walker by
+   walker, and what the 10^6-walker basin takes at that rate.
 
 Wall-clock times from ``time.perf_counter``; the best of several runs where a run is short.
 """
@@ -32,16 +36,19 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from accuracy import TOLERANCES, loosest_meeting, timed, walk_error  # noqa: E402
+from basin import gait as basin_gait, grid_states  # noqa: E402
 from scenario import STEPS, options, paper_fig4, pre_states  # noqa: E402
 from scipy_walk import scipy_walk  # noqa: E402
 
 from hybridgait import walk  # noqa: E402
-from hybridgait.sim.batch import walk_batch  # noqa: E402
+from hybridgait.outcomes import Outcome  # noqa: E402
+from hybridgait.sim.batch import walk_batch, walk_batch_rows  # noqa: E402
 
 TARGETS = (1e-6, 1e-8)
 SCIPY_METHODS = ("RK45", "DOP853", "LSODA")
 COMPILED_METHODS = ("dopri5", "bdf")
 BATCH = 2000
+BASIN_SAMPLE = 2000
 
 FIRST_RESULT = """
 import time; t0 = time.perf_counter()
@@ -118,6 +125,26 @@ def perturbed_walkers(count, problem=None, seed=1):
     for _ in range(count - 1):
         walkers.append((problem, q0 + np.radians(rng.uniform(-0.5, 0.5, 3)), dq0 * (1 + rng.uniform(-0.02, 0.02, 3))))
     return walkers
+
+
+def basin_rows(count=BASIN_SAMPLE, steps=100):
+    """``count`` walkers drawn from ``basin.py``'s 4-D grid of the Fig. 2 gait, walked ``steps``
+    steps by the full run and with early exit (``basin.gait``): walkers/s, and whether both
+    classify every walker alike."""
+    problem, center, ball = basin_gait()
+    per_axis = 32
+    idx = np.random.default_rng(2).choice(per_axis ** 4, count, replace=False)
+    x0 = grid_states(center, per_axis, idx)
+    full_s, full = timed(lambda: walk_batch_rows(problem, x0, steps, pre_impact=True), 1)
+    early_s, early = timed(lambda: walk_batch_rows(problem, x0, steps, pre_impact=True, ball=ball), 1)
+    reached = early.outcome == Outcome.REACHED_ORBIT
+    same = int(np.sum(np.where(reached, Outcome.COMPLETED, early.outcome) == full.outcome))
+    return [(f"4. basin of the Fig. 2 gait ({count} of basin.py's 32^4 walkers, <= {steps} steps, bdf 1e-6): "
+             "walkers/s",
+             f"{count / early_s:.0f}/s with early exit ({reached.sum()} reached the ball, "
+             f"{early.steps_completed.mean():.1f} steps each; {same} of {count} classified as the full run)",
+             f"full run: {count / full_s:.0f}/s ({full.steps_completed.mean():.1f} steps each)", full_s / early_s),
+            ("   the 10^6-walker basin at this rate", f"{per_axis ** 4 / (count / early_s) / 60:.0f} min", "", None)]
 
 
 def fresh_process(cache_dir):
@@ -213,6 +240,9 @@ def main():
     rows.append(("3. first result in a fresh process, cache empty", f"{cold:.1f} s", "", None))
     rows.append(("   first result in a fresh process, cache filled", f"{warm:.2f} s",
                  f"({warm_inside:.2f} s of it after the interpreter started)", None))
+
+    # 4. a basin's walkers: early exit at the gait's contraction ball against the full run
+    rows.extend(basin_rows())
 
     print()
     print("| measurement | hybridgait | baseline | ratio |")

@@ -5,7 +5,8 @@
 Part 1, compiled, all on the same closed-loop kernel (the walk's ``Swing``, ``swing_kernels``):
 Dopri5 (the default) and BDF (``method="bdf"``) as a walk integrates a swing phase
 (``integrator.integrate``, events on, located on each method's dense output), and Rodas4
-(``rodas4.py``, a stiffly accurate, L-stable Rosenbrock method) over a fixed interval; each of
+(``rodas4.py``, a stiffly accurate, L-stable Rosenbrock method) over a fixed interval, and the
+Rosenbrock-W method ROS34PW2 (``rosenbrock_w.py``) with events like Dopri5 and BDF; each of
 the 30 phases of the Fig. 4 walk starts from the reference post-impact state and ends at the
 switching surface or the reference step time; error: the largest deviation from the reference
 pre-impact states. Part 2, SciPy's methods on the full walk with events (below).
@@ -30,6 +31,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from accuracy import TOLERANCES, walk_error  # noqa: E402
+from rosenbrock_w import ROS34PW2, rosenbrock_w  # noqa: E402
 from run import TARGETS  # noqa: E402
 from scenario import STEPS, options, paper_fig4, pre_states  # noqa: E402
 from scipy_walk import scipy_walk  # noqa: E402
@@ -48,14 +50,19 @@ def compiled_comparison(problem, tight, x0):
     targets = np.array(pre_states(tight))
 
     def run(method, rtol, rodas, reuse):
-        ends, _, _, evals = phases(problem.replace(options=options(rtol, method)), starts, durations, rodas, reuse)
+        other = None
+        if method == "ros34pw2":
+            method, other = "dopri5", rosenbrock_w(**ROS34PW2, jacobian_steps=reuse)
+        ends, _, _, evals = phases(problem.replace(options=options(rtol, method)), starts, durations, rodas, reuse,
+                                   other)
         return ends, evals
 
     print("| method | rtol | error | f evaluations | time |")
     print("|---|---|---|---|---|")
     for method, rodas, reuse, name in (("dopri5", False, 1, "Dopri5"), ("bdf", False, 1, "BDF (NDF, orders 1-5)"),
                                        ("dopri5", True, 1, "Rodas4"),
-                                       ("dopri5", True, 10, "Rodas4, Jacobian kept 10 steps")):
+                                       ("dopri5", True, 10, "Rodas4, Jacobian kept 10 steps"),
+                                       ("ros34pw2", False, 10, "ROS34PW2 (W-method), Jacobian kept 10 steps")):
         run(method, 1e-6, rodas, reuse)
         for rtol in TOLERANCES[:-2]:
             seconds = np.inf

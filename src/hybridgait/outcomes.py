@@ -19,6 +19,7 @@ class Outcome(IntEnum):
     STANCE_FOOT_LIFTS = 11
     STANCE_FOOT_SLIPS = 12
     SWING_FOOT_SCUFFS = 13
+    REACHED_ORBIT = 14
 
     @property
     def label(self):
@@ -50,6 +51,8 @@ DESCRIPTIONS = {
     Outcome.STANCE_FOOT_LIFTS: "the stance foot's normal force reached zero during the swing (the foot would lift off)",
     Outcome.STANCE_FOOT_SLIPS: "the stance foot's force left the friction cone during the swing (the foot would slip)",
     Outcome.SWING_FOOT_SCUFFS: "the swing foot went below the surface before the end of the step (it would scuff)",
+    Outcome.REACHED_ORBIT: "a pre-impact state entered the gait's contraction ball: the walker walks on to the "
+                           "periodic gait, and no further step was simulated",
 }
 
 #: every outcome's label, in code order

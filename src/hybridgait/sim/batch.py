@@ -21,19 +21,19 @@ from numba import njit, prange, typeof, types
 from ..control.law import AFTER_IMPACT, LAW
 from ..outcomes import Outcome
 from .result import WalkResult
-from .walk import METHODS, RECORD, SUMMARY, compiled_entry, step_records, walk_core
+from .walk import METHODS, RECORD, SUMMARY, ball_row, compiled_entry, step_records, walk_core
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
 
 
 def batch_signature(method):
-    return types.void(LAW, AFTER_IMPACT, _m, _m, _m, _m, _m, _m, _v, _i, _m, types.boolean[::1], _i, typeof(method),
+    return types.void(LAW, AFTER_IMPACT, _m, _m, _m, _m, _m, _m, _v, _v, _i, _m, types.boolean[::1], _i, typeof(method),
                       types.float64[:, :, ::1], types.boolean, _i[::1], _i[::1], types.boolean[::1], _m, _m)
 
 
 @njit(cache=True, parallel=True)
-def _batch(law, after_impact, plants, nominals, outputs, params, guards, limits, options, work_size, x0, pre_impact,
-           steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary):
+def _batch(law, after_impact, plants, nominals, outputs, params, guards, limits, options, ball, work_size, x0,
+           pre_impact, steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary):
     N = x0.shape[0]
     for walker in prange(N):
         i = np.int64(walker)
@@ -41,17 +41,17 @@ def _batch(law, after_impact, plants, nominals, outputs, params, guards, limits,
         o, k, f, _, _ = walk_core(
             law, after_impact, plants[i if plants.shape[0] > 1 else 0], nominals[i if nominals.shape[0] > 1 else 0],
             outputs[i if outputs.shape[0] > 1 else 0], params[i if params.shape[0] > 1 else 0],
-            guards[i if guards.shape[0] > 1 else 0], limits[i if limits.shape[0] > 1 else 0], options, work_size,
+            guards[i if guards.shape[0] > 1 else 0], limits[i if limits.shape[0] > 1 else 0], options, ball, work_size,
             x0[i], pre_impact[i if pre_impact.size > 1 else 0], steps, method, start, records[i], keep_all,
             final_state[i], summary[i], samples)
         outcome[i], steps_done[i], has_final[i] = o, k, f
 
 
-def _batch_entry(law, after_impact, plants, nominals, outputs, params, guards, limits, options, work_size, x0,
+def _batch_entry(law, after_impact, plants, nominals, outputs, params, guards, limits, options, ball, work_size, x0,
                  pre_impact, steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary):
     """``_batch`` from Python (see ``walk.compiled_entry``)."""
-    _batch(law, after_impact, plants, nominals, outputs, params, guards, limits, options, work_size, x0, pre_impact,
-           steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary)
+    _batch(law, after_impact, plants, nominals, outputs, params, guards, limits, options, ball, work_size, x0,
+           pre_impact, steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary)
 
 
 @dataclass
@@ -107,11 +107,13 @@ def _stack(rows, what):
                          "kind)") from None
 
 
-def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=False, workers=None):
+def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=False, workers=None, ball=None):
     """The batch on rows: ``problem`` gives the controller kind, the options and the sizes;
     ``rows`` (a dict of ``plant``, ``nominal``, ``outputs``, ``params``, ``guard``, ``limits``,
     each (N or 1, L)) replaces its rows per walker; ``x0`` (N, 2n + n_z) the initial states
-    (pre-impact states where ``pre_impact``, a scalar or (N,))."""
+    (pre-impact states where ``pre_impact``, a scalar or (N,)). With ``ball`` (a
+    ``ContractionBall``), a walker stops as soon as a pre-impact state enters it (outcome
+    ``reached_orbit``: early exit)."""
     names = ("plant", "nominal", "outputs", "params", "guard", "limits")
     rows = {**dict(zip(names, problem.rows[:6])), **(rows or {})}
     stacked = [_stack(np.atleast_2d(rows[k]), k) for k in names]
@@ -139,8 +141,9 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     try:
         method = METHODS[problem.options.method]
         compiled_entry(_batch_entry, batch_signature(method))(
-            type(c).law, type(c).after_impact, *stacked, problem.rows[6], c.work_size, x0, pre, int(steps), method,
-            recs, bool(records), outcome, done, has_final, final_state, summary)
+            type(c).law, type(c).after_impact, *stacked, problem.rows[6], ball_row(ball, x0.shape[1]),
+            c.work_size, x0, pre, int(steps), method, recs, bool(records), outcome, done, has_final, final_state,
+            summary)
     finally:
         numba.set_num_threads(previous)
     last = recs[np.arange(N), np.maximum(done - 1, 0) if records else 0]
@@ -161,7 +164,7 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
                        sizes=(n, n_z, p, m), records=recs if records else None)
 
 
-def walk_batch(walkers, steps, records=False, workers=None):
+def walk_batch(walkers, steps, records=False, workers=None, ball=None):
     """Walk every ``(problem, q0, dq0[, phase[, z0]])`` of ``walkers`` ``steps`` steps.
 
     The problems must share the robot's structure, the controller kind and its number of
@@ -184,4 +187,4 @@ def walk_batch(walkers, steps, records=False, workers=None):
             rows[k].append(row)
         x0.append(problem.initial_state(q0, dq0, w[4] if len(w) > 4 else None))
         pre.append(phase == "pre-impact")
-    return walk_batch_rows(first, _stack(x0, "initial states"), steps, np.array(pre), rows, records, workers)
+    return walk_batch_rows(first, _stack(x0, "initial states"), steps, np.array(pre), rows, records, workers, ball)

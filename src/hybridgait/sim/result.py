@@ -112,7 +112,7 @@ class WalkResult:
 
     @property
     def walked(self):
-        return self.outcome == "completed"
+        return self.outcome in ("completed", "reached_orbit")
 
     def headline(self):
         """``"fell after 1 step"``: the outcome and the steps completed, as a person reads them."""

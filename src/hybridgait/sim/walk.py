@@ -51,6 +51,17 @@ record_views = RECORD.views
 SUMMARY = Layout("Summary", "max_output_error:1 peak_torque:m max_friction_ratio:1 min_normal_force:1 "
                             "min_swing_foot_height:1 end_time:1 evaluations:1", extern=("m",))
 summary_views = SUMMARY.views
+NO_BALL = np.zeros(1)   # ``walk_core``'s ball row for none
+
+
+def ball_row(ball, nx):
+    """``walk_core``'s row of a ``ContractionBall`` (or of none) for walkers of ``nx`` states."""
+    if ball is None:
+        return NO_BALL
+    if ball.center.size != nx:
+        raise ValueError(f"the contraction ball is about states of {ball.center.size} entries, "
+                         f"the walkers have {nx}")
+    return ball.row()
 METHODS = {"dopri5": DOPRI5.method(), "bdf": BDF(MAX_ORDER)}
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
@@ -59,7 +70,7 @@ _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
 def walk_signature(method):
     """``walk_core``'s signature for an integration method (its class is part of the type)."""
     return types.Tuple((_i, _i, types.boolean, _m, _i))(
-        LAW, AFTER_IMPACT, _v, _v, _v, _v, _v, _v, _v, _i, _v, types.boolean, _i, typeof(method), _v, _m,
+        LAW, AFTER_IMPACT, _v, _v, _v, _v, _v, _v, _v, _v, _i, _v, types.boolean, _i, typeof(method), _v, _m,
         types.boolean, _v, _v, _m)
 
 
@@ -104,10 +115,30 @@ def _fold_summary(Sm, R, m):
     Sm.min_swing_foot_height[0] = min(Sm.min_swing_foot_height[0], R.min_swing_foot_height[0])
 
 
+@njit(cache=True, _nrt=False)
+def inside_ball(ball, x):
+    """Whether ``x`` lies in the ball ``(x - c)^T L (x - c) <= r^2`` of the row ``ball = (r^2, c, L)``
+    (``analysis.contraction.ContractionBall.row``; ``r^2 = 0``: no ball)."""
+    nx = x.size
+    if ball[0] <= 0.0:
+        return False
+    d2 = 0.0
+    for i in range(nx):
+        di = x[i] - ball[1 + i]
+        a = 0.0
+        for j in range(nx):
+            a += ball[1 + nx + i * nx + j] * (x[j] - ball[1 + j])
+        d2 += di * a
+    return d2 <= ball[0]
+
+
 @njit(cache=True)
-def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
+def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits, options, ball, work_size, x0,
               pre_impact, steps, method, start, records, keep_all, final_state, summary, samples):
     """Walk ``steps`` steps from ``x0 = (q, dq, z)``; see the module notes.
+
+    ``ball``: a contraction ball of a stable gait (``inside_ball``): a walk whose pre-impact
+    state enters it ends there with ``Outcome.REACHED_ORBIT`` (it would walk on to the gait).
 
     ``start = (t, step index, stance foot position)`` where this chunk of a walk begins; it is
     advanced past every completed step (where the next chunk begins).
@@ -201,15 +232,19 @@ def walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits,
         if not all_finite(x):
             Sm.evaluations[0] = S.counts[2]
             return Outcome.NON_FINITE_STATE, k + 1, False, samples, n_samples
+        if inside_ball(ball, x_minus):
+            copy_into(final_state, x)
+            Sm.evaluations[0] = S.counts[2]
+            return Outcome.REACHED_ORBIT, k + 1, True, samples, n_samples
     copy_into(final_state, x)
     Sm.evaluations[0] = S.counts[2]
     return Outcome.COMPLETED, steps, True, samples, n_samples
 
 
-def _walk_entry(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
+def _walk_entry(law, after_impact, plant, nominal, outputs, params, guard, limits, options, ball, work_size, x0,
                 pre_impact, steps, method, start, records, keep_all, final_state, summary, samples):
     """``walk_core`` from Python (see ``compiled_entry``)."""
-    return walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits, options, work_size, x0,
+    return walk_core(law, after_impact, plant, nominal, outputs, params, guard, limits, options, ball, work_size, x0,
                      pre_impact, steps, method, start, records, keep_all, final_state, summary, samples)
 
 
@@ -322,7 +357,7 @@ def _interrupts_between_chunks():
 
 
 def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None, chunk_steps=CHUNK_STEPS,
-         chunk_seconds=None):
+         chunk_seconds=None, ball=None):
     """Simulate ``steps`` steps from ``(q0, dq0)`` (and the controller's states ``z0``).
 
     ``phase="swing"``: the state at ``t = 0`` of a swing phase (a post-impact state is one);
@@ -332,7 +367,9 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     ``KeyboardInterrupt`` carrying the steps walked so far as its ``result``. With
     ``chunk_seconds``, chunks start at one step and are sized to last about that long (at most
     ``chunk_steps``), so that progress and Ctrl-C come about that often whatever a step costs.
-    The chunks do not change the walk: each step is integrated from its own start.
+    The chunks do not change the walk: each step is integrated from its own start. With
+    ``ball`` (an ``analysis.contraction.ContractionBall``), the walk ends with
+    ``reached_orbit`` at the first pre-impact state inside it.
     """
     if phase not in ("swing", "pre-impact"):
         raise ValueError(f"phase must be 'swing' or 'pre-impact', got {phase!r}")
@@ -344,6 +381,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     law, after = type(c).law, type(c).after_impact
     method = METHODS[problem.options.method]
     entry = compiled_entry(_walk_entry, walk_signature(method))
+    ball_in = ball_row(ball, x.size)
     result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label)
     start = np.zeros(3)
     samples = np.empty((0, 1 + x.size + m + SAMPLE_EXTRA))
@@ -358,8 +396,9 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
                 chunk = min(size, steps - done)
                 records = np.empty((max(chunk, 1), problem.record_width()))
                 began = time.perf_counter()
-                outcome, k, has_final, samples, count = entry(law, after, *problem.rows, c.work_size, x, pre, chunk,
-                                                              method, start, records, True, final, summary, samples[:0])
+                outcome, k, has_final, samples, count = entry(law, after, *problem.rows, ball_in, c.work_size, x, pre,
+                                                              chunk, method, start, records, True, final, summary,
+                                                              samples[:0])
                 if chunk_seconds is not None:
                     size = _next_chunk(chunk, time.perf_counter() - began, chunk_seconds, chunk_steps)
                 result.steps.extend(step_records(records[:k], n, n_z, p, m, done))
