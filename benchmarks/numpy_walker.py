@@ -218,16 +218,15 @@ def main():
     sys.path.insert(0, str(Path(__file__).resolve().parent))
     from scenario import STEPS, options, paper_fig4
     from scipy_walk import scipy_walk
-    from swing_kernels import evaluate
-
     from hybridgait import walk
+    from hybridgait.sim.vector_field import vector_field
 
     problem, q0, dq0 = paper_fig4()
     walker = NumpyWalker(problem)
     tight = walk(problem.replace(options=options(1e-13)), q0, dq0, STEPS)
     X = np.array([problem.initial_state(q0, dq0)] + [np.concatenate((s.pre_q, s.pre_dq, s.pre_z)) for s in tight.steps]
                  + [np.concatenate((s.post_q, s.post_dq, s.post_z)) for s in tight.steps])
-    F, U = evaluate(problem, X)
+    F, U = vector_field(problem, X)
     n = problem.n
     f_err = max(np.max(np.abs(walker.f(0.0, x) - f) / (1 + np.abs(f))) for x, f in zip(X, F))
     u_err = max(np.max(np.abs(walker.controller.torque(x[:n], x[n:2 * n], x[2 * n:]) - u) / (1 + np.abs(u)))

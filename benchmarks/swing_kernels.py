@@ -1,5 +1,4 @@
-"""Compiled entries for the benchmarks that look inside a walk (``profile.py``, ``stiff.py``,
-``numpy_walker.py``'s agreement check).
+"""Compiled entries for the benchmarks that look inside a walk (``profile.py``, ``stiff.py``).
 
 Each builds the walker's swing phase as ``hybridgait.sim.walk.walk_core`` builds it: a
 ``hybridgait.sim.swing.Swing`` (``new_swing``) on the problem's rows, the system the generic
@@ -12,7 +11,6 @@ bodies beneath them lazily. ``S.counts[2]`` counts the closed-loop evaluations (
   (``integrator.rhs`` on the Swing), of the torque alone (``swing.torque_into``) or of the
   impact map (``kernels.impact_into``), each in a tight compiled loop; the first two loops are
   compiled without numba's runtime (``_nrt=False``), as the integrator's stepping loops are.
-* ``evaluate``: the right-hand side and the torques at given states.
 * ``phases``: one swing phase from each given start state by the problem's method as a walk
   integrates it (``integrator.integrate``, events on), until the step's guard or a given
   duration; or by Rodas4 (``rodas4.py``) over the given duration.
@@ -148,32 +146,6 @@ def kernel_seconds(problem, x, kernel, calls):
     return time.perf_counter() - t
 
 
-# -- evaluations at given states --------------------------------------------------------------------
-
-@njit(cache=True)
-def _evaluate_body(law, plant, nominal, outputs, params, guard, work_size, X):
-    n_states = X.shape[1] - 2 * robot_views(plant).n
-    S = _swing(law, plant, nominal, outputs, params, guard, work_size, n_states, 0.5)
-    F, U = np.empty_like(X), np.empty((X.shape[0], S.P.m))
-    for k in range(X.shape[0]):
-        rhs(S, 0.0, X[k], F[k])
-        U[k] = S.u
-    return F, U
-
-
-def _evaluate_entry(law, plant, nominal, outputs, params, guard, work_size, X):
-    return _evaluate_body(law, plant, nominal, outputs, params, guard, work_size, X)
-
-
-EVALUATE_SIGNATURE = types.Tuple((_m, _m))(LAW, _v, _v, _v, _v, _v, _i, _m)
-
-
-def evaluate(problem, X):
-    """``(f(x), u(x))`` of the compiled closed loop at each row ``x = (q, q', z)`` of ``X``."""
-    X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
-    return compiled_entry(_evaluate_entry, EVALUATE_SIGNATURE)(*_problem_args(problem), X)
-
-
 # -- swing phases -----------------------------------------------------------------------------------
 
 @njit(cache=True)
@@ -205,13 +177,14 @@ def phases_signature(method):
                                                         _m, _v, _f, _f, _f, _i, _m, _m, _i)
 
 
-def phases(problem, starts, durations, rodas=False, reuse=1):
+def phases(problem, starts, durations, rodas=False, reuse=1, method=None):
     """``(end states, end times, statuses, closed-loop evaluations)`` of one swing phase from
-    each row of ``starts``: by the problem's method and options as a walk integrates a phase
-    (status 0: the step's guard fired; -1: the phase's duration ran out), or by Rodas4
-    (``rodas``, keeping its Jacobian ``reuse`` steps) over each phase's duration."""
+    each row of ``starts``: by the problem's method (or ``method``, a method of the integrator
+    such as ``rosenbrock_w.RosenbrockW``) and options as a walk integrates a phase (status 0: the
+    step's guard fired; -1: the phase's duration ran out), or by Rodas4 (``rodas``, keeping its
+    Jacobian ``reuse`` steps) over each phase's duration."""
     O = problem.options
-    method = METHODS[O.method]
+    method = METHODS[O.method] if method is None else method
     entry = compiled_entry(_phases_entry, phases_signature(method))
     starts = np.ascontiguousarray(starts, dtype=float)
     durations = np.ascontiguousarray(durations, dtype=float)

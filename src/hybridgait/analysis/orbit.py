@@ -2,11 +2,16 @@
 
 ``find_orbit(scenario)`` walks ``warmup_steps`` from the scenario's initial state (plain
 tolerances), takes the last pre-impact state as the first guess, and refines it by Newton's
-method on ``P(x) = x`` at tight tolerances (``return_map.TIGHT``). The multipliers are the
-eigenvalues of the central-difference ``DP`` at the fixed point, restricted to the switching
-surface (``ReturnMap.multipliers``); their accuracy is estimated by a second Jacobian with a
-step ten times larger. Alongside: the hybrid zero dynamics' restricted map (``hzd``), when the
-walker has one, and the paper's static-balance bound (``statics``) for the three-link walker.
+method on ``P(x) = x`` at tight tolerances (``return_map.TIGHT``; central-difference Jacobians).
+The multipliers are the eigenvalues of ``DP`` at the fixed point, restricted to the switching
+surface (``ReturnMap.multipliers``). Where ``P`` is smooth (``ReturnMap.smooth_at``) ``DP``
+comes from the variational equations and the saltation matrix (``variational``, accurate to
+about 1e-10) and the multipliers' accuracy is estimated by their change when those are
+integrated at ``ACCURACY_RTOL`` (100 times the tolerance: the integration's share of the error);
+else (the finite-time law, a saturating torque) from central differences of ``P`` (about 1e-7),
+their accuracy estimated by a second Jacobian with a step ten times larger. Alongside: the
+hybrid zero dynamics' restricted map (``hzd``), when the walker has one, and the paper's
+static-balance bound (``statics``) for the three-link walker.
 Failures (the warm-up walk falls, Newton does not converge, the walker falls during the
 search) are a result with ``converged = False`` and a message, never an exception.
 """
@@ -24,6 +29,9 @@ from . import statics
 from .fixed_point import MapFailure, jacobian, newton_fixed_point
 from .hzd import HybridZeroDynamics
 from .return_map import ReturnMap
+from .variational import RTOL
+
+ACCURACY_RTOL = 100 * RTOL
 
 
 @dataclass
@@ -37,6 +45,7 @@ class OrbitResult:
     step_time: float | None = None
     multipliers: np.ndarray = field(default_factory=lambda: np.array([]))
     multiplier_accuracy: float | None = None
+    jacobian: str | None = None          # how DP was computed: "variational" or "central differences"
     residual: float | None = None
     newton_iterations: int = 0
     output_error: dict | None = None
@@ -62,6 +71,7 @@ class OrbitResult:
             "pre_impact": {"q": _list(self.pre_q), "dq": _list(self.pre_dq), "z": _list(self.pre_z)},
             "multipliers": [{"re": float(c.real), "im": float(c.imag), "abs": float(abs(c))} for c in mu],
             "multiplier_accuracy": self.multiplier_accuracy,
+            "jacobian": self.jacobian,
             "stable": self.stable,
             "residual": self.residual,
             "newton_iterations": self.newton_iterations,
@@ -124,12 +134,19 @@ def find_orbit(scenario, warmup_steps=20, tol=1e-9, max_iter=12, h=1e-5, progres
     q, dq, z = P.from_section(fp.x)
     result.pre_q, result.pre_dq, result.pre_z = q, dq, z
     result.step_time = float(P.step_time(fp.x))
-    result.multipliers = P.multipliers(fp.x, fp.jacobian)
-    try:
-        mu2 = P.multipliers(fp.x, jacobian(P, fp.x, 10 * h))
+    if P.smooth_at(fp.x):
+        result.jacobian = "variational"
+        result.multipliers = P.multipliers(fp.x, P.jacobian(fp.x))
+        mu2 = P.multipliers(fp.x, P.jacobian(fp.x, rtol=ACCURACY_RTOL))
         result.multiplier_accuracy = float(_spectrum_distance(result.multipliers, mu2))
-    except MapFailure:  # the wider step left the basin: the orbit stands, its accuracy is unknown
-        result.multiplier_accuracy = None
+    else:
+        result.jacobian = "central differences"
+        result.multipliers = P.multipliers(fp.x, fp.jacobian)
+        try:
+            mu2 = P.multipliers(fp.x, jacobian(P, fp.x, 10 * h))
+            result.multiplier_accuracy = float(_spectrum_distance(result.multipliers, mu2))
+        except MapFailure:  # the wider step left the basin: the orbit stands, its accuracy is unknown
+            result.multiplier_accuracy = None
     result.output_error = output_distance(problem.controller, q, dq)
     result.converged = True
     rho = result.spectral_radius

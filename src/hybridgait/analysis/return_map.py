@@ -8,7 +8,8 @@ period-one gaits. ``P`` maps every state onto the switching surface ``S``, so ``
 eigenvalue 0 beyond those of the map restricted to ``S``: the orbit's Floquet multipliers are
 the eigenvalues of ``Q^T DP Q``, ``Q`` an orthonormal basis of ``S``'s tangent space
 (``section_basis``). A swing that does not end in an impact (the walker falls, the impact is
-invalid, ...) raises ``MapFailure`` naming the simulator's outcome.
+invalid, ...) raises ``MapFailure`` naming the simulator's outcome. ``jacobian`` is ``DP`` from
+the variational equations (``variational``), where ``P`` is smooth (``smooth_at``).
 """
 
 import dataclasses
@@ -16,6 +17,7 @@ import dataclasses
 import numpy as np
 
 from ..sim import walk
+from . import variational
 from .fixed_point import MapFailure
 
 TIGHT = dict(rtol=1e-11, atol=1e-12, event_tol=1e-13)
@@ -73,6 +75,20 @@ class ReturnMap:
 
     def step_time(self, x):
         return self.step(x).step_time
+
+    def smooth_at(self, x):
+        """Whether ``P`` is smooth near ``x``, so that ``jacobian`` applies: the controller's law
+        is (``Controller.smooth``) and no torque saturates during the step from ``x``."""
+        limits = self.problem.limits
+        saturating = limits.saturate and limits.torque_limit is not None
+        return self.problem.controller.smooth and not (
+            saturating and np.max(self.step(x).peak_torque, initial=0.0) >= limits.torque_limit)
+
+    def jacobian(self, x, rtol=variational.RTOL):
+        """``DP(x)`` from the variational equations and the saltation matrix (``variational``)."""
+        s = self.step(x)
+        x_minus = self.to_section(s.pre_q, s.pre_dq, s.pre_z)
+        return variational.return_map_jacobian(self.problem, x, s.step_time, x_minus, rtol=rtol)
 
     def multipliers(self, x, jacobian):
         """The Floquet multipliers at a fixed point ``x`` from the full-state ``DP``."""

@@ -52,7 +52,8 @@ def text(result):
         if d["pre_impact"]["z"]:
             lines.append("integral z     " + " ".join(f"{v:+.3e}" for v in d["pre_impact"]["z"]))
         lines.append("multipliers    " + ", ".join(multiplier_text(m) for m in d["multipliers"]))
-        lines.append(f"accuracy       {d['multiplier_accuracy']:.1e}" if d["multiplier_accuracy"] is not None else "")
+        accuracy = f"{d['multiplier_accuracy']:.1e}" if d["multiplier_accuracy"] is not None else "unknown"
+        lines.append(f"accuracy       {accuracy} (DP by {d['jacobian']})")
         oe = d["output_error"]
         lines.append(f"distance to Z  {oe['z_delta']:.3e} (theorem's metric), {oe['euclidean']:.3e} (Euclidean)")
     h = d["hzd"]

@@ -42,6 +42,7 @@ class FiniteTimePFL(Controller):
         "epsilon": Parameter(0.1, "positive", "time scale eps of the Bhat-Bernstein law, s"),
     }
     law = finite_time_law
+    smooth = False          # |y|^a with a < 1: not differentiable on Z, where its gaits run
 
     def pack(self):
         return FINITE_TIME.pack(alpha=self.alpha, epsilon=self.epsilon)

@@ -77,6 +77,9 @@ class Controller:
     PARAMETERS = {}
     law = None
     after_impact = keep_states
+    #: whether the law is continuously differentiable in the state: then the return map's
+    #: Jacobian comes from the variational equations (``analysis.variational``)
+    smooth = True
 
     def __init__(self, nominal, outputs, **params):
         unknown = sorted(set(params) - set(self.PARAMETERS))
