@@ -246,3 +246,15 @@ def test_a_sweep_of_the_compass_gait_uses_its_parameters(tmp_path):
         parse_sweep({**data, "axis": [{"key": "initial.offset.q3_deg", "values": [1.0]}]})
     with pytest.raises(SweepError, match="expected 2 numbers"):
         parse_sweep({**data, "axis": [{"key": "initial.offset.dq", "values": [[0.1, 0.0, 0.0]]}]})
+
+
+def test_offsets_apply_to_a_scenario_started_on_the_zero_dynamics():
+    """rabbit-walk gives its start as a phase rate on Z (no q_deg, dq): a sample without offsets
+    keeps that start, one with offsets adds them to the state it gives."""
+    base = load_scenario("rabbit-walk")
+    plain = apply_overrides(base, {"plant.slope_deg": 1.0})
+    assert "q_deg" not in plain.data["initial"] and plain["plant.slope_deg"] == 1.0
+    setup = base.build()
+    moved = apply_overrides(base, {"initial.offset.dq1": 0.25}).build()
+    np.testing.assert_allclose(moved.q0, setup.q0, atol=1e-12)
+    np.testing.assert_allclose(moved.dq0 - setup.dq0, [0.25, 0, 0, 0, 0], atol=1e-12)

@@ -47,8 +47,8 @@ class HybridZeroDynamics:
     def __init__(self, plant, outputs, theta_minus, projection="momentum"):
         if projection not in PROJECTIONS:
             raise ValueError(f"projection must be one of {PROJECTIONS}, got {projection!r}")
-        self.Phi = np.vstack((outputs.H0, outputs.phase))
-        if self.Phi.shape[0] != self.Phi.shape[1] or abs(np.linalg.det(self.Phi)) < 1e-12:
+        Phi = np.vstack((outputs.H0, outputs.phase))
+        if Phi.shape[0] != Phi.shape[1] or abs(np.linalg.det(Phi)) < 1e-12:
             raise ValueError("the hybrid zero dynamics needs outputs that fix the configuration but for the phase")
         self.plant, self.outputs, self.projection = plant, outputs, projection
         self.a = np.ones(plant.n)
@@ -78,12 +78,10 @@ class HybridZeroDynamics:
         return f"dq{unit[0] + 1}" if unit.size == 1 and c[unit[0]] == 1 else "phase rate"
 
     def q(self, theta):
-        h = self.outputs.desired(theta)[0]
-        return np.linalg.solve(self.Phi, np.append(h, theta))
+        return self.outputs.zero_dynamics_curve(theta)[0]
 
     def q_theta(self, theta):
-        dh = self.outputs.desired(theta)[1]
-        return np.linalg.solve(self.Phi, np.append(dh, 1.0))
+        return self.outputs.zero_dynamics_curve(theta)[1]
 
     def inertia(self, theta):
         """``I(theta) = a^T M(q) q_theta`` on ``Z``."""

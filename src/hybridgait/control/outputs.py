@@ -177,16 +177,20 @@ class VirtualConstraints:
             names.append(text if constant_zero else f"{text} - h{i + 1}")
         return names
 
-    def zero_dynamics_state(self, theta, dtheta):
-        """``(q, q')`` on ``Z`` at phase ``theta`` and phase rate ``dtheta``."""
+    def zero_dynamics_curve(self, theta):
+        """``(q, q_theta)`` on ``Z`` at phase ``theta``: ``[H0; c] q = [h_d; theta]``,
+        ``[H0; c] q_theta = [h_d'; 1]``."""
         Phi = np.vstack((self.H0, self.phase))
         if Phi.shape[0] != Phi.shape[1] or abs(np.linalg.det(Phi)) < 1e-12:
             raise ValueError("the outputs and the phase do not determine the configuration ([H0; c] must be "
                              "square and invertible: one degree of underactuation)")
         h, dh, _ = self.desired(theta)
-        q = np.linalg.solve(Phi, np.append(h, theta))
-        dq = np.linalg.solve(Phi, np.append(dh, 1.0)) * dtheta
-        return q, dq
+        return np.linalg.solve(Phi, np.append(h, theta)), np.linalg.solve(Phi, np.append(dh, 1.0))
+
+    def zero_dynamics_state(self, theta, dtheta):
+        """``(q, q')`` on ``Z`` at phase ``theta`` and phase rate ``dtheta``."""
+        q, q_theta = self.zero_dynamics_curve(theta)
+        return q, q_theta * dtheta
 
 
 @njit(cache=True)

@@ -31,7 +31,14 @@ def apply_overrides(base, overrides):
     for angles, rad/s for rates) to the base's ``initial.q_deg`` / ``initial.dq``."""
     plain = {k: v for k, v in overrides.items() if k not in OFFSET_KEYS and k not in VECTOR_OFFSET_KEYS}
     scenario = base.with_overrides(plain) if plain else base
-    init = {"q_deg": list(scenario.data["initial"]["q_deg"]), "dq": list(scenario.data["initial"]["dq"])}
+    if len(plain) == len(overrides):
+        return scenario
+    init = scenario.data["initial"]
+    if "q_deg" in init:
+        init = {"q_deg": list(init["q_deg"]), "dq": list(init["dq"])}
+    else:                  # started on the zero dynamics: offsets from the state it gives
+        setup = scenario.build(check_start=False)
+        init = {"q_deg": [math.degrees(v) for v in setup.q0], "dq": [float(v) for v in setup.dq0]}
     touched = False
     for key, value in overrides.items():
         if key in OFFSET_KEYS:
@@ -43,7 +50,8 @@ def apply_overrides(base, overrides):
             init[field_] = [a + float(b) for a, b in zip(init[field_], value)]
             touched = True
     if touched:
-        scenario = scenario.with_overrides({"initial.q_deg": init["q_deg"], "initial.dq": init["dq"]})
+        scenario = scenario.with_overrides({"initial.q_deg": init["q_deg"], "initial.dq": init["dq"],
+                                            "initial.zero_dynamics_dtheta": None})
     return scenario
 
 

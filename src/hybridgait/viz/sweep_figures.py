@@ -7,7 +7,8 @@ import numpy as np
 
 from ..outcomes import LABELS
 
-ORDER = ["converged", "walked"] + [o for o in LABELS if o != "completed"] + ["invalid_scenario"]
+#: the categories in drawing order (sweeps walk without a contraction ball: no ``reached_orbit``)
+ORDER = ["converged", "walked"] + [o for o in LABELS if o not in ("completed", "reached_orbit")] + ["invalid_scenario"]
 #: one colour per outcome, from Paul Tol's and Okabe & Ito's colour-blind-safe sets, chosen so
 #: that every two differ by a CIELAB distance of at least 9 in normal vision and in simulated
 #: protanopia, deuteranopia and tritanopia (Machado et al. 2009); the walking outcomes green

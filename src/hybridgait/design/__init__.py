@@ -1,0 +1,1 @@
+"""Gait design: periodic gaits on the hybrid zero dynamics by nonlinear programming."""

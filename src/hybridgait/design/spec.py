@@ -1,0 +1,142 @@
+"""Design files: a scenario (the first guess) plus a ``[design]`` section (what to achieve).
+
+A design file is a scenario file (``scenarios.schema``) whose ``[outputs]`` are Bezier curves
+(``kind = "bezier"``, ``alpha_deg``, ``theta_minus_deg``; ``alpha_0``, ``alpha_1`` and ``theta+``
+are recomputed by impact invariance) and whose ``[initial]`` gives the phase rate at the
+impact (``zero_dynamics_dtheta``): that gait is the first guess. ``[design]``::
+
+    speed_mps = 0.75          # target average speed (or step_length_m; or neither)
+    clearance_m = 0.1         # swing foot height at mid-step (and above the floor throughout)
+    cost = "torque"           # or "transport"
+    max_multiplier = 0.9      # bound on the hybrid zero dynamics' multiplier
+    friction = 0.45           # the friction coefficient to design within (default: the floor's),
+                              # less than the floor's to leave a margin for what the design ignores
+    nodes = 41                # odd: phases sampled along the step (Chebyshev points)
+    max_iterations = 300
+
+The gait is designed for the controller's model (``[robot]`` on ``controller.slope_deg``, with
+rotor inertia as the profile says), under the actuator limits and the floor of the scenario's
+``[limits]`` profile (``[actuator]``, ``[contact]``); the step is at least the scenario's
+``gait.min_step_m`` long. The designed scenario is the same file with
+the designed outputs, switching angle and initial phase rate, and without ``[design]`` (a robot
+file named relative to the design file is named by its absolute path).
+"""
+
+import copy
+import dataclasses
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..model.robot_file import builtin_robots
+from ..scenarios import Scenario, ScenarioError
+from ..scenarios.schema import choice, integer, non_negative, open_unit_interval, positive
+from ..toml_files import builtin_names as toml_names
+from ..toml_files import read_toml
+from .problem import COSTS, GaitDesign, Targets
+
+DEG = math.pi / 180.0
+
+
+def odd_integer(low, high):
+    def check(key, value):
+        v = integer(low, high)(key, value)
+        if v % 2 == 0:
+            raise ScenarioError(f"{key}: must be odd (mid-step is then a node), got {v}")
+        return v
+    return check
+
+
+DESIGN_SCHEMA = {"speed_mps": positive, "step_length_m": positive, "clearance_m": non_negative,
+                 "cost": choice(COSTS), "max_multiplier": open_unit_interval, "friction": positive,
+                 "nodes": odd_integer(5, 401), "max_iterations": integer(1, 100_000)}
+DESIGN_DEFAULTS = {"cost": "torque", "max_multiplier": 0.9, "nodes": 41, "max_iterations": 300}
+
+
+def builtin_names():
+    return toml_names(resources.files(__package__))
+
+
+@dataclass
+class DesignSpec:
+    raw: dict                  # the file's scenario part, as parsed
+    scenario: Scenario         # the first guess
+    settings: dict             # [design], defaults filled
+
+    @property
+    def name(self):
+        return self.scenario.name
+
+    def problem(self):
+        """``(GaitDesign, x0)``."""
+        s, sc = self.settings, self.scenario
+        model = sc.nominal_model()
+        outputs = sc.controller(model).outputs
+        targets = Targets(speed=s.get("speed_mps"), step_length=s.get("step_length_m"),
+                          clearance=s.get("clearance_m"), max_multiplier=s["max_multiplier"],
+                          min_step=sc.data["gait"]["min_step_m"], cost=s["cost"])
+        contact = sc.contact()
+        if "friction" in s:
+            floor = contact.friction if contact.friction is not None else math.inf
+            if s["friction"] > floor:
+                raise ScenarioError(f"design.friction = {s['friction']:g} exceeds the floor's {floor:g}: "
+                                    "a gait designed for it would slip")
+            contact = dataclasses.replace(contact, friction=s["friction"])
+        design = GaitDesign(model, outputs.H0, outputs.phase, outputs.coefficients.shape[1] - 1, targets,
+                            sc.limits(), contact, s["nodes"])
+        return design, design.pack(outputs.coefficients, outputs.theta_minus,
+                                   sc.data["initial"]["zero_dynamics_dtheta"])
+
+    def designed(self, result):
+        """The scenario file's data for the designed gait of ``result`` (``solve.DesignResult``)."""
+        data = copy.deepcopy(self.raw)
+        robot = data.get("robot", {}).get("name")
+        if robot and robot not in builtin_robots() and Path(self.scenario.source).is_file():
+            beside = Path(self.scenario.source).parent / robot       # a robot file named relative to the spec
+            if beside.is_file():
+                data["robot"]["name"] = str(beside.resolve())
+        o = result.outputs
+        data.setdefault("outputs", {}).update(
+            alpha_deg=[[math.degrees(v) for v in row] for row in o.coefficients], impact_invariant=True,
+            theta_plus_deg=math.degrees(o.theta_plus), theta_minus_deg=math.degrees(o.theta_minus))
+        data.setdefault("gait", {}).update(guard="switch", switch_deg=math.degrees(o.theta_minus))
+        init = data.setdefault("initial", {})
+        init.update(phase="pre-impact", zero_dynamics_dtheta=float(result.gait.dtheta_minus))
+        g = result.gait
+        data["reading"] = (f"Written by `hybridgait design {self.name}` from the first guess of that design file "
+                           f"({result.message}): on the zero dynamics {g.speed:.4f} m/s, step length "
+                           f"{g.step_length:.4f} m, step time {g.step_time:.4f} s, peak torque "
+                           f"{np.abs(g.u).max():.2f} N m, hybrid zero dynamics' multiplier {g.multiplier:.4f}. "
+                           "The [outputs], [gait] and [initial] values are the design's; the walk starts on "
+                           "the gait, at the impact.")
+        return data
+
+
+def load_design(name_or_path):
+    """A built-in design (``builtin_names``) or a design file by path, checked."""
+    data, source, _ = read_toml(name_or_path, resources.files(__package__), "design", ScenarioError)
+    raw = {k: v for k, v in data.items() if k != "design"}
+    given = data.get("design", {})
+    if not isinstance(given, dict):
+        raise ScenarioError("design: expected a [design] section")
+    settings = dict(DESIGN_DEFAULTS)
+    for key, value in given.items():
+        if key not in DESIGN_SCHEMA:
+            raise ScenarioError(f"unknown key 'design.{key}'; known keys: {', '.join(DESIGN_SCHEMA)}")
+        settings[key] = DESIGN_SCHEMA[key](f"design.{key}", value)
+    if "speed_mps" in settings and "step_length_m" in settings:
+        raise ScenarioError("design: give speed_mps or step_length_m, not both")
+    scenario = Scenario(raw, source)
+    o, init = scenario.data["outputs"], scenario.data["initial"]
+    if o["kind"] != "bezier" or "alpha_deg" not in o or "theta_minus_deg" not in o:
+        raise ScenarioError("design: the first guess needs [outputs] kind = \"bezier\" with alpha_deg and "
+                            "theta_minus_deg")
+    if "zero_dynamics_dtheta" not in init:
+        raise ScenarioError("design: the first guess needs initial.zero_dynamics_dtheta (the phase rate at the impact)")
+    if np.asarray(o["alpha_deg"]).shape[1] < 4:
+        raise ScenarioError("design: outputs.alpha_deg needs at least 4 control points per output (degree 3; two "
+                            "are fixed by impact invariance)")
+    return DesignSpec(raw=raw, scenario=scenario, settings=settings)
