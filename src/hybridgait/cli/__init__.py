@@ -8,9 +8,11 @@ import sys
 from .. import __version__
 from ..model import InvalidParameter
 from ..scenarios import ScenarioError
-from . import animate_cmd, orbit_cmd, report_cmd, reproduce_cmd, robots_cmd, scenarios_cmd, simulate_cmd, sweep_cmd
+from . import (animate_cmd, design_cmd, orbit_cmd, report_cmd, reproduce_cmd, robots_cmd, scenarios_cmd, simulate_cmd,
+               sweep_cmd, tune_cmd)
 
-COMMANDS = [robots_cmd, scenarios_cmd, simulate_cmd, orbit_cmd, reproduce_cmd, sweep_cmd, animate_cmd, report_cmd]
+COMMANDS = [robots_cmd, scenarios_cmd, simulate_cmd, orbit_cmd, design_cmd, tune_cmd, reproduce_cmd, sweep_cmd,
+            animate_cmd, report_cmd]
 
 
 EXAMPLES = """examples:

@@ -33,9 +33,10 @@ def _owner(fd):
 
 
 @contextmanager
-def folder_lock(folder):
-    """Hold ``folder``'s sweep lock (the folder must exist); ``FolderLocked`` at once if another
-    process holds it."""
+def folder_lock(folder, work="sweep"):
+    """Hold ``folder``'s lock for ``work`` (``OUT/<work>.lock``; the folder must exist):
+    ``FolderLocked`` at once if another process holds it. ``hybridgait tune`` takes its own
+    (``work = "tune"``) the same way."""
     key = Path(folder).resolve()
     if key in _held:
         _held[key][1] += 1
@@ -44,12 +45,12 @@ def folder_lock(folder):
         finally:
             _held[key][1] -= 1
         return
-    fd = os.open(key / LOCK_FILE, os.O_RDWR | os.O_CREAT, 0o644)
+    fd = os.open(key / (LOCK_FILE if work == "sweep" else f"{work}.lock"), os.O_RDWR | os.O_CREAT, 0o644)
     try:
         try:
             fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise FolderLocked(f"{folder} is in use by another sweep ({_owner(fd)}); wait for it to end, "
+            raise FolderLocked(f"{folder} is in use by another {work} ({_owner(fd)}); wait for it to end, "
                                f"or stop it, or use another --out folder") from None
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"pid {os.getpid()} on {socket.gethostname()}, since "

@@ -1,0 +1,109 @@
+"""``hybridgait tune``: controller gains (any scenario keys) tuned by CMA-ES for robustness."""
+
+import json
+import sys
+from pathlib import Path
+
+from .common import Progress, add_command, fail, first_error, out_of_range, unusable_folder
+
+
+def register(sub):
+    p = add_command(sub, "tune", "tune a controller (any scenario keys) for the widest range of unknown slopes",
+                    "Search the keys of a tuning file (gains, torso reference, switching angle, ...) by CMA-ES "
+                    "for the widest range of unknown true slopes a walker holds, each candidate judged on a batch "
+                    "of walkers, and print the result beside the base scenario's own values. The search state is "
+                    "kept in OUT/tune.pkl after every generation: an interrupted run (Ctrl-C, a kill) goes on "
+                    "where it stopped; one search at a time per folder. Writes OUT/tune.json and the tuned scenario "
+                    "OUT/<name>-tuned.toml.",
+                    ["hybridgait tune grizzle-pid-realistic --out out/tune",
+                     "hybridgait tune my-tuning.toml --generations 30 --dask tcp://host:8786"])
+    p.add_argument("spec", help="a built-in tuning file (grizzle-pid-realistic, paper-robot-realistic) or a tuning "
+                                "TOML file")
+    p.add_argument("--out", type=Path, help="folder for the search state and results (default: out/<name>)")
+    p.add_argument("--generations", type=int, help="generations in all (default: the file's cma.generations)")
+    p.add_argument("--dask", metavar="ADDRESS", help="judge each generation's candidates on this dask scheduler")
+    p.add_argument("--dask-timeout", type=float, default=20.0, metavar="S",
+                   help="seconds to reach the scheduler, and again for its first worker (default 20)")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of the table")
+    p.set_defaults(run=run)
+
+
+def as_dict(spec, state):
+    def judgement(j):
+        return {"params": j.params, "value": j.value, "interval_deg": j.interval, "width_deg": j.width,
+                "held": j.held, "slopes": len(spec.slopes), "steps_fraction": j.steps_fraction,
+                "outcomes": j.outcomes}
+
+    return {"name": spec.name, "generations": len(state.history), "population": spec.population,
+            "seconds": state.seconds, "baseline": judgement(state.baseline), "best": judgement(state.best),
+            "history": [[judgement(j) for j in g] for g in state.history]}
+
+
+def text(spec, state):
+    from ..tuning.tune import interval_text, outcomes_text
+
+    base, best = state.baseline, state.best
+    lines = [f"{spec.name}: {len(state.history)} generations x {spec.population} candidates, "
+             f"{len(spec.slopes)} slopes x {spec.steps} steps each ({state.seconds:.1f} s)",
+             f"{'':24s} {'baseline':>14s} {'tuned':>14s}"]
+    for p in spec.parameters:
+        lines.append(f"{p.key:24s} {base.params[p.key]:14.6g} {best.params[p.key]:14.6g}")
+    lines.append(f"{'slopes held':24s} {base.held:14d} {best.held:14d}   (of {len(spec.slopes)})")
+    lines.append(f"baseline holds {interval_text(base, spec.slopes)}")
+    lines.append(f"tuned holds    {interval_text(best, spec.slopes)}")
+    lines.append(f"baseline walks ended: {outcomes_text(base)}")
+    lines.append(f"tuned walks ended:    {outcomes_text(best)}")
+    return "\n".join(lines)
+
+
+def run(args):
+    from ..sweeps.lock import folder_lock
+    from ..sweeps.runner import connect
+    from ..tuning.spec import load_tune
+    from ..tuning.tune import tune
+
+    problem = first_error(out_of_range("--generations", args.generations, 1, 10_000),
+                          out_of_range("--dask-timeout", args.dask_timeout, 0.001, 3600))
+    if problem:
+        return fail(problem)
+    spec = load_tune(args.spec)
+    if args.generations:
+        spec = spec.with_generations(args.generations)
+    out = args.out or Path("out") / spec.name
+    problem = unusable_folder(out)
+    if problem:
+        return fail(problem)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        return fail(f"{out}: cannot create the folder ({exc.strerror})")
+    client = connect(args.dask, args.dask_timeout) if args.dask else None
+    try:
+        with folder_lock(out, "tune"), Progress(spec.name, spec.generations * spec.population, unit="candidate") as bar:
+            state = tune(spec, out, client=client, progress=lambda done, total: bar(done))
+    finally:
+        if client is not None:
+            client.close()
+    d = as_dict(spec, state)
+    (out / "tune.json").write_text(json.dumps(d, indent=1))
+    write_tuned(spec, state, out / f"{spec.name}-tuned.toml")
+    print(json.dumps(d) if args.json else text(spec, state))
+    if not args.json:
+        print(f"wrote {out / 'tune.json'}, {out / (spec.name + '-tuned.toml')}", file=sys.stderr)
+    return 0
+
+
+def write_tuned(spec, state, path):
+    """The base scenario with the tuned values, as a scenario file."""
+    import tomli_w
+
+    scenario = spec.apply(spec.base(), state.best.params)
+    data = {}
+    for section, values in scenario.data.items():
+        target = data
+        for part in filter(None, section.split(".")):
+            target = target.setdefault(part, {})
+        target.update({k: v for k, v in values.items() if v is not None})
+    data["name"] = f"{spec.name}-tuned"
+    data["description"] = f"{scenario.name} with the values tuned by `hybridgait tune {spec.name}`."
+    path.write_text(tomli_w.dumps(data))

@@ -1,0 +1,250 @@
+"""Tuning files: a base scenario, the keys to tune with their ranges, the objective, CMA-ES.
+
+A tuning file is TOML::
+
+    name = "grizzle-pid-realistic"
+    description = "..."
+    scenario = "grizzle2001"          # built-in scenario or a TOML path (relative to this file)
+    steps = 20                        # steps per walker
+
+    [set]                             # fixed overrides of every walker
+    "controller.kind" = "geometric-pid"
+    "limits.profile" = "realistic"
+
+    [objective]                       # the range of unknown true slopes walked (plant.slope_deg)
+    kind = "slope_range"
+    start = -10.0
+    stop = 10.0
+    step = 1.0
+
+    [[parameter]]                     # a scenario key tuned within [low, high]
+    key = "controller.kp"
+    low = 50.0
+    high = 5000.0
+    scale = "log"                     # or "linear" (default)
+    [[parameter]]                     # an entry of a list key: a Bezier control point, say
+    key = "outputs.alpha_deg[1][2]"   # row 1, column 2 (from 0)
+    low = 0.0
+    high = 20.0
+
+    [cma]                             # CMA-ES (Hansen's pycma) in the parameters scaled to [0, 1]
+    population = 8
+    generations = 12
+    sigma = 0.2                       # initial step, in those scaled units
+    seed = 1
+
+The search starts at the base scenario's own values of the tuned keys (after ``[set]``): that
+is the baseline the result is compared with. Every key is checked when the file is read.
+"""
+
+import copy
+import hashlib
+import json
+import math
+import re
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from ..scenarios import ScenarioError, load_scenario
+from ..scenarios.schema import choice, integer, number, positive, text
+from ..sim.options import MAX_STEPS
+from ..toml_files import builtin_names as toml_names
+from ..toml_files import read_toml
+
+OBJECTIVES = ("slope_range",)
+SCALES = ("linear", "log")
+MAX_WALKERS = 100_000         # per generation: population x grid points
+
+
+class TuneError(ScenarioError):
+    """A tuning file that cannot be run (one line, naming the key)."""
+
+
+def builtin_names():
+    return toml_names(resources.files(__package__))
+
+
+@dataclass(frozen=True)
+class Parameter:
+    key: str
+    low: float
+    high: float
+    scale: str = "linear"
+
+    def value(self, u):
+        """The key's value at ``u`` in [0, 1]."""
+        if self.scale == "log":
+            return float(math.exp(math.log(self.low) + u * (math.log(self.high) - math.log(self.low))))
+        return float(self.low + u * (self.high - self.low))
+
+    def unit(self, value):
+        """``u`` in [0, 1] of ``value``."""
+        if self.scale == "log":
+            return (math.log(value) - math.log(self.low)) / (math.log(self.high) - math.log(self.low))
+        return (value - self.low) / (self.high - self.low)
+
+
+@dataclass(frozen=True)
+class TuneSpec:
+    name: str
+    description: str
+    scenario: str              # as written, resolved against the file's folder
+    steps: int
+    fixed: dict
+    slopes: tuple
+    parameters: tuple
+    population: int
+    generations: int
+    sigma: float
+    seed: int
+
+    def digest(self):
+        """What a checkpoint must match to be resumed: the search (all but its name, description
+        and generation count) and the base scenario's content, not only its name."""
+        d = {k: v for k, v in self.__dict__.items() if k not in ("name", "description", "generations")}
+        d["parameters"] = [p.__dict__ for p in self.parameters]
+        d["base"] = self.base().data
+        return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
+
+    def base(self):
+        return load_scenario(self.scenario).with_overrides(self.fixed)
+
+    def apply(self, scenario, params):
+        """``scenario`` with the tuned keys set to ``params`` ({key: value}; entries of list keys too)."""
+        overrides = {}
+        for key, value in params.items():
+            dotted, index = split_key(key)
+            if not index:
+                overrides[key] = value
+                continue
+            if dotted not in overrides:
+                overrides[dotted] = copy.deepcopy(_value(scenario, dotted))
+            target = overrides[dotted]
+            for i in index[:-1]:
+                target = target[i]
+            target[index[-1]] = value
+        return scenario.with_overrides(overrides)
+
+    def baseline(self):
+        """The base scenario's values of the tuned keys."""
+        base = self.base()
+        values = {}
+        for p in self.parameters:
+            dotted, index = split_key(p.key)
+            value = _value(base, dotted)
+            try:
+                for i in index:
+                    value = value[i]
+            except (IndexError, TypeError):
+                raise TuneError(f"parameter {p.key}: the base scenario's {dotted} has no entry "
+                                f"{''.join(f'[{i}]' for i in index)}") from None
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise TuneError(f"parameter {p.key}: the base scenario has no number there to start from "
+                                f"(it has {value!r})")
+            values[p.key] = float(value)
+        return values
+
+    def with_generations(self, generations):
+        return TuneSpec(**{**self.__dict__, "generations": generations})
+
+
+ENTRY = re.compile(r"^(?P<key>[^\[\]]+)(?P<index>(\[\d+\])*)$")
+
+
+def split_key(key):
+    """``"outputs.alpha_deg[1][2]"`` -> ``("outputs.alpha_deg", (1, 2))``; a plain key has no index."""
+    m = ENTRY.match(key)
+    if not m:
+        raise TuneError(f"parameter key {key!r}: expected section.key, or section.key[i][j] for an entry")
+    return m["key"], tuple(int(i) for i in re.findall(r"\d+", m["index"]))
+
+
+def _value(scenario, dotted):
+    section, _, key = dotted.rpartition(".")
+    return scenario.data.get(section, {}).get(key)
+
+
+def _grid(o):
+    for key in ("start", "stop", "step"):
+        if key not in o:
+            raise TuneError(f"objective.{key}: required (the grid of true slopes, deg)")
+    start, stop, step = (number(f"objective.{k}", o[k]) for k in ("start", "stop", "step"))
+    step = positive("objective.step", step)
+    if stop < start:
+        raise TuneError(f"objective.stop ({stop:g}) is below objective.start ({start:g})")
+    count = int(math.floor((stop - start) / step + 1e-9)) + 1
+    return tuple(float(v) for v in np.round(start + step * np.arange(count), 10))
+
+
+def load_tune(name_or_path):
+    """A built-in tuning file (``builtin_names``) or one by path, checked."""
+    data, source, path = read_toml(name_or_path, resources.files(__package__), "tuning file", TuneError)
+    known = {"name", "description", "scenario", "steps", "set", "objective", "parameter", "cma"}
+    for key in data:
+        if key not in known:
+            raise TuneError(f"unknown key {key!r}; known: {', '.join(sorted(known))}")
+    name = text("name", data.get("name", Path(str(name_or_path)).stem))
+    scenario = text("scenario", data.get("scenario", ""))
+    if path is not None and not Path(scenario).is_absolute() and (path.parent / scenario).is_file():
+        scenario = str(path.parent / scenario)
+    steps = integer(1, MAX_STEPS)("steps", data.get("steps", 20))
+    fixed = data.get("set", {})
+    if not isinstance(fixed, dict):
+        raise TuneError("set: expected a table of scenario keys")
+    o = data.get("objective", {})
+    kind = choice(OBJECTIVES)("objective.kind", o.get("kind", "slope_range"))
+    unknown = set(o) - {"kind", "start", "stop", "step"}
+    if unknown:
+        raise TuneError(f"unknown key 'objective.{sorted(unknown)[0]}'; known: kind, start, stop, step")
+    slopes = _grid(o) if kind == "slope_range" else ()
+    params = []
+    for k, p in enumerate(data.get("parameter", [])):
+        where = f"parameter[{k}]"
+        unknown = set(p) - {"key", "low", "high", "scale"}
+        if unknown:
+            raise TuneError(f"unknown key '{where}.{sorted(unknown)[0]}'; known: key, low, high, scale")
+        key = text(f"{where}.key", p.get("key"))
+        low, high = number(f"{where}.low", p.get("low")), number(f"{where}.high", p.get("high"))
+        scale = choice(SCALES)(f"{where}.scale", p.get("scale", "linear"))
+        if not low < high:
+            raise TuneError(f"{where}: low ({low:g}) must be below high ({high:g})")
+        if scale == "log" and low <= 0:
+            raise TuneError(f"{where}: a log scale needs low > 0, got {low:g}")
+        params.append(Parameter(key, low, high, scale))
+    if not params:
+        raise TuneError("no [[parameter]] to tune")
+    if len({p.key for p in params}) != len(params):
+        raise TuneError("a key is tuned twice")
+    c = data.get("cma", {})
+    unknown = set(c) - {"population", "generations", "sigma", "seed"}
+    if unknown:
+        raise TuneError(f"unknown key 'cma.{sorted(unknown)[0]}'; known: population, generations, sigma, seed")
+    spec = TuneSpec(name=name, description=str(data.get("description", "")), scenario=scenario, steps=steps,
+                    fixed=dict(fixed), slopes=slopes, parameters=tuple(params),
+                    population=integer(2, 1000)("cma.population", c.get("population", 8)),
+                    generations=integer(1, 10_000)("cma.generations", c.get("generations", 12)),
+                    sigma=positive("cma.sigma", c.get("sigma", 0.2)), seed=integer(0)("cma.seed", c.get("seed", 1)))
+    if spec.population * len(spec.slopes) > MAX_WALKERS:
+        raise TuneError(f"{spec.population} candidates x {len(spec.slopes)} slopes = "
+                        f"{spec.population * len(spec.slopes)} walkers per generation, more than {MAX_WALKERS}")
+    _check(spec)
+    return spec
+
+
+def _check(spec):
+    """Every key applies to the base scenario, at both ends of its range and at the baseline."""
+    base = spec.base()
+    for p in spec.parameters:
+        dotted, index = split_key(p.key)
+        if not index:
+            base.with_overrides({p.key: p.low})      # an unknown key is refused here, by name
+    baseline = spec.baseline()
+    for p in spec.parameters:
+        if not p.low <= baseline[p.key] <= p.high:
+            raise TuneError(f"the base scenario's {p.key} = {baseline[p.key]:g} lies outside [{p.low:g}, {p.high:g}]: "
+                            "the search starts there")
+        for value in (p.low, p.high):
+            spec.apply(base, {**baseline, p.key: value}).with_overrides({"plant.slope_deg": spec.slopes[0]}).build()

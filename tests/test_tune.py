@@ -1,0 +1,199 @@
+"""Robustness tuning (``hybridgait.tuning``): on a small deterministic problem the search beats
+its starting point, an interrupted search resumes into the run it would have been, bad files
+are refused with one line."""
+
+import json
+import pickle
+
+import pytest
+
+from hybridgait.cli import main
+from hybridgait.tuning.spec import load_tune
+from hybridgait.tuning.tune import CHECKPOINT, judge, tune
+
+SMALL = """
+name = "small"
+scenario = "grizzle2001"
+steps = 6
+[set]
+"controller.kind" = "geometric-pid"
+"controller.metric" = "identity"
+"limits.profile" = "realistic"
+[objective]
+kind = "slope_range"
+start = -2.0
+stop = 2.0
+step = 1.0
+[[parameter]]
+key = "controller.kp"
+low = 20.0
+high = 5000.0
+scale = "log"
+[[parameter]]
+key = "controller.kd"
+low = 2.0
+high = 2000.0
+scale = "log"
+[cma]
+population = 8
+generations = 6
+sigma = 0.35
+seed = 3
+"""
+
+
+@pytest.fixture()
+def small(tmp_path):
+    path = tmp_path / "small.toml"
+    path.write_text(SMALL)
+    return load_tune(path)
+
+
+def test_the_paper_gains_slip_and_lower_gains_hold(small):
+    """The judge itself: the paper's gains on Grizzle's robot slip at once on a floor with
+    friction 0.6; K_p = 300, K_d = 40 walk the level floor (measured, see the tuning file)."""
+    assert judge(small, small.baseline()).interval is None
+    j = judge(small, {"controller.kp": 300.0, "controller.kd": 40.0})
+    assert j.interval is not None and j.interval[0] <= 0.0 <= j.interval[1] and j.width >= 1.0
+
+
+def test_tuning_beats_its_start_and_resumes_after_an_interruption(small, tmp_path):
+    whole = tune(small, tmp_path / "whole")
+    assert whole.best.value > whole.baseline.value and whole.best.width >= 1.0
+
+    def interrupt(done, total):
+        if done == small.population + 2:          # inside the second generation
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        tune(small, tmp_path / "resumed", progress=interrupt)
+    kept = pickle.loads((tmp_path / "resumed" / CHECKPOINT).read_bytes())
+    assert len(kept.history) == 1                  # the finished generation was kept
+    resumed = tune(small, tmp_path / "resumed")
+    assert [[j.params for j in g] for g in resumed.history] == [[j.params for j in g] for g in whole.history]
+    assert resumed.best.params == whole.best.params
+
+
+def test_the_command_prints_baseline_and_tuned_and_writes_a_scenario(small, tmp_path, capsys):
+    path = tmp_path / "small.toml"
+    out = tmp_path / "out"
+    assert main(["tune", str(path), "--out", str(out), "--generations", "2", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["generations"] == 2 and len(d["history"]) == 2 and d["baseline"]["interval_deg"] is None
+    assert sum(d["baseline"]["outcomes"].values()) == 5 and "completed" not in d["baseline"]["outcomes"]
+    assert main(["simulate", str(out / "small-tuned.toml"), "--steps", "2", "--json"]) == 0
+
+
+@pytest.mark.parametrize("change, message", [
+    (("seed = 3", "seed = 3\nlambda = 4"), "unknown key 'cma.lambda'"),
+    (('key = "controller.kd"', 'key = "controller.kq"'), "controller.kq"),
+    (("low = 2.0", "low = -2.0"), "a log scale needs low > 0"),
+    (("low = 20.0", "low = 2000.0"), "lies outside"),
+    (("stop = 2.0", "stop = -3.0"), "is below objective.start"),
+])
+def test_a_bad_tuning_file_is_refused_with_one_line(tmp_path, capsys, change, message):
+    path = tmp_path / "bad.toml"
+    path.write_text(SMALL.replace(*change))
+    assert main(["tune", str(path), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1, err
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_dask_cluster_judges_the_same_candidates(small, tmp_path):
+    distributed = pytest.importorskip("distributed")
+    two = small.with_generations(2)
+    local = tune(two, tmp_path / "local")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            remote = tune(two, tmp_path / "dask", client=client)
+    assert [[j.value for j in g] for g in remote.history] == [[j.value for j in g] for g in local.history]
+
+
+def test_a_checkpoint_of_another_search_is_refused_not_overwritten(small, tmp_path, capsys):
+    path = tmp_path / "small.toml"
+    out = tmp_path / "out"
+    assert main(["tune", str(path), "--out", str(out), "--generations", "1", "--json"]) == 0
+    before = (out / CHECKPOINT).read_bytes()
+    path.write_text(SMALL.replace("seed = 3", "seed = 4"))
+    assert main(["tune", str(path), "--out", str(out)]) == 2
+    assert "holds the search of another tuning file" in capsys.readouterr().err
+    assert (out / CHECKPOINT).read_bytes() == before
+    (out / CHECKPOINT).write_bytes(b"not a pickle")
+    assert main(["tune", str(path), "--out", str(out)]) == 2
+    assert "not a tuning checkpoint" in capsys.readouterr().err
+
+
+def test_a_list_entry_is_a_tuning_key(tmp_path):
+    """``outputs.alpha_deg[1][2]``: one Bezier control point of the designed paper-robot gait."""
+    text = SMALL.replace('scenario = "grizzle2001"', 'scenario = "paper-robot-walk"').replace(
+        '[set]\n"controller.kind" = "geometric-pid"\n"controller.metric" = "identity"\n', '[set]\n')
+    text = text.replace('key = "controller.kd"\nlow = 2.0\nhigh = 2000.0\nscale = "log"',
+                        'key = "outputs.alpha_deg[1][2]"\nlow = 0.0\nhigh = 20.0')
+    path = tmp_path / "entry.toml"
+    path.write_text(text)
+    spec = load_tune(path)
+    base = spec.base()
+    start = spec.baseline()["outputs.alpha_deg[1][2]"]
+    assert start == pytest.approx(base["outputs.alpha_deg"][1][2])
+    moved = spec.apply(base, {"outputs.alpha_deg[1][2]": start + 1.0})
+    assert moved["outputs.alpha_deg"][1][2] == pytest.approx(start + 1.0)
+    assert moved["outputs.alpha_deg"][0] == base["outputs.alpha_deg"][0]
+    path.write_text(text.replace("alpha_deg[1][2]", "alpha_deg[1][9]"))
+    with pytest.raises(ValueError, match=r"has no entry \[1\]\[9\]"):
+        load_tune(path)
+
+
+def test_a_killed_run_resumes_into_the_run_it_would_have_been(tmp_path):
+    """SIGKILL the command once its first generation is saved; the rerun finishes the search and
+    its candidates are those of a run never killed."""
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    path = tmp_path / "long.toml"
+    path.write_text(SMALL.replace("generations = 6", "generations = 30"))
+    long = load_tune(path)
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "hybridgait", "tune", str(path), "--out", str(out), "--json"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 300          # a first run may compile the batch first
+    while time.monotonic() < deadline and proc.poll() is None:
+        try:
+            if len(pickle.loads((out / CHECKPOINT).read_bytes()).history) >= 1:
+                break
+        except (OSError, EOFError, pickle.UnpicklingError):
+            pass
+        time.sleep(0.05)
+    if proc.poll() is None:
+        os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    kept = pickle.loads((out / CHECKPOINT).read_bytes())
+    assert 1 <= len(kept.history) < long.generations, "the run was not killed in the middle"
+    done = subprocess.run(cmd, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    resumed = json.loads(done.stdout)
+    whole = tune(long, tmp_path / "whole")
+    assert [[j["params"] for j in g] for g in resumed["history"]] == [[j.params for j in g] for g in whole.history]
+
+
+def test_one_search_at_a_time_per_folder(small, tmp_path, capsys):
+    """Another process holds the folder's tune lock: the command is refused at once, one line."""
+    import subprocess
+    import sys
+
+    out = tmp_path / "busy"
+    out.mkdir()
+    code = ("import time\nfrom hybridgait.sweeps.lock import folder_lock\n"
+            f"with folder_lock({str(out)!r}, 'tune'):\n    print('locked', flush=True)\n    time.sleep(120)\n")
+    holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline().strip() == "locked"
+        assert main(["tune", str(tmp_path / "small.toml"), "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert "in use by another tune" in err and f"pid {holder.pid}" in err
+    finally:
+        holder.kill()
+        holder.wait()
