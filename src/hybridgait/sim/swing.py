@@ -66,18 +66,95 @@ Swing = namedtuple("Swing", (
 
 
 @njit(cache=True)
-def new_swing(P, N, O, G, L, law, params, work_size, n_states, fall_height, sample_dt, sample_rows):
-    """A ``Swing`` with its scratch allocated once (a walk reuses it for every step)."""
+def swing_buffer_sizes(n, m, p, n_states, work_size, sample_rows):
+    """``(floats, ints)``: the entries of a Swing's scratch, statistics and samples (``swing_on``)."""
+    nx = 2 * n + n_states
+    floats = (6 * n + 3 * n * n + m * n + p * m + 7 * p + p * n + n_states + max(work_size, 1) + 4 * m + 3 * nx + 10
+              + sample_rows * (1 + nx + m + SAMPLE_EXTRA))
+    return floats, n + p + 3
+
+
+@njit(cache=True, inline="always")
+def _vector(buffer, at, size):
+    return buffer[at:at + size], at + size
+
+
+@njit(cache=True, inline="always")
+def _matrix(buffer, at, rows, cols):
+    return buffer[at:at + rows * cols].reshape((rows, cols)), at + rows * cols
+
+
+@njit(cache=True)
+def swing_on(P, N, O, G, L, law, params, work_size, n_states, fall_height, sample_dt, sample_rows, floats, ints):
+    """A ``Swing`` whose scratch, statistics and samples are views of the buffers ``floats`` and
+    ``ints`` (sized by ``swing_buffer_sizes``), as they are: ``new_swing`` allocates and
+    initializes them; a caller that keeps its own buffers (a ``cfunc`` right-hand side for
+    another solver, which gets only a pointer at each call) carves the same Swing every time."""
     n, m, p = P.n, P.m, O.p
     nx = 2 * n + n_states
+    s, a = _vector(floats, 0, n)
+    c, a = _vector(floats, a, n)
+    cd, a = _matrix(floats, a, n, n)
+    sd, a = _matrix(floats, a, n, n)
+    M, a = _matrix(floats, a, n, n)
+    drift, a = _vector(floats, a, n)
+    XB, a = _matrix(floats, a, m, n)
+    A, a = _matrix(floats, a, p, m)
+    h, a = _vector(floats, a, p)
+    dh, a = _vector(floats, a, p)
+    ddh, a = _vector(floats, a, p)
+    y, a = _vector(floats, a, p)
+    dy, a = _vector(floats, a, p)
+    Jy, a = _matrix(floats, a, p, n)
+    bias, a = _vector(floats, a, p)
+    v, a = _vector(floats, a, p)
+    dz, a = _vector(floats, a, n_states)
+    work, a = _vector(floats, a, max(work_size, 1))
+    u, a = _vector(floats, a, m)
+    acc, a = _vector(floats, a, n)
+    at, a = _vector(floats, a, nx)
+    F, a = _vector(floats, a, 2)
+    sg, a = _vector(floats, a, n)
+    cg, a = _vector(floats, a, n)
+    xtmp, a = _vector(floats, a, nx)
+    f, a = _vector(floats, a, nx)
+    peak, a = _vector(floats, a, m)
+    speed, a = _vector(floats, a, m)
+    power, a = _vector(floats, a, m)
+    force, a = _vector(floats, a, 3)
+    lowest, a = _vector(floats, a, 1)
+    lift, a = _vector(floats, a, 1)
+    tail, a = _vector(floats, a, 3)
+    samples, a = _matrix(floats, a, sample_rows, 1 + nx + m + SAMPLE_EXTRA)
+    piv, b = _vector(ints, 0, n)
+    piv_out, b = _vector(ints, b, p)
+    counts, b = _vector(ints, b, 3)
+    if a != floats.size or b != ints.size:
+        raise ValueError("swing_on: the buffers are not of swing_buffer_sizes")
     return Swing(P, N, O, G, L, law, params, fall_height, sample_dt,
-                 np.empty(n), np.empty(n), np.empty((n, n)), np.empty((n, n)), np.empty((n, n)),
-                 np.empty(n, np.int64), np.empty(n), np.empty((m, n)), np.empty((p, m)), np.empty(p, np.int64),
-                 np.empty(p), np.empty(p), np.empty(p), np.empty(p), np.empty(p), np.empty((p, n)), np.empty(p),
-                 np.empty(p), np.empty(n_states), np.empty(max(work_size, 1)), np.zeros(m), np.zeros(n),
-                 np.full(nx, np.nan), np.zeros(2), np.empty(n), np.empty(n), np.empty(nx), np.empty(nx),
-                 np.zeros(m), np.zeros(m), np.zeros(m), np.zeros(3), np.full(1, inf), np.zeros(1),
-                 np.empty((sample_rows, 1 + nx + m + SAMPLE_EXTRA)), np.zeros(3, np.int64), np.zeros(3))
+                 s, c, cd, sd, M, piv, drift, XB, A, piv_out, h, dh, ddh, y, dy, Jy, bias, v, dz, work, u, acc, at, F,
+                 sg, cg, xtmp, f, peak, speed, power, force, lowest, lift, samples, counts, tail)
+
+
+@njit(cache=True)
+def new_swing(P, N, O, G, L, law, params, work_size, n_states, fall_height, sample_dt, sample_rows):
+    """A ``Swing`` with its scratch allocated once (a walk reuses it for every step)."""
+    floats, ints = swing_buffer_sizes(P.n, P.m, O.p, n_states, work_size, sample_rows)
+    S = swing_on(P, N, O, G, L, law, params, work_size, n_states, fall_height, sample_dt, sample_rows,
+                 np.empty(floats), np.empty(ints, np.int64))
+    clear_swing(S)
+    return S
+
+
+@njit(cache=True)
+def clear_swing(S):
+    """A new Swing's torques, accelerations, statistics and counts zero, its last evaluated
+    state none (``current``)."""
+    for z in (S.u, S.acc, S.F, S.peak, S.speed, S.power, S.force, S.lift, S.tail):
+        z[:] = 0.0
+    S.at[:] = np.nan
+    S.lowest[0] = inf
+    S.counts[:] = 0
 
 
 @njit(cache=True, _nrt=False, inline="always")
