@@ -17,6 +17,10 @@
    100 steps by the full run and with early exit at the gait's contraction ball
    (``analysis.contraction``); walkers per second, the classification compared walker by
    walker, and what the 10^6-walker basin takes at that rate.
+5. numbalsoda's LSODA (``numbalsoda_phases.py``; it has no events) over the walk's 30 swing
+   phases from the reference post-impact states for the reference step times, at matched
+   phase error, against the faster compiled method on the same phases; and the cost of its
+   right-hand side per call.
 
 Wall-clock times from ``time.perf_counter``; the best of several runs where a run is short.
 """
@@ -243,6 +247,14 @@ def main():
 
     # 4. a basin's walkers: early exit at the gait's contraction ball against the full run
     rows.extend(basin_rows())
+
+    # 5. numbalsoda (compiled LSODA, no events) on the reference phases
+    try:
+        from numbalsoda_phases import phase_rows
+        rows.extend(phase_rows(problem, tight, problem.initial_state(q0, dq0), TARGETS, TOLERANCES))
+    except ImportError as exc:
+        rows.append(("5. numbalsoda", "", f"not installed ({exc.name}): apt-get install gfortran, then "
+                     "pip install -r benchmarks/requirements.txt", None))
 
     print()
     print("| measurement | hybridgait | baseline | ratio |")

@@ -56,3 +56,11 @@ def options(rtol, method="dopri5"):
 def pre_states(result):
     """The pre-impact states ``(q, q', z)`` of a ``WalkResult``'s steps."""
     return [np.concatenate((s.pre_q, s.pre_dq, s.pre_z)) for s in result.steps]
+
+
+def reference_phases(tight, x0):
+    """``(starts, durations, ends)`` of a reference walk's swing phases: each phase from the
+    reference post-impact state (``x0`` for the first) over the reference step time, to the
+    reference pre-impact state (what ``stiff.py`` and numbalsoda's row integrate)."""
+    starts = np.array([x0] + [np.concatenate((s.post_q, s.post_dq, s.post_z)) for s in tight.steps[:-1]])
+    return starts, tight.step_times(), np.array(pre_states(tight))

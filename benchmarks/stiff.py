@@ -33,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from accuracy import TOLERANCES, walk_error  # noqa: E402
 from rosenbrock_w import ROS34PW2, rosenbrock_w  # noqa: E402
 from run import TARGETS  # noqa: E402
-from scenario import STEPS, options, paper_fig4, pre_states  # noqa: E402
+from scenario import STEPS, options, paper_fig4, pre_states, reference_phases  # noqa: E402
 from scipy_walk import scipy_walk  # noqa: E402
 from swing_kernels import phases  # noqa: E402
 
@@ -45,9 +45,7 @@ METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 def compiled_comparison(problem, tight, x0):
     """Every phase of the walk from the reference post-impact state, up to the switching surface
     or the reference step time (``swing_kernels.phases``: the walk's Swing and integrator)."""
-    starts = np.array([x0] + [np.concatenate((s.post_q, s.post_dq, s.post_z)) for s in tight.steps[:-1]])
-    durations = tight.step_times()
-    targets = np.array(pre_states(tight))
+    starts, durations, targets = reference_phases(tight, x0)
 
     def run(method, rtol, rodas, reuse):
         other = None
