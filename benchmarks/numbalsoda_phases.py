@@ -119,11 +119,14 @@ def phase_rows(problem, tight, x0, targets, tolerances):
     the same phases (``swing_kernels.phases``, events on); best of 3 runs each."""
     from accuracy import timed
     from scenario import options, reference_phases
-    from swing_kernels import phases as compiled_phases
+    from swing_kernels import RHS, kernel_seconds, phases as compiled_phases
 
     starts, durations, goal = reference_phases(tight, x0)
     loop = closed_loop(problem)
-    body = call_seconds(loop, starts[1], 10 ** 5) / 10 ** 5
+    calls = 10 ** 5
+    kernel_seconds(problem, starts[1], RHS, 10)
+    body = min(call_seconds(loop, starts[1], calls) for _ in range(3)) / calls
+    own = min(kernel_seconds(problem, starts[1], RHS, calls) for _ in range(3)) / calls
 
     def lsoda_at(rtol):
         return phases(loop, starts, durations, rtol, rtol / 10)
@@ -159,6 +162,6 @@ def phase_rows(problem, tight, x0, targets, tolerances):
         rows.append((label, f"{s0 * 1e3:.1f} ms ({m}, rtol {r0:.0e}, err {e0:.1e}, {n0} evaluations)",
                      f"numbalsoda LSODA: {s1 * 1e3:.1f} ms (rtol {r1:.0e}, err {e1:.1e}, {n1} evaluations)",
                      s1 / s0))
-    rows.append(("   numbalsoda's right-hand side per call (the Swing carved from its data, then evaluated)",
-                 "", f"{body * 1e9:.0f} ns", None))
+    rows.append(("   the closed loop's evaluation: the package's, and numbalsoda's call (the Swing carved from "
+                 "its data, then evaluated)", f"{own * 1e9:.0f} ns", f"{body * 1e9:.0f} ns", body / own))
     return rows
