@@ -55,8 +55,8 @@ def closed_loop(problem):
     @njit(_nrt=False)
     def swing(D):
         P, N, O = robot_views(D[e0:e1]), robot_views(D[e1:e2]), outputs_views(D[e2:e3])
-        return borrowed_swing_on(P, N, O, guard_views(D[e4:e5]), limits_views(D[e5:e6]), law, D[e3:e4], work_size,
-                        n_states, fall_height, 0.0, 1, D[e6:e7], D[e7:size].view(np.int64))
+        return borrowed_swing_on(P, N, O, guard_views(D[e4:e5]), limits_views(D[e5:e6]), law, D[e3:e4],
+                                 work_size, n_states, fall_height, 0.0, 1, D[e6:e7], D[e7:size].view(np.int64))
 
     @njit(_nrt=False)
     def evaluate(t, y, dy, D):
