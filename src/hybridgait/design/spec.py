@@ -33,7 +33,7 @@ import numpy as np
 
 from ..model.robot_file import builtin_robots
 from ..scenarios import Scenario, ScenarioError
-from ..scenarios.schema import choice, integer, non_negative, open_unit_interval, positive
+from ..scenarios.schema import accepting, choice, integer, non_negative, open_unit_interval, positive
 from ..toml_files import builtin_names as toml_names
 from ..toml_files import read_toml
 from .problem import COSTS, GaitDesign, Targets
@@ -47,13 +47,23 @@ def odd_integer(low, high):
         if v % 2 == 0:
             raise ScenarioError(f"{key}: must be odd (mid-step is then a node), got {v}")
         return v
-    return check
+    return accepting(f"an odd integer in [{low}, {high}]", check)
 
 
 DESIGN_SCHEMA = {"speed_mps": positive, "step_length_m": positive, "clearance_m": non_negative,
                  "cost": choice(COSTS), "max_multiplier": open_unit_interval, "friction": positive,
                  "nodes": odd_integer(5, 401), "max_iterations": integer(1, 100_000)}
 DESIGN_DEFAULTS = {"cost": "torque", "max_multiplier": 0.9, "nodes": 41, "max_iterations": 300}
+#: what each [design] key means (the design file's reference page is generated from this)
+DESIGN_HELP = {"speed_mps": "the target average speed, m/s (or step_length_m; or neither)",
+               "step_length_m": "the target step length, m",
+               "clearance_m": "the swing foot's height at mid-step, m (and above the floor throughout the step)",
+               "cost": '"torque": the integral of squared torque per metre; "transport": the cost of transport',
+               "max_multiplier": "the bound on the hybrid zero dynamics' multiplier (its stability margin)",
+               "friction": "the friction coefficient to design within (default: the floor's); less than the "
+                           "floor's leaves a margin for what the design ignores",
+               "nodes": "phases sampled along the step (Chebyshev-Lobatto points; odd, so mid-step is one)",
+               "max_iterations": "SLSQP's iterations at most"}
 
 
 def builtin_names():

@@ -22,6 +22,12 @@ class ScenarioError(ValueError):
     """A scenario that cannot be run, with a message naming the key and the problem."""
 
 
+def accepting(rule, check):
+    """``check`` with ``check.rule``: what it accepts, in words (the file-format pages show it)."""
+    check.rule = rule
+    return check
+
+
 def _number(key, value):
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScenarioError(f"{key}: expected a number, got {value!r}")
@@ -34,6 +40,9 @@ def number(key, value):
     return _number(key, value)
 
 
+number.rule = "a number"
+
+
 def positive(key, value):
     v = _number(key, value)
     if v <= 0:
@@ -41,11 +50,17 @@ def positive(key, value):
     return v
 
 
+positive.rule = "a number > 0"
+
+
 def non_negative(key, value):
     v = _number(key, value)
     if v < 0:
         raise ScenarioError(f"{key}: must not be negative, got {v:g}")
     return v
+
+
+non_negative.rule = "a number >= 0"
 
 
 MAX_FRICTION = 100.0   # a Coulomb coefficient beyond any floor's (rubber on concrete is about 1)
@@ -62,11 +77,17 @@ def friction_coefficient(key, value):
     return v
 
 
+friction_coefficient.rule = f"a number in [0, {MAX_FRICTION:g}], or inf"
+
+
 def open_unit_interval(key, value):
     v = _number(key, value)
     if not 0 < v < 1:
         raise ScenarioError(f"{key}: must lie in (0, 1), got {v:g}")
     return v
+
+
+open_unit_interval.rule = "a number in (0, 1)"
 
 
 def at_least(low):
@@ -75,7 +96,7 @@ def at_least(low):
         if not v >= low:
             raise ScenarioError(f"{key}: must be at least {low:g}, got {v:g}")
         return v
-    return check
+    return accepting(f"a number >= {low:g}", check)
 
 
 def positive_at_most(high):
@@ -84,7 +105,7 @@ def positive_at_most(high):
         if v > high:
             raise ScenarioError(f"{key}: must be at most {high:g}, got {v:g}")
         return v
-    return check
+    return accepting(f"a number in (0, {high:g}]", check)
 
 
 def angle_deg(limit):
@@ -94,7 +115,7 @@ def angle_deg(limit):
             raise ScenarioError(f"{key}: {v:g} deg is outside [-{limit:g}, {limit:g}] deg "
                                 f"(angles in scenario files are in degrees)")
         return v
-    return check
+    return accepting(f"degrees in [-{limit:g}, {limit:g}]", check)
 
 
 def optional(check):
@@ -102,7 +123,7 @@ def optional(check):
         if value is None or value == "none":
             return None
         return check(key, value)
-    return opt
+    return accepting(f'{check.rule}, or "none"', opt)
 
 
 def integer(low, high=None):
@@ -114,14 +135,14 @@ def integer(low, high=None):
         if high is not None and value > high:
             raise ScenarioError(f"{key}: must be at most {high}, got {value}")
         return value
-    return check
+    return accepting(f"an integer >= {low}" if high is None else f"an integer in [{low}, {high}]", check)
 
 
 def from_profile(check):
     """``check``, or the value ``"profile"``: the ``[limits]`` profile's (see ``profiles``)."""
     def checked(key, value):
         return "profile" if value == "profile" else check(key, value)
-    return checked
+    return accepting(f'{check.rule}, or "profile"', checked)
 
 
 def choice(options):
@@ -129,7 +150,7 @@ def choice(options):
         if value not in options:
             raise ScenarioError(f"{key}: must be one of {', '.join(options)}; got {value!r}")
         return value
-    return check
+    return accepting("one of " + ", ".join(f'"{o}"' for o in options), check)
 
 
 def boolean(key, value):
@@ -138,10 +159,16 @@ def boolean(key, value):
     return value
 
 
+boolean.rule = "true or false"
+
+
 def text(key, value):
     if not isinstance(value, str):
         raise ScenarioError(f"{key}: expected a string, got {value!r}")
     return value
+
+
+text.rule = "a string"
 
 
 def vector(element, length=None):
@@ -150,7 +177,7 @@ def vector(element, length=None):
             what = f"a list of {length} numbers" if length is not None else "a list of numbers"
             raise ScenarioError(f"{key}: expected {what}, got {value!r}")
         return [element(f"{key}[{i}]", v) for i, v in enumerate(value)]
-    return check
+    return accepting(f"a list of {'' if length is None else f'{length} '}values, each {element.rule}", check)
 
 
 def matrix(element):
@@ -159,7 +186,7 @@ def matrix(element):
                 or len({len(r) for r in value}) != 1:
             raise ScenarioError(f"{key}: expected a list of rows of equal length, got {value!r}")
         return [[element(f"{key}[{i}][{j}]", v) for j, v in enumerate(r)] for i, r in enumerate(value)]
-    return check
+    return accepting(f"a list of rows of equal length, each value {element.rule}", check)
 
 
 _RULES = {"number": number, "positive": positive, "non_negative": non_negative,

@@ -66,14 +66,14 @@ from ..scenarios.schema import ROBOT_PARAMETER_SECTIONS, SCHEMA
 from ..toml_files import builtin_names, read_toml
 from ..sim.options import MAX_STEPS
 from .budget import MAX_WALKERS, too_big
+from .keys import KEYS, TABLES
 
 MAX_COORDINATES = 12   # offsets are offered for coordinates q1 .. q12 (a robot has 2n + bodies)
 OFFSET_KEYS = {**{f"initial.offset.q{k + 1}_deg": ("q_deg", k) for k in range(MAX_COORDINATES)},
                **{f"initial.offset.dq{k + 1}": ("dq", k) for k in range(MAX_COORDINATES)}}
 VECTOR_OFFSET_KEYS = {"initial.offset.q_deg": "q_deg", "initial.offset.dq": "dq"}
 
-TOP_KEYS = {"name", "description", "scenario", "steps", "chunk_size", "set", "axis", "random",
-            "convergence", "basin", "maps"}
+TOP_KEYS = {*KEYS[""], *(table for table in TABLES if table and "." not in table)}
 
 
 #: scenario keys that a sweep sets itself: in [set] or an axis they would have no effect
@@ -168,7 +168,7 @@ def _values(table, where):
 def _grid_count(axis, where):
     """The number of values of a grid axis, counted before they are made (an axis too long to
     hold is refused by its length alone)."""
-    _only(axis, ("key", "values", "start", "stop", "step", "num"), where)
+    _only(axis, KEYS["axis"], where)
     if _one_of(axis, [("values",), ("start", "stop")], where) == ("values",):
         return len(_values(axis, where))
     start, stop = _number(f"{where}.start", axis["start"]), _number(f"{where}.stop", axis["stop"])
@@ -196,7 +196,7 @@ def _grid_values(axis, count):
 
 
 def _random_axis(axis, where):
-    _only(axis, ("key", "values", "low", "high"), where)
+    _only(axis, KEYS["random.axis"], where)
     key = _key(axis, where)
     if _one_of(axis, [("values",), ("low", "high")], where) == ("values",):
         return Axis(key=key, values=_values(axis, where))
@@ -394,7 +394,7 @@ def _check_keys(fixed, keys, basin, parameters, source):
 
 def _convergence(data, steps, source):
     conv = _table(data.get("convergence"), f"{source}: convergence")
-    _only(conv, ("tolerance", "window"), f"{source}: convergence")
+    _only(conv, KEYS["convergence"], f"{source}: convergence")
     tolerance = _positive(f"{source}: convergence.tolerance", conv.get("tolerance", 1e-3))
     window = _integer(2)(f"{source}: convergence.window", conv.get("window", 3))
     if "window" in conv and window > steps:
@@ -406,7 +406,7 @@ def _basin(data, source):
     if "basin" not in data:
         return None
     basin = _table(data["basin"], f"{source}: basin")
-    _only(basin, ("center", "settle_steps"), f"{source}: basin")
+    _only(basin, KEYS["basin"], f"{source}: basin")
     center = _rule(schema.choice(("gait", "initial")))(f"{source}: basin.center", basin.get("center", "gait"))
     if "settle_steps" in basin:
         _integer(1)(f"{source}: basin.settle_steps", basin["settle_steps"])
@@ -417,7 +417,7 @@ def _basin(data, source):
 
 def _check_maps(spec, source):
     """[maps] names axes of the sweep, the panel a grid axis, all three different."""
-    _only(spec.maps, ("x", "y", "panel"), f"{source}: maps")
+    _only(spec.maps, KEYS["maps"], f"{source}: maps")
     grid = [a.key for a in spec.axes]
     for role, key in spec.maps.items():
         _text(f"{source}: maps.{role}", key)
@@ -450,7 +450,7 @@ def parse_sweep(data, source="<memory>", base_dir=None, max_walkers=MAX_WALKERS)
     keys = [_key(a, w) for a, w in zip(grid, wheres)]
     counts = [_grid_count(a, f"{w} ({key})") for a, w, key in zip(grid, wheres, keys)]
     rand = _table(data.get("random"), f"{source}: random")
-    _only(rand, ("samples", "seed", "axis"), f"{source}: random")
+    _only(rand, {*KEYS["random"], "axis"}, f"{source}: random")
     random_axes = [_random_axis(a, f"{source}: random.axis[{k}]")
                    for k, a in enumerate(_tables(rand.get("axis"), f"{source}: random.axis"))]
     if rand and not random_axes:

@@ -1,0 +1,87 @@
+"""What each scenario key means, in a line: the scenario file's reference page is generated
+from these, the schema's checks (``schema.SCHEMA``, each with its ``rule``) and its defaults,
+and the tests hold this table to exactly the schema's keys. The controllers' parameters carry
+their own lines (``control.Parameter.doc``), the robots' parameters come from their files.
+"""
+
+HELP = {
+    "": {
+        "name": "the scenario's name (required), shown in tables and reports",
+        "description": "one line on what the scenario is",
+        "reading": "how it reads its source (parameters, the paper's ambiguities): shown in reports",
+    },
+    "robot": {
+        "name": "a built-in robot (hybridgait robots) or a robot file, relative to the scenario's folder",
+        "g": "gravity, m/s^2 (default: the robot file's, else 9.81)",
+        "reflected_inertia": "rotor inertia reflected through the gears, I_r N^2 on each actuated joint's "
+                             "relative rate, where the robot file gives one",
+    },
+    "plant": {
+        "slope_deg": "the true slope of the walking surface, positive uphill",
+    },
+    "plant.scale": {},          # its keys are the robot's parameters
+    "controller": {
+        "kind": "the law on the outputs: each kind's parameters are the keys below it",
+        "slope_deg": "the slope the controller's nominal model believes in (it does not know the true one)",
+    },
+    "outputs": {
+        "kind": "the desired outputs h_d(theta) of the virtual constraints y = H0 q - h_d(theta)",
+        "H0": "the controlled combinations of the coordinates, one row per output (default: the robot file's)",
+        "phase": "the phase theta = phase . q (default: the robot file's, or q1)",
+        "values_deg": "constant outputs: one value per output (default 0)",
+        "torso_ref_deg": "constant outputs: the value of the output that is the torso's angle alone",
+        "coefficients": "polynomial outputs: ascending powers of theta (radians), one row per output",
+        "alpha_deg": "Bezier outputs: the control points, one row per output",
+        "theta_plus_deg": "Bezier outputs: the phase at the start of a step",
+        "theta_minus_deg": "Bezier outputs: the phase at the end of a step",
+        "impact_invariant": "Bezier outputs: fix alpha_0, alpha_1 (and theta+) from alpha_M, alpha_M-1, so that "
+                            "the zero dynamics are invariant under the impact",
+    },
+    "gait": {
+        "guard": '"switch": the step ends where the phase reaches switch_deg upward (the paper\'s q1 = q1_ref); '
+                 '"foot": where the swing foot reaches the surface moving down, at least min_step_m ahead',
+        "switch_deg": "the switching value of the phase (guard \"switch\")",
+        "min_step_m": "how far ahead of the stance foot a touchdown ends a step, m",
+    },
+    "initial": {
+        "phase": '"swing": the state is a swing\'s first; "pre-impact": the walk starts with an impact at t = 0',
+        "q_deg": "the coordinates, one per coordinate of the robot",
+        "dq": "their rates, rad/s",
+        "zero_dynamics_dtheta": "instead of q_deg and dq: the state on the zero dynamics with this phase rate "
+                                "(rad/s), at the step's end or start as phase says",
+    },
+    "simulation": {
+        "steps": "steps to walk",
+        "rtol": "the integrator's relative tolerance",
+        "atol": "the integrator's absolute tolerance",
+        "event_tol": "how exactly an event (impact, fall, limit) is located in time, s",
+        "max_step_time": "a step that has not ended by then ends the walk: no_impact, s",
+        "fall_hip_height": "the hip's height along the surface normal below which the walker fell, m",
+        "sample_dt": "the sampled trajectory's interval (figures, animations), s; \"none\": none recorded",
+        "max_rk_steps": "integrator steps per swing phase before step_limit_exceeded",
+        "method": '"dopri5" (explicit Runge-Kutta 5(4)) or "bdf" (variable-order implicit, for stiff loops)',
+    },
+    "impact": {
+        "check_normal_impulse": "end the walk (negative_normal_impulse) where an impact's normal impulse is not "
+                                "positive (the floor would pull the foot)",
+        "check_stance_foot_lifts": "end the walk (stance_foot_stays) where the old stance foot would not move "
+                                   "up off the floor after an impact",
+    },
+    "limits": {
+        "profile": '"ideal" (the paper\'s model) or "realistic" (a real floor and motors): the defaults of the '
+                   "[contact], [actuator] and robot.reflected_inertia keys",
+    },
+    "contact": {
+        "friction": "the floor's Coulomb coefficient: the walk ends where the stance foot's force leaves the cone "
+                    "(stance_foot_slips) or pulls (stance_foot_lifts); \"none\": a floor that holds any force; "
+                    "inf: no slipping, but the floor cannot pull",
+        "scuffing": '"ignore" (the paper\'s Assumption 1) or "fail": swing_foot_scuffs where the swing foot goes '
+                    "below -clearance_m between lift-off and touchdown",
+        "clearance_m": "how far the swing foot may enter the floor, m",
+    },
+    "actuator": {
+        "torque_limit": "N m on every actuator; \"none\": unlimited",
+        "saturate": "true: torques clip at the limit, as a motor's do; false: torque_limit_exceeded ends the walk",
+        "speed_limit": "rad/s on every actuated joint rate (B^T q'): speed_limit_exceeded; \"none\": unlimited",
+    },
+}

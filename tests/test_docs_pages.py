@@ -1,0 +1,97 @@
+"""The documentation's generated pages: every scenario, sweep and design key and every
+command-line option is on them, with what it means; the key tables the pages come from hold
+exactly the keys the files accept. (The site's build runs the same check on the built HTML.)"""
+
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+from hybridgait.control import controller_parameters
+from hybridgait.design.spec import DESIGN_HELP, DESIGN_SCHEMA
+from hybridgait.scenarios.key_help import HELP
+from hybridgait.scenarios.schema import SCHEMA
+from hybridgait.sweeps import SweepError, parse_sweep
+from hybridgait.sweeps.keys import KEYS, TABLES
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "_ext"))
+import generated_pages as pages  # noqa: E402
+
+
+def _section(page, title):
+    """The text of a generated page under the heading ``## title``, up to the next one."""
+    return page.split(f"\n## {title}\n")[1].split("\n## ")[0]
+
+
+def _row_of(page, key):
+    """The table row of ``key`` on a generated page (its first cell is the key in backticks)."""
+    rows = [line for line in page.splitlines() if line.startswith(f"| `{key}` |")]
+    assert rows, f"{key} has no row"
+    return rows[0]
+
+
+def test_every_scenario_key_has_a_meaning_and_a_rule():
+    parameters = controller_parameters()
+    for section, checks in SCHEMA.items():
+        own = {k for k in checks if section != "controller" or k not in parameters}
+        assert set(HELP[section]) == own, section
+        for key, check in checks.items():
+            assert isinstance(check.rule, str) and check.rule, f"{section}.{key}"
+    assert set(HELP) == set(SCHEMA)
+    assert all(spec.doc for spec in parameters.values())
+    assert all(text for section in HELP.values() for text in section.values())
+
+
+def test_the_scenario_page_lists_every_key_with_its_rule_default_and_meaning():
+    page = pages.scenario_format()
+    for section, checks in SCHEMA.items():
+        text = _section(page, f"[{section}]" if section else "Top level")
+        for key, check in checks.items():
+            assert check.rule in _row_of(text, key)
+    pid = _row_of(page, "kp")
+    assert "1500.0" in pid and "`geometric-pid`" in pid and "finite-time" not in pid
+    assert "`geometric-pid`" not in _row_of(page, "alpha")
+    assert "`m_torso` = 12" in page                      # the built-in robots' parameters
+    assert "`contact.friction` | `\"none\"` | `0.6`" in page   # the profiles' values
+
+
+def test_the_sweep_keys_are_exactly_what_a_sweep_file_accepts():
+    page = pages.sweep_format()
+    for table, keys in KEYS.items():
+        title = "Top level" if not table else (f"[[{table}]]" if table.endswith("axis") else f"[{table}]")
+        text = _section(page, title)
+        assert TABLES[table][1:] in text
+        for key, meaning in keys.items():
+            assert meaning and meaning in _row_of(text, key)
+    base = {"scenario": "paper-fig4", "steps": 2, "axis": [{"key": "plant.slope_deg", "values": [20.0]}]}
+    parse_sweep(base)
+    for table, extra in [("", {"colour": 1}), ("axis", None), ("convergence", {"tolerance": 1e-3, "colour": 1}),
+                         ("basin", {"colour": 1}), ("maps", {"colour": "x"})]:
+        data = dict(base)
+        if table == "":
+            data.update(extra)
+        elif table == "axis":
+            data["axis"] = [{"key": "plant.slope_deg", "values": [20.0], "colour": 1}]
+        else:
+            data[table] = extra
+        with pytest.raises(SweepError, match="colour"):
+            parse_sweep(data)
+
+
+def test_the_design_page_lists_every_design_key():
+    assert set(DESIGN_HELP) == set(DESIGN_SCHEMA)
+    page = pages.design_format()
+    for key, check in DESIGN_SCHEMA.items():
+        assert check.rule in _row_of(page, key)
+
+
+def test_the_command_line_page_has_every_command_and_option():
+    page = pages.cli_page()
+    options = pages.command_options()
+    assert {"simulate", "orbit", "design", "tune", "sweep", "animate", "report"} <= set(options)
+    for command, names in options.items():
+        section = _section(page, f"hybridgait {command}".strip())
+        for name in names:
+            assert re.search(rf"(?<![\w-]){re.escape(name)}(?![\w-])", section), f"{command} {name}"
+    assert "--strip-steps" in options["animate"] and "--dask-timeout" in options["sweep"]
