@@ -38,6 +38,7 @@ def parser():
 def main(argv=None):
     """Run the command line; returns the exit code: 0, 1 (orbit: no fixed point), 2 (bad input),
     130 (interrupted). Without a command it prints the help and exits with 0."""
+    os.environ.setdefault("MPLBACKEND", "Agg")    # figures go to files: never a window
     p = parser()
     args = p.parse_args(argv)
     if args.command is None:

@@ -90,9 +90,6 @@ def _panels(recs, panel):
 
 
 def _figure(n):
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, n, figsize=(4.6 * n + 2.4, 4.2), squeeze=False, sharey=True)
@@ -133,7 +130,9 @@ def _draw_outcomes(recs, x, y, panel, what):
 
 def outcome_map(columns, rows, x, y, panel=None, path=None, title="", marks=()):
     """Categorical map of the outcome (converged, walked, or how it failed) over ``x`` and ``y``,
-    one panel per value of ``panel``. ``marks``: ``(x, y, text)`` points drawn on every panel."""
+    one panel per value of ``panel``. ``marks``: ``(x, y, text)`` points drawn on every panel.
+    With ``path`` the figure is written there and closed, and the path returned; without, the
+    figure is returned (as from ``metric_map`` and ``basin_plot``)."""
     (fig, axes, _, xs, ys, _), present = _draw_outcomes(_records(columns, rows), x, y, panel, "outcome")
     for ax in axes:
         for mx, my, text in marks:
@@ -203,10 +202,12 @@ def _finish_outcome_figure(fig, present, title, path):
 
 
 def _save(fig, title, path):
+    """Written to ``path`` and closed (the path returned), or with no ``path`` the figure itself."""
     import matplotlib.pyplot as plt
 
     fig.suptitle(title)
-    if path is not None:
-        fig.savefig(path, dpi=130)
+    if path is None:
+        return fig
+    fig.savefig(path, dpi=130)
     plt.close(fig)
     return path

@@ -8,9 +8,8 @@ DEG = 180.0 / np.pi
 
 
 def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
+    """pyplot, imported when a figure is first drawn (the command line picks the Agg backend;
+    a user's own session keeps whichever it has)."""
     import matplotlib.pyplot as plt
 
     return plt
