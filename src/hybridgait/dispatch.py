@@ -1,6 +1,7 @@
 """Functions generic over the named-tuple class of their first argument, resolved when numba
 compiles a caller: the compiled code calls the implementation directly (no pointer, inlined
-where LLVM sees fit), and a caller is compiled and cached once per argument type.
+where LLVM sees fit), and a caller is compiled and cached once per argument type. For
+example::
 
     @generic
     def rhs(system, t, y, dydt):

@@ -161,7 +161,9 @@ def outcomes_text(j):
 
 
 def interval_text(j, slopes):
-    """``"-10 .. 0 deg"``; an end at the grid's edge as ``<= -10`` (the range may go on)."""
+    """The range held, as text; an end at the grid's edge as ``<= -10`` (the range may go on).
+
+    For example ``"-10 .. 0 deg (10 deg of grid)"``."""
     if j.interval is None:
         return "none (the assumed slope does not hold)"
     lo, hi = j.interval

@@ -1,0 +1,61 @@
+"""
+Designing a RABBIT gait, then walking it
+========================================
+
+``hybridgait design rabbit-walk`` finds Bezier virtual constraints for the five-link RABBIT
+whose hybrid zero dynamics walk periodically at 0.75 m/s with 0.1 m of swing-foot clearance,
+within the realistic profile's torque, joint-rate and friction limits, at the least integral
+of squared torque per metre. Here the same steps from Python: load the design file, solve it,
+look at the gait, and walk the designed scenario on the full robot.
+"""
+
+# %%
+# Solve the design
+# ----------------
+# A design file is a scenario (the first guess) plus a ``[design]`` section
+# (src/hybridgait/design/rabbit-walk.toml, docs/design.md). ``problem()`` gives the
+# nonlinear program and its starting point; ``solve`` runs SciPy's SLSQP on it.
+import matplotlib.pyplot as plt
+import numpy as np
+
+import hybridgait as hg
+from hybridgait.design.solve import solve
+from hybridgait.design.spec import load_design
+from hybridgait.viz.design_figures import designed_gait_figure
+from hybridgait.viz.strip import strip_figure
+
+spec = load_design("rabbit-walk")
+design, x0 = spec.problem()
+result = solve(design, x0, spec.settings["max_iterations"])
+print(f"{spec.name}: {result.message} in {result.seconds:.1f} s ({result.evaluations} evaluations)")
+gait = result.gait
+print(f"speed {gait.speed:.4f} m/s, step length {gait.step_length:.4f} m, step time {gait.step_time:.4f} s")
+print(f"peak torque {np.abs(gait.u).max():.2f} N m, "
+      f"largest |F_t|/F_n {np.max(np.abs(gait.force[:, 0]) / gait.force[:, 1]):.3f}")
+print(f"zero dynamics' multiplier {gait.multiplier:.4f}")
+
+# %%
+# The designed gait
+# -----------------
+# One step on the zero dynamics: the outputs' desired values with their Bezier control
+# points, the four torques against the limit, and the swing foot's path.
+scenario = hg.Scenario(spec.designed(result), spec.scenario.source)
+designed_gait_figure(gait, scenario.limits(), result.outputs, title=spec.name)
+
+# %%
+# Walk it
+# -------
+# ``spec.designed`` is the scenario file ``hybridgait design`` writes: the designed outputs,
+# switching angle and phase rate, started on the gait at an impact. The full robot walks it
+# under the input-output linearization, on the realistic floor. To go further, walk more
+# steps, take its Floquet multipliers with ``hg.analysis.find_orbit(scenario)`` (they should
+# equal the zero dynamics' one), perturb it with a sweep (the built-in ``rabbit-slope``), or
+# design other targets by editing ``[design]`` (``speed_mps``, ``step_length_m``,
+# ``clearance_m``) in a copy of the file.
+walked = hg.simulate(scenario, steps=20)
+print(f"walk: {walked.headline()} (limits: {walked.limits})")
+times = walked.step_times()
+print(f"step times {times.min():.6f} .. {times.max():.6f} s; designed {gait.step_time:.6f} s")
+print(f"largest peak torque over the walk {max(s.peak_torque.max() for s in walked.steps):.2f} N m")
+strip_figure(walked, scenario.plant_model(), first_step=len(walked.steps) - 1, last_step=len(walked.steps))
+plt.show()
