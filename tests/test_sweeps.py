@@ -1,5 +1,6 @@
 """Sweeps: the spec's samples, resuming after a kill, independence from the executor, the table."""
 
+import os
 import sqlite3
 
 import numpy as np
@@ -160,10 +161,12 @@ def test_a_dask_local_cluster_gives_the_same_table(tmp_path):
     distributed = pytest.importorskip("distributed")
     spec = tiny()
     run_sweep(spec, tmp_path / "local", workers=1, chunk_size=2)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+    threads = (os.cpu_count() or 1) + 1        # not this machine's cores: the run counts the cluster's
+    with distributed.LocalCluster(n_workers=threads, threads_per_worker=1, processes=False,
+                                  dashboard_address=None) as cluster:
         with distributed.Client(cluster) as client:
             run = run_sweep(spec, tmp_path / "dask", dask=client, chunk_size=1)
-    assert run.executor == "dask" and run.complete
+    assert run.executor == "dask" and run.complete and run.workers == threads
     assert rows_of(tmp_path / "local") == rows_of(tmp_path / "dask")
 
 

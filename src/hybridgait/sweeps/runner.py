@@ -274,6 +274,6 @@ def _run(spec, out, workers, client, chunk_size, progress, max_chunks):
             store.finish_run(run, computed, wall, PATH)
         return SweepRun(name=spec.name, table=store.path, total=len(spec), computed=computed,
                         done=store.count(), wall_s=wall, path=PATH, executor=executor,
-                        workers=workers, chunk_size=chunk_size)
+                        workers=workers if client is None else dask_workers(client), chunk_size=chunk_size)
     finally:
         store.close()
