@@ -19,8 +19,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 import hybridgait as hg
-from hybridgait.design.solve import solve
-from hybridgait.design.spec import load_design
+from hybridgait.design import load_design, solve
 from hybridgait.viz.design_figures import designed_gait_figure
 from hybridgait.viz.strip import strip_figure
 
