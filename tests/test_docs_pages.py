@@ -48,7 +48,7 @@ def test_the_scenario_page_lists_every_key_with_its_rule_default_and_meaning():
     for section, checks in SCHEMA.items():
         text = _section(page, f"[{section}]" if section else "Top level")
         for key, check in checks.items():
-            assert check.rule in _row_of(text, key)
+            assert pages._cell(check.rule) in _row_of(text, key)
     pid = _row_of(page, "kp")
     assert "1500.0" in pid and "`geometric-pid`" in pid and "finite-time" not in pid
     assert "`geometric-pid`" not in _row_of(page, "alpha")
@@ -63,7 +63,7 @@ def test_the_sweep_keys_are_exactly_what_a_sweep_file_accepts():
         text = _section(page, title)
         assert TABLES[table][1:] in text
         for key, meaning in keys.items():
-            assert meaning and meaning in _row_of(text, key)
+            assert meaning and pages._cell(meaning) in _row_of(text, key)
     base = {"scenario": "paper-fig4", "steps": 2, "axis": [{"key": "plant.slope_deg", "values": [20.0]}]}
     parse_sweep(base)
     for table, extra in [("", {"colour": 1}), ("axis", None), ("convergence", {"tolerance": 1e-3, "colour": 1}),
@@ -83,7 +83,7 @@ def test_the_design_page_lists_every_design_key():
     assert set(DESIGN_HELP) == set(DESIGN_SCHEMA)
     page = pages.design_format()
     for key, check in DESIGN_SCHEMA.items():
-        assert check.rule in _row_of(page, key)
+        assert pages._cell(check.rule) in _row_of(page, key)
 
 
 def test_the_command_line_page_has_every_command_and_option():

@@ -29,7 +29,9 @@ API = "api"
 
 
 def _cell(text):
-    return str(text).replace("|", "\\|").replace("\n", " ")
+    """A table cell: quoted values as code (``"none"`` stays straight quotes), pipes escaped."""
+    text = re.sub(r'(?<!`)"([^"`]*)"(?!`)', r'`"\1"`', str(text))
+    return text.replace("|", "\\|").replace("\n", " ")
 
 
 def _code(value):
