@@ -14,6 +14,8 @@ from hybridgait.scenarios.key_help import HELP
 from hybridgait.scenarios.schema import SCHEMA
 from hybridgait.sweeps import SweepError, parse_sweep
 from hybridgait.sweeps.keys import KEYS, TABLES
+from hybridgait.tuning import keys as tuning_keys
+from hybridgait.tuning.spec import TuneError, load_tune
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "docs" / "_ext"))
 import generated_pages as pages  # noqa: E402
@@ -59,8 +61,7 @@ def test_the_scenario_page_lists_every_key_with_its_rule_default_and_meaning():
 def test_the_sweep_keys_are_exactly_what_a_sweep_file_accepts():
     page = pages.sweep_format()
     for table, keys in KEYS.items():
-        title = "Top level" if not table else (f"[[{table}]]" if table.endswith("axis") else f"[{table}]")
-        text = _section(page, title)
+        text = _section(page, pages.table_title(table, pages.SWEEP_ARRAYS))
         assert TABLES[table][1:] in text
         for key, meaning in keys.items():
             assert meaning and pages._cell(meaning) in _row_of(text, key)
@@ -77,6 +78,25 @@ def test_the_sweep_keys_are_exactly_what_a_sweep_file_accepts():
             data[table] = extra
         with pytest.raises(SweepError, match="colour"):
             parse_sweep(data)
+
+
+def test_the_tuning_keys_are_exactly_what_a_tuning_file_accepts(tmp_path):
+    page = pages.tune_format()
+    for table, keys in tuning_keys.KEYS.items():
+        text = _section(page, pages.table_title(table, pages.TUNE_ARRAYS))
+        assert tuning_keys.TABLES[table][1:] in text
+        for key, meaning in keys.items():
+            assert meaning and pages._cell(meaning) in _row_of(text, key)
+    base = ('scenario = "grizzle2001"\nsteps = 2\n[objective]\nstart = 0.0\nstop = 1.0\nstep = 1.0\n'
+            '[[parameter]]\nkey = "controller.kp"\nlow = 100.0\nhigh = 5000.0\n[cma]\npopulation = 2\n')
+    (tmp_path / "ok.toml").write_text(base)
+    load_tune(tmp_path / "ok.toml")
+    for where, text in [("colour", "colour = 1\n" + base), ("objective.colour", base.replace("step = 1.0", "step = 1.0\ncolour = 1")),
+                        ("parameter[0].colour", base.replace("high = 5000.0", "high = 5000.0\ncolour = 1")),
+                        ("cma.colour", base + "colour = 1\n")]:
+        (tmp_path / "bad.toml").write_text(text)
+        with pytest.raises(TuneError, match=re.escape(where)):
+            load_tune(tmp_path / "bad.toml")
 
 
 def test_the_design_page_lists_every_design_key():

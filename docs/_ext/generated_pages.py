@@ -1,5 +1,5 @@
 """Pages generated from the code, so that they cannot drift from it: the command line (from
-the argument parsers), the scenario, sweep and design file formats (from their schemas and
+the argument parsers), the scenario, sweep, design and tuning file formats (from their schemas and
 key tables) and a page per module of the API reference. Written into ``docs/reference/`` and
 ``docs/api/`` when the build starts; after the build, every
 command-line option and every file key must appear in the built pages, or the build fails.
@@ -23,6 +23,7 @@ from hybridgait.scenarios.key_help import HELP
 from hybridgait.scenarios.profiles import IDEAL, PROFILE_KEYS, REALISTIC
 from hybridgait.scenarios.schema import DEFAULTS, SCHEMA
 from hybridgait.sweeps.keys import KEYS, TABLES
+from hybridgait.tuning import keys as tuning_keys
 
 REFERENCE = "reference"     # the generated pages' folders, under docs/
 API = "api"
@@ -101,17 +102,37 @@ def scenario_format():
 
 # -- the sweep file --------------------------------------------------------------------------------
 
-def sweep_format():
-    out = ["# The sweep file\n",
-           "A sweep file (TOML) names a base scenario and axes over its keys; each walker is one sample. "
-           "Any key outside these tables is refused. Generated from `hybridgait.sweeps.keys`; how the samples "
-           "are made and stored: [Sweeps and basins](../sweeps.md).\n"]
-    for table, keys in KEYS.items():
-        title = "Top level" if not table else (f"[[{table}]]" if table.endswith("axis") else f"[{table}]")
-        out.append(f"## {title}\n\n{TABLES[table][0].upper()}{TABLES[table][1:]}.\n")
-        if keys:
-            out.append(_table(("key", "meaning"), [(f"`{k}`", v) for k, v in keys.items()]))
+def table_title(table, arrays):
+    """``Top level``, ``[table]`` or, for an array of tables, ``[[table]]``."""
+    return "Top level" if not table else (f"[[{table}]]" if table in arrays else f"[{table}]")
+
+
+def _keys_format(heading, tables, keys, arrays):
+    """A file whose tables and keys are declared as ``TABLES`` and ``KEYS`` (sweeps, tuning)."""
+    out = [heading]
+    for table, entries in keys.items():
+        out.append(f"## {table_title(table, arrays)}\n\n{tables[table][0].upper()}{tables[table][1:]}.\n")
+        if entries:
+            out.append(_table(("key", "meaning"), [(f"`{k}`", v) for k, v in entries.items()]))
     return "\n".join(out)
+
+
+SWEEP_ARRAYS = ("axis", "random.axis")
+TUNE_ARRAYS = ("parameter",)
+
+
+def sweep_format():
+    return _keys_format("# The sweep file\n\nA sweep file (TOML) names a base scenario and axes over its keys; "
+                        "each walker is one sample. Any key outside these tables is refused. Generated from "
+                        "`hybridgait.sweeps.keys`; how the samples are made and stored: "
+                        "[Sweeps and basins](../sweeps.md).\n", TABLES, KEYS, SWEEP_ARRAYS)
+
+
+def tune_format():
+    return _keys_format("# The tuning file\n\nA tuning file (TOML) names a base scenario, the keys to tune within "
+                        "ranges and the objective; `hybridgait tune` searches them by CMA-ES. Any key outside these "
+                        "tables is refused. Generated from `hybridgait.tuning.keys`; the method: "
+                        "[Tuning controllers](../design.md).\n", tuning_keys.TABLES, tuning_keys.KEYS, TUNE_ARRAYS)
 
 
 # -- the design file -------------------------------------------------------------------------------
@@ -190,7 +211,8 @@ def api_page(module):
     return f"{module}\n{'=' * len(module)}\n\n.. automodule:: {module}\n"
 
 
-PAGES = {"cli.md": cli_page, "scenario-file.md": scenario_format, "sweep-file.md": sweep_format, "design-file.md": design_format}
+PAGES = {"cli.md": cli_page, "scenario-file.md": scenario_format, "sweep-file.md": sweep_format,
+         "design-file.md": design_format, "tuning-file.md": tune_format}
 
 
 def _write(path, text):
@@ -218,8 +240,8 @@ def _on(name, text):
 
 def missing_from_build(outdir):
     """What the built pages lack: every option of every command must be on ``cli.html``, every
-    scenario key and controller parameter on the scenario file's page, every sweep key on the
-    sweep file's page."""
+    scenario key and controller parameter on the scenario file's page, every sweep or tuning
+    key on its file's page."""
     missing = []
     cli = _page_text(outdir, f"{REFERENCE}/cli.html")
     for command, options in command_options().items():
@@ -229,6 +251,8 @@ def missing_from_build(outdir):
     missing += [f"scenario file: {k}" for k in keys if not _on(k, scenario)]
     sweep = _page_text(outdir, f"{REFERENCE}/sweep-file.html")
     missing += [f"sweep file: {k}" for keys in KEYS.values() for k in keys if not _on(k, sweep)]
+    tune = _page_text(outdir, f"{REFERENCE}/tuning-file.html")
+    missing += [f"tuning file: {k}" for keys in tuning_keys.KEYS.values() for k in keys if not _on(k, tune)]
     return missing
 
 

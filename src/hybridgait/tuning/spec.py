@@ -53,6 +53,7 @@ from ..scenarios.schema import choice, integer, number, positive, text
 from ..sim.options import MAX_STEPS
 from ..toml_files import builtin_names as toml_names
 from ..toml_files import read_toml
+from .keys import KEYS, TABLES
 
 OBJECTIVES = ("slope_range",)
 SCALES = ("linear", "log")
@@ -179,10 +180,17 @@ def _grid(o):
     return tuple(float(v) for v in np.round(start + step * np.arange(count), 10))
 
 
+def _only(table, name, where=None):
+    """Refuse a key of ``table`` that ``KEYS[name]`` lacks, naming it (a key not read has no effect)."""
+    unknown = set(table) - set(KEYS[name])
+    if unknown:
+        raise TuneError(f"unknown key '{where or name}.{sorted(unknown)[0]}'; known: {', '.join(KEYS[name])}")
+
+
 def load_tune(name_or_path):
     """A built-in tuning file (``builtin_names``) or one by path, checked."""
     data, source, path = read_toml(name_or_path, resources.files(__package__), "tuning file", TuneError)
-    known = {"name", "description", "scenario", "steps", "set", "objective", "parameter", "cma"}
+    known = {*KEYS[""], *(table for table in TABLES if table)}
     for key in data:
         if key not in known:
             raise TuneError(f"unknown key {key!r}; known: {', '.join(sorted(known))}")
@@ -196,16 +204,12 @@ def load_tune(name_or_path):
         raise TuneError("set: expected a table of scenario keys")
     o = data.get("objective", {})
     kind = choice(OBJECTIVES)("objective.kind", o.get("kind", "slope_range"))
-    unknown = set(o) - {"kind", "start", "stop", "step"}
-    if unknown:
-        raise TuneError(f"unknown key 'objective.{sorted(unknown)[0]}'; known: kind, start, stop, step")
+    _only(o, "objective")
     slopes = _grid(o) if kind == "slope_range" else ()
     params = []
     for k, p in enumerate(data.get("parameter", [])):
         where = f"parameter[{k}]"
-        unknown = set(p) - {"key", "low", "high", "scale"}
-        if unknown:
-            raise TuneError(f"unknown key '{where}.{sorted(unknown)[0]}'; known: key, low, high, scale")
+        _only(p, "parameter", where)
         key = text(f"{where}.key", p.get("key"))
         low, high = number(f"{where}.low", p.get("low")), number(f"{where}.high", p.get("high"))
         scale = choice(SCALES)(f"{where}.scale", p.get("scale", "linear"))
@@ -219,9 +223,7 @@ def load_tune(name_or_path):
     if len({p.key for p in params}) != len(params):
         raise TuneError("a key is tuned twice")
     c = data.get("cma", {})
-    unknown = set(c) - {"population", "generations", "sigma", "seed"}
-    if unknown:
-        raise TuneError(f"unknown key 'cma.{sorted(unknown)[0]}'; known: population, generations, sigma, seed")
+    _only(c, "cma")
     spec = TuneSpec(name=name, description=str(data.get("description", "")), scenario=scenario, steps=steps,
                     fixed=dict(fixed), slopes=slopes, parameters=tuple(params),
                     population=integer(2, 1000)("cma.population", c.get("population", 8)),
