@@ -76,7 +76,8 @@ HELP = {
                     "(stance_foot_slips) or pulls (stance_foot_lifts); \"none\": a floor that holds any force; "
                     "inf: no slipping, but the floor cannot pull",
         "scuffing": '"ignore" (the paper\'s Assumption 1) or "fail": swing_foot_scuffs where the swing foot goes '
-                    "below -clearance_m between lift-off and touchdown",
+                    "below -clearance_m more than gait.min_step_m past its lift-off and behind gait.min_step_m "
+                    "ahead of the stance foot",
         "clearance_m": "how far the swing foot may enter the floor, m",
     },
     "actuator": {

@@ -192,7 +192,7 @@ def _width(scale):
 
 
 def _finish_outcome_figure(fig, present, title, path):
-    """The outcome legend shared by the outcome and basin maps; save and close."""
+    """The outcome legend shared by the outcome and basin maps, then ``_save``."""
     from matplotlib.patches import Patch
 
     fig.legend(handles=[Patch(color=COLORS[c], label=c) for c in present], loc="center right",
