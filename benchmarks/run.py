@@ -13,10 +13,11 @@
    walkers per second of ``walk_batch`` against a loop of the best SciPy method and against
    diffrax (JAX, Dopri5, vmap over walkers), the last two estimated on subsets.
 3. Time to the first result in a fresh process, numba's cache empty and filled.
-4. A basin's walkers: 2,000 of ``basin.py``'s 4-D grid around the Fig. 2 gait, walked up to
-   100 steps by the full run and with early exit at the gait's contraction ball
-   (``analysis.contraction``); walkers per second, the classification compared walker by
-   walker, and what the 10^6-walker basin takes at that rate.
+4. A basin's walkers: 2,000 of the built-in sweep ``basin-4d-paper-fig2`` (the 4-D basin of the
+   Fig. 2 gait), walked up to 100 steps by the full run and with early exit at the orbit's
+   contraction ball (``analysis.contraction``); walkers per second, the classification compared
+   walker by walker, and what the 10^6-walker basin takes at that rate (the sweep itself:
+   ``hybridgait sweep basin-4d-paper-fig2 --max-walkers 1048576``).
 5. numbalsoda's LSODA (``numbalsoda_phases.py``; it has no events) over the walk's 30 swing
    phases from the reference post-impact states for the reference step times, at matched
    phase error, against the faster compiled method on the same phases; and the cost of its
@@ -26,6 +27,7 @@ Wall-clock times from ``time.perf_counter``; the best of several runs where a ru
 """
 
 import argparse
+import dataclasses
 import os
 import platform
 import subprocess
@@ -40,7 +42,6 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from accuracy import TOLERANCES, loosest_meeting, timed, walk_error  # noqa: E402
-from basin import gait as basin_gait, grid_states  # noqa: E402
 from scenario import STEPS, options, paper_fig4, pre_states  # noqa: E402
 from scipy_walk import scipy_walk  # noqa: E402
 
@@ -131,24 +132,43 @@ def perturbed_walkers(count, problem=None, seed=1):
     return walkers
 
 
+def basin_walkers(count, seed=2):
+    """``(problem, x0, ball, total)``: ``count`` walkers drawn from the built-in sweep
+    ``basin-4d-paper-fig2`` (its problem, the initial states its runner gives them and the
+    orbit's contraction ball) and the sweep's size."""
+    from hybridgait.analysis.contraction import ContractionBall
+    from hybridgait.scenarios import Scenario
+    from hybridgait.sweeps import load_sweep
+    from hybridgait.sweeps.evaluate import offset_start, start_lists
+    from hybridgait.sweeps.runner import base_data, orbit_ball, settle_gait
+
+    spec = load_sweep("basin-4d-paper-fig2", max_walkers=None)
+    scenario = Scenario(base_data(spec, settle_gait(spec)))
+    problem = scenario.build().problem
+    problem = problem.replace(options=dataclasses.replace(problem.options, sample_dt=None))
+    lists = start_lists(scenario)
+    idx = np.sort(np.random.default_rng(seed).choice(len(spec), count, replace=False))
+    x0 = np.array([problem.initial_state(*scenario.start_state(problem, *offset_start(lists, v)))
+                   for v in spec.sample_values(idx)])
+    return problem, x0, ContractionBall.from_dict(orbit_ball(spec)), len(spec)
+
+
 def basin_rows(count=BASIN_SAMPLE, steps=100):
-    """``count`` walkers drawn from ``basin.py``'s 4-D grid of the Fig. 2 gait, walked ``steps``
-    steps by the full run and with early exit (``basin.gait``): walkers/s, and whether both
+    """``count`` walkers of the built-in 4-D basin of the Fig. 2 gait (``basin_walkers``),
+    walked ``steps`` steps by the full run and with early exit: walkers/s, and whether both
     classify every walker alike."""
-    problem, center, ball = basin_gait()
-    per_axis = 32
-    idx = np.random.default_rng(2).choice(per_axis ** 4, count, replace=False)
-    x0 = grid_states(center, per_axis, idx)
+    problem, x0, ball, total = basin_walkers(count)
     full_s, full = timed(lambda: walk_batch_rows(problem, x0, steps, pre_impact=True), 1)
     early_s, early = timed(lambda: walk_batch_rows(problem, x0, steps, pre_impact=True, ball=ball), 1)
     reached = early.outcome == Outcome.REACHED_ORBIT
     same = int(np.sum(np.where(reached, Outcome.COMPLETED, early.outcome) == full.outcome))
-    return [(f"4. basin of the Fig. 2 gait ({count} of basin.py's 32^4 walkers, <= {steps} steps, bdf 1e-6): "
-             "walkers/s",
+    return [(f"4. basin of the Fig. 2 gait ({count} of basin-4d-paper-fig2's {total:,} walkers, <= {steps} steps, "
+             "bdf 1e-6): walkers/s",
              f"{count / early_s:.0f}/s with early exit ({reached.sum()} reached the ball, "
              f"{early.steps_completed.mean():.1f} steps each; {same} of {count} classified as the full run)",
              f"full run: {count / full_s:.0f}/s ({full.steps_completed.mean():.1f} steps each)", full_s / early_s),
-            ("   the 10^6-walker basin at this rate", f"{per_axis ** 4 / (count / early_s) / 60:.0f} min", "", None)]
+            ("   the 10^6-walker basin at this rate (batches alone, no table)",
+             f"{total / (count / early_s) / 60:.0f} min", "", None)]
 
 
 def fresh_process(cache_dir):

@@ -22,6 +22,7 @@ from hypothesis import strategies as st
 
 from hybridgait.cli import main
 from hybridgait.sweeps import SweepError, parse_sweep
+from hybridgait.sweeps.budget import memory_needed, physical_memory
 from hybridgait.sweeps.lock import LOCK_FILE, folder_lock
 from hybridgait.viz.sweep_figures import COLORS, ORDER, Scale
 
@@ -87,9 +88,10 @@ def test_a_huge_sweep_is_refused_before_its_samples_exist(tmp_path, extra, words
 
 
 def test_max_walkers_raises_the_limit_but_not_past_the_memory(tmp_path):
+    walkers = physical_memory() // memory_needed(1, random_axes=1) + 1     # its draws alone would not fit
     spec = write_sweep(tmp_path, {"scenario": "paper-fig4", "random": {
-        "samples": 1_000_000_000, "axis": [{"key": "plant.scale.m", "low": 0.5, "high": 1.5}]}})
-    assert_refused(["sweep", str(spec), "--max-walkers", "2000000000", "--out", str(tmp_path / "o")], tmp_path,
+        "samples": walkers, "axis": [{"key": "plant.scale.m", "low": 0.5, "high": 1.5}]}})
+    assert_refused(["sweep", str(spec), "--max-walkers", str(walkers), "--out", str(tmp_path / "o")], tmp_path,
                    "memory")
     with pytest.raises(SweepError, match="limit of 5"):
         parse_sweep({"scenario": "paper-fig4", "axis": [{"key": "plant.slope_deg", "values": [1.0, 2.0, 3.0]},

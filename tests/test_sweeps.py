@@ -64,10 +64,12 @@ def test_initial_state_offsets_add_to_the_base_state():
     assert s["plant.slope_deg"] == 20.0 and base["initial.dq"][0] == 1.168
 
 
-def test_builtin_sweeps_load_and_the_big_one_has_ten_thousand_walkers():
-    sizes = {name: len(load_sweep(name)) for name in builtin_sweeps()}
-    assert sizes["uphill-torso-mass"] >= 10_000
+def test_builtin_sweeps_load_and_the_big_ones_have_ten_thousand_and_a_million_walkers():
+    sizes = {name: len(load_sweep(name, max_walkers=None)) for name in builtin_sweeps()}
+    assert sizes["uphill-torso-mass"] >= 10_000 and sizes["basin-4d-paper-fig2"] == 32 ** 4
     assert "downhill-torso-mass" in sizes and "basin-paper-fig2" in sizes
+    with pytest.raises(SweepError, match="--max-walkers 1048576"):
+        load_sweep("basin-4d-paper-fig2")
 
 
 # -- classification --------------------------------------------------------------------------
@@ -261,3 +263,95 @@ def test_offsets_apply_to_a_scenario_started_on_the_zero_dynamics():
     moved = apply_overrides(base, {"initial.offset.dq1": 0.25}).build()
     np.testing.assert_allclose(moved.q0, setup.q0, atol=1e-12)
     np.testing.assert_allclose(moved.dq0 - setup.dq0, [0.25, 0, 0, 0, 0], atol=1e-12)
+
+
+# -- basins of many walkers: early exit, cells, memory -------------------------------------------
+def basin_4d(**basin):
+    """A 3^4 = 81-walker version of the built-in 4-D basin of the Fig. 2 gait (BDF at 1e-6)."""
+    axes = [("q3_deg", 30.0), ("dq1", 1.0), ("dq2", 1.0), ("dq3", 2.0)]
+    return parse_sweep({"name": "b4", "scenario": "paper-fig2", "steps": 40,
+                        "set": {"simulation.method": "bdf", "simulation.rtol": 1e-6, "simulation.atol": 1e-7},
+                        "basin": {"center": "gait", **basin},
+                        "axis": [{"key": f"initial.offset.{k}", "start": -w, "stop": w, "num": 3} for k, w in axes]})
+
+
+def test_an_early_exit_basin_classifies_every_walker_as_the_full_run(tmp_path):
+    """With early exit a walker that enters the orbit's contraction ball is ``converged``
+    (``reached_orbit``) at once; in the full run the same walker walks all its steps, and every
+    other walker fails exactly as it does there, in the same step."""
+    early = run_sweep(basin_4d(early_exit=True), tmp_path / "early", workers=2)
+    full = run_sweep(basin_4d(), tmp_path / "full", workers=2)
+    assert early.complete and full.complete
+    e = [dict(zip(*t)) for t in [(read_table(tmp_path / "early")[0], r) for r in rows_of(tmp_path / "early")]]
+    f = [dict(zip(*t)) for t in [(read_table(tmp_path / "full")[0], r) for r in rows_of(tmp_path / "full")]]
+    reached = [a["outcome"] == "reached_orbit" for a in e]
+    assert 0 < sum(reached) < len(e) and not any(a["status"] == "invalid" for a in e)
+    for a, b, r in zip(e, f, reached):
+        if r:
+            assert a["status"] == "converged" and a["steps_completed"] < 40
+            assert b["outcome"] == "completed" and b["steps_completed"] == 40
+        else:
+            assert (a["status"], a["outcome"], a["steps_completed"]) == (b["status"], b["outcome"], b["steps_completed"])
+    from hybridgait.sweeps.report import summarize, write_figures
+
+    summary = summarize(basin_4d(early_exit=True), tmp_path / "early")
+    ball = summary["basin"]["ball"]
+    assert ball["radius"] > 0 and ball["worst"] <= ball["bound"] < 1
+    paths = write_figures(basin_4d(early_exit=True), tmp_path / "early")
+    assert tmp_path / "early" / "basin_pairs.png" in paths
+
+
+def test_cells_count_the_table_as_the_rows_do(tmp_path):
+    """``read_cells`` (SQLite) groups the rows as Python would: counts, the share converged, the
+    most frequent category (ties to the first sample), the mean of a metric over its values."""
+    from collections import Counter
+
+    from hybridgait.sweeps.store import read_cells
+
+    spec = parse_sweep({"name": "c", "scenario": "paper-fig4", "steps": 2,
+                        "axis": [{"key": "controller.kind", "values": ["geometric-pd", "finite-time"]}],
+                        "random": {"samples": 6, "seed": 2, "axis": [
+                            {"key": "plant.slope_deg", "values": [25.0, 60.0]},
+                            {"key": "initial.offset.dq1", "low": -0.5, "high": 0.5}]}})
+    run_sweep(spec, tmp_path, workers=1)
+    columns, rows = read_table(tmp_path)
+    recs = [dict(zip(columns, r)) for r in rows]
+    cells = read_cells(tmp_path, ["controller.kind", "plant.slope_deg"], ["final_step_time"])
+    assert len(cells["keys"]) == 4 and sum(cells["samples"]) == len(spec)
+    for k, key in enumerate(cells["keys"]):
+        mine = [r for r in recs if (r["controller.kind"], r["plant.slope_deg"]) == key]
+        labels = Counter(r["status"] if r["status"] in ("converged", "walked") else r["outcome"] for r in mine)
+        assert cells["category"][k] == labels.most_common(1)[0][0] and cells["samples"][k] == len(mine)
+        assert cells["inside"][k] == pytest.approx(sum(r["status"] == "converged" for r in mine) / len(mine))
+        times = [r["final_step_time"] for r in mine if r["final_step_time"] is not None]
+        assert cells["final_step_time"][k] == pytest.approx(np.mean(times)) if times else np.isnan(
+            cells["final_step_time"][k])
+
+
+def test_a_million_walker_sweep_never_holds_its_samples(tmp_path):
+    """The runner makes a chunk's samples when it hands the chunk out: starting a sweep of
+    10^6 walkers costs the mask of rows done and the missing indices, not 10^6 samples."""
+    import tracemalloc
+
+    spec = parse_sweep({"name": "m", "scenario": "paper-fig4", "steps": 1,
+                        "axis": [{"key": "initial.offset.dq1", "start": -0.1, "stop": 0.1, "num": 1000},
+                                 {"key": "initial.offset.q3_deg", "start": -1.0, "stop": 1.0, "num": 1000}]},
+                       max_walkers=None)
+    tracemalloc.start()
+    try:
+        run = run_sweep(spec, tmp_path, workers=1, chunk_size=4, max_chunks=2)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert run.computed == 8 and run.total == 1_000_000
+    assert peak < 40e6            # the old runner's samples and chunks: about 600 MB
+
+
+def test_early_exit_needs_offsets_as_the_only_axes():
+    with pytest.raises(SweepError, match="early_exit.*controller.kind"):
+        parse_sweep({"scenario": "paper-fig2", "basin": {"early_exit": True},
+                     "axis": [{"key": "controller.kind", "values": ["geometric-pid", "geometric-pd"]},
+                              {"key": "initial.offset.dq1", "values": [0.0, 0.1]}]})
+    with pytest.raises(SweepError, match="early_exit"):
+        parse_sweep({"scenario": "paper-fig2", "basin": {"early_exit": "yes"},
+                     "axis": [{"key": "initial.offset.dq1", "values": [0.0]}]})

@@ -44,6 +44,15 @@ class ContractionBall:
         d = np.asarray(x, float) - self.center
         return np.sqrt(np.einsum("...j,jk,...k->...", d, self.L, d))
 
+    def to_dict(self):
+        """Plain data (lists and numbers: JSON, a sweep's tasks); ``from_dict`` reads it back."""
+        return {"center": self.center.tolist(), "L": self.L.tolist(), "radius": self.radius, "rate": self.rate,
+                "bound": self.bound, "worst": self.worst, "samples": self.samples}
+
+    @classmethod
+    def from_dict(cls, data):
+        return cls(**{**data, "center": np.asarray(data["center"], float), "L": np.asarray(data["L"], float)})
+
     def row(self):
         """The compiled walk's row ``(r^2, x*, L)`` (``sim.walk.inside_ball``)."""
         return np.concatenate(([self.radius ** 2], self.center, self.L.ravel()))

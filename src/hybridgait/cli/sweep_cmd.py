@@ -94,7 +94,7 @@ def _ranges(summary):
 def run(args):
     if args.list or not args.spec:
         for name in builtin_sweeps():
-            spec = load_sweep(name)
+            spec = load_sweep(name, max_walkers=None)
             print(f"{name:22s} {len(spec):6d} walkers  {spec.description}")
         return 0
     check_options(args.workers, args.chunk_size, args.dask_timeout)

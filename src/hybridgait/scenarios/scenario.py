@@ -265,30 +265,53 @@ class Scenario:
         for key in ("q_deg", "dq"):
             if key not in init:
                 raise ScenarioError(f"missing required key 'initial.{key}' (or give initial.zero_dynamics_dtheta)")
-            if len(init[key]) != n:
+        return self.start_state(problem, init["q_deg"], init["dq"])
+
+    def start_state(self, problem, q_deg, dq):
+        """``(q0, dq0)`` (radians, rad/s) of initial angles ``q_deg`` (degrees) and rates ``dq``,
+        checked as ``[initial]``'s are: a sweep's offsets give a sample's start without a new
+        scenario."""
+        n = problem.n
+        q_deg = SCHEMA["initial"]["q_deg"]("initial.q_deg", q_deg)
+        dq = SCHEMA["initial"]["dq"]("initial.dq", dq)
+        for key, value in (("q_deg", q_deg), ("dq", dq)):
+            if len(value) != n:
                 raise ScenarioError(f"initial.{key}: expected {n} values, one per coordinate "
                                     f"({', '.join(problem.plant.coordinates)})")
-        return np.array(init["q_deg"]) * DEG, np.array(init["dq"], dtype=float)
+        return np.array(q_deg) * DEG, np.array(dq, dtype=float)
 
     def build(self, steps=None, check_start=True):
-        """The problem and the initial state, checked for consistency (``check_start``: the
-        swing foot may not start below the surface, nor the phase past the switching value)."""
+        """The problem and the initial state, checked for consistency (``check_start``, see
+        ``check_start``)."""
         problem = self.problem()
         q0, dq0 = self.initial_state(problem)
         phase = self.data["initial"]["phase"]
         if check_start:
-            plant = problem.plant
+            self.check_start(problem, q0)
+        return Setup(problem=problem, q0=q0, dq0=dq0, phase=phase, steps=steps or self.data["simulation"]["steps"])
+
+    def check_start(self, problem, q0):
+        """Refuse (``ScenarioError``) an initial configuration ``q0`` of ``problem`` whose swing
+        foot starts the swing below the surface (for a pre-impact state: after the initial
+        impact, but for a switching guard), or whose phase starts past the switching value.
+        A switching guard (the paper's ``q1 = q1_ref``) impacts wherever the swing foot is, and
+        its gaits do so at every step (the Fig. 2 gait with the swing foot a fraction of a
+        millimetre above the surface, so that each swing starts as far below the line through
+        the new stance foot): a pre-impact state on it is the guard's to accept, as the walk
+        accepts every impact after it."""
+        phase = self.data["initial"]["phase"]
+        plant = problem.plant
+        guard = problem.guard
+        if not (phase == "pre-impact" and guard.kind == "switch"):
             start_q = plant.relabel @ q0 if phase == "pre-impact" else q0
             foot = plant.swing_foot_position(start_q)[1]
             if foot < -GROUND_TOLERANCE:
                 where = "after the initial impact" if phase == "pre-impact" else "at the start of the swing"
                 raise ScenarioError(f"initial.q_deg: the swing foot is {-foot * 1000:.2f} mm below the surface "
                                     f"{where} (initial.phase = {phase!r})")
-            guard = problem.guard
-            if phase == "swing" and guard.kind == "switch" and not guard.value_at(plant, q0) < 0:
-                raise ScenarioError(f"initial.q_deg: the phase {math.degrees(guard.phase @ q0):g} deg is not below "
-                                    f"the switching angle gait.switch_deg = {self.data['gait']['switch_deg']:g}")
-        return Setup(problem=problem, q0=q0, dq0=dq0, phase=phase, steps=steps or self.data["simulation"]["steps"])
+        if phase == "swing" and guard.kind == "switch" and not guard.value_at(plant, q0) < 0:
+            raise ScenarioError(f"initial.q_deg: the phase {math.degrees(guard.phase @ q0):g} deg is not below "
+                                f"the switching angle gait.switch_deg = {self.data['gait']['switch_deg']:g}")
 
 
 def load_scenario(name_or_path):

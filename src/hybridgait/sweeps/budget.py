@@ -1,20 +1,23 @@
 """What a sweep will cost before it starts: walkers, time, memory, disk; and the limit on its size.
 
 The constants were measured on the 2-core development machine (``uphill-torso-mass``, the
-three-link walker, 30 steps): a walker step costs about 1.1 ms of one core; the samples list
-with its chunks about 600 bytes per walker in the coordinating process (``tracemalloc``), the
-table read back for the summary and maps about 1.2 kB per row, and about 320 bytes per row on
-disk. Other robots and scenarios cost more or less per step: the estimate is an order of
-magnitude, and the progress bar then shows the measured rate.
+three-link walker, 30 steps): a walker step costs about 1.1 ms of one core, and a row about
+320 bytes on disk. The coordinating process holds per walker only a byte of the mask of rows
+done, the 8-byte index of a missing one and 8 bytes per random axis's draw: the samples are
+made a chunk at a time, and the summary and maps read the table grouped into cells by SQLite.
+Other robots and scenarios cost more or less per step, and a walker that stops early (a fall,
+early exit at a gait) walks fewer steps: the estimate is an order of magnitude, and the
+progress bar then shows the measured rate.
 """
 
 import math
 import os
+import shutil
 from dataclasses import dataclass
 
 SECONDS_PER_WALKER_STEP = 1.1e-3
-SAMPLE_BYTES = 600          # the samples list, its index and its chunks, per walker
-ROW_BYTES = 1200            # a row of the table read back into Python
+WALKER_BYTES = 9            # the mask of rows done and the index of a missing row, per walker
+DRAW_BYTES = 8              # a random axis's draw, per walker
 DISK_ROW_BYTES = 320        # a row of sweep.sqlite
 MAX_WALKERS = 100_000       # the default limit (--max-walkers): about half an hour on two cores
 
@@ -27,22 +30,33 @@ def physical_memory():
         return None
 
 
-def memory_needed(walkers):
-    return walkers * (SAMPLE_BYTES + ROW_BYTES)
+def memory_needed(walkers, random_axes=0):
+    return walkers * (WALKER_BYTES + DRAW_BYTES * random_axes)
 
 
-def too_big(walkers, max_walkers=MAX_WALKERS):
+def too_big(walkers, max_walkers=MAX_WALKERS, random_axes=0):
     """Why a sweep of ``walkers`` cannot run: more than ``max_walkers`` (None: no limit), or
-    samples and table that would not fit in this machine's memory; or None. It takes the count
-    alone, so that it is asked before anything of that size exists."""
+    its bookkeeping (``memory_needed``) would not fit in this machine's memory; or None. It
+    takes the counts alone, so that it is asked before anything of that size exists."""
     if max_walkers is not None and walkers > max_walkers:
         return (f"the sweep has {walkers:,} walkers, more than the limit of {max_walkers:,} "
-                f"(about {human_bytes(memory_needed(walkers))} of memory); "
+                f"(about {human_seconds(walkers * 30 * SECONDS_PER_WALKER_STEP / (os.cpu_count() or 1))} "
+                f"on this machine's {os.cpu_count() or 1} cores at 30 steps each); "
                 f"pass --max-walkers {walkers} to run it anyway")
     total = physical_memory()
-    if total is not None and memory_needed(walkers) > total:
-        return (f"the sweep has {walkers:,} walkers: its samples and table would need about "
-                f"{human_bytes(memory_needed(walkers))} of memory, more than this machine's {human_bytes(total)}")
+    if total is not None and memory_needed(walkers, random_axes) > total:
+        return (f"the sweep has {walkers:,} walkers: its bookkeeping alone would need about "
+                f"{human_bytes(memory_needed(walkers, random_axes))} of memory, more than this machine's "
+                f"{human_bytes(total)}")
+    return None
+
+
+def disk_problem(rows, folder):
+    """Why ``rows`` more rows cannot be stored in ``folder``'s table (too little free disk), or None."""
+    need, free = rows * DISK_ROW_BYTES, shutil.disk_usage(folder).free
+    if need > free:
+        return (f"{folder}: the sweep's {rows:,} rows to compute need about {human_bytes(need)} on disk, "
+                f"and {human_bytes(free)} is free there")
     return None
 
 
@@ -54,9 +68,10 @@ class Estimate:
     seconds: float          # wall time on ``workers`` cores
     memory: int             # bytes in the coordinating process
     disk: int               # bytes of sweep.sqlite
+    at_most: bool = False   # walkers may stop early (early exit): the time is an upper bound
 
     def __str__(self):
-        return (f"estimate: about {human_seconds(self.seconds)} on {self.workers} "
+        return (f"estimate: {'at most' if self.at_most else 'about'} {human_seconds(self.seconds)} on {self.workers} "
                 f"worker{'s' if self.workers != 1 else ''} ({SECONDS_PER_WALKER_STEP * 1e3:g} ms per walker step), "
                 f"{human_bytes(self.memory)} of memory, {human_bytes(self.disk)} on disk")
 
@@ -66,7 +81,8 @@ def estimate(spec, workers):
     n = len(spec)
     return Estimate(walkers=n, steps=spec.steps, workers=workers,
                     seconds=n * spec.steps * SECONDS_PER_WALKER_STEP / max(1, min(workers, n)),
-                    memory=memory_needed(n), disk=n * DISK_ROW_BYTES)
+                    memory=memory_needed(n, len(spec.random_axes)), disk=n * DISK_ROW_BYTES,
+                    at_most=bool((spec.basin or {}).get("early_exit")))
 
 
 def human_seconds(s):

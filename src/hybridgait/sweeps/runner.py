@@ -1,9 +1,10 @@
 """Running a sweep: what is missing, in chunks, on local processes or a Dask cluster.
 
 The runner is the only writer of the table. It asks the store which sample indices are
-done, cuts the missing ones into chunks (in index order), hands each chunk to
-``evaluate.evaluate_chunk`` wherever it runs, and commits each finished chunk in one
-transaction. Killing it at any point loses only chunks in flight; running the same
+done, cuts the missing ones into chunks (in index order), makes each chunk's samples when it
+is handed out (``IN_FLIGHT_PER_WORKER`` chunks ahead per worker, so a million-walker sweep
+never holds its samples), hands each chunk to ``evaluate.evaluate_chunk`` wherever it runs,
+and commits each finished chunk in one transaction. Killing it at any point loses only chunks in flight; running the same
 command again computes exactly those. The library never prints: progress goes to the
 ``progress`` callback as a ``Progress`` record after every chunk.
 """
@@ -13,15 +14,17 @@ import json
 import math
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from contextlib import closing
 from dataclasses import dataclass
+from itertools import islice
 from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
 
 from ..sim import walk
+from .budget import disk_problem
 from .evaluate import evaluate_chunk
 from .lock import folder_lock
 from .spec import OFFSET_KEYS, VECTOR_OFFSET_KEYS, SweepError, SweepSpec, load_sweep
@@ -31,6 +34,7 @@ DASK_TIMEOUT = 20.0  # s to reach a dask scheduler, and again for its first work
 MAX_WORKERS_PER_CORE = 4
 MAX_CHUNK = 128
 CHUNKS_PER_WORKER = 24
+IN_FLIGHT_PER_WORKER = 2   # chunks submitted ahead per worker: the samples in memory are only theirs
 PATH = "compiled"    # the table's runs.path column: the walk that computed a run (one since v0.2)
 
 
@@ -75,15 +79,18 @@ def default_chunk_size(n_missing, workers):
     return max(1, min(MAX_CHUNK, math.ceil(n_missing / (max(1, workers) * CHUNKS_PER_WORKER))))
 
 
+def _fixed_scenario(spec):
+    """The base scenario with the sweep's fixed overrides ([set])."""
+    from .evaluate import apply_overrides
+
+    return apply_overrides(spec.scenario, dict(spec.fixed))
+
+
 def settle_gait(spec):
     """The pre-impact state after ``basin.settle_steps`` steps of the base scenario: the centre
     of a basin sweep (a point on, or very near, the gait's periodic orbit)."""
-    from .evaluate import apply_overrides
-
-    fixed = {k: v for k, v in spec.fixed.items()}
-    scenario = apply_overrides(spec.scenario, fixed)
     steps = int(spec.basin.get("settle_steps", 40))
-    setup = scenario.build(steps)
+    setup = _fixed_scenario(spec).build(steps)
     problem = setup.problem.replace(options=dataclasses.replace(setup.options, sample_dt=None))
     result = walk(problem, setup.q0, setup.dq0, steps, phase=setup.phase)
     if result.outcome != "completed":
@@ -91,6 +98,26 @@ def settle_gait(spec):
     last = result.steps[-1]
     return {"q_deg": [float(v) for v in np.rad2deg(last.pre_q)], "dq": [float(v) for v in last.pre_dq],
             "step_time": float(last.step_time)}
+
+
+def orbit_ball(spec):
+    """The contraction ball (``analysis.contraction``) of the base scenario's periodic orbit (with
+    [set]; ``analysis.orbit.find_orbit``), walked by the sweep's own options, as plain data:
+    where ``basin.early_exit`` stops a walker."""
+    from ..analysis.contraction import contraction_ball
+    from ..analysis.orbit import find_orbit
+
+    scenario = _fixed_scenario(spec)
+    orbit = find_orbit(scenario)
+    if not orbit.converged:
+        raise SweepError(f"basin.early_exit: no periodic orbit of the base scenario ({orbit.message})")
+    problem = scenario.build(check_start=False).problem
+    problem = problem.replace(options=dataclasses.replace(problem.options, sample_dt=None))
+    try:
+        ball = contraction_ball(problem, np.concatenate((orbit.pre_q, orbit.pre_dq, orbit.pre_z)))
+    except ValueError as exc:
+        raise SweepError(f"basin.early_exit: {exc}") from None
+    return ball.to_dict()
 
 
 def base_data(spec, center):
@@ -103,15 +130,14 @@ def base_data(spec, center):
     return scenario.data
 
 
-def make_tasks(spec, base, samples, chunk_size):
+def make_tasks(spec, base, missing, chunk_size, ball=None):
+    """The chunks of the samples ``missing`` (indices, in order), each made when it is asked for."""
     offsets = {k: v for k, v in spec.fixed.items() if k in OFFSET_KEYS or k in VECTOR_OFFSET_KEYS}
-    tasks = []
-    for start in range(0, len(samples), chunk_size):
-        part = samples[start:start + chunk_size]
-        tasks.append({"base": base, "source": spec.scenario.source, "steps": spec.steps,
-                      "tolerance": spec.tolerance, "window": spec.window,
-                      "samples": [(i, {**offsets, **values}) for i, values in part]})
-    return tasks
+    for start in range(0, len(missing), chunk_size):
+        part = [int(i) for i in missing[start:start + chunk_size]]
+        yield {"base": base, "source": spec.scenario.source, "steps": spec.steps,
+               "tolerance": spec.tolerance, "window": spec.window, "ball": ball,
+               "samples": [(i, {**offsets, **values}) for i, values in zip(part, spec.sample_values(part))]}
 
 
 def _exit_with_parent(parent):
@@ -135,10 +161,14 @@ def _local(tasks, workers):
         return
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"),
                                initializer=_exit_with_parent, initargs=(os.getpid(),))
-    futures = [pool.submit(evaluate_chunk, t) for t in tasks]
+    tasks = iter(tasks)
+    pending = {pool.submit(evaluate_chunk, t) for t in islice(tasks, IN_FLIGHT_PER_WORKER * workers)}
     try:
-        for f in as_completed(futures):
-            yield f.result()
+        while pending:
+            finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in finished:
+                pending |= {pool.submit(evaluate_chunk, t) for t in islice(tasks, 1)}
+                yield f.result()
     except BaseException:
         # interrupted, or closed early: drop the queued chunks and end the running ones now
         # (their rows would not be stored); there is no public way before Python 3.14
@@ -153,12 +183,20 @@ def _local(tasks, workers):
 def _dask(tasks, client):
     from distributed import as_completed as dask_completed
 
-    futures = client.map(evaluate_chunk, tasks, pure=False)
+    tasks = iter(tasks)
+    window = IN_FLIGHT_PER_WORKER * dask_workers(client)
+    pending = {client.submit(evaluate_chunk, t, pure=False) for t in islice(tasks, window)}
+    queue = dask_completed(pending)
     try:
-        for f in dask_completed(futures):
+        for f in queue:
+            pending.discard(f)
+            for t in islice(tasks, 1):
+                nxt = client.submit(evaluate_chunk, t, pure=False)
+                pending.add(nxt)
+                queue.add(nxt)
             yield f.result()
     finally:
-        client.cancel(futures)
+        client.cancel(list(pending))
 
 
 def check_options(workers=None, chunk_size=None, dask_timeout=DASK_TIMEOUT):
@@ -226,44 +264,53 @@ def run_sweep(spec, out, workers=None, dask=None, chunk_size=None, progress=None
             client.close()
 
 
-def _basin_center(spec, store):
-    """The settled gait a basin sweep centres on: computed once, then kept in the table."""
-    if spec.basin is None or spec.basin.get("center", "gait") != "gait":
-        return None
-    stored = store.get_meta("basin_center")
+def _stored(store, key, compute):
+    """A value of the table's ``meta`` (JSON), computed and kept there the first time."""
+    stored = store.get_meta(key)
     if stored is not None:
         return json.loads(stored)
-    center = settle_gait(spec)
+    value = compute()
     with store.con:
-        store.set_meta("basin_center", json.dumps(center))
-    return center
+        store.set_meta(key, json.dumps(value))
+    return value
+
+
+def _basin_center(spec, store):
+    """``(centre, ball)`` of a basin sweep: the settled gait its offsets are taken around
+    (center "gait"; else None) and, with early exit, the orbit's contraction ball (else None);
+    computed once, then kept in the table."""
+    basin = spec.basin or {}
+    center = _stored(store, "basin_center", lambda: settle_gait(spec)) \
+        if basin and basin.get("center", "gait") == "gait" else None
+    ball = _stored(store, "basin_ball", lambda: orbit_ball(spec)) if basin.get("early_exit") else None
+    return center, ball
 
 
 def _run(spec, out, workers, client, chunk_size, progress, max_chunks):
     store = SweepStore(out, spec)
     try:
-        center = _basin_center(spec, store)
-        samples = spec.samples()
-        values = dict(samples)
-        done = store.done()
-        missing = [s for s in samples if s[0] not in done]
+        center, ball = _basin_center(spec, store)
+        missing = np.flatnonzero(~store.done_mask(len(spec)))
+        problem = disk_problem(missing.size, Path(out))
+        if problem:
+            raise SweepError(problem)
+        initial = len(spec) - missing.size
         if chunk_size is None:
-            chunk_size = spec.chunk_size or default_chunk_size(len(missing), 1 if client is not None else workers)
-        tasks = make_tasks(spec, base_data(spec, center), missing, chunk_size)
+            chunk_size = spec.chunk_size or default_chunk_size(missing.size, 1 if client is not None else workers)
+        tasks = make_tasks(spec, base_data(spec, center), missing, chunk_size, ball)
         if max_chunks is not None:
-            tasks = tasks[:max_chunks]
+            tasks = islice(tasks, max_chunks)
         executor = "dask" if client is not None else ("serial" if workers == 1 else "processes")
         run = store.start_run(workers if client is None else None, executor, PATH, chunk_size)
-        initial, computed, t0 = len(done), 0, time.perf_counter()
+        computed, t0 = 0, time.perf_counter()
         if progress:
             progress(Progress(initial, len(spec), 0, initial, 0.0))
         source = _dask(tasks, client) if client is not None else _local(tasks, workers)
         try:
             with closing(source):          # an interrupt anywhere here stops the workers at once
                 for rows in source:
-                    for r in rows:
+                    for r, v in zip(rows, spec.sample_values([r["idx"] for r in rows])):
                         r["run"] = run
-                        v = values[r["idx"]]
                         for k in spec.keys:
                             r[k] = v.get(k)
                     computed += store.write(rows, run)

@@ -55,7 +55,6 @@ import json
 import math
 from dataclasses import dataclass, field
 from importlib import resources
-from itertools import product
 from pathlib import Path
 
 import numpy as np
@@ -241,6 +240,7 @@ class SweepSpec:
     description: str = ""
     maps: dict = field(default_factory=dict)   # {"x", "y", "panel"}: the axes of the pictures
     text: str = ""                      # the canonical form hashed into ``spec_hash``
+    _drawn: list = field(default=None, repr=False, compare=False)
 
     # ------------------------------------------------------------------------------------
     @property
@@ -259,33 +259,35 @@ class SweepSpec:
         return hashlib.sha256(self.text.encode()).hexdigest()[:16]
 
     def _draws(self):
-        """All random draws, shape (grid points * samples, random axes), from the seed alone."""
-        if not self.random_axes:
-            return None
-        rng = np.random.default_rng(self.seed)
-        n = len(self)
-        cols = []
-        for a in self.random_axes:
-            if a.values is not None:
-                cols.append([a.values[k] for k in rng.integers(0, len(a.values), n)])
-            else:
-                cols.append(rng.uniform(a.low, a.high, n).tolist())
-        return list(zip(*cols))
+        """The random draws, from the seed alone: one array per random axis over all samples (a
+        uniform axis's values, a choice axis's indices into its values); made once."""
+        if self._drawn is None:
+            rng = np.random.default_rng(self.seed)
+            n = len(self)
+            self._drawn = [rng.integers(0, len(a.values), n) if a.values is not None else rng.uniform(a.low, a.high, n)
+                           for a in self.random_axes]
+        return self._drawn
 
-    def samples(self):
-        """``[(index, {key: value})]`` for every sample, in index order."""
+    def sample_values(self, indices):
+        """``[{key: value}]`` of the samples ``indices``, made on demand (a sweep's samples are
+        never all held at once): sample ``i`` is grid point ``i // samples_per_point`` (the
+        axes' Cartesian product, the first axis slowest) and random draw ``i``."""
+        indices = np.asarray(indices, np.int64)
+        shape = [len(a.values) for a in self.axes]
+        coords = np.unravel_index(indices // self.samples_per_point, shape) if self.axes else []
         draws = self._draws()
         out = []
-        grid = product(*(a.values for a in self.axes)) if self.axes else [()]
-        i = 0
-        for point in grid:
-            for r in range(self.samples_per_point):
-                values = dict(zip((a.key for a in self.axes), point))
-                if draws is not None:
-                    values.update(zip((a.key for a in self.random_axes), draws[i]))
-                out.append((i, values))
-                i += 1
+        for k, i in enumerate(indices.tolist()):
+            values = {a.key: a.values[int(c[k])] for a, c in zip(self.axes, coords)}
+            for a, d in zip(self.random_axes, draws):
+                values[a.key] = a.values[int(d[i])] if a.values is not None else float(d[i])
+            out.append(values)
         return out
+
+    def samples(self):
+        """``[(index, {key: value})]`` for every sample, in index order (all at once: for small
+        sweeps and tests; the runner asks ``sample_values`` for a chunk at a time)."""
+        return list(enumerate(self.sample_values(range(len(self)))))
 
     def map_axes(self):
         """``(x, y, panel)`` keys of the pictures (``panel`` may be None)."""
@@ -412,7 +414,20 @@ def _basin(data, source):
         _integer(1)(f"{source}: basin.settle_steps", basin["settle_steps"])
         if center != "gait":
             raise SweepError(f"{source}: basin.settle_steps would have no effect with center = 'initial'")
+    if "early_exit" in basin:
+        _rule(schema.boolean)(f"{source}: basin.early_exit", basin["early_exit"])
     return dict(basin)
+
+
+def _check_early_exit(basin, keys, source):
+    """Early exit walks every sample with the one gait's contraction ball: only initial-state
+    offsets may vary."""
+    if not (basin or {}).get("early_exit"):
+        return
+    other = [k for k in keys if k not in OFFSET_KEYS and k not in VECTOR_OFFSET_KEYS]
+    if other:
+        raise SweepError(f"{source}: basin.early_exit: every axis must be an initial-state offset (the contraction "
+                         f"ball belongs to one gait of one problem), but {', '.join(other)} varies")
 
 
 def _check_maps(spec, source):
@@ -457,13 +472,14 @@ def parse_sweep(data, source="<memory>", base_dir=None, max_walkers=MAX_WALKERS)
         raise SweepError(f"{source}: [random] has no [[random.axis]]: its samples and seed would have no effect")
     samples = _integer(1)(f"{source}: random.samples", rand.get("samples", 1))
     seed = _integer(0)(f"{source}: random.seed", rand.get("seed", 0))
-    problem = too_big(math.prod(counts) * samples, max_walkers)
+    problem = too_big(math.prod(counts) * samples, max_walkers, len(random_axes))
     if problem:
         raise SweepError(f"{source}: {problem}")
     axes = [Axis(key=key, values=_grid_values(a, n)) for a, key, n in zip(grid, keys, counts)]
     basin = _basin(data, source)
     parameters = scenario.robot_description().get("parameters", {})
     _check_keys(fixed, keys + [a.key for a in random_axes], basin, parameters, source)
+    _check_early_exit(basin, keys + [a.key for a in random_axes], source)
     plain = {k: v for k, v in fixed.items() if k not in OFFSET_KEYS and k not in VECTOR_OFFSET_KEYS}
     base = _with(scenario, plain, f"{source}: set")
     for key, value in fixed.items():

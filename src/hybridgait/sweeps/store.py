@@ -20,6 +20,8 @@ import sqlite3
 import time
 from pathlib import Path
 
+import numpy as np
+
 from .evaluate import METRIC_COLUMNS
 from .spec import SweepError
 
@@ -73,8 +75,11 @@ class SweepStore:
     def set_meta(self, key, value):
         self.con.execute("INSERT OR REPLACE INTO meta VALUES (?, ?)", (key, value))
 
-    def done(self):
-        return {r[0] for r in self.con.execute("SELECT idx FROM samples")}
+    def done_mask(self, total):
+        """A boolean array over the sweep's ``total`` samples: true where the row is stored."""
+        mask = np.zeros(total, bool)
+        mask[np.fromiter((r[0] for r in self.con.execute("SELECT idx FROM samples")), np.int64)] = True
+        return mask
 
     def count(self):
         return self.con.execute("SELECT COUNT(*) FROM samples").fetchone()[0]
@@ -107,14 +112,18 @@ class SweepStore:
         self.con.close()
 
 
-def read_table(folder_or_file):
-    """``(columns, rows)`` of a sweep table, rows ordered by ``idx``; plain Python values."""
+def _connect(folder_or_file):
     path = Path(folder_or_file)
     if path.is_dir():
         path = path / TABLE_FILE
     if not path.is_file():
         raise SweepError(f"no sweep table at {path}")
-    con = sqlite3.connect(path)
+    return sqlite3.connect(path)
+
+
+def read_table(folder_or_file):
+    """``(columns, rows)`` of a sweep table, rows ordered by ``idx``; plain Python values."""
+    con = _connect(folder_or_file)
     try:
         cur = con.execute("SELECT * FROM samples ORDER BY idx")
         columns = [d[0] for d in cur.description]
@@ -123,11 +132,70 @@ def read_table(folder_or_file):
         con.close()
 
 
+#: a sample's category in the pictures: its status where it walked, else how it failed
+CATEGORY = "CASE WHEN status IN ('converged', 'walked') THEN status ELSE outcome END"
+
+
+def read_cells(folder_or_file, keys, metrics=()):
+    """The table grouped by the columns ``keys`` (the axes a picture draws), counted by SQLite
+    so that a million rows are never held in Python: ``{"keys": [values, ...], "samples",
+    "category", "inside", <metric>: [...]}``, one entry per group of ``keys`` values in order of
+    its first sample: its ``samples`` (rows), ``category`` (the most frequent of its samples'
+    ``CATEGORY``; a tie goes to the one whose first sample comes first, as
+    ``collections.Counter`` over the rows in order would), ``inside`` (the share converged) and
+    the mean of each of ``metrics`` over its non-null values (NaN where none)."""
+    con = _connect(folder_or_file)
+    group = "".join(f"{_q(k)}, " for k in keys)
+    sums = "".join(f", SUM({_q(m)}), COUNT({_q(m)})" for m in metrics)
+    try:
+        rows = con.execute(f"SELECT {group}{CATEGORY} AS category, COUNT(*), MIN(idx), SUM(status = 'converged')"
+                           f"{sums} FROM samples GROUP BY {group}category").fetchall()
+    finally:
+        con.close()
+    k = len(keys)
+    cells = {}
+    for r in rows:
+        cell = cells.setdefault(r[:k], {"first": r[k + 2], "best": None, "n": 0, "inside": 0,
+                                        "sums": [0.0] * len(metrics), "counts": [0] * len(metrics)})
+        cell["first"] = min(cell["first"], r[k + 2])
+        cell["n"] += r[k + 1]
+        cell["inside"] += r[k + 3]
+        if cell["best"] is None or (-r[k + 1], r[k + 2]) < (-cell["best"][1], cell["best"][2]):
+            cell["best"] = (r[k], r[k + 1], r[k + 2])
+        for j in range(len(metrics)):
+            if r[k + 5 + 2 * j]:
+                cell["sums"][j] += r[k + 4 + 2 * j]
+                cell["counts"][j] += r[k + 5 + 2 * j]
+    ordered = sorted(cells.items(), key=lambda item: item[1]["first"])
+    out = {"keys": [key for key, _ in ordered], "samples": [c["n"] for _, c in ordered],
+           "category": [c["best"][0] for _, c in ordered], "inside": [c["inside"] / c["n"] for _, c in ordered]}
+    for j, m in enumerate(metrics):
+        out[m] = [c["sums"][j] / c["counts"][j] if c["counts"][j] else float("nan") for _, c in ordered]
+    return out
+
+
+def count_by(folder_or_file, column):
+    """``{value: rows}`` of one column of the table."""
+    con = _connect(folder_or_file)
+    try:
+        return dict(con.execute(f"SELECT {_q(column)}, COUNT(*) FROM samples GROUP BY {_q(column)}").fetchall())
+    finally:
+        con.close()
+
+
+def metric_range(folder_or_file, metric):
+    """``(smallest, largest)`` finite value of a metric column (``(None, None)`` where none is)."""
+    con = _connect(folder_or_file)
+    big = "9e999"   # SQLite reads it as infinity
+    try:
+        return con.execute(f"SELECT MIN({_q(metric)}), MAX({_q(metric)}) FROM samples WHERE {_q(metric)} "
+                           f"BETWEEN -{big} AND {big} AND {_q(metric)} NOT IN (-{big}, {big})").fetchone()
+    finally:
+        con.close()
+
+
 def read_meta(folder_or_file):
-    path = Path(folder_or_file)
-    if path.is_dir():
-        path = path / TABLE_FILE
-    con = sqlite3.connect(path)
+    con = _connect(folder_or_file)
     try:
         return dict(con.execute("SELECT key, value FROM meta").fetchall())
     finally:

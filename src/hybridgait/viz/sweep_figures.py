@@ -1,13 +1,14 @@
 """Pictures of a sweep: outcome maps over two axes (one panel per controller), metric maps,
-and basin plots. Degrees and the scenario keys label the axes."""
-
-from collections import Counter
+and basin plots. Each reads the sweep's table (its folder) grouped into cells by SQLite, so a
+million-walker sweep draws from a few thousand cells. Degrees and the scenario keys label the
+axes."""
 
 import numpy as np
 
 from ..outcomes import LABELS
+from ..sweeps.store import metric_range, read_cells
 
-#: the categories in drawing order (sweeps walk without a contraction ball: no ``reached_orbit``)
+#: the categories in drawing order (a sweep's walker that reached a contraction ball is ``converged``)
 ORDER = ["converged", "walked"] + [o for o in LABELS if o not in ("completed", "reached_orbit")] + ["invalid_scenario"]
 #: one colour per outcome, from Paul Tol's and Okabe & Ito's colour-blind-safe sets, chosen so
 #: that every two differ by a CIELAB distance of at least 9 in normal vision and in simulated
@@ -23,11 +24,6 @@ METRICS = {"steps_completed": "steps completed", "final_step_time": "final step 
 #: metrics drawn on a fixed range, larger values in the colour bar's "over" colour: a friction
 #: ratio beyond 2 (infinite where the floor would have to pull the foot) needs no finer shade
 METRIC_RANGES = {"max_friction_ratio": (0.0, 2.0)}
-
-
-def label(rec):
-    """The category a sample is drawn in: its status if it walked, else how it failed."""
-    return rec["status"] if rec["status"] in ("converged", "walked") else rec["outcome"]
 
 
 class Scale:
@@ -70,23 +66,25 @@ class Scale:
             else key
 
 
-def _grid(recs, xs, ys, x, y, value):
-    """Cells of the (x, y) grid; several samples per cell (further axes) are combined by ``value``."""
-    cells = {}
-    for r in recs:
-        cells.setdefault((r[x], r[y]), []).append(r)
+def _cells(table, x, y, panel, metrics=()):
+    """``[(panel value, cells)]``: the table's cells over ``x`` and ``y`` (``store.read_cells``),
+    one list per value of ``panel`` in order of its first sample (``[(None, cells)]`` without)."""
+    keys = [x, y] if panel is None else [x, y, panel]
+    cells = read_cells(table, keys, metrics)
+    groups = {}
+    for k, key in enumerate(cells["keys"]):
+        groups.setdefault(key[2] if panel is not None else None, []).append(
+            {"x": key[0], "y": key[1], **{name: cells[name][k] for name in cells if name != "keys"}})
+    return list(groups.items())
+
+
+def _grid(cells, xs, ys, value):
+    """The (y, x) array of ``value`` over the cells of one panel (NaN where no sample is)."""
     Z = np.full((len(ys.values), len(xs.values)), np.nan)
     xi, yi = xs.index(), ys.index()
-    for (a, b), rs in cells.items():
-        Z[yi[b], xi[a]] = value(rs)
+    for c in cells:
+        Z[yi[c["y"]], xi[c["x"]]] = value(c)
     return Z
-
-
-def _panels(recs, panel):
-    if panel is None:
-        return [(None, recs)]
-    keys = list(dict.fromkeys(r[panel] for r in recs))
-    return [(k, [r for r in recs if r[panel] == k]) for k in keys]
 
 
 def _figure(n):
@@ -96,44 +94,42 @@ def _figure(n):
     return fig, axes[0]
 
 
-def _records(columns, rows):
-    return [dict(zip(columns, r)) for r in rows]
-
-
-def _draw(recs, x, y, panel, what, value, **mesh):
-    """One panel per value of ``panel``, each the cells of ``value`` over ``x`` and ``y`` on
-    scales shared by all panels, titled with ``what`` and the panel; ``(fig, axes, panels,
+def _draw(groups, x, y, what, value, **mesh):
+    """One panel per group of cells (``_cells``), each the cells' ``value`` over ``x`` and ``y``
+    on scales shared by all panels, titled with ``what`` and the panel; ``(fig, axes, panels,
     xs, ys, mesh)``."""
-    xs, ys = Scale(r[x] for r in recs), Scale(r[y] for r in recs)
-    groups = _panels(recs, panel)
+    every = [c for _, cells in groups for c in cells]
+    xs, ys = Scale(c["x"] for c in every), Scale(c["y"] for c in every)
     fig, axes = _figure(len(groups))
     quad = None
-    for ax, (name, sub) in zip(axes, groups):
-        quad = ax.pcolormesh(xs.edges, ys.edges, _grid(sub, xs, ys, x, y, value), **mesh)
+    for ax, (name, cells) in zip(axes, groups):
+        quad = ax.pcolormesh(xs.edges, ys.edges, _grid(cells, xs, ys, value), **mesh)
         ax.set_title(what if name is None else f"{what}: {name}", fontsize=10)
         ax.set_xlabel(xs.label(ax.set_xticks, x))
     axes[0].set_ylabel(ys.label(axes[0].set_yticks, y))
     return fig, axes, [name for name, _ in groups], xs, ys, quad
 
 
-def _draw_outcomes(recs, x, y, panel, what):
-    """The outcome cells (the most frequent outcome where a cell holds several samples)."""
+def _draw_outcomes(groups, x, y, what):
+    """The outcome cells: each cell's category (``store.CATEGORY``: its status where it walked,
+    else how it failed), the most frequent where a cell holds several samples."""
     from matplotlib.colors import ListedColormap
 
-    present = [c for c in ORDER if any(label(r) == c for r in recs)]
+    drawn = {c["category"] for _, cells in groups for c in cells}
+    present = [c for c in ORDER if c in drawn]
     code = {c: i for i, c in enumerate(present)}
     cmap = ListedColormap([COLORS[c] for c in present] or ["#ffffff"])
-    drawn = _draw(recs, x, y, panel, what, lambda rs: code[Counter(label(r) for r in rs).most_common(1)[0][0]],
-                  cmap=cmap, vmin=-0.5, vmax=max(len(present), 1) - 0.5)
-    return drawn, present
+    return _draw(groups, x, y, what, lambda c: code[c["category"]], cmap=cmap, vmin=-0.5,
+                 vmax=max(len(present), 1) - 0.5), present
 
 
-def outcome_map(columns, rows, x, y, panel=None, path=None, title="", marks=()):
-    """Categorical map of the outcome (converged, walked, or how it failed) over ``x`` and ``y``,
-    one panel per value of ``panel``. ``marks``: ``(x, y, text)`` points drawn on every panel.
-    With ``path`` the figure is written there and closed, and the path returned; without, the
-    figure is returned (as from ``metric_map`` and ``basin_plot``)."""
-    (fig, axes, _, xs, ys, _), present = _draw_outcomes(_records(columns, rows), x, y, panel, "outcome")
+def outcome_map(table, x, y, panel=None, path=None, title="", marks=()):
+    """Categorical map of the outcome (converged, walked, or how it failed) over ``x`` and ``y``
+    of the sweep table ``table`` (its folder or its ``sweep.sqlite``), one panel per value of
+    ``panel``. ``marks``: ``(x, y, text)`` points drawn on every panel. With ``path`` the figure
+    is written there and closed, and the path returned; without, the figure is returned (as from
+    ``metric_map``, ``basin_plot`` and ``basin_pairs``)."""
+    (fig, axes, _, xs, ys, _), present = _draw_outcomes(_cells(table, x, y, panel), x, y, "outcome")
     for ax in axes:
         for mx, my, text in marks:
             ax.plot([xs.at(mx)], [ys.at(my)], "k+", ms=12, mew=2)
@@ -142,34 +138,30 @@ def outcome_map(columns, rows, x, y, panel=None, path=None, title="", marks=()):
     return _finish_outcome_figure(fig, present, title, path)
 
 
-def metric_map(columns, rows, x, y, metric, panel=None, path=None, title=""):
+def metric_map(table, x, y, metric, panel=None, path=None, title=""):
     """Heat map of a numeric column (mean over the samples of a cell), one panel per ``panel``;
     the colour bar labelled from ``METRICS`` (with its unit)."""
-    recs = _records(columns, rows)
-    vals = [r[metric] for r in recs if r[metric] is not None and np.isfinite(r[metric])]
-
-    def mean(rs):       # an infinite mean drawn as the largest float: "over", not "no data"
-        v = [r[metric] for r in rs if r[metric] is not None]
-        return min(float(np.mean(v)), np.finfo(float).max) if v else np.nan
-
     import matplotlib
 
     what = METRICS[metric]
-    vmin, vmax = METRIC_RANGES.get(metric, (min(vals, default=0), max(vals, default=1)))
+    low, high = metric_range(table, metric)
+    vmin, vmax = METRIC_RANGES.get(metric, (0 if low is None else low, 1 if high is None else high))
     cmap = matplotlib.colormaps["viridis"].with_extremes(over="#D55E00")
-    fig, axes, _, _, _, mesh = _draw(recs, x, y, panel, what, mean, cmap=cmap, vmin=vmin, vmax=vmax)
+    fig, axes, _, _, _, mesh = _draw(_cells(table, x, y, panel, (metric,)), x, y, what,
+                                     lambda c: min(c[metric], 1e300),   # infinite: "over" (N x 1e300 still finite)
+                                     cmap=cmap, vmin=vmin, vmax=vmax)
     fig.subplots_adjust(right=1 - 1.3 / fig.get_figwidth(), wspace=0.08)
     cax = fig.add_axes([1 - 1.1 / fig.get_figwidth(), 0.15, 0.15 / fig.get_figwidth(), 0.7])
     fig.colorbar(mesh, cax=cax, label=what, extend="max" if metric in METRIC_RANGES else "neither")
     return _save(fig, title, path)
 
 
-def basin_plot(columns, rows, x, y, extent, panel=None, path=None, title="", center=(0.0, 0.0)):
+def basin_plot(table, x, y, extent, panel=None, path=None, title="", center=(0.0, 0.0)):
     """A basin of attraction: the outcome map over two initial-state offsets, the centre (the
-    settled gait) marked, and the box of the connected basin around it drawn."""
+    gait) marked, and the box of the connected basin around it drawn."""
     from matplotlib.patches import Rectangle
 
-    (fig, axes, names, xs, ys, _), present = _draw_outcomes(_records(columns, rows), x, y, panel, "basin")
+    (fig, axes, names, xs, ys, _), present = _draw_outcomes(_cells(table, x, y, panel), x, y, "basin")
     for ax, name in zip(axes, names):
         ax.plot([xs.at(center[0])], [ys.at(center[1])], "k+", ms=14, mew=2)
         ext = extent.get(name) if isinstance(extent, dict) and name in extent else extent
@@ -184,6 +176,33 @@ def basin_plot(columns, rows, x, y, extent, panel=None, path=None, title="", cen
         else:
             ax.set_title(f"{head}, centre not in the basin", fontsize=10)
     return _finish_outcome_figure(fig, present, title, path)
+
+
+def basin_pairs(table, keys, path=None, title="", center=None):
+    """A basin over three or more offsets: for each pair of ``keys``, the share of walkers that
+    converge (reach the gait) over all the other axes, on one colour scale; the centre (the
+    gait, offsets ``center``, default zeros) marked."""
+    import matplotlib.pyplot as plt
+
+    pairs = [(a, b) for i, a in enumerate(keys) for b in keys[i + 1:]]
+    cols = min(3, len(pairs))
+    rows = -(-len(pairs) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols + 1.2, 3.6 * rows), squeeze=False,
+                             constrained_layout=True)
+    center = dict(zip(keys, center or [0.0] * len(keys)))
+    quad = None
+    for ax, (a, b) in zip(axes.ravel(), pairs):
+        (_, cells), = _cells(table, a, b, None)
+        xs, ys = Scale(c["x"] for c in cells), Scale(c["y"] for c in cells)
+        quad = ax.pcolormesh(xs.edges, ys.edges, _grid(cells, xs, ys, lambda c: c["inside"]), cmap="viridis",
+                             vmin=0.0, vmax=1.0)
+        ax.plot([xs.at(center[a])], [ys.at(center[b])], "r+", ms=10, mew=2)
+        ax.set_xlabel(xs.label(ax.set_xticks, a), fontsize=8)
+        ax.set_ylabel(ys.label(ax.set_yticks, b), fontsize=8)
+    for ax in axes.ravel()[len(pairs):]:
+        ax.set_visible(False)
+    fig.colorbar(quad, ax=axes, shrink=0.8, label="share of walkers that converge (over the other axes)")
+    return _save(fig, title, path)
 
 
 def _width(scale):
