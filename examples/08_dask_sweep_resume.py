@@ -54,23 +54,24 @@ print(f"{spec.name}: {len(spec)} walkers of {spec.steps} steps; axes {spec.keys}
 # or pickle, and no ``if __name__ == "__main__"`` guard needed. To scale up, pass a real
 # cluster, ``run_sweep(spec, out, dask="tcp://scheduler:8786")`` (or ``hybridgait sweep FILE
 # --dask ADDRESS``), and make the axes finer or the steps more.
-with tempfile.TemporaryDirectory() as out:
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                                  dashboard_address=None) as cluster, distributed.Client(cluster) as client:
-        first = run_sweep(spec, out, dask=client, max_chunks=8)
-        second = run_sweep(spec, out, dask=client)
-    for label, run in (("interrupted", first), ("resumed", second)):
-        print(f"{label:>11}: computed {run.computed}, done {run.done} of {run.total} "
-              f"({run.executor}, chunks of {run.chunk_size}, {run.wall_s:.1f} s)")
-    columns, rows = read_table(out)
-    recs = [dict(zip(columns, r)) for r in rows]
-    print("rows per run:", dict(Counter(r["run"] for r in recs)))
-    print("outcomes:", dict(Counter(r["status"] if r["status"] != "failed" else r["outcome"] for r in recs)))
+out = tempfile.mkdtemp(prefix="slope-mass-")   # the table stays there for the map below
+with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
+                              dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+    first = run_sweep(spec, out, dask=client, max_chunks=8)
+    second = run_sweep(spec, out, dask=client)
+for label, run in (("interrupted", first), ("resumed", second)):
+    print(f"{label:>11}: computed {run.computed}, done {run.done} of {run.total} "
+          f"({run.executor}, chunks of {run.chunk_size}, {run.wall_s:.1f} s)")
+columns, rows = read_table(out)
+recs = [dict(zip(columns, r)) for r in rows]
+print("rows per run:", dict(Counter(r["run"] for r in recs)))
+print("outcomes:", dict(Counter(r["status"] if r["status"] != "failed" else r["outcome"] for r in recs)))
 
 # %%
 # The outcome map
 # ---------------
-# ``outcome_map`` draws one panel per controller, green where the walker lasted all steps and
-# otherwise how it failed (``hybridgait sweep`` writes it as ``outcome_map.png``).
-outcome_map(columns, rows, "plant.slope_deg", "plant.scale.M_T", panel="controller.kind", title=spec.name)
+# ``outcome_map`` reads the table in ``out`` and draws one panel per controller, green where
+# the walker lasted all steps and otherwise how it failed (``hybridgait sweep`` writes it as
+# ``outcome_map.png``).
+outcome_map(out, "plant.slope_deg", "plant.scale.M_T", panel="controller.kind", title=spec.name)
 plt.show()

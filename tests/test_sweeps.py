@@ -198,6 +198,7 @@ def test_a_basin_sweep_centres_its_offsets_on_the_settled_gait(tmp_path):
     import json
     center = json.loads(read_meta(tmp_path)["basin_center"])
     assert center["q_deg"][0] == pytest.approx(15.0, abs=1e-6)
+    assert len(center["z"]) == 2 and any(center["z"])     # the PID's integrals at the gait, where walkers start
     summary = summarize(spec, tmp_path)
     assert summary["rows"] == 2 and "basin" in summary
 

@@ -134,11 +134,12 @@ def _invalid(exc):
     return {"status": "invalid", "outcome": "invalid_scenario", "steps_completed": 0, "message": str(exc)}
 
 
-def evaluate_group(scenario, samples, steps, tolerance, window, ball=None):
+def evaluate_group(scenario, samples, steps, tolerance, window, ball=None, z0=None):
     """``{index: row}`` of ``samples`` (``[(index, offsets)]``) that differ from ``scenario``
     only in their initial-state offsets: its problem is built once and the walkers walked as
     one batch (``sim.batch.walk_batch_rows``, each walker exactly as ``walk`` walks it alone),
-    with early exit at ``ball`` (a ``ContractionBall``) if given. A sample whose start the
+    with early exit at ``ball`` (a ``ContractionBall``) if given, and the controller's states
+    starting at ``z0`` (None: the controller's own initial states). A sample whose start the
     scenario refuses is ``invalid``, with the scenario's message."""
     try:
         problem = scenario.problem()
@@ -159,7 +160,7 @@ def evaluate_group(scenario, samples, steps, tolerance, window, ball=None):
         except (ScenarioError, InvalidParameter) as exc:
             rows[idx] = _invalid(exc)
             continue
-        walkers.append((idx, problem.initial_state(q0, dq0), scenario.data["initial"]["phase"] == "pre-impact"))
+        walkers.append((idx, problem.initial_state(q0, dq0, z0), scenario.data["initial"]["phase"] == "pre-impact"))
     if walkers:
         batch = walk_batch_rows(problem, np.array([x for _, x, _ in walkers]), steps,
                                 np.array([pre for _, _, pre in walkers]), records=True, workers=1, ball=ball)
@@ -189,7 +190,8 @@ def evaluate_chunk(task):
         except (ScenarioError, InvalidParameter) as exc:
             found.update({idx: _invalid(exc) for idx, _ in samples})
             continue
-        found.update(evaluate_group(scenario, samples, task["steps"], task["tolerance"], task["window"], ball))
+        found.update(evaluate_group(scenario, samples, task["steps"], task["tolerance"], task["window"], ball,
+                                    task.get("z0")))
     rows = []
     for idx, _ in task["samples"]:
         row = {c: None for c, _ in METRIC_COLUMNS}

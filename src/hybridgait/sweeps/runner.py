@@ -88,7 +88,8 @@ def _fixed_scenario(spec):
 
 def settle_gait(spec):
     """The pre-impact state after ``basin.settle_steps`` steps of the base scenario: the centre
-    of a basin sweep (a point on, or very near, the gait's periodic orbit)."""
+    of a basin sweep (a point on, or very near, the gait's periodic orbit), with the
+    controller's states there (``z``: the PID's integrals), which its walkers start with."""
     steps = int(spec.basin.get("settle_steps", 40))
     setup = _fixed_scenario(spec).build(steps)
     problem = setup.problem.replace(options=dataclasses.replace(setup.options, sample_dt=None))
@@ -97,7 +98,7 @@ def settle_gait(spec):
         raise SweepError(f"basin centre: the base scenario does not walk {steps} steps ({result.outcome})")
     last = result.steps[-1]
     return {"q_deg": [float(v) for v in np.rad2deg(last.pre_q)], "dq": [float(v) for v in last.pre_dq],
-            "step_time": float(last.step_time)}
+            "z": [float(v) for v in last.pre_z], "step_time": float(last.step_time)}
 
 
 def orbit_ball(spec):
@@ -130,13 +131,14 @@ def base_data(spec, center):
     return scenario.data
 
 
-def make_tasks(spec, base, missing, chunk_size, ball=None):
-    """The chunks of the samples ``missing`` (indices, in order), each made when it is asked for."""
+def make_tasks(spec, base, missing, chunk_size, ball=None, z0=None):
+    """The chunks of the samples ``missing`` (indices, in order), each made when it is asked
+    for; ``z0``: the controller's initial states of every walker (None: the controller's own)."""
     offsets = {k: v for k, v in spec.fixed.items() if k in OFFSET_KEYS or k in VECTOR_OFFSET_KEYS}
     for start in range(0, len(missing), chunk_size):
         part = [int(i) for i in missing[start:start + chunk_size]]
         yield {"base": base, "source": spec.scenario.source, "steps": spec.steps,
-               "tolerance": spec.tolerance, "window": spec.window, "ball": ball,
+               "tolerance": spec.tolerance, "window": spec.window, "ball": ball, "z0": z0,
                "samples": [(i, {**offsets, **values}) for i, values in zip(part, spec.sample_values(part))]}
 
 
@@ -297,7 +299,8 @@ def _run(spec, out, workers, client, chunk_size, progress, max_chunks):
         initial = len(spec) - missing.size
         if chunk_size is None:
             chunk_size = spec.chunk_size or default_chunk_size(missing.size, 1 if client is not None else workers)
-        tasks = make_tasks(spec, base_data(spec, center), missing, chunk_size, ball)
+        tasks = make_tasks(spec, base_data(spec, center), missing, chunk_size, ball,
+                           None if center is None else center.get("z"))   # a table of v0.2 kept no z
         if max_chunks is not None:
             tasks = islice(tasks, max_chunks)
         executor = "dask" if client is not None else ("serial" if workers == 1 else "processes")
