@@ -86,8 +86,8 @@ def classify(result, steps, tolerance, window):
     ``converged``: all steps walked and, over the last ``window`` steps, every relative change
     from one step to the next of the step time (``|dT| / T``) and of the pre-impact state
     (``|dx|_2 / |x|_2``, ``x = (q, dq)``) is below ``tolerance``; or (early exit, outcome
-    ``reached_orbit``) a pre-impact state entered the gait's contraction ball. ``walked``: all steps, not
-    (yet) converged. ``failed``: the walk ended early with ``outcome`` in the step
+    ``reached_orbit``) a pre-impact state entered the gait's contraction ball. ``walked``: all
+    steps, not (yet) converged. ``failed``: the walk ended early with ``outcome`` in the step
     ``failed_at_step`` (0-based; equals the number of steps completed). Metrics over the
     completed steps; a non-finite one is null, but for ``max_friction_ratio``, infinite where
     the stance foot's normal force reached zero (the floor would have had to pull it).

@@ -55,8 +55,8 @@ KEYS = {
         "panel": "a grid axis whose values get one panel each",
     },
     "basin": {
-        "center": '"gait": offsets around the base scenario\'s settled gait; "initial": around its own initial '
-                  'state (default "gait")',
+        "center": '"gait": offsets around the base scenario\'s settled gait, every walker starting with the '
+                  'controller\'s states there; "initial": around its own initial state (default "gait")',
         "settle_steps": "steps walked from the base scenario to settle on the gait (default 40; center \"gait\")",
         "early_exit": "stop a walker once a pre-impact state enters the contraction ball of the base scenario's "
                       "periodic orbit (outcome reached_orbit, status converged: it walks on to the gait); only "

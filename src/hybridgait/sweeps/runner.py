@@ -4,9 +4,9 @@ The runner is the only writer of the table. It asks the store which sample indic
 done, cuts the missing ones into chunks (in index order), makes each chunk's samples when it
 is handed out (``IN_FLIGHT_PER_WORKER`` chunks ahead per worker, so a million-walker sweep
 never holds its samples), hands each chunk to ``evaluate.evaluate_chunk`` wherever it runs,
-and commits each finished chunk in one transaction. Killing it at any point loses only chunks in flight; running the same
-command again computes exactly those. The library never prints: progress goes to the
-``progress`` callback as a ``Progress`` record after every chunk.
+and commits each finished chunk in one transaction. Killing it at any point loses only
+chunks in flight; running the same command again computes exactly those. The library never
+prints: progress goes to the ``progress`` callback as a ``Progress`` record after every chunk.
 """
 
 import dataclasses
