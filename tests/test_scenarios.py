@@ -108,3 +108,14 @@ def test_the_limits_label_names_the_profile_and_each_key_set_apart_from_it():
     assert mixed.contact().friction == 0.8 and mixed.limits().torque_limit is None
     assert mixed.limits().speed_limit == s.with_overrides({"limits.profile": "realistic"}).limits().speed_limit
     assert s.with_overrides({"contact.friction": float("inf")}).contact().friction == float("inf")
+
+
+def test_a_pre_impact_start_on_a_switching_guard_is_the_guards_to_accept():
+    """A switching guard impacts wherever the swing foot is (the Fig. 2 gait does so 0.1 mm
+    above the surface, every step): its pre-impact start is not refused for the foot's height,
+    while under a foot-contact guard the swing that follows may not start below the surface."""
+    base = load_scenario("paper-fig2").with_overrides({"initial.q_deg": [15.0, -15.1, 100.0]})
+    setup = base.build()
+    assert setup.problem.plant.swing_foot_position(setup.q0)[1] > 4e-4      # the foot 0.45 mm up
+    with pytest.raises(ScenarioError, match="0.45 mm below the surface after the initial impact"):
+        base.with_overrides({"gait.guard": "foot"}).build()
