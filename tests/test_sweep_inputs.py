@@ -9,6 +9,7 @@ import json
 import math
 import os
 import signal
+import sqlite3
 import subprocess
 import sys
 import time
@@ -105,6 +106,13 @@ def test_the_size_and_estimate_are_printed_before_the_run(tmp_path):
     lines = err.splitlines()
     assert lines[0].startswith("tiny: 12 walkers of 2 steps")
     assert lines[1].startswith("estimate: about") and "memory" in lines[1] and "on disk" in lines[1]
+    table = tmp_path / "o" / "sweep.sqlite"
+    with contextlib.closing(sqlite3.connect(table)) as con, con:
+        con.execute("DELETE FROM samples WHERE idx >= 7")
+    code, out, err = call(["sweep", "tiny", "--out", str(tmp_path / "o"), "--workers", "1", "--no-maps",
+                           "--no-progress"])
+    assert code == 0
+    assert err.splitlines()[1].startswith("estimate for the 5 walkers still to walk: about")
 
 
 # -- 2. one sweep per folder --------------------------------------------------------------------

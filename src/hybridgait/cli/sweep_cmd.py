@@ -11,6 +11,7 @@ from ..sweeps import builtin_sweeps, load_sweep, run_sweep
 from ..sweeps.budget import MAX_WALKERS, estimate
 from ..sweeps.lock import folder_lock
 from ..sweeps.report import summarize, write_figures
+from ..sweeps.store import stored_rows
 from ..sweeps.runner import DASK_TIMEOUT, check_options, connect, dask_workers
 from .common import add_command, announce_compilation, fail, unusable_folder
 
@@ -123,7 +124,7 @@ def _sweep(args, spec, out, client, workers):
     """Run the sweep (its folder locked), write its maps and summary, print the headline."""
     if not args.json:
         print(spec.summary(), file=sys.stderr)
-        print(estimate(spec, workers), file=sys.stderr, flush=True)
+        print(estimate(spec, workers, stored_rows(out, spec)), file=sys.stderr, flush=True)
         announce_compilation()
     bar = Bar(spec.name, enabled=not args.no_progress)
     try:

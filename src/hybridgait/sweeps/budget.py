@@ -62,27 +62,31 @@ def disk_problem(rows, folder):
 
 @dataclass(frozen=True)
 class Estimate:
-    walkers: int
+    walkers: int            # still to walk
     steps: int
     workers: int
     seconds: float          # wall time on ``workers`` cores
     memory: int             # bytes in the coordinating process
     disk: int               # bytes of sweep.sqlite
     at_most: bool = False   # walkers may stop early (early exit): the time is an upper bound
+    stored: int = 0         # rows the table already holds (a resumed sweep)
 
     def __str__(self):
-        return (f"estimate: {'at most' if self.at_most else 'about'} {human_seconds(self.seconds)} on {self.workers} "
+        missing = f" for the {self.walkers:,} walkers still to walk" if self.stored else ""
+        return (f"estimate{missing}: {'at most' if self.at_most else 'about'} {human_seconds(self.seconds)} on {self.workers} "
                 f"worker{'s' if self.workers != 1 else ''} ({SECONDS_PER_WALKER_STEP * 1e3:g} ms per walker step), "
                 f"{human_bytes(self.memory)} of memory, {human_bytes(self.disk)} on disk")
 
 
-def estimate(spec, workers):
-    """The cost of all of ``spec``'s walkers on ``workers`` cores (from ``len(spec)`` alone)."""
-    n = len(spec)
+def estimate(spec, workers, stored=0):
+    """The cost of ``spec``'s walkers that its table does not hold yet (``stored`` rows) on
+    ``workers`` cores: time for those, memory and disk for the whole sweep."""
+    total = len(spec)
+    n = max(0, total - stored)
     return Estimate(walkers=n, steps=spec.steps, workers=workers,
                     seconds=n * spec.steps * SECONDS_PER_WALKER_STEP / max(1, min(workers, n)),
-                    memory=memory_needed(n, len(spec.random_axes)), disk=n * DISK_ROW_BYTES,
-                    at_most=bool((spec.basin or {}).get("early_exit")))
+                    memory=memory_needed(total, len(spec.random_axes)), disk=total * DISK_ROW_BYTES,
+                    at_most=bool((spec.basin or {}).get("early_exit")), stored=stored)
 
 
 def human_seconds(s):

@@ -194,6 +194,24 @@ def metric_range(folder_or_file, metric):
         con.close()
 
 
+def stored_rows(folder, spec):
+    """How many of ``spec``'s rows ``folder``'s table already holds (0 without a table, or where
+    it holds another sweep, which the runner then refuses)."""
+    path = Path(folder) / TABLE_FILE
+    if not path.is_file():
+        return 0
+    con = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+    try:
+        row = con.execute("SELECT value FROM meta WHERE key = 'spec_hash'").fetchone()
+        if row is None or row[0] != spec.spec_hash:
+            return 0
+        return con.execute("SELECT COUNT(*) FROM samples").fetchone()[0]
+    except sqlite3.DatabaseError:
+        return 0
+    finally:
+        con.close()
+
+
 def read_meta(folder_or_file):
     con = _connect(folder_or_file)
     try:
