@@ -139,7 +139,7 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     if workers is not None:
         numba.set_num_threads(int(workers))
     try:
-        method = METHODS[problem.options.method]
+        method = METHODS[problem.options.integration[0]]
         compiled_entry(_batch_entry, batch_signature(method))(
             type(c).law, type(c).after_impact, *stacked, problem.rows[6], ball_row(ball, x0.shape[1]),
             c.work_size, x0, pre, int(steps), method, recs, bool(records), outcome, done, has_final, final_state,

@@ -10,7 +10,9 @@ import numpy as np
 from ..layout import Layout
 from ..model.impact import ImpactChecks
 
-METHODS = ("dopri5", "bdf")
+METHODS = ("auto", "dopri5", "bdf")
+#: ``method = "auto"``: at ``rtol >= AUTO_BDF_RTOL``, BDF with ``rtol`` and ``atol`` times ``BDF_TIGHTENING``
+AUTO_BDF_RTOL, BDF_TIGHTENING = 1e-6, 0.01
 H_MIN = 1e-12            # s, the smallest step before "step_size_underflow"
 MIN_SAMPLE_DT = 1e-4     # s, the finest sampling of a trajectory (bounds its memory)
 MAX_STEPS = 1_000_000    # steps of one walk (its records take about 2 kB a step)
@@ -32,7 +34,7 @@ class SimulationOptions:
     fall_hip_height: float = 0.5      # m, hip height (along the surface normal) below which the walker fell
     sample_dt: float | None = None    # s, sampled trajectory (None: none recorded)
     max_rk_steps: int = 50_000        # integrator steps per swing phase before "step_limit_exceeded"
-    method: str = "dopri5"            # "dopri5" (explicit, the default) or "bdf" (variable-order implicit)
+    method: str = "auto"              # "auto" (``integration``), "dopri5" (explicit) or "bdf" (implicit)
     impact_checks: ImpactChecks = field(default_factory=ImpactChecks)
 
     def __post_init__(self):
@@ -44,13 +46,29 @@ class SimulationOptions:
             raise ValueError(f"max_step_time must lie in (0, {MAX_STEP_TIME:g}] s, got {self.max_step_time!r}")
 
     @property
+    def integration(self):
+        """``(method, rtol, atol)`` as the integrator runs them. ``"auto"`` chooses, for a walk
+        accurate to about ``rtol``, the method measured faster at matched accuracy on the
+        Fig. 4 walk (``benchmarks/README.md``, rows 1 and 6): from ``rtol = 1e-6`` up, BDF at
+        tolerances 100 times tighter (its interpolant locates the impacts less accurately than
+        its steps are: its walk's error is about 70 times its ``rtol``); tighter, Dopri5 at
+        ``rtol`` (at 1e-8 and below it needs fewer operations, and it is the method of every
+        published number, at the default ``rtol = 1e-9``)."""
+        if self.method != "auto":
+            return self.method, self.rtol, self.atol
+        if self.rtol >= AUTO_BDF_RTOL:
+            return "bdf", self.rtol * BDF_TIGHTENING, self.atol * BDF_TIGHTENING
+        return "dopri5", self.rtol, self.atol
+
+    @property
     def samples_per_step(self):
         """Rows of the per-swing sample buffer (0 when nothing is sampled)."""
         return 0 if not self.sample_dt else int(math.floor(self.max_step_time / self.sample_dt)) + 3
 
     def pack(self):
         normal, lifts = self.impact_checks.flags()
-        return OPTIONS.pack(rtol=self.rtol, atol=self.atol, event_tol=self.event_tol, max_step_time=self.max_step_time,
+        _, rtol, atol = self.integration
+        return OPTIONS.pack(rtol=rtol, atol=atol, event_tol=self.event_tol, max_step_time=self.max_step_time,
                             fall_hip_height=self.fall_hip_height, sample_dt=self.sample_dt or 0.0, h_min=H_MIN,
                             max_steps=self.max_rk_steps, check_normal_impulse=normal, check_stance_foot_lifts=lifts)
 

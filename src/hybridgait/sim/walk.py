@@ -379,7 +379,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     if x.size != 2 * n + n_z:
         raise ValueError(f"the initial state has {x.size} entries, the walker needs {2 * n + n_z}")
     law, after = type(c).law, type(c).after_impact
-    method = METHODS[problem.options.method]
+    method = METHODS[problem.options.integration[0]]
     entry = compiled_entry(_walk_entry, walk_signature(method))
     ball_in = ball_row(ball, x.size)
     result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label)
