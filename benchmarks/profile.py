@@ -12,40 +12,21 @@ the walk's pre-impact states) and reading the Swing's counter; Dopri5 makes 6 ne
 evaluations per attempted step (first same as last), 2 at the start of each phase and 1 at
 its event (its statistics there, through a whole evaluation: ``swing.current``). Then
 splits one walk's measured time (``hybridgait.walk``) into right-hand-side evaluations
-(controller, plant), impacts and the rest (stepping, error norm, events, dense output).
+(controller, plant), impacts and the rest (stepping, error norm, events, dense output): for
+Dopri5 at ``rtol = 1e-6`` and ``1e-9``, and for BDF at ``rtol = 1e-8`` (its walk of error
+<= 1e-6 in ``run.py``; its evaluations include those of its Jacobians by differences).
 """
 
 import sys
 import time
 from pathlib import Path
 
-import numpy as np
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from scenario import STEPS, options, paper_fig4, pre_states, rabbit  # noqa: E402
-from swing_kernels import IMPACT, RHS, TORQUE, kernel_seconds, phases  # noqa: E402
+from scenario import STEPS, options, paper_fig4, rabbit  # noqa: E402
+from swing_kernels import IMPACT, RHS, TORQUE, kernel_ns, walk_evaluations  # noqa: E402
 
 from hybridgait import walk  # noqa: E402
-
-CALLS = 200_000
-
-
-def kernel_ns(problem, kernel, x):
-    kernel_seconds(problem, x, kernel, 10)
-    return min(kernel_seconds(problem, x, kernel, CALLS) for _ in range(7)) / CALLS * 1e9
-
-
-def count_evaluations(problem, q0, dq0, result):
-    """Closed-loop evaluations of the walk ``result`` of ``problem`` (phase by phase, as it ran)."""
-    starts = np.array([problem.initial_state(q0, dq0)]
-                      + [np.concatenate((s.post_q, s.post_dq, s.post_z)) for s in result.steps[:-1]])
-    durations = np.full(len(starts), problem.options.max_step_time)
-    ends, times, status, evals = phases(problem, starts, durations)
-    if not (np.all(status == 0) and np.array_equal(ends, np.array(pre_states(result)))
-            and np.array_equal(times, result.step_times())):
-        raise RuntimeError("the phases integrated one by one differ from the walk's")
-    return int(evals)
 
 
 def main():
@@ -59,23 +40,27 @@ def main():
     rhs5, torque5, impact5 = (kernel_ns(five, k, x5) for k in (RHS, TORQUE, IMPACT))
     print(f"RABBIT (5 links, 4 actuators, input-output linearization): closed-loop RHS {rhs5:.0f} ns (controller "
           f"torque {torque5:.0f} ns, plant {rhs5 - torque5:.0f} ns); impact map {impact5:.0f} ns")
-    for rtol in (1e-6, 1e-9):
-        p = problem.replace(options=options(rtol))
+    for method, rtol in (("dopri5", 1e-6), ("dopri5", 1e-9), ("bdf", 1e-8)):
+        p = problem.replace(options=options(rtol, method))
         result = walk(p, q0, dq0, STEPS)
         wall = min(_timed_walk(p, q0, dq0) for _ in range(5))
-        evals = count_evaluations(p, q0, dq0, result)
-        # per phase: 2 evaluations at its start, 6 per attempted step (first same as last), and 1 at
-        # the event (its statistics through a whole evaluation, ``swing.current``)
-        steps, rest = divmod(evals - 3 * STEPS, 6)
+        evals = walk_evaluations(p, q0, dq0, result)
         rhs = evals * rhs_ns * 1e-9
         imp = STEPS * impact_ns * 1e-9
-        print(f"rtol {rtol:.0e}: walk {wall * 1e3:.1f} ms, {'' if rest == 0 else 'about '}{steps} Dopri5 steps "
-              f"({wall / steps * 1e6:.2f} us each), "
-              f"{evals} RHS evaluations = {rhs / wall:.0%} of the time "
+        if method == "dopri5":
+            # per phase: 2 evaluations at its start, 6 per attempted step (first same as last), and 1
+            # at the event (its statistics through a whole evaluation, ``swing.current``)
+            steps, rest = divmod(evals - 3 * STEPS, 6)
+            stepping = (f"{'' if rest == 0 else 'about '}{steps} Dopri5 steps ({wall / steps * 1e6:.2f} us each), "
+                        "the rest (stepping, error norm, events, dense output, records)")
+        else:
+            stepping = ("the rest (Newton iterations, LU of the iteration matrix, divided differences, error "
+                        "norm, events on the interpolant, records)")
+        print(f"{method} rtol {rtol:.0e}: walk {wall * 1e3:.1f} ms, "
+              f"{evals} RHS evaluations (Jacobians by differences included) = {rhs / wall:.0%} of the time "
               f"(controller {evals * torque_ns * 1e-9 / wall:.0%}, "
               f"plant {evals * (rhs_ns - torque_ns) * 1e-9 / wall:.0%}), "
-              f"impacts {imp / wall:.1%}, the rest (stepping, error norm, events, dense output, records) "
-              f"{1 - (rhs + imp) / wall:.0%}")
+              f"impacts {imp / wall:.1%}, {stepping} {1 - (rhs + imp) / wall:.0%}")
 
 
 def _timed_walk(problem, q0, dq0):

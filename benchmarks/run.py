@@ -22,6 +22,12 @@
    phases from the reference post-impact states for the reference step times, at matched
    phase error, against the faster compiled method on the same phases; and the cost of its
    right-hand side per call.
+6. The cost of one closed-loop evaluation (``swing_kernels.kernel_ns``: the three-link walker's
+   and RABBIT's, the controller's torque apart), and for each target and compiled method the
+   walk of row 1 counted in evaluations (``swing_kernels.walk_evaluations``) and its time per
+   evaluation; against the floor ``100 ns x the fewest evaluations``.
+7. The default ``method = "auto"`` (``SimulationOptions.integration``) against Dopri5 at the
+   same tolerances: the walk's error and time.
 
 Wall-clock times from ``time.perf_counter``; the best of several runs where a run is short.
 """
@@ -99,15 +105,55 @@ def compiled_run(walker, method):
     return run
 
 
-def fastest_compiled(walker, reference):
+def compiled_by_method(walker, reference):
+    """For each compiled method, ``{target: (rtol, error, seconds)}`` at its loosest tolerance
+    meeting each target."""
+    return {method: loosest_meeting(compiled_run(walker, method), reference, TARGETS, repeats=5)
+            for method in COMPILED_METHODS}
+
+
+def fastest_compiled(by_method):
     """For each target, ``(method, rtol, error, seconds)`` of the faster compiled method."""
     best = {}
-    for method in COMPILED_METHODS:
-        for target, (rtol, err, seconds) in loosest_meeting(compiled_run(walker, method), reference, TARGETS,
-                                                            repeats=5).items():
+    for method, found in by_method.items():
+        for target, (rtol, err, seconds) in found.items():
             if target not in best or seconds < best[target][3]:
                 best[target] = (method, rtol, err, seconds)
     return best
+
+
+def cost_rows(walker, by_method):
+    """Row 6: one evaluation of the closed loop (the three-link walker's and RABBIT's), and for
+    each target and compiled method the walk's evaluations and its time per evaluation, against
+    100 ns times the fewest evaluations."""
+    from scenario import rabbit
+    from swing_kernels import RHS, TORQUE, kernel_ns, walk_evaluations
+
+    rows = []
+    for label, (p, q, dq) in (("the three-link walker (geometric PID, the paper's metric)", walker),
+                              ("RABBIT (5 links, 4 actuators, input-output PD)", rabbit())):
+        x = p.initial_state(q, dq)
+        rhs_ns, torque_ns = kernel_ns(p, RHS, x), kernel_ns(p, TORQUE, x)
+        rows.append((f"6. one closed-loop evaluation, {label}",
+                     f"{rhs_ns:.0f} ns (controller {torque_ns:.0f} ns, plant {rhs_ns - torque_ns:.0f} ns)", "", None))
+    problem, q0, dq0 = walker
+    for target in TARGETS:
+        evaluations = {}
+        for method, found in by_method.items():
+            if target not in found:
+                continue
+            rtol, _, seconds = found[target]
+            p = problem.replace(options=options(rtol, method))
+            evaluations[method] = walk_evaluations(p, q0, dq0, walk(p, q0, dq0, STEPS))
+            rows.append((f"   one walker, 30 steps, error <= {target:.0e}, {method}",
+                         f"{seconds * 1e3:.1f} ms (rtol {rtol:.0e}): {evaluations[method]:,} evaluations, "
+                         f"{seconds / evaluations[method] * 1e9:.0f} ns of walk per evaluation", "", None))
+        fewest = min(evaluations, key=evaluations.get)
+        floor = 100e-9 * evaluations[fewest]
+        fastest = min(by_method[m][target][2] for m in evaluations)
+        rows.append((f"   100 ns x the fewest evaluations ({fewest}), error <= {target:.0e}", f"{floor * 1e3:.2f} ms",
+                     f"the faster walk: {fastest * 1e3:.1f} ms, {fastest / floor:.0f}x that", None))
+    return rows
 
 
 def scipy_run(walker, method):
@@ -171,6 +217,26 @@ def basin_rows(count=BASIN_SAMPLE, steps=100):
              f"{total / (count / early_s) / 60:.0f} min", "", None)]
 
 
+def auto_rows(walker, reference, tolerances=(1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)):
+    """Row 7: the default ``method = "auto"`` against Dopri5 at the same ``rtol`` (``atol = rtol / 10``):
+    the walk's error and time, best of 5."""
+    from hybridgait import SimulationOptions
+
+    problem, q0, dq0 = walker
+    rows = []
+    for rtol in tolerances:
+        found = {}
+        for method in ("auto", "dopri5"):
+            p = problem.replace(options=SimulationOptions(rtol=rtol, atol=rtol / 10, method=method))
+            seconds, r = timed(lambda: walk(p, q0, dq0, STEPS), 5)
+            found[method] = (seconds, walk_error(r.step_times(), pre_states(r), reference), p.options.integration)
+        (s0, e0, (m0, r0, _)), (s1, e1, _) = found["auto"], found["dopri5"]
+        rows.append((f"7. method auto, rtol {rtol:.0e}" if rtol == tolerances[0] else f"   rtol {rtol:.0e}",
+                     f"{s0 * 1e3:.1f} ms, err {e0:.1e} ({m0} at rtol {r0:.0e})",
+                     f"dopri5: {s1 * 1e3:.1f} ms, err {e1:.1e}", s1 / s0))
+    return rows
+
+
 def fresh_process(cache_dir):
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
     t = time.perf_counter()
@@ -197,7 +263,8 @@ def main():
           f"{walk_error(check.step_times(), pre_states(check), reference):.1e} at rtol 1e-12", flush=True)
 
     # 1. one walker
-    ours = fastest_compiled(walker, reference)
+    by_method = compiled_by_method(walker, reference)
+    ours = fastest_compiled(by_method)
     best_scipy, best_scipy_by_method = {}, {}
     for method in SCIPY_METHODS:
         theirs = loosest_meeting(scipy_run(walker, method), reference, TARGETS)
@@ -275,6 +342,12 @@ def main():
     except ImportError as exc:
         rows.append(("5. numbalsoda", "", f"not installed ({exc.name}): apt-get install gfortran, then "
                      "pip install -r benchmarks/requirements.txt", None))
+
+    # 6. the cost of an evaluation, and the evaluations of a walk
+    rows.extend(cost_rows(walker, by_method))
+
+    # 7. the default method per tolerance
+    rows.extend(auto_rows(walker, reference))
 
     print()
     print("| measurement | hybridgait | baseline | ratio |")

@@ -11,9 +11,12 @@ bodies beneath them lazily. ``S.counts[2]`` counts the closed-loop evaluations (
   (``integrator.rhs`` on the Swing), of the torque alone (``swing.torque_into``) or of the
   impact map (``kernels.impact_into``), each in a tight compiled loop; the first two loops are
   compiled without numba's runtime (``_nrt=False``), as the integrator's stepping loops are.
+  ``kernel_ns``: the best of 7 such loops, in nanoseconds per call.
 * ``phases``: one swing phase from each given start state by the problem's method as a walk
   integrates it (``integrator.integrate``, events on), until the step's guard or a given
-  duration; or by Rodas4 (``rodas4.py``) over the given duration.
+  duration; or by Rodas4 (``rodas4.py``) over the given duration. ``walk_evaluations``: a
+  walk's closed-loop evaluations, counted by integrating its phases one by one from its own
+  start states.
 
 numba caches these functions keyed on this directory's files only, while they embed the
 package's kernels (the integrator's hooks are resolved at compile time); so, like the
@@ -62,6 +65,7 @@ from hybridgait.sim.swing import guard_views, new_swing, torque_into  # noqa: E4
 from hybridgait.sim.walk import METHODS, compiled_entry  # noqa: E402
 
 from rodas4 import A as RODAS_A, C as RODAS_C, rodas4_interval  # noqa: E402
+from scenario import pre_states  # noqa: E402
 
 _i, _f, _v, _m = types.int64, types.float64, types.float64[::1], types.float64[:, ::1]
 RHS, TORQUE, IMPACT = 0, 1, 2
@@ -190,3 +194,22 @@ def phases(problem, starts, durations, rodas=False, reuse=1, method=None):
     durations = np.ascontiguousarray(durations, dtype=float)
     return entry(*_problem_args(problem), O.fall_hip_height, method, bool(rodas), starts, durations, O.rtol, O.atol,
                  O.event_tol, O.max_rk_steps, RODAS_A, RODAS_C, int(reuse))
+
+
+def kernel_ns(problem, kernel, x, calls=200_000):
+    """Nanoseconds per call of kernel ``RHS``, ``TORQUE`` or ``IMPACT`` (best of 7 loops after a warm-up)."""
+    kernel_seconds(problem, x, kernel, 10)
+    return min(kernel_seconds(problem, x, kernel, calls) for _ in range(7)) / calls * 1e9
+
+
+def walk_evaluations(problem, q0, dq0, result):
+    """Closed-loop evaluations of the walk ``result`` of ``problem`` from ``(q0, dq0)``: its phases
+    integrated one by one from the walk's own start states, as the walk integrates them (the
+    end states and times are checked to be the walk's), the Swing's counter read."""
+    starts = np.array([problem.initial_state(q0, dq0)]
+                      + [np.concatenate((s.post_q, s.post_dq, s.post_z)) for s in result.steps[:-1]])
+    durations = np.full(len(starts), problem.options.max_step_time)
+    ends, times, status, evals = phases(problem, starts, durations)
+    if not (np.all(status == 0) and np.array_equal(ends, np.array(pre_states(result))) and np.array_equal(times, result.step_times())):
+        raise RuntimeError("the phases integrated one by one differ from the walk's")
+    return int(evals)
