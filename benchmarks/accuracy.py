@@ -30,6 +30,19 @@ def timed(run, repeats):
     return best, result
 
 
+def timed_alternately(runs, repeats):
+    """``[(best wall seconds, last result)]`` of each of ``runs``, called in turn ``repeats``
+    times (A, B, A, B, ...), so that a stretch of a slower machine (shared with other jobs)
+    falls on all of them alike."""
+    best, results = [np.inf] * len(runs), [None] * len(runs)
+    for _ in range(repeats):
+        for i, run in enumerate(runs):
+            t = time.perf_counter()
+            results[i] = run()
+            best[i] = min(best[i], time.perf_counter() - t)
+    return list(zip(best, results))
+
+
 def loosest_meeting(run, reference, targets, repeats=1, tolerances=TOLERANCES):
     """For each target error, ``(rtol, error, seconds)`` of the loosest tolerance meeting it.
 

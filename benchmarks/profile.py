@@ -56,8 +56,9 @@ def main():
         else:
             stepping = ("the rest (Newton iterations, LU of the iteration matrix, divided differences, error "
                         "norm, events on the interpolant, records)")
+        jacobians = " (its Jacobians' by differences included)" if method == "bdf" else ""
         print(f"{method} rtol {rtol:.0e}: walk {wall * 1e3:.1f} ms, "
-              f"{evals} RHS evaluations (Jacobians by differences included) = {rhs / wall:.0%} of the time "
+              f"{evals} RHS evaluations{jacobians} = {rhs / wall:.0%} of the time "
               f"(controller {evals * torque_ns * 1e-9 / wall:.0%}, "
               f"plant {evals * (rhs_ns - torque_ns) * 1e-9 / wall:.0%}), "
               f"impacts {imp / wall:.1%}, {stepping} {1 - (rhs + imp) / wall:.0%}")

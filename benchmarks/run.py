@@ -47,7 +47,7 @@ import numpy as np
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from accuracy import TOLERANCES, loosest_meeting, timed, walk_error  # noqa: E402
+from accuracy import TOLERANCES, loosest_meeting, timed, timed_alternately, walk_error  # noqa: E402
 from scenario import STEPS, options, paper_fig4, pre_states  # noqa: E402
 from scipy_walk import scipy_walk  # noqa: E402
 
@@ -107,9 +107,15 @@ def compiled_run(walker, method):
 
 def compiled_by_method(walker, reference):
     """For each compiled method, ``{target: (rtol, error, seconds)}`` at its loosest tolerance
-    meeting each target."""
-    return {method: loosest_meeting(compiled_run(walker, method), reference, TARGETS, repeats=5)
-            for method in COMPILED_METHODS}
+    meeting each target; for each target the methods' walks timed in turn (best of 7)."""
+    found = {method: loosest_meeting(compiled_run(walker, method), reference, TARGETS)
+             for method in COMPILED_METHODS}
+    for target in TARGETS:
+        methods = [m for m in COMPILED_METHODS if target in found[m]]
+        runs = [lambda run=compiled_run(walker, m), rtol=found[m][target][0]: run(rtol) for m in methods]
+        for m, (seconds, _) in zip(methods, timed_alternately(runs, 7)):
+            found[m][target] = found[m][target][:2] + (seconds,)
+    return found
 
 
 def fastest_compiled(by_method):
@@ -219,20 +225,19 @@ def basin_rows(count=BASIN_SAMPLE, steps=100):
 
 def auto_rows(walker, reference, tolerances=(1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)):
     """Row 7: the default ``method = "auto"`` against Dopri5 at the same ``rtol`` (``atol = rtol / 10``):
-    the walk's error and time, best of 5."""
+    the walk's error and time, best of 7 runs taken in turn."""
     from hybridgait import SimulationOptions
 
     problem, q0, dq0 = walker
     rows = []
     for rtol in tolerances:
-        found = {}
-        for method in ("auto", "dopri5"):
-            p = problem.replace(options=SimulationOptions(rtol=rtol, atol=rtol / 10, method=method))
-            seconds, r = timed(lambda: walk(p, q0, dq0, STEPS), 5)
-            found[method] = (seconds, walk_error(r.step_times(), pre_states(r), reference), p.options.integration)
-        (s0, e0, (m0, r0, _)), (s1, e1, _) = found["auto"], found["dopri5"]
+        auto, dopri5 = (problem.replace(options=SimulationOptions(rtol=rtol, atol=rtol / 10, method=method))
+                        for method in ("auto", "dopri5"))
+        (s0, r0), (s1, r1) = timed_alternately([lambda p=p: walk(p, q0, dq0, STEPS) for p in (auto, dopri5)], 7)
+        e0, e1 = (walk_error(r.step_times(), pre_states(r), reference) for r in (r0, r1))
+        m0, rtol0, _ = auto.options.integration
         rows.append((f"7. method auto, rtol {rtol:.0e}" if rtol == tolerances[0] else f"   rtol {rtol:.0e}",
-                     f"{s0 * 1e3:.1f} ms, err {e0:.1e} ({m0} at rtol {r0:.0e})",
+                     f"{s0 * 1e3:.1f} ms, err {e0:.1e} ({m0} at rtol {rtol0:.0e})",
                      f"dopri5: {s1 * 1e3:.1f} ms, err {e1:.1e}", s1 / s0))
     return rows
 
