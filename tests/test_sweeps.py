@@ -1,6 +1,7 @@
 """Sweeps: the spec's samples, resuming after a kill, independence from the executor, the table."""
 
 import os
+import re
 import sqlite3
 
 import numpy as np
@@ -201,6 +202,10 @@ def test_a_basin_sweep_centres_its_offsets_on_the_settled_gait(tmp_path):
     assert len(center["z"]) == 2 and any(center["z"])     # the PID's integrals at the gait, where walkers start
     summary = summarize(spec, tmp_path)
     assert summary["rows"] == 2 and "basin" in summary
+    from hybridgait.cli.sweep_cmd import _ranges
+
+    lines = _ranges(summary)                    # what `hybridgait sweep` prints: no panel axis, no panel name
+    assert re.match(r"  +\d+% of the grid converges", lines[1]) and "None" not in "\n".join(lines)
 
 
 def test_each_row_is_its_scenario_walked_alone(tmp_path):

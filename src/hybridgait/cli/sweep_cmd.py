@@ -86,7 +86,8 @@ def _ranges(summary):
         for what, key in (("converges", "panels"), ("walks all steps", "held")):
             for panel, e in b[key].items():
                 box = e["component_box"]
-                lines.append(f"  {panel:14s} {e['fraction']:4.0%} of the grid {what}; connected set around the centre "
+                panel = "" if panel == "None" else f"{panel:14s} "    # "None": the sweep has no panel axis
+                lines.append(f"  {panel}{e['fraction']:4.0%} of the grid {what}; connected set around the centre "
                              + (f"{b['x']} {box[0][0]:g}..{box[0][1]:g}, {b['y']} {box[1][0]:g}..{box[1][1]:g}" if box
                                 else "empty"))
     return lines
