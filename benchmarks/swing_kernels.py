@@ -210,6 +210,7 @@ def walk_evaluations(problem, q0, dq0, result):
                       + [np.concatenate((s.post_q, s.post_dq, s.post_z)) for s in result.steps[:-1]])
     durations = np.full(len(starts), problem.options.max_step_time)
     ends, times, status, evals = phases(problem, starts, durations)
-    if not (np.all(status == 0) and np.array_equal(ends, np.array(pre_states(result))) and np.array_equal(times, result.step_times())):
+    same = np.array_equal(ends, np.array(pre_states(result))) and np.array_equal(times, result.step_times())
+    if not (np.all(status == 0) and same):
         raise RuntimeError("the phases integrated one by one differ from the walk's")
     return int(evals)

@@ -49,9 +49,9 @@ class SimulationOptions:
     def integration(self):
         """``(method, rtol, atol)`` as the integrator runs them. ``"auto"`` chooses, for a walk
         accurate to about ``rtol``, the method measured faster at matched accuracy on the
-        Fig. 4 walk (``benchmarks/README.md``, rows 1 and 6): from ``rtol = 1e-6`` up, BDF at
+        Fig. 4 walk (``benchmarks/README.md``, rows 1, 6 and 7): from ``rtol = 1e-6`` up, BDF at
         tolerances 100 times tighter (its interpolant locates the impacts less accurately than
-        its steps are: its walk's error is about 70 times its ``rtol``); tighter, Dopri5 at
+        its steps are: its walk's error is 16 to 70 times its ``rtol``); tighter, Dopri5 at
         ``rtol`` (at 1e-8 and below it needs fewer operations, and it is the method of every
         published number, at the default ``rtol = 1e-9``)."""
         if self.method != "auto":

@@ -73,9 +73,10 @@ class Estimate:
 
     def __str__(self):
         missing = f" for the {self.walkers:,} walkers still to walk" if self.stored else ""
-        return (f"estimate{missing}: {'at most' if self.at_most else 'about'} {human_seconds(self.seconds)} on {self.workers} "
-                f"worker{'s' if self.workers != 1 else ''} ({SECONDS_PER_WALKER_STEP * 1e3:g} ms per walker step), "
-                f"{human_bytes(self.memory)} of memory, {human_bytes(self.disk)} on disk")
+        return (f"estimate{missing}: {'at most' if self.at_most else 'about'} {human_seconds(self.seconds)} on "
+                f"{self.workers} worker{'s' if self.workers != 1 else ''} "
+                f"({SECONDS_PER_WALKER_STEP * 1e3:g} ms per walker step), {human_bytes(self.memory)} of memory, "
+                f"{human_bytes(self.disk)} on disk")
 
 
 def estimate(spec, workers, stored=0):
