@@ -161,19 +161,21 @@ def test_play_button_and_speed(page):
     from selenium.webdriver.support.ui import Select
 
     def advance(speed):
+        """Seconds of walk played per second of the page's clock at ``speed``."""
         Select(page.find_element(By.ID, "speed")).select_by_value(speed)
         page.execute_script("player.seek(0)")
         page.find_element(By.ID, "play-button").click()
-        start = time.time()
-        time.sleep(0.5)
-        rate = page.execute_script("return player.time()") / (time.time() - start)
+        start = page.execute_script("return performance.now()")
+        time.sleep(0.4)
+        played, now = page.execute_script("return [player.time(), performance.now()]")
         page.find_element(By.ID, "play-button").click()
         assert not page.execute_script("return player.playing()")
-        return rate
+        return played / ((now - start) / 1000)
 
-    # the 5-step walk lasts about 1.2 s: at 1x it does not reach the end in 0.5 s
-    slow, fast = advance("0.25"), advance("1")
-    assert 0 < slow < 0.35 and 0.5 < fast < 1.2 and fast / slow > 2.5
+    # the 5-step walk lasts about 1.2 s, 2.4 s at 0.5x: a machine that stalls for 2 s under load
+    # still does not reach its end (where the player stops, and the second click would replay it)
+    slow, fast = advance("0.25"), advance("0.5")
+    assert 0 < slow < 0.3 and 0.25 < fast < 0.6 and fast / slow > 1.5
 
 
 def test_scrubbing_to_an_impact_shows_the_step_number(page, walk):
