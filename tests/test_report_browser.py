@@ -161,18 +161,18 @@ def test_play_button_and_speed(page):
     from selenium.webdriver.support.ui import Select
 
     def advance(speed):
-        """Seconds of walk played per second of the page's clock at ``speed``."""
+        """Seconds of walk played per second of the page's clock at ``speed`` (the button
+        clicked and the clock read in one script, so that no round trip falls in between)."""
         Select(page.find_element(By.ID, "speed")).select_by_value(speed)
         page.execute_script("player.seek(0)")
-        page.find_element(By.ID, "play-button").click()
-        start = page.execute_script("return performance.now()")
-        time.sleep(0.4)
-        played, now = page.execute_script("return [player.time(), performance.now()]")
-        page.find_element(By.ID, "play-button").click()
+        click = "document.getElementById('play-button').click(); "
+        start = page.execute_script(click + "return performance.now()")
+        time.sleep(0.6)
+        played, now = page.execute_script("var t = [player.time(), performance.now()]; " + click + "return t")
         assert not page.execute_script("return player.playing()")
         return played / ((now - start) / 1000)
 
-    # the 5-step walk lasts about 1.2 s, 2.4 s at 0.5x: a machine that stalls for 2 s under load
+    # the 5-step walk lasts about 1.2 s, 2.4 s at 0.5x: a machine that stalls for 1.5 s under load
     # still does not reach its end (where the player stops, and the second click would replay it)
     slow, fast = advance("0.25"), advance("0.5")
     assert 0 < slow < 0.3 and 0.25 < fast < 0.6 and fast / slow > 1.5
