@@ -97,14 +97,26 @@ def test_masses_are_drawn_where_the_pose_puts_them(walk, scene):
 
 
 def test_impact_marker_after_each_impact_only(walk, scene):
+    """After impact k its marker, until ``IMPACT_FLASH`` later; just before an impact, the marker of
+    the one before where that came less than ``IMPACT_FLASH`` earlier, else none (steps within a
+    sample of the boundary are not asked)."""
     _, _, result = walk
+    dt = np.diff(result.trajectory.t).max()
+    asked = 0
     for s in result.steps[:-1]:
         scene.draw(s.t_impact + 0.01)
         assert len(scene.impact.get_xdata()) == 1 and scene.impact_text.get_text() == f"impact {s.index + 1}"
-        scene.draw(s.t_impact - 0.01)
-        assert len(scene.impact.get_xdata()) == 0 or scene.impact_text.get_text() == f"impact {s.index}"
+        since = s.step_time - 0.01              # from the impact before (or the start) to just before this one
+        if abs(since - IMPACT_FLASH) > 2 * dt:
+            scene.draw(s.t_impact - 0.01)
+            if s.index > 0 and since < IMPACT_FLASH:
+                assert scene.impact_text.get_text() == f"impact {s.index}"
+            else:
+                assert len(scene.impact.get_xdata()) == 0 and scene.impact_text.get_text() == ""
+            asked += 1
         scene.draw(s.t_impact + IMPACT_FLASH + 0.01)  # the marker has gone
         assert len(scene.impact.get_xdata()) == 0 and scene.impact_text.get_text() == ""
+    assert asked >= 1
 
 
 def test_gif_frames_show_the_walker_at_their_times(walk, tmp_path):

@@ -34,7 +34,8 @@ def test_passive_swing_conserves_energy(robot, data):
     x0 = np.concatenate((q0, dq0))
     n = robot.n
     E = np.array([robot.energy(x[:n], x[n:]) for x in integrate(robot, np.zeros(robot.m), x0, 0.6)])
-    assert np.max(np.abs(E - E[0])) <= 1e-8 * energy_scale(robot, x0)
+    # DOP853 at rtol 1e-11 over 0.6 s: the worst drift of 200 examples measured 6.1e-11 of the scale
+    assert np.max(np.abs(E - E[0])) <= 1e-9 * energy_scale(robot, x0)
 
 
 @settings(max_examples=10)

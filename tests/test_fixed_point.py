@@ -45,7 +45,7 @@ def test_a_map_that_fails_is_reported_not_raised():
             raise MapFailure("fell")
         return np.array([5.0])   # fixed point 5 is beyond where the map works
     fp = newton_fixed_point(P, np.array([1.0]))
-    assert not fp.converged and "fell" in fp.message or "line search" in fp.message
+    assert not fp.converged and ("fell" in fp.message or "line search" in fp.message)
 
 
 def test_failure_at_first_guess():

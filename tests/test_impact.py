@@ -10,7 +10,7 @@ surface frame ``(x, y)``, so a link spinning at ``q'`` carries angular momentum 
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from strategies import any_robot, floats, robots, states, vectors
 
@@ -81,16 +81,14 @@ def well_posed(robot, q):
 
 @given(robots(), pre_angles, pre_rates)
 def test_impact_matches_the_momentum_balances(robot, q, dq):
-    if not well_posed(robot, q):
-        return
+    assume(well_posed(robot, q))
     imp = impact_map(robot, q, dq)
     assert np.allclose(R @ imp.dq, independent_impact(robot, q, dq), rtol=1e-9, atol=1e-9)
 
 
 @given(robots(), pre_angles, pre_rates)
 def test_angular_momentum_about_the_impact_point_is_conserved(robot, q, dq):
-    if not well_posed(robot, q):
-        return
+    assume(well_posed(robot, q))
     imp = impact_map(robot, q, dq)
     p2 = robot.swing_foot_position(q)
     before = angular_momentum(robot, q, dq, 0, p2)
@@ -105,8 +103,7 @@ def test_angular_momentum_about_the_impact_point_is_conserved(robot, q, dq):
 
 @given(robots(), pre_angles, pre_rates)
 def test_new_stance_foot_at_rest_and_relabelling(robot, q, dq):
-    if not well_posed(robot, q):
-        return
+    assume(well_posed(robot, q))
     imp = impact_map(robot, q, dq)
     assert np.array_equal(imp.q, q[[1, 0, 2]])
     # the old stance foot's velocity from the floating-base solution equals the new swing foot's
@@ -120,8 +117,7 @@ def test_new_stance_foot_at_rest_and_relabelling(robot, q, dq):
 
 @given(robots(), pre_angles, pre_rates)
 def test_impact_never_adds_kinetic_energy(robot, q, dq):
-    if not well_posed(robot, q):
-        return
+    assume(well_posed(robot, q))
     imp = impact_map(robot, q, dq)
     before = robot.kinetic_energy(q, dq)
     after = robot.kinetic_energy(imp.q, imp.dq)
@@ -130,8 +126,7 @@ def test_impact_never_adds_kinetic_energy(robot, q, dq):
 
 @given(robots(), pre_angles, pre_rates)
 def test_impulse_equals_the_change_of_linear_momentum(robot, q, dq):
-    if not well_posed(robot, q):
-        return
+    assume(well_posed(robot, q))
     imp = impact_map(robot, q, dq)
     p_before = sum(mass * v for mass, p, v, k in bodies(robot, q, dq, 0))
     p_after = sum(mass * v for mass, p, v, k in bodies(robot, q, R @ imp.dq, 1))
@@ -190,8 +185,7 @@ def _apart(robot, q):
 @given(any_robot(), st.data())
 def test_every_robot_impact_equals_the_symbolic_floating_base_model(robot, data):
     q, dq = data.draw(states(robot.n, angle=1.0))
-    if not _apart(robot, q):
-        return
+    assume(_apart(robot, q))
     imp = impact_map(robot, q, dq)
     dq_plus, _, impulse = sym.impact(robot, q, dq)
     scale = 1.0 + np.max(np.abs(dq_plus))
@@ -216,8 +210,7 @@ def test_every_robot_impact_keeps_angular_momentum_about_the_impact_point(robot,
     the same just before and just after the impact (the rotor inertias included, whose
     contribution, depending on relative rates only, is the ``J`` term)."""
     q, dq = data.draw(states(robot.n, angle=1.0))
-    if not _apart(robot, q):
-        return
+    assume(_apart(robot, q))
     imp = impact_map(robot, q, dq)
     before = angular_momentum_about(robot, q, dq, robot.swing_foot_position(q))
     after = angular_momentum_about(robot, imp.q, imp.dq, np.zeros(2))   # relabelled: new stance foot at 0
@@ -227,8 +220,7 @@ def test_every_robot_impact_keeps_angular_momentum_about_the_impact_point(robot,
 @given(any_robot(), st.data())
 def test_every_robot_impact_stops_the_new_stance_foot_and_adds_no_energy(robot, data):
     q, dq = data.draw(states(robot.n, angle=1.0))
-    if not _apart(robot, q):
-        return
+    assume(_apart(robot, q))
     imp = impact_map(robot, q, dq)
     _, v_hip, _ = sym.impact(robot, q, dq)
     # after the impact, the hip moves as a point of the new stance leg pivoting at its foot

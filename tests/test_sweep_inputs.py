@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from timing import within
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -154,7 +155,7 @@ def test_an_unreachable_dask_scheduler_is_one_line_and_leaves_nothing(tmp_path):
     t = time.perf_counter()
     assert_refused(["sweep", "tiny", "--dask", "tcp://127.0.0.1:1", "--dask-timeout", "1", "--out",
                     str(tmp_path / "out")], tmp_path, "cannot reach the dask scheduler", "tcp://127.0.0.1:1")
-    assert time.perf_counter() - t < 10
+    assert time.perf_counter() - t < within(10)
     assert_refused(["sweep", "tiny", "--dask", "no-port", "--out", str(tmp_path / "out")], tmp_path, "no-port")
 
 
@@ -362,7 +363,7 @@ def test_ctrl_c_stops_a_sweep_within_a_second_keeping_its_rows(tmp_path):
         time.sleep(0.2)
     proc.send_signal(signal.SIGINT)
     t = time.monotonic()
-    assert proc.wait(timeout=30) == 130 and time.monotonic() - t < 1.5
+    assert proc.wait(timeout=30) == 130 and time.monotonic() - t < within(1.5)
     assert len(rows_in(table)) >= 8
 
 

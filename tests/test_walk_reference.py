@@ -111,9 +111,9 @@ def test_bdf_agrees_with_the_independent_walk_to_its_tolerance():
         ours = walk(problem, q0, dq0, 3)
         outcome, records, _ = ref.walk(spec_of(kind, problem), q0, dq0, 3)
         assert ours.outcome == outcome and ours.steps_completed == len(records)
-        for s, r in zip(ours.steps, records):
-            assert s.step_time == pytest.approx(r["step_time"], abs=1e-7)
-            np.testing.assert_allclose(pre(s), r["pre"], atol=1e-6)
+        for s, r in zip(ours.steps, records):     # measured worst: 7.4e-10 s and 3.4e-9; asked about 14x
+            assert s.step_time == pytest.approx(r["step_time"], abs=1e-8)
+            np.testing.assert_allclose(pre(s), r["pre"], atol=5e-8)
 
 
 def test_auto_walks_with_dopri5_below_rtol_1e_6_and_with_bdf_at_100x_tighter_tolerances_from_1e_6_up():
