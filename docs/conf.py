@@ -56,4 +56,7 @@ sphinx_gallery_conf = {
 
 html_theme = "alabaster"
 html_title = f"hybridgait {release}"
-html_static_path = []
+# a wider page than alabaster's 940 px, and code that scrolls rather than being cut off
+html_theme_options = {"page_width": "1180px", "sidebar_width": "220px"}
+html_static_path = ["_static"]
+html_css_files = ["wide-code.css"]

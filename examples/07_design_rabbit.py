@@ -40,6 +40,7 @@ print(f"zero dynamics' multiplier {gait.multiplier:.4f}")
 # points, the four torques against the limit, and the swing foot's path.
 scenario = hg.Scenario(spec.designed(result), spec.scenario.source)
 designed_gait_figure(gait, scenario.limits(), result.outputs, title=spec.name)
+plt.show()
 
 # %%
 # Walk it

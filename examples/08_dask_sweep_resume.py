@@ -13,6 +13,7 @@ killed, and the second computes only the rows that are missing.
 # The sweep, from a TOML string
 # -----------------------------
 # The same format as a sweep file (docs/sweeps.md); ``parse_sweep`` checks every key.
+import logging
 import tempfile
 import tomllib
 from collections import Counter
@@ -53,10 +54,11 @@ print(f"{spec.name}: {len(spec)} walkers of {spec.steps} steps; axes {spec.keys}
 # The cluster's workers are threads of this process (``processes=False``): nothing to start
 # or pickle, and no ``if __name__ == "__main__"`` guard needed. To scale up, pass a real
 # cluster, ``run_sweep(spec, out, dask="tcp://scheduler:8786")`` (or ``hybridgait sweep FILE
-# --dask ADDRESS``), and make the axes finer or the steps more.
+# --dask ADDRESS``), and make the axes finer or the steps more. (Dask's own log is silenced: as
+# a cluster shuts down it may log a closed connection, with its traceback, which is not ours.)
 out = tempfile.mkdtemp(prefix="slope-mass-")   # the table stays there for the map below
-with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
-                              dashboard_address=None) as cluster, distributed.Client(cluster) as client:
+with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None,
+                              silence_logs=logging.CRITICAL) as cluster, distributed.Client(cluster) as client:
     first = run_sweep(spec, out, dask=client, max_chunks=8)
     second = run_sweep(spec, out, dask=client)
 for label, run in (("interrupted", first), ("resumed", second)):

@@ -67,6 +67,8 @@ def test_robots_and_scenarios_are_listed():
     assert p.returncode == 0, p.stderr
     names = [line.split()[0] for line in p.stdout.splitlines() if line.strip()]
     assert set(names) >= {"compass-gait", "book-three-link", "grizzle2001", "paper-fig4"}
+    assert max(map(len, names)) >= 15          # a long name (paper-robot-walk) does not shift its line
+    assert len({len(line) - len(line[len(name):].lstrip()) for line, name in zip(p.stdout.splitlines(), names)}) == 1
 
 
 def test_moved_and_unknown_keys_are_one_line_exit_2():

@@ -70,3 +70,24 @@ def test_expressions(text, value):
 def test_expressions_are_only_arithmetic(text):
     with pytest.raises(ExpressionError):
         evaluate(text, {"r": 1.5, "a": 2.0}, "x")
+
+
+@pytest.mark.parametrize("text, words", [("(a - r) ** 0.5", "not a real number"), ("(-1) ** 0.5", "not a real number"),
+                                         ("+".join(["1"] * 20000), "nested too deeply")])
+def test_complex_and_very_deep_expressions_are_one_line_not_a_traceback(text, words):
+    with pytest.raises(ExpressionError, match=words):
+        evaluate(text, {"r": 1.5, "a": 1.0}, "x")
+
+
+def test_a_robot_file_with_a_complex_expression_is_refused_with_exit_2(tmp_path):
+    import subprocess
+    import sys
+    from importlib import resources
+
+    text = (resources.files("hybridgait.model") / "robots" / "compass-gait.toml").read_text()
+    robot = tmp_path / "robot.toml"
+    robot.write_text(text.replace('com = "b"', 'com = "(b - l) ** 0.5"'))
+    p = subprocess.run([sys.executable, "-m", "hybridgait", "simulate", "compass-gait", "--set",
+                        f"robot.name={str(robot)!r}", "--steps", "1"], capture_output=True, text=True)
+    assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
+    assert "not a real number" in p.stderr

@@ -200,9 +200,11 @@ def command_options():
 # -- the API reference -----------------------------------------------------------------------------
 
 def public_modules():
-    """Every module of the package but the private ones (``_cache``, ``__main__``), in order."""
+    """Every module of the package but the private ones (``_cache``, ``__main__``) and the command
+    line's own (``cli.*``: the command line is documented on its page, from its parsers), in order."""
     found = [m.name for m in pkgutil.walk_packages(hybridgait.__path__, "hybridgait.")]
-    return ["hybridgait"] + sorted(n for n in found if not any(p.startswith("_") for p in n.split(".")))
+    return ["hybridgait"] + sorted(n for n in found if not any(p.startswith("_") for p in n.split("."))
+                                   and not n.startswith("hybridgait.cli."))
 
 
 def api_page(module):

@@ -14,11 +14,13 @@ def register(sub):
 
 
 def run(args):
-    for name in builtin_robots():
+    names = builtin_robots()
+    width = max(map(len, names))
+    for name in names:
         robot = load_robot(name)
-        print(f"{name:15s} {robot.n} links, {robot.m} actuated, {robot.total_mass:g} kg: "
+        print(f"{name:{width}s}  {robot.n} links, {robot.m} actuated, {robot.total_mass:g} kg: "
               f"{robot.description.get('description', '')}")
         if args.verbose:
-            print(f"{'':15s} q = ({', '.join(robot.coordinates)})")
-            print(f"{'':15s} u = ({', '.join(robot.inputs) or 'none'})")
-            print(f"{'':15s} parameters: " + ", ".join(f"{k} = {v:g}" for k, v in robot.parameters.items()))
+            print(f"{'':{width}s}  q = ({', '.join(robot.coordinates)})")
+            print(f"{'':{width}s}  u = ({', '.join(robot.inputs) or 'none'})")
+            print(f"{'':{width}s}  parameters: " + ", ".join(f"{k} = {v:g}" for k, v in robot.parameters.items()))

@@ -13,5 +13,7 @@ def register(sub):
 
 
 def run(args):
-    for name in builtin_names():
-        print(f"{name:14s} {load_scenario(name).data['']['description']}")
+    names = builtin_names()
+    width = max(map(len, names))
+    for name in names:
+        print(f"{name:{width}s}  {load_scenario(name).data['']['description']}")

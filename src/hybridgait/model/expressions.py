@@ -23,11 +23,15 @@ def evaluate(value, parameters, where):
     if isinstance(value, (int, float)):
         result = float(value)
     elif isinstance(value, str):
+        shown = value if len(value) <= 60 else value[:57] + "..."
         try:
             tree = ast.parse(value.strip(), mode="eval")
+            result = _walk(tree.body, parameters, where, shown)
         except SyntaxError:
-            raise ExpressionError(f"{where}: {value!r} is not an arithmetic expression") from None
-        result = _walk(tree.body, parameters, where, value)
+            raise ExpressionError(f"{where}: {shown!r} is not an arithmetic expression") from None
+        except (RecursionError, MemoryError):
+            raise ExpressionError(f"{where}: the expression ({len(value):,} characters) is nested too deeply to "
+                                  "evaluate; give the value, or name its parts as parameters") from None
     else:
         raise ExpressionError(f"{where}: expected a number or an expression, got {value!r}")
     if not math.isfinite(result):
@@ -49,7 +53,11 @@ def _walk(node, parameters, where, text):
     if isinstance(node, ast.BinOp) and type(node.op) in OPERATORS:
         a, b = _walk(node.left, parameters, where, text), _walk(node.right, parameters, where, text)
         try:
-            return OPERATORS[type(node.op)](a, b)
+            result = OPERATORS[type(node.op)](a, b)
         except (ZeroDivisionError, OverflowError):
             raise ExpressionError(f"{where}: {text!r} cannot be evaluated with these parameters") from None
+        if isinstance(result, complex):
+            raise ExpressionError(f"{where}: {text!r} is not a real number with these parameters (a negative "
+                                  "number to a fractional power)")
+        return result
     raise ExpressionError(f"{where}: {text!r} may use only numbers, parameter names, + - * / ** and parentheses")
