@@ -5,6 +5,10 @@ leg from the foot up, swing leg from the hip down, bodies from their parent join
 mass on the link axes), writes the Lagrangian ``T - V`` of the centres of mass and link
 inertias, and differentiates it; nothing here uses the package's coefficient rows or kernels.
 The floating-base version (hip position free) gives the impact model's ``D_e`` and ``E``.
+
+The parameters, gravity and the slope are symbols: each robot file is derived once (with and
+without the rotors' inertia) and evaluated at any robot of it; the robot file's expressions
+(``com = "r / 2"``) are read by sympy's own parser, not the package's.
 """
 
 from functools import lru_cache
@@ -12,7 +16,7 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from hybridgait.model.expressions import evaluate
+from hybridgait.model import builtin_robots, load_robot
 
 
 def _e(t):
@@ -23,7 +27,7 @@ def geometry(description, parameters, q, base=None):
     """Sympy positions ``[(mass, inertia, position, angle)]`` of every link's centre of mass,
     plus the hip and the swing foot, for angles ``q``; the stance foot at the origin, or the
     hip at ``base`` (a 2-vector of symbols) when given."""
-    num = lambda item, key, default=None: (evaluate(item[key], parameters, key) if key in item  # noqa: E731
+    num = lambda item, key, default=None: (_expression(item[key], parameters) if key in item  # noqa: E731
                                            else default)
     legs, bodies = description["leg"], description.get("body", [])
     ns = len(legs)
@@ -60,6 +64,11 @@ def geometry(description, parameters, q, base=None):
     return items, hip, foot
 
 
+def _expression(value, parameters):
+    """A robot file's number or expression, in the parameters' symbols."""
+    return sp.sympify(value, locals=parameters) if isinstance(value, str) else sp.sympify(value)
+
+
 def rotor_terms(description, parameters, dq):
     """``sum I_r N^2 (dq_b - dq_a)^2 / 2`` over the actuators (each joint of a leg twice)."""
     legs, bodies = description["leg"], description.get("body", [])
@@ -69,8 +78,8 @@ def rotor_terms(description, parameters, dq):
     body = {b["name"]: 2 * ns + k for k, b in enumerate(bodies)}
     T = 0
     for act in description.get("actuator", []):
-        N = evaluate(act.get("gear_ratio", 0), parameters, "gear_ratio")
-        Ir = evaluate(act.get("rotor_inertia", 0), parameters, "rotor_inertia")
+        N = _expression(act.get("gear_ratio", 0), parameters)
+        Ir = _expression(act.get("rotor_inertia", 0), parameters)
         a, b = act["between"]
         for leg in (("stance", "swing") if a in index["stance"] or b in index["stance"] else ("stance",)):
             ia, ib = (index[leg].get(x, body.get(x)) for x in (a, b))
@@ -79,8 +88,11 @@ def rotor_terms(description, parameters, dq):
 
 
 @lru_cache(maxsize=None)
-def _model(robot_key):
-    description, parameters, g, slope, reflected = _unpack(robot_key)
+def _model(name, reflected):
+    """The lambdified model of robot file ``name``; every function takes ``(q, [dq,] parameters, g, slope)``."""
+    description = load_robot(name).description
+    parameters = {k: sp.Symbol(k, real=True) for k in description.get("parameters", {})}
+    g, slope = sp.symbols("g_ lambda_", real=True)
     n = 2 * len(description["leg"]) + len(description.get("body", []))
     q = sp.Matrix(sp.symbols(f"q0:{n}", real=True))
     dq = sp.Matrix(sp.symbols(f"dq0:{n}", real=True))
@@ -114,8 +126,8 @@ def _model(robot_key):
         Te += rotor_terms(description, parameters, dq)
     De = sp.hessian(Te, rates)
     E = ffoot.jacobian(coords)
-    args = list(q) + list(dq)
-    fargs = list(q)
+    constants = [*parameters.values(), g, slope]
+    args, fargs = list(q) + list(dq) + constants, list(q) + constants
     return {"M": sp.lambdify(args, M, "numpy"), "bias": sp.lambdify(args, bias, "numpy"),
             "G": sp.lambdify(args, G, "numpy"), "T": sp.lambdify(args, T, "numpy"), "V": sp.lambdify(args, V, "numpy"),
             "De": sp.lambdify(fargs, De.subs({base[0]: 0, base[1]: 0}), "numpy"),
@@ -124,33 +136,28 @@ def _model(robot_key):
             "foot": sp.lambdify(fargs, foot, "numpy"), "n": n}
 
 
-_KEYS = {}
-
-
-def _unpack(key):
-    return _KEYS[key]
-
-
 def model(robot):
-    """Lambdified ``M``, ``C dq``, ``G``, ``T``, ``V``, ``D_e``, ``E``, hip and foot of a ``PlanarBiped``."""
-    key = (robot.name, tuple(sorted(robot.parameters.items())), robot.g, robot.slope, robot.reflected_inertia)
-    _KEYS.setdefault(key, (robot.description, dict(robot.parameters), robot.g, robot.slope, robot.reflected_inertia))
-    return _model(key)
+    """``(lambdified functions, the robot's constants)`` of a ``PlanarBiped``: ``M``, ``C dq``, ``G``,
+    ``T``, ``V``, ``D_e``, ``E``, hip and foot, each taking ``(q, [dq,] *constants)``."""
+    if robot.name not in builtin_robots():
+        raise ValueError(f"the symbolic model reads the built-in robot files; {robot.name!r} is not one")
+    constants = [robot.parameters[k] for k in robot.description.get("parameters", {})] + [robot.g, robot.slope]
+    return _model(robot.name, bool(robot.reflected_inertia)), constants
 
 
 def evaluate_at(robot, name, q, dq=None):
-    m = model(robot)
+    m, constants = model(robot)
     args = list(q) + ([] if name in ("De", "E", "hip", "foot") else list(dq if dq is not None else np.zeros(len(q))))
-    return np.asarray(m[name](*args), dtype=float).squeeze()
+    return np.asarray(m[name](*args, *constants), dtype=float).squeeze()
 
 
 def impact(robot, q, dq):
     """The rigid impact from the symbolic floating-base model, before relabelling:
     ``(dq+, hip velocity+, impulse (F_t, F_n))``."""
     n = len(q)
-    m = model(robot)
-    De, E = np.asarray(m["De"](*q), float), np.asarray(m["E"](*q), float)
-    dqe = np.concatenate((dq, np.asarray(m["hip_jacobian"](*q), float) @ dq))
+    m, constants = model(robot)
+    De, E = np.asarray(m["De"](*q, *constants), float), np.asarray(m["E"](*q, *constants), float)
+    dqe = np.concatenate((dq, np.asarray(m["hip_jacobian"](*q, *constants), float) @ dq))
     K = np.block([[De, -E.T], [E, np.zeros((2, 2))]])
     sol = np.linalg.solve(K, np.concatenate((De @ dqe, np.zeros(2))))
     return sol[:n], sol[n:n + 2], sol[n + 2:]

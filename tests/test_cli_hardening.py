@@ -8,16 +8,17 @@ import time
 
 import numpy as np
 import pytest
+from timing import within
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hybridgait
-from hybridgait.cli import common, main, orbit_cmd, reproduce_cmd
+from hybridgait.cli import common, main
 from hybridgait.cli.orbit_cmd import multiplier_text
 from hybridgait.scenarios import ScenarioError
 from hybridgait.scenarios.schema import ROBOT_PARAMETER_SECTIONS, SCHEMA, number, positive
 from hybridgait.sim.walk import _next_chunk
-from hybridgait.viz.step_columns import STEP_COLUMNS, text_table
+from hybridgait.viz.step_columns import STEP_COLUMNS, step_cells, text_table
 
 #: overrides that end a paper-fig4 walk in each way a swing can end early
 FALLS = {"fell": ["--set", "plant.slope_deg=45"],
@@ -26,13 +27,15 @@ FALLS = {"fell": ["--set", "plant.slope_deg=45"],
 
 
 def cli(capsys, *args):
-    """``(exit code, stdout, stderr)`` of ``hybridgait ARGS``."""
+    """``(exit code, stdout, stderr)`` of ``hybridgait ARGS``; stderr without the line that says
+    what compiles, which comes only where something is not yet compiled."""
     try:
         code = main([str(a) for a in args])
     except SystemExit as exc:       # argparse's own refusals
         code = exc.code
     out = capsys.readouterr()
-    return code, out.out, out.err
+    err = "".join(line for line in out.err.splitlines(keepends=True) if not line.startswith("hybridgait: compiling "))
+    return code, out.out, err
 
 
 def assert_refused(code, err, *words):
@@ -119,9 +122,13 @@ def no_work(monkeypatch):
     def forbidden(*a, **k):
         raise AssertionError("work started before the arguments were checked")
 
+    import hybridgait.analysis
+    import hybridgait.analysis.reproduce
+
     monkeypatch.setattr(common, "simulate", forbidden)
-    monkeypatch.setattr(orbit_cmd, "find_orbit", forbidden)
-    monkeypatch.setattr(reproduce_cmd, "reproduce", forbidden)
+    monkeypatch.setattr(hybridgait.kernel, "compile_all", forbidden)
+    monkeypatch.setattr(hybridgait.analysis, "find_orbit", forbidden)
+    monkeypatch.setattr(hybridgait.analysis.reproduce, "reproduce", forbidden)
 
 
 @pytest.mark.parametrize("command", [["simulate", "paper-fig4", "--steps", "2"], ["orbit", "paper-fig4"],
@@ -178,7 +185,7 @@ def test_chunks_last_about_the_time_asked_and_change_nothing():
     timed = hybridgait.walk(setup.problem, setup.q0, setup.dq0, 1500, phase=setup.phase, name="g",
                             progress=lambda done: times.append((time.perf_counter(), done)), chunk_seconds=0.05)
     gaps = np.diff([t for t, _ in times])
-    assert len(times) > 5 and gaps.max() < 0.5          # Ctrl-C is seen well within a second
+    assert len(times) > 5 and gaps.max() < within(0.5)      # Ctrl-C is seen well within a second
     fixed = hybridgait.walk(setup.problem, setup.q0, setup.dq0, 1500, phase=setup.phase, name="g")
     assert fixed.walked
     assert [s.t_impact for s in timed.steps] == [s.t_impact for s in fixed.steps]
@@ -201,9 +208,13 @@ def test_ctrl_c_stops_a_long_walk_with_one_line(capsys, monkeypatch):
     assert err.strip() == f"hybridgait: interrupted after {calls[-1]} steps, nothing written"
 
 
-def test_no_progress_bar_off_a_terminal(capsys):
+def test_no_progress_bar_off_a_terminal(capsys, tmp_path):
     code, out, err = cli(capsys, "simulate", "paper-fig4", "--steps", 3)
     assert code == 0 and err == ""
+    code, out, err = cli(capsys, "sweep", "tiny", "--out", tmp_path / "s", "--workers", 1, "--no-maps")
+    assert code == 0 and "walker/s" not in err
+    code, out, err = cli(capsys, "sweep", "tiny", "--out", tmp_path / "t", "--workers", 1, "--no-maps", "--progress")
+    assert code == 0 and "walker/s" in err         # asked for: shown off a terminal too
 
 
 @pytest.mark.parametrize("args, words", [
@@ -282,6 +293,15 @@ def test_step_table_counts_from_one_with_units_and_plain_numbers():
     e = [np.degrees(np.max(np.abs(s.output_error))) for s in result.steps]
     assert [float(c) for c in cells] == pytest.approx(e, rel=5e-3)
     assert all("e" not in c for c, v in zip(cells, e) if v > 1e-3)
+
+
+def test_a_value_that_rounds_to_zero_prints_without_a_sign():
+    step = hybridgait.simulate("paper-fig4", steps=1, trajectory=False).steps[0]
+    step.min_swing_foot_height = -2e-7                     # -0.0002 mm
+    cells = dict(zip((h for h, *_ in STEP_COLUMNS), step_cells(step)))
+    assert cells["foot min"] == "0.000"
+    step.min_swing_foot_height = -2e-6
+    assert dict(zip((h for h, *_ in STEP_COLUMNS), step_cells(step)))["foot min"] == "-0.002"
 
 
 def test_headline_says_step_or_steps(capsys):

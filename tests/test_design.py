@@ -4,7 +4,6 @@ rabbit-walk`` writes, infeasible targets name the constraint that binds, bad fil
 
 import json
 import math
-import tomllib
 
 import numpy as np
 import pytest
@@ -109,19 +108,27 @@ def test_a_design_friction_below_the_floors_leaves_a_margin(tmp_path):
     assert np.max(np.abs(g.force[:, 0]) / g.force[:, 1]) <= 0.45 + 1e-6
 
 
+def _stored_cost():
+    """The cost of the built-in ``rabbit-walk`` scenario's gait, on the design's own program."""
+    design, _ = load_design("rabbit-walk").problem()
+    o = load_scenario("rabbit-walk").data
+    x = design.pack(np.radians(o["outputs"]["alpha_deg"]), math.radians(o["outputs"]["theta_minus_deg"]),
+                    o["initial"]["zero_dynamics_dtheta"])
+    return design.raw_cost(design.gait(x))
+
+
+@pytest.mark.slow
 def test_rabbit_walk_is_what_design_writes(tmp_path, capsys):
-    """``hybridgait design rabbit-walk`` writes the built-in scenario (to rounding) and a walk of it
-    that completes its 100 steps under the realistic profile."""
+    """``hybridgait design rabbit-walk`` writes a gait as good as the built-in scenario's, feasible
+    and periodic, and a walk of it that completes its 100 steps under the realistic profile. (Not
+    the built-in's digits: SLSQP fixes an optimum only to about the square root of its tolerance
+    along its flat directions.)"""
     out = tmp_path / "out"
     assert main(["design", "rabbit-walk", "--out", str(out), "--json"]) == 0
     d = json.loads(capsys.readouterr().out)
-    written = tomllib.loads((out / "rabbit-walk.toml").read_text())
-    builtin = load_scenario("rabbit-walk").data
-    # an optimum is fixed to about the square root of the solver's tolerance (ftol 1e-9) along
-    # its flat directions: the control points to 1e-3 deg, the phase rate to 1e-5 rad/s
-    np.testing.assert_allclose(written["outputs"]["alpha_deg"], builtin["outputs"]["alpha_deg"], atol=1e-3)
-    assert written["initial"]["zero_dynamics_dtheta"] == pytest.approx(builtin["initial"]["zero_dynamics_dtheta"],
-                                                                        abs=1e-5)
+    assert d["converged"] and d["binding"]["violation"] <= 1e-6       # SLSQP's constraint tolerance
+    # the cost is fixed to about ftol = 1e-9 (relative, on a cost scaled to 1): asked 1e-6
+    assert d["cost"] <= _stored_cost() * (1 + 1e-6)
     assert d["speed"] == pytest.approx(0.75, abs=1e-8) and d["mid_step_clearance"] >= 0.1 - 1e-8
     assert d["peak_torque"] <= 100.0 and d["peak_joint_rate"] <= 20.0 and d["max_friction_ratio"] <= 0.6
     assert d["orbit"]["stable"] and d["orbit"]["jacobian"] == "variational"
@@ -133,6 +140,7 @@ def test_rabbit_walk_is_what_design_writes(tmp_path, capsys):
         assert (out / name).stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_an_infeasible_target_names_the_binding_constraint(tmp_path, capsys):
     """Three metres a second within 23 N m: no gait; exit 1 and the constraint that binds."""
     text = THREE_LINK.replace("step_length_m = 0.7", "speed_mps = 3.0") + "[actuator]\ntorque_limit = 23.0\n"
@@ -176,3 +184,19 @@ def test_the_designed_scenario_keeps_the_files_robot(three_link):
     data = spec.designed(result)
     assert data["robot"]["M_T"] == 10.0 and "design" not in data
     assert data["gait"]["switch_deg"] == pytest.approx(math.degrees(result.outputs.theta_minus))
+
+
+def test_a_folder_in_use_by_another_design_is_refused_at_once(tmp_path, capsys):
+    """Two designs into one folder would mix it: the second is refused, one line naming the first."""
+    from locks import hold_lock
+
+    out = tmp_path / "busy"
+    out.mkdir()
+    holder = hold_lock(out, "design")
+    try:
+        assert main(["design", "rabbit-walk", "--out", str(out)]) == 2
+        err = capsys.readouterr().err
+        assert "in use by another design" in err and f"pid {holder.pid}" in err and len(err.strip().splitlines()) == 1
+    finally:
+        holder.kill()
+        holder.wait()

@@ -20,7 +20,7 @@ from hybridgait.control.regularization import regularize_into
 from hybridgait.model import ThreeLinkBiped
 from hybridgait.model import derivation as d
 from hybridgait.model import paper_forms as pf
-from hybridgait.model.kernels import differences_into, robot_views, trig_into
+from hybridgait.model.kernels import differences_into, trig_into
 
 
 def sample(robot, q, dq):
@@ -60,7 +60,7 @@ def torque(ctrl, q, dq, z):
     trig_into(q, s, c)
     differences_into(s, c, cd, sd)
     u = np.empty(m)
-    regularize_into(robot_views(ctrl.nominal.row), s, c, cd, sd, np.asarray(dq, float), Jy, bias, v, u,
+    regularize_into(ctrl.nominal.row, s, c, cd, sd, np.asarray(dq, float), Jy, bias, v, u,
                     np.empty((n, n)), np.empty(n, np.int64), np.empty(n), np.empty((m, n)), np.empty((p, m)),
                     np.empty(p, np.int64))
     return u, dz
@@ -108,8 +108,11 @@ def test_the_papers_metric_is_refused_where_it_is_not_defined():
 
 
 def test_paper_connection_is_compatible_with_i_e_along_a_closed_loop_trajectory():
-    """``d/dt (w^T I_e w / 2) = w^T I_e (w' + Gamma w)`` with ``w = q_e'``, by (fourth-order) central
-    differences of the dense output."""
+    """``d/dt (w^T I_e w / 2) = w^T I_e (w' + Gamma w)`` with ``w = q_e'`` at states of a closed-loop
+    trajectory. The left side by the chain rule along the vector field, exactly:
+    ``w^T I_e w' + w^T (dI_e/dalpha alpha' + dI_e/dbeta beta') w / 2`` with the derivatives of the
+    printed ``I_e`` taken by sympy (no differences: the identity holds to rounding, 2e-16 relative
+    measured; 1e-12 asked)."""
     robot = ThreeLinkBiped(slope=np.deg2rad(25))
     outputs = paper_outputs(np.deg2rad(110))
     ctrl = GeometricPID(robot, outputs, metric="paper")
@@ -120,26 +123,22 @@ def test_paper_connection_is_compatible_with_i_e_along_a_closed_loop_trajectory(
         return np.concatenate((dq, robot.acceleration(q, dq, u), dz))
 
     x0 = np.concatenate((np.deg2rad([-15.0, 15.0, 112.0]), [1.3, -1.4, 0.5], [0.01, -0.02]))
-    seg = solve_ivp(f, (0.0, 0.4), x0, method="DOP853", rtol=1e-12, atol=1e-13, dense_output=True)
+    seg = solve_ivp(f, (0.0, 0.4), x0, method="DOP853", rtol=1e-10, atol=1e-11, dense_output=True)
     assert seg.success
-
-    def kinetic(x):
-        I_e, _ = printed_geometry("paper", robot, x[:3], x[3:6])
-        w = outputs.error_rate(x[:3], x[3:6])
-        return 0.5 * w @ I_e @ w
-
-    h = 1e-3
+    dI_dalpha, dI_dbeta = pf._f(pf.I_E_PRINTED.diff(pf.a)), pf._f(pf.I_E_PRINTED.diff(pf.b))
     worst, gamma_part = 0.0, 0.0
     for t in np.linspace(0.02, 0.38, 19):
-        xmm, xm, x, xp, xpp = seg.sol(t + h * np.arange(-2, 3)).T
-        lhs = (kinetic(xmm) - 8 * kinetic(xm) + 8 * kinetic(xp) - kinetic(xpp)) / (12 * h)
+        x = seg.sol(t)
         q, dq, z = x[:3], x[3:6], x[6:]
         w = outputs.error_rate(q, dq)
         w_dot = outputs.H0 @ robot.acceleration(q, dq, torque(ctrl, q, dq, z)[0])
         I_e, Gamma = printed_geometry("paper", robot, q, dq)
+        s = sample(robot, q, dq)
+        dI = dI_dalpha(s) * 2 * (dq[0] - dq[2]) + dI_dbeta(s) * 2 * (dq[0] - dq[1])   # alpha = 2(q1 - q3), beta = 2(q1 - q2)
+        lhs = w @ I_e @ w_dot + 0.5 * w @ dI @ w
         rhs = w @ I_e @ (w_dot + Gamma @ w)
         scale = abs(w @ I_e @ w_dot) + abs(w @ I_e @ Gamma @ w)
         worst = max(worst, abs(lhs - rhs) / scale)
         gamma_part = max(gamma_part, abs(w @ I_e @ Gamma @ w) / scale)
-    assert worst < 1e-6
+    assert worst < 1e-12
     assert gamma_part > 1e-2   # the connection term matters here: without it the identity fails

@@ -1,17 +1,19 @@
 """The Dormand-Prince tableau, its order conditions; the generic integrator (explicit
-Runge-Kutta and BDF) on systems defined here, outside the package, against SciPy and closed
-forms: end states, dense output, event location."""
-
-from collections import namedtuple
+Runge-Kutta and BDF) on systems defined here, outside the package (their hooks kernels of this
+file, which the package's compiled integrators call without recompiling), against SciPy and
+closed forms: end states, dense output, event location."""
 
 import numpy as np
 import pytest
 from scipy.integrate import RK45, solve_ivp
 
-from hybridgait.dispatch import implements
-from hybridgait.sim.bdf import BDF, MAX_ORDER, integrate_bdf
-from hybridgait.sim.integrator import guard, on_step, poly_into, rhs
+from hybridgait.control import Passive
+from hybridgait.kernel import kernel
+from hybridgait.layout import Layout
+from hybridgait.sim.bdf import BDF, integrate_bdf
+from hybridgait.sim.integrator import SETTINGS, poly_into
 from hybridgait.sim.runge_kutta import integrate_rk
+from hybridgait.sim.system import GUARD_SIGNATURE, ON_STEP_SIGNATURE, RHS_SIGNATURE, START_SIGNATURE, Hooks, System
 from hybridgait.sim.tableau import DOPRI5
 
 
@@ -81,33 +83,26 @@ def test_dense_output_is_fourth_order_and_ends_on_the_step(theta):
 
 # -- a system of this file: four ODEs, guards ``y[j] - c`` with directions, dense sampling ------
 
-@pytest.fixture(autouse=True, scope="module")
-def _no_disk_cache_for_this_files_types():
-    """The package's integrator functions compiled here for this file's system type must not be
-    written to the package's numba cache: its index would then name a class of this test file,
-    which no other process (a command run by another test, a user's) can unpickle."""
-    import sys
-
-    from numba.core.caching import NullCache
-    from numba.core.registry import CPUDispatcher
-
-    dispatchers = {d for name, module in list(sys.modules.items()) if name.startswith("hybridgait.sim")
-                   for d in vars(module).values() if isinstance(d, CPUDispatcher)}
-    saved = {d: d._cache for d in dispatchers}
-    for d in dispatchers:
-        d._cache = NullCache()
-    yield
-    for d, cache in saved.items():
-        d._cache = cache
-
-
-ODE = namedtuple("ODE", "kind guards times samples counts ends")
+ODE = Layout("TestODE", """
+    kind:int    which right-hand side
+    ng:int      guards
+    nt:int      sample times
+    guards:ng,2 (component j, value c) of guard y[j] - c
+    times:nt    where to sample the dense output
+""")
+ODE_WORK = Layout("TestODEWork", """
+    nt:int          sample times
+    ny:int          components
+    samples:nt,ny   the dense output at the sample times
+    ends:1000,2     (t_end, y_end[0]) of the first 1000 steps
+""")
 ROTATION, VAN_DER_POL, EXPONENTIAL, RAMP, STIFF = 0, 1, 2, 3, 4
 
 
-@implements(rhs, ODE)
+@kernel(RHS_SIGNATURE)
 def ode_rhs(system, t, y, dydt):
-    k = system.kind
+    """A test ODE's right-hand side."""
+    k = ODE.kind(system.data)
     if k == ROTATION:          # y = (sin t, cos t) from (0, 1)
         dydt[0], dydt[1] = y[1], -y[0]
     elif k == VAN_DER_POL:
@@ -120,41 +115,51 @@ def ode_rhs(system, t, y, dydt):
         dydt[0], dydt[1] = -1000.0 * (y[0] - np.cos(t)), y[0]
 
 
-@implements(guard, ODE)
-def ode_guard(system, k, t, y):
-    return y[int(system.guards[k, 0])] - system.guards[k, 1]
+@kernel(GUARD_SIGNATURE)
+def ode_guard(system, rhs, k, t, y):
+    """A test ODE's guard ``k``."""
+    g = ODE.guards(system.data)
+    return y[int(g[k, 0])] - g[k, 1]
 
 
-@implements(on_step, ODE)
-def ode_on_step(system, t, h, coef, t_end, y_end):
-    c = system.counts
-    while c[0] < system.times.size and system.times[c[0]] <= t_end:
-        poly_into(coef, (system.times[c[0]] - t) / h, system.samples[c[0]])
+@kernel(ON_STEP_SIGNATURE)
+def ode_on_step(system, rhs, t, h, coef, t_end, y_end):
+    """Samples the dense output and notes each step's end."""
+    c, times = system.ints, ODE.times(system.data)
+    samples, ends = ODE_WORK.samples(system.work), ODE_WORK.ends(system.work)
+    while c[0] < times.size and times[c[0]] <= t_end:
+        poly_into(coef, (times[c[0]] - t) / h, samples[c[0]])
         c[0] += 1
-    if c[1] < system.ends.shape[0]:
-        system.ends[c[1], 0], system.ends[c[1], 1] = t_end, y_end[0]
+    if c[1] < ends.shape[0]:
+        ends[c[1], 0], ends[c[1], 1] = t_end, y_end[0]
     c[1] += 1
+
+
+@kernel(START_SIGNATURE)
+def ode_start(system, rhs, t, y):
+    """Nothing to do where a phase starts."""
+
+
+HOOKS = Hooks(ode_rhs, ode_guard, ode_on_step, ode_start)
 
 
 def run(kind, y0, t_end, rtol, atol, guards=(), directions=(), times=(), method="rk", event_tol=1e-13):
     g = np.array(guards, dtype=float).reshape(-1, 2)
-    system = ODE(kind, g, np.array(times, float), np.zeros((len(times), len(y0))), np.zeros(2, np.int64),
-                 np.zeros((1000, 2)))
+    data = ODE.pack(kind=kind, guards=g, times=np.array(times, float))
+    work = ODE_WORK.empty(nt=len(times), ny=len(y0))
+    system = System(data, work, np.zeros(2, np.int64), Passive.kernels()[0])
     y_end = np.empty(len(y0))
     d = np.array(directions, dtype=float)
     y0 = np.array(y0, dtype=float)
-    if method == "rk":
-        status, t = integrate_rk(DOPRI5.method(), system, d, y0, 0.0, t_end, rtol, atol, event_tol, 1e-12, 100000, y_end)
-    else:
-        status, t = integrate_bdf(BDF(MAX_ORDER), system, d, y0, 0.0, t_end, rtol, atol, event_tol, 1e-12, 100000,
-                                  y_end)
-    return status, t, y_end, system.samples, system.ends[:min(system.counts[1], 1000)], system.counts[1]
+    settings = SETTINGS.pack(rtol=rtol, atol=atol, event_tol=event_tol, h_min=1e-12, max_steps=100000)
+    integrate, row = (integrate_rk, DOPRI5.method()) if method == "rk" else (integrate_bdf, BDF.pack(max_order=5))
+    status, t = integrate(row, system, HOOKS, d, y0, 0.0, t_end, settings, y_end)
+    w = ODE_WORK.read(work)
+    return status, t, y_end, w.samples, w.ends[:min(system.ints[1], 1000)], system.ints[1]
 
 
 def van_der_pol(t, y):
     return np.array([y[1], 2.0 * (1 - y[0] ** 2) * y[1] - y[0]])
-
-
 def test_the_integrator_agrees_with_scipy_at_the_end_and_between_the_steps():
     times = np.linspace(0.0, 6.0, 97)
     status, t, y, samples, ends, _ = run(VAN_DER_POL, [2.0, 0.0], 6.0, 1e-10, 1e-12, times=times)
@@ -176,7 +181,9 @@ def test_the_integrator_agrees_with_scipy_at_the_end_and_between_the_steps():
 def test_an_event_time_is_located_to_1e_10(guard_, direction, t_star, method):
     status, t, y, _, _, _ = run(ROTATION, [0.0, 1.0], 10.0, 1e-12, 1e-14, [guard_], [direction], method=method)
     assert status == 0
-    tol = 1e-10 if method == "rk" else 1e-7     # BDF's interpolant is less accurate than its steps
+    # measured worst over these cases: Dopri5 6.5e-13, BDF 1.5e-10 (its interpolant is less
+    # accurate than its steps); asked 15x and 20x that
+    tol = 1e-11 if method == "rk" else 3e-9
     assert abs(t - t_star) < tol
     assert np.allclose(y, [np.sin(t_star), np.cos(t_star)], atol=tol)
 
@@ -209,12 +216,3 @@ def test_bdf_on_a_stiff_problem_against_scipy():
     _, _, y_rk, _, _, steps_rk = run(STIFF, [0.0, 0.0], 2.0, 1e-8, 1e-10, method="rk")
     assert np.allclose(y_rk, ref.y[:, -1], atol=1e-6)
     assert 5 * steps_bdf < steps_rk
-
-
-def test_the_same_hooks_run_without_the_jit():
-    """The hooks are looked up in a table when numba is off (``NUMBA_DISABLE_JIT=1``)."""
-    system = ODE(ROTATION, np.zeros((0, 2)), np.zeros(0), np.zeros((0, 2)), np.zeros(2, np.int64), np.zeros((1, 2)))
-    out = np.empty(2)
-    rhs(system, 0.0, np.array([0.3, 0.4]), out)
-    assert np.array_equal(out, [0.4, -0.3])
-    assert guard(system._replace(guards=np.array([[1.0, 0.25]])), 0, 0.0, np.array([0.3, 0.4])) == pytest.approx(0.15)

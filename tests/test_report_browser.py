@@ -90,6 +90,26 @@ def page(browser, walk):
     return _open(browser, walk[1])
 
 
+FAKE_CLOCK = """
+window.__frames = [];
+window.requestAnimationFrame = function (cb) { window.__frames.push(cb); return window.__frames.length; };
+window.cancelAnimationFrame = function (id) { window.__frames[id - 1] = null; };
+window.__frame = function (now) {       // one animation frame at the page's time ``now`` (ms)
+  var due = window.__frames; window.__frames = [];
+  due.forEach(function (cb) { if (cb) { cb(now); } });
+};
+"""
+
+
+@pytest.fixture()
+def clocked_page(browser, walk):
+    """The report with its animation frames driven by the test (``window.__frame(now)``), not by
+    the machine's clock: what the player does per second of clock is then exact under any load."""
+    script = browser.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": FAKE_CLOCK})
+    yield _open(browser, walk[1])
+    browser.execute_cdp_cmd("Page.removeScriptToEvaluateOnNewDocument", {"identifier": script["identifier"]})
+
+
 @pytest.fixture()
 def compass_page(browser, compass_walk):
     return _open(browser, compass_walk[1])
@@ -156,26 +176,30 @@ def test_player_moves_the_walker(page):
     assert canvas_digest(page) == frozen and page.execute_script("return player.time()") == t
 
 
-def test_play_button_and_speed(page):
+def test_play_button_and_speed(clocked_page):
+    """The play button starts the player at the chosen speed (walk seconds per second of the
+    page's clock) and a second click pauses it, on a clock the test drives."""
     from selenium.webdriver.common.by import By
     from selenium.webdriver.support.ui import Select
 
-    def advance(speed):
-        """Seconds of walk played per second of the page's clock at ``speed`` (the button
-        clicked and the clock read in one script, so that no round trip falls in between)."""
+    page = clocked_page
+
+    def played(speed, seconds):
         Select(page.find_element(By.ID, "speed")).select_by_value(speed)
         page.execute_script("player.seek(0)")
-        click = "document.getElementById('play-button').click(); "
-        start = page.execute_script(click + "return performance.now()")
-        time.sleep(0.6)
-        played, now = page.execute_script("var t = [player.time(), performance.now()]; " + click + "return t")
+        page.find_element(By.ID, "play-button").click()
+        assert page.execute_script("return player.playing()")
+        page.execute_script("window.__frame(1000); window.__frame(1000 + 1000 * arguments[0])", seconds)
+        t = page.execute_script("return player.time()")
+        page.find_element(By.ID, "play-button").click()
         assert not page.execute_script("return player.playing()")
-        return played / ((now - start) / 1000)
+        page.execute_script("window.__frame(5000)")        # paused: a later frame moves nothing
+        assert page.execute_script("return player.time()") == t
+        return t
 
-    # the 5-step walk lasts about 1.2 s, 2.4 s at 0.5x: a machine that stalls for 1.5 s under load
-    # still does not reach its end (where the player stops, and the second click would replay it)
-    slow, fast = advance("0.25"), advance("0.5")
-    assert 0 < slow < 0.3 and 0.25 < fast < 0.6 and fast / slow > 1.5
+    assert played("0.25", 1.0) == pytest.approx(0.25, abs=1e-9)
+    assert played("0.5", 1.0) == pytest.approx(0.5, abs=1e-9)
+    assert played("2", 0.3) == pytest.approx(0.6, abs=1e-9)
 
 
 def test_scrubbing_to_an_impact_shows_the_step_number(page, walk):

@@ -39,3 +39,21 @@ _original_part_list = rp.part_list
 
 def _names():
     return _original_part_list()
+
+
+@pytest.mark.slow
+def test_a_tiny_reproduction_runs_every_part_from_nothing(tmp_path):
+    """Every part computed (no cache), on the smallest inputs the command takes; then a rerun
+    computes nothing."""
+    from hybridgait.cli import main
+
+    args = ["reproduce", "--out", str(tmp_path), "--monte-carlo", "2", "--slope-min", "24", "--slope-max", "26",
+            "--fig2-steps", "2", "--jobs", "1"]
+    assert main(args) == 0
+    text = (tmp_path / "REPRODUCTION.md").read_text()
+    assert "| claim | paper | ours | command | verdict |" in text and "26.74 deg" in text
+    parts = sorted(p.name for p in (tmp_path / "data").glob("*.json"))
+    assert len(parts) == len(rp.part_list())
+    stamps = {p: (tmp_path / "data" / p).stat().st_mtime_ns for p in parts}
+    assert main(args) == 0
+    assert {p: (tmp_path / "data" / p).stat().st_mtime_ns for p in parts} == stamps

@@ -119,3 +119,17 @@ def test_a_pre_impact_start_on_a_switching_guard_is_the_guards_to_accept():
     assert setup.problem.plant.swing_foot_position(setup.q0)[1] > 4e-4      # the foot 0.45 mm up
     with pytest.raises(ScenarioError, match="0.45 mm below the surface after the initial impact"):
         base.with_overrides({"gait.guard": "foot"}).build()
+
+
+def test_an_override_may_set_one_entry_of_a_list():
+    """``--set outputs.alpha_deg[1][2]=...`` (as ``tune`` indexes its keys): that entry, no other."""
+    base = load_scenario("paper-robot-walk")
+    alpha = base["outputs.alpha_deg"]
+    moved = base.with_overrides({"outputs.alpha_deg[1][2]": alpha[1][2] + 1.0})["outputs.alpha_deg"]
+    assert moved[1][2] == alpha[1][2] + 1.0
+    assert [row for k, row in enumerate(moved) if k != 1] == [row for k, row in enumerate(alpha) if k != 1]
+    assert base["outputs.alpha_deg"] == alpha                     # the base scenario is unchanged
+    with pytest.raises(ScenarioError, match=r"has no entry \[1\]\[99\]"):
+        base.with_overrides({"outputs.alpha_deg[1][99]": 1.0})
+    with pytest.raises(ScenarioError, match=r"alpha_deg\[1\]\[2\]: must be finite"):
+        base.with_overrides({"outputs.alpha_deg[1][2]": float("nan")})

@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from locks import hold_lock
 from timing import within
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -117,15 +118,6 @@ def test_the_size_and_estimate_are_printed_before_the_run(tmp_path):
 
 
 # -- 2. one sweep per folder --------------------------------------------------------------------
-def hold_lock(folder):
-    """A separate process that holds ``folder``'s sweep lock until killed."""
-    code = (f"import sys, time; sys.path.insert(0, {SRC!r})\nfrom hybridgait.sweeps.lock import folder_lock\n"
-            f"with folder_lock({str(folder)!r}):\n    print('locked', flush=True)\n    time.sleep(120)\n")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    assert proc.stdout.readline().strip() == "locked"
-    return proc
-
-
 def test_a_second_sweep_on_a_busy_folder_is_refused_and_a_killed_one_leaves_no_lock(tmp_path):
     proc = hold_lock(tmp_path)
     try:

@@ -147,6 +147,48 @@ def test_a_killed_sweep_resumes_computing_only_what_is_missing(tmp_path):
     assert statuses[("geometric-pd", 25.0)] == "walked" and statuses[("finite-time", 60.0)] == "failed"
 
 
+def test_a_sweep_killed_by_sigkill_resumes_computing_only_what_is_missing(tmp_path):
+    """The command killed outright (SIGKILL: no handler runs) once some rows are stored; the rerun
+    computes exactly the missing samples, and the table is that of a run never killed."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "killed"
+    cmd = [sys.executable, "-m", "hybridgait", "sweep", "tiny", "--out", str(out), "--workers", "1",
+           "--chunk-size", "1", "--no-maps"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 300          # a first run may compile the kernels first
+    while time.monotonic() < deadline and proc.poll() is None:
+        if (out / "sweep.sqlite").is_file() and len(_stored(out)) >= 2:
+            break
+        time.sleep(0.02)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    kept = _stored(out)
+    spec = load_sweep("tiny")
+    assert 2 <= len(kept) < len(spec), "the sweep was not killed in the middle"
+    again = run_sweep(spec, out, workers=1, chunk_size=1)
+    assert again.computed == len(spec) - len(kept) and again.complete
+    run_sweep(spec, tmp_path / "whole", workers=1, chunk_size=1)
+    columns = read_table(out)[0]
+
+    def without_run(rows):               # the run that computed each row: 1 (killed) or 2 (resumed)
+        return [tuple(v for c, v in zip(columns, r) if c != "run") for r in rows]
+
+    assert without_run(rows_of(out)) == without_run(rows_of(tmp_path / "whole"))
+    runs = {r[0]: r[columns.index("run")] for r in rows_of(out)}
+    assert sorted(i for i, run in runs.items() if run == 1) == sorted(i for (i,) in kept)
+
+
+def _stored(out):
+    try:
+        return sqlite3.connect(out / "sweep.sqlite").execute("select idx from samples").fetchall()
+    except sqlite3.OperationalError:     # the table is not made yet
+        return []
+
+
 def test_a_different_spec_in_the_same_folder_is_refused(tmp_path):
     run_sweep(tiny(), tmp_path, workers=1, max_chunks=1, chunk_size=1)
     with pytest.raises(SweepError, match="spec_hash"):
@@ -170,6 +212,20 @@ def test_a_dask_local_cluster_gives_the_same_table(tmp_path):
         with distributed.Client(cluster) as client:
             run = run_sweep(spec, tmp_path / "dask", dask=client, chunk_size=1)
     assert run.executor == "dask" and run.complete and run.workers == threads
+    assert rows_of(tmp_path / "local") == rows_of(tmp_path / "dask")
+
+
+@pytest.mark.slow
+def test_a_dask_cluster_of_worker_processes_gives_the_same_table(tmp_path):
+    """Each chunk pickled to another process, walked there (its kernels loaded from the cache)."""
+    distributed = pytest.importorskip("distributed")
+    spec = tiny()
+    run_sweep(spec, tmp_path / "local", workers=1, chunk_size=2)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            run = run_sweep(spec, tmp_path / "dask", dask=client, chunk_size=3)
+    assert run.executor == "dask" and run.complete and run.workers == 2
     assert rows_of(tmp_path / "local") == rows_of(tmp_path / "dask")
 
 
@@ -281,6 +337,7 @@ def basin_4d(**basin):
                         "axis": [{"key": f"initial.offset.{k}", "start": -w, "stop": w, "num": 3} for k, w in axes]})
 
 
+@pytest.mark.slow
 def test_an_early_exit_basin_classifies_every_walker_as_the_full_run(tmp_path):
     """With early exit a walker that enters the orbit's contraction ball is ``converged``
     (``reached_orbit``) at once; in the full run the same walker walks all its steps, and every

@@ -5,10 +5,11 @@ are refused with one line."""
 import json
 import pickle
 
+import numpy as np
 import pytest
 
 from hybridgait.cli import main
-from hybridgait.tuning.spec import load_tune
+from hybridgait.tuning.spec import TuneError, load_tune
 from hybridgait.tuning.tune import CHECKPOINT, judge, tune
 
 SMALL = """
@@ -144,6 +145,7 @@ def test_a_list_entry_is_a_tuning_key(tmp_path):
         load_tune(path)
 
 
+@pytest.mark.slow
 def test_a_killed_run_resumes_into_the_run_it_would_have_been(tmp_path):
     """SIGKILL the command once its first generation is saved; the rerun finishes the search and
     its candidates are those of a run never killed."""
@@ -181,19 +183,38 @@ def test_a_killed_run_resumes_into_the_run_it_would_have_been(tmp_path):
 
 def test_one_search_at_a_time_per_folder(small, tmp_path, capsys):
     """Another process holds the folder's tune lock: the command is refused at once, one line."""
-    import subprocess
-    import sys
+    from locks import hold_lock
 
     out = tmp_path / "busy"
     out.mkdir()
-    code = ("import time\nfrom hybridgait.sweeps.lock import folder_lock\n"
-            f"with folder_lock({str(out)!r}, 'tune'):\n    print('locked', flush=True)\n    time.sleep(120)\n")
-    holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    holder = hold_lock(out, "tune")
     try:
-        assert holder.stdout.readline().strip() == "locked"
         assert main(["tune", str(tmp_path / "small.toml"), "--out", str(out)]) == 2
         err = capsys.readouterr().err
         assert "in use by another tune" in err and f"pid {holder.pid}" in err
     finally:
         holder.kill()
         holder.wait()
+
+
+def test_the_range_held_reads_as_slopes_of_the_grid():
+    from types import SimpleNamespace
+
+    from hybridgait.tuning.tune import interval_text
+
+    slopes = np.arange(-2.0, 2.5, 0.5)
+    assert interval_text(SimpleNamespace(interval=(0.0, 0.0)), slopes) == "0 deg only (one slope of the grid)"
+    assert interval_text(SimpleNamespace(interval=(-1.0, 0.5)), slopes) == "-1 .. 0.5 deg (4 slopes of the grid, 0.5 deg apart)"
+    assert interval_text(SimpleNamespace(interval=(-2.0, 2.0)), slopes).startswith("<= -2 .. >= 2 deg (9 slopes")
+    assert interval_text(SimpleNamespace(interval=None), slopes).startswith("none")
+
+
+def test_a_key_that_impact_invariance_overwrites_is_refused(tmp_path):
+    """``outputs.alpha_deg[0][0]`` of impact-invariant outputs is set from the last two control points:
+    "tuning" it would change nothing; one line says so."""
+    path = tmp_path / "inert.toml"
+    path.write_text('name = "inert"\nscenario = "paper-robot-walk"\nsteps = 2\n[objective]\nkind = "slope_range"\n'
+                    'start = -1.0\nstop = 1.0\nstep = 1.0\n[[parameter]]\nkey = "outputs.alpha_deg[0][0]"\n'
+                    'low = 0.0\nhigh = 10.0\n')
+    with pytest.raises(TuneError, match=r"alpha_deg\[0\]\[0\]: the walk is the same .*impact invariance"):
+        load_tune(path)

@@ -1,7 +1,5 @@
 """Scenario in, walk out: the one-call entry points of the library."""
 
-import dataclasses
-
 from .scenarios import Scenario, ScenarioError, load_scenario
 from .sim import SimulationOptions, walk
 from .sim.options import MAX_SAMPLES
@@ -41,11 +39,8 @@ def simulate(scenario, steps=None, trajectory=True, progress=None, chunk_seconds
     scenario = _scenario(scenario)
     if trajectory and trajectory_size_error(scenario, steps):
         raise ScenarioError(trajectory_size_error(scenario, steps))
-    setup = scenario.build(steps)
-    problem = setup.problem
-    if not trajectory:
-        problem = problem.replace(options=dataclasses.replace(problem.options, sample_dt=None))
-    result = walk(problem, setup.q0, setup.dq0, setup.steps, phase=setup.phase, name=scenario.name,
+    setup = scenario.build(steps, trajectory=trajectory)
+    result = walk(setup.problem, setup.q0, setup.dq0, setup.steps, phase=setup.phase, name=scenario.name,
                   progress=progress, chunk_seconds=chunk_seconds)
     result.limits = scenario.limits_label()
     return result
@@ -63,7 +58,6 @@ def simulate_batch(scenarios, steps=None, records=False, workers=None):
     scenarios = [_scenario(s) for s in scenarios]
     if not scenarios:
         raise ValueError("simulate_batch needs at least one scenario")
-    setups = [s.build(steps) for s in scenarios]
-    walkers = [(s.problem.replace(options=dataclasses.replace(s.options, sample_dt=None)), s.q0, s.dq0, s.phase)
-               for s in setups]
+    setups = [s.build(steps, trajectory=False) for s in scenarios]
+    walkers = [(s.problem, s.q0, s.dq0, s.phase) for s in setups]
     return walk_batch(walkers, setups[0].steps, records=records, workers=workers)

@@ -5,9 +5,10 @@ import argparse
 import os
 import sys
 
-from .. import __version__
+from .. import __version__, kernel
 from ..model import InvalidParameter
 from ..scenarios import ScenarioError
+from .common import say_compiling
 from . import (animate_cmd, design_cmd, orbit_cmd, report_cmd, reproduce_cmd, robots_cmd, scenarios_cmd, simulate_cmd,
                sweep_cmd, tune_cmd)
 
@@ -44,6 +45,7 @@ def main(argv=None):
     if args.command is None:
         p.print_help()
         return 0
+    stop_listening = kernel.listen(say_compiling)
     try:
         return args.run(args) or 0
     except (ScenarioError, InvalidParameter) as exc:
@@ -57,7 +59,19 @@ def main(argv=None):
     except BrokenPipeError:  # the reader of our output went away (e.g. `| head`): not an error of ours
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
+    finally:
+        stop_listening()
+
+
+def entry():
+    """The ``hybridgait`` program: ``main``, then an exit that a late Ctrl-C does not turn into a
+    traceback from some object's finalizer (the command is done: there is nothing to stop)."""
+    code = main()
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    sys.exit(code)
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()

@@ -5,10 +5,10 @@ import os
 import sys
 from pathlib import Path
 
+from .. import kernel
 from ..scenarios import ScenarioError, load_scenario, parse_override
 from ..scenarios.profiles import PROFILES
 from ..sim.options import MAX_STEPS
-from ..sim.walk import compilation_cached
 from ..simulate import simulate, trajectory_size_error
 
 #: s, how long one compiled chunk of a walk lasts at most (about): progress and Ctrl-C come this often
@@ -73,7 +73,7 @@ def scenario_from(args, trajectory=False):
     if args.limits:
         overrides["limits.profile"] = args.limits
     scenario = load_scenario(args.scenario).with_overrides(overrides)
-    scenario.build()
+    scenario.build(trajectory=trajectory)
     too_large = trajectory and trajectory_size_error(scenario, args.steps)
     if too_large:
         raise ScenarioError(too_large)
@@ -87,6 +87,7 @@ class Progress:
     def __init__(self, description, total, unit="step"):
         from tqdm import tqdm
 
+        tqdm.monitor_interval = 0          # no monitor thread: nothing of its own to say at a Ctrl-C
         self.bar = tqdm(total=total, desc=description, unit=unit, file=sys.stderr, disable=None, delay=0.5,
                         leave=False, dynamic_ncols=True)
 
@@ -102,17 +103,28 @@ class Progress:
 
 def walk_scenario(scenario, steps=None, trajectory=True):
     """``simulate`` in chunks of about ``CHUNK_SECONDS`` with a progress bar (Ctrl-C stops it
-    between two chunks), after a word on the first run's compilation, if it is due."""
-    announce_compilation()
-    with Progress(scenario.name, steps or scenario["simulation.steps"]) as bar:
+    between two chunks), its kernels compiled first where they are not yet (said on stderr)."""
+    setup = scenario.build(steps, trajectory=trajectory)
+    compile_first(setup.problem)
+    with Progress(scenario.name, setup.steps) as bar:
         return simulate(scenario, steps=steps, trajectory=trajectory, progress=bar, chunk_seconds=CHUNK_SECONDS)
 
 
-def announce_compilation():
-    """Tell the user why the first run on a machine is slow (the library itself never prints)."""
-    if not compilation_cached():
-        print("hybridgait: compiling the simulator for this machine (first run only, about a minute)...",
-              file=sys.stderr, flush=True)
+def compile_first(problem, *extra):
+    """Compile the kernels a command will run on ``problem`` (and ``extra`` ones) before it starts,
+    on every core, so that its progress shows work and not compiling (``say_compiling`` says so)."""
+    kernel.compile_all([*problem.kernels(), *extra])
+
+
+def say_compiling(event, compilations):
+    """The command line's word on compiling (``kernel.listen``): what, and for how long it took
+    here the last time (the library itself never prints)."""
+    if event != "start":
+        return
+    names = ", ".join(c.description for c in compilations)
+    seconds = kernel.group_estimate(compilations)
+    how_long = f"about {seconds:.0f} s, as measured here before" if seconds else "no time measured here yet"
+    print(f"hybridgait: compiling {names} for this machine (once; {how_long})", file=sys.stderr, flush=True)
 
 
 def unusable_folder(path):

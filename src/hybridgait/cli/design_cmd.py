@@ -4,7 +4,8 @@ import json
 import sys
 from pathlib import Path
 
-from .common import add_command, announce_compilation, fail, first_error, unusable_folder
+from ..sim.vector_field import KERNELS as VECTOR_FIELD_KERNELS
+from .common import add_command, compile_first, fail, first_error, unusable_folder
 
 ANIMATED_STEPS = 6
 
@@ -69,13 +70,24 @@ def text(d):
 
 
 def run(args):
-    from ..design.solve import DesignError, solve
-    from ..design.spec import load_design
-    from ..scenarios import ScenarioError
+    from contextlib import nullcontext
+
+    from ..sweeps.lock import folder_lock
 
     problem = first_error(unusable_folder(args.out))
     if problem:
         return fail(problem)
+    if args.out is not None:
+        args.out.mkdir(parents=True, exist_ok=True)
+    with folder_lock(args.out, "design") if args.out is not None else nullcontext():   # one design a folder
+        return _design(args)
+
+
+def _design(args):
+    from ..design.solve import DesignError, solve
+    from ..design.spec import load_design
+    from ..scenarios import ScenarioError
+
     spec = load_design(args.spec)
     design, x0 = spec.problem()
 
@@ -119,7 +131,7 @@ def write_design(spec, result, out, quiet=False):
     data = spec.designed(result)
     path.write_text(tomli_w.dumps(data))
     scenario = Scenario(data, str(path))
-    announce_compilation()
+    compile_first(scenario.build().problem, *VECTOR_FIELD_KERNELS)
     orbit = find_orbit(scenario)
     walk = simulate(scenario, trajectory=True)
     paths = [path, *write_walk(walk, scenario, out)]

@@ -5,9 +5,9 @@ import json
 import sys
 from pathlib import Path
 
-from ..analysis import HybridZeroDynamics, find_orbit
 from ..sim import walk
-from .common import (CHUNK_SECONDS, Progress, add_command, add_scenario_arguments, announce_compilation, fail,
+from ..sim.vector_field import KERNELS as VECTOR_FIELD_KERNELS
+from .common import (CHUNK_SECONDS, Progress, add_command, add_scenario_arguments, compile_first, fail,
                      first_error, out_of_range, scenario_from, unusable_folder)
 
 MAX_WARMUP = 100_000
@@ -78,6 +78,8 @@ def write_figures(result, scenario, out):
             fig = orbit_portrait_figure(w.trajectory, f"{scenario.name}: periodic orbit, step {result.step_time:.4f} s")
             paths.append(out / f"{scenario.name}-orbit.png")
             fig.savefig(paths[-1], dpi=130)
+    from ..analysis import HybridZeroDynamics
+
     hzd = HybridZeroDynamics.of(problem)
     if hzd is not None:
         fig = restricted_map_figure(hzd, hzd.fixed_point(), title=f"{scenario.name}: HZD restricted map")
@@ -87,11 +89,13 @@ def write_figures(result, scenario, out):
 
 
 def run(args):
+    from ..analysis import find_orbit
+
     problem = first_error(out_of_range("--warmup", args.warmup, 1, MAX_WARMUP), unusable_folder(args.out))
     if problem:
         return fail(problem)
     scenario = scenario_from(args)
-    announce_compilation()
+    compile_first(scenario.build().problem, *VECTOR_FIELD_KERNELS)
     with Progress(f"{scenario.name} warm-up", args.warmup) as bar:
         result = find_orbit(scenario, warmup_steps=args.warmup, progress=bar, chunk_seconds=CHUNK_SECONDS)
     print(json.dumps(result.to_dict()) if args.json else text(result))

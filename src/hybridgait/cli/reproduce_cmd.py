@@ -5,9 +5,11 @@ import sys
 import time
 from pathlib import Path
 
-from ..analysis.reproduce import reproduce
+from ..scenarios import load_scenario
+from ..sim.batch import batch_kernel
 from ..sim.options import MAX_STEPS
-from .common import add_command, announce_compilation, fail, first_error, out_of_range, unusable_folder
+from ..sim.vector_field import KERNELS as VECTOR_FIELD_KERNELS
+from .common import add_command, compile_first, fail, first_error, out_of_range, unusable_folder
 
 MAX_SLOPE_DEG = 60   # as plant.slope_deg
 MAX_JOBS = 64
@@ -45,6 +47,8 @@ def bad_numbers(args):
 
 
 def run(args):
+    from ..analysis.reproduce import reproduce
+
     problem = first_error(bad_numbers(args), unusable_folder(args.out))
     if problem:
         return fail(problem)
@@ -53,7 +57,7 @@ def run(args):
     def progress(msg):
         print(f"[{time.monotonic() - start:7.1f} s] {msg}", file=sys.stderr, flush=True)
 
-    announce_compilation()
+    compile_first(load_scenario("paper-fig4").build().problem, batch_kernel, *VECTOR_FIELD_KERNELS)
     report = reproduce(args.out, progress=progress, jobs=args.jobs, monte_carlo=args.monte_carlo, seed=args.seed,
                        slope_min=args.slope_min, slope_max=args.slope_max, fig2_steps=args.fig2_steps)
     print(f"wrote {report}")

@@ -1,9 +1,9 @@
 """``hybridgait simulate``: walk a scenario, print the step table, write figures and data."""
 
-import json
+import sys
 from pathlib import Path
 
-from ..viz.step_columns import legend, text_table
+from ..viz.step_columns import legend, text_table_lines
 from .common import (add_command, add_scenario_arguments, add_steps_argument, bad_steps, fail, first_error,
                      scenario_from, unusable_folder, walk_scenario)
 
@@ -32,10 +32,13 @@ def run(args):
     scenario = scenario_from(args, trajectory=args.out is not None)
     result = walk_scenario(scenario, args.steps, trajectory=args.out is not None)
     if args.json:
-        print(json.dumps(result.to_dict()))
+        for chunk in result.json_chunks():
+            sys.stdout.write(chunk)
+        sys.stdout.write("\n")
     else:
         print(f"{scenario.name}: {result.headline()} (limits: {result.limits})")
-        print(text_table(result))
+        for line in text_table_lines(result):
+            print(line)
     if args.out is not None:
         from ..viz.export import write_walk
 

@@ -1,19 +1,21 @@
 """``hybridgait sweep``: run (or finish) a sweep, with a progress bar on stderr; write its
 table and maps; print the headline."""
 
+import argparse
 import json
 import os
 import sys
 from pathlib import Path
 
 from ..scenarios.profiles import PROFILES
+from ..sim.batch import batch_kernel
 from ..sweeps import builtin_sweeps, load_sweep, run_sweep
 from ..sweeps.budget import MAX_WALKERS, estimate
 from ..sweeps.lock import folder_lock
 from ..sweeps.report import summarize, write_figures
 from ..sweeps.store import stored_rows
 from ..sweeps.runner import DASK_TIMEOUT, check_options, connect, dask_workers
-from .common import add_command, announce_compilation, fail, unusable_folder
+from .common import add_command, compile_first, fail, unusable_folder
 
 
 def register(sub):
@@ -37,7 +39,8 @@ def register(sub):
                         "not fit in this machine's memory is refused whatever N")
     p.add_argument("--chunk-size", type=int, help="samples per chunk (default: from the sweep's size)")
     p.add_argument("--no-maps", action="store_true", help="do not draw the maps")
-    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--progress", action=argparse.BooleanOptionalAction,
+                   help="a progress bar on stderr (default: only where stderr is a terminal)")
     p.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     p.add_argument("--limits", choices=PROFILES,
                    help="run every sample under this limits profile (its table and maps go to "
@@ -47,19 +50,29 @@ def register(sub):
 
 
 class Bar:
-    """The progress bar: tqdm on stderr, resumed runs starting from the rows already there."""
+    """The progress bar: tqdm on stderr (``enabled`` None: only where stderr is a terminal), resumed
+    runs starting from the rows already there. Its rate counts from the first rows stored (the
+    workers' start is not walking)."""
 
-    def __init__(self, name, enabled=True):
-        self.name, self.enabled, self.bar = name, enabled, None
+    def __init__(self, name, enabled=None):
+        self.name, self.enabled, self.bar, self.timing = name, enabled, None, False
 
     def __call__(self, p):
-        if not self.enabled:
+        if self.enabled is False:
             return
         if self.bar is None:
             from tqdm import tqdm
 
-            self.bar = tqdm(total=p.total, initial=p.initial, desc=self.name, unit="walker", file=sys.stderr,
-                            dynamic_ncols=True, smoothing=0.05)
+            tqdm.monitor_interval = 0      # no monitor thread: nothing of its own to say at a Ctrl-C
+            self.bar = tqdm(total=p.total, initial=p.done, desc=self.name, unit="walker", file=sys.stderr,
+                            dynamic_ncols=True, smoothing=0.05,
+                            disable=None if self.enabled is None else False)
+            self.timing = p.done > p.initial
+        elif not self.timing and p.done > self.bar.n:
+            self.bar.reset(total=p.total)            # the clock restarts here, from these rows
+            self.bar.initial = self.bar.n = self.bar.last_print_n = p.done
+            self.bar.refresh()
+            self.timing = True
         self.bar.update(p.done - self.bar.n)
 
     def close(self):
@@ -126,8 +139,8 @@ def _sweep(args, spec, out, client, workers):
     if not args.json:
         print(spec.summary(), file=sys.stderr)
         print(estimate(spec, workers, stored_rows(out, spec)), file=sys.stderr, flush=True)
-        announce_compilation()
-    bar = Bar(spec.name, enabled=not args.no_progress)
+        compile_first(spec.scenario.build(check_start=False, trajectory=False).problem, batch_kernel)
+    bar = Bar(spec.name, enabled=args.progress)
     try:
         result = run_sweep(spec, out, workers=args.workers, dask=client, chunk_size=args.chunk_size,
                            progress=bar)

@@ -4,7 +4,8 @@ import json
 import sys
 from pathlib import Path
 
-from .common import Progress, add_command, fail, first_error, out_of_range, unusable_folder
+from ..sim.batch import batch_kernel
+from .common import Progress, add_command, compile_first, fail, first_error, out_of_range, unusable_folder
 
 
 def register(sub):
@@ -78,6 +79,8 @@ def run(args):
     except OSError as exc:
         return fail(f"{out}: cannot create the folder ({exc.strerror})")
     client = connect(args.dask, args.dask_timeout) if args.dask else None
+    if client is None:
+        compile_first(spec.base().build(check_start=False, trajectory=False).problem, batch_kernel)
     try:
         with folder_lock(out, "tune"), Progress(spec.name, spec.generations * spec.population, unit="candidate") as bar:
             state = tune(spec, out, client=client, progress=lambda done, total: bar(done))

@@ -12,11 +12,14 @@ Westervelt et al. book's ``control_three_link.m`` is the same law.
 import numpy as np
 from numba import njit
 
+from ..kernel import kernel
 from ..layout import Layout
 from .law import LAW_SIGNATURE, Controller, Parameter
 
-FINITE_TIME = Layout("FiniteTime", "alpha epsilon")
-finite_time_borrowed_views = FINITE_TIME.borrowed_views
+FINITE_TIME = Layout("FiniteTime", """
+    alpha     the exponent a, in (0, 1)
+    epsilon   s, the time scale eps
+""")
 
 
 @njit(cache=True, _nrt=False)
@@ -25,12 +28,12 @@ def bhat_bernstein(x1, x2, a):
     return -np.sign(x2) * np.abs(x2) ** a - np.sign(phi) * np.abs(phi) ** (a / (2.0 - a))
 
 
-@njit(LAW_SIGNATURE, cache=True, _nrt=False)
+@kernel(LAW_SIGNATURE, description="the finite-time law")
 def finite_time_law(params, q, dq, s, c, y, dy, z, v, dz, work):
-    P = finite_time_borrowed_views(params)
-    eps = P.epsilon
+    """The Bhat-Bernstein law on each output."""
+    eps, a = FINITE_TIME.epsilon(params), FINITE_TIME.alpha(params)
     for i in range(y.size):
-        v[i] = bhat_bernstein(y[i], eps * dy[i], P.alpha) / eps ** 2
+        v[i] = bhat_bernstein(y[i], eps * dy[i], a) / eps ** 2
 
 
 class FiniteTimePFL(Controller):

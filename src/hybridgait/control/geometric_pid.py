@@ -18,33 +18,40 @@ outputs are invariant under the relabelling) or ``"reset"`` (zero at every impac
 """
 
 import numpy as np
-from numba import njit
+from numba import types
 
+from ..kernel import kernel
 from ..layout import Layout
 from .law import AFTER_IMPACT_SIGNATURE, LAW_SIGNATURE, Controller, Parameter
 from .metric import IDENTITY, METRICS, PAPER, configuration_error_into
 
-GEOMETRIC = Layout("Geometric", "kp kd ki metric:int reset:int mp:5")
-geometric_views = GEOMETRIC.views
-geometric_borrowed_views = GEOMETRIC.borrowed_views
+GEOMETRIC = Layout("Geometric", """
+    kp          1/s^2, K_p
+    kd          1/s, K_d
+    ki          1/s^3, K_I
+    metric:int  IDENTITY or PAPER
+    reset:int   1: the integral state is zeroed at every impact
+    mp:5        (m, M_H, M_T, l, r) of the nominal robot, for the paper's metric
+""")
 PAPER_GAINS = dict(kp=1500.0, kd=1250.0, ki=120.0)
 PAPER_H0 = np.array([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]])
 INTEGRAL_AT_IMPACT = ("keep", "reset")
 
 
-@njit(LAW_SIGNATURE, cache=True, _nrt=False)
+@kernel(LAW_SIGNATURE, description="the geometric PID")
 def geometric_law(params, q, dq, s, c, y, dy, z, v, dz, work):
-    P = geometric_borrowed_views(params)
+    """The geometric PID's desired output acceleration."""
     p = y.size
+    kp, kd, ki = GEOMETRIC.kp(params), GEOMETRIC.kd(params), GEOMETRIC.ki(params)
     eta, Gamma = work[:p], work[p:p + p * p]          # Gamma row by row
-    configuration_error_into(P.metric, P.mp, s, c, dq, y, eta, Gamma)
+    configuration_error_into(GEOMETRIC.metric(params), GEOMETRIC.mp(params), s, c, dq, y, eta, Gamma)
     for i in range(p):
         g_de = 0.0
         for j in range(p):
             g_de += Gamma[i * p + j] * dy[j]
-        acc = -g_de - P.kp * eta[i] - P.kd * dy[i]
+        acc = -g_de - kp * eta[i] - kd * dy[i]
         if z.size:
-            acc -= P.ki * z[i]
+            acc -= ki * z[i]
         v[i] = acc
     for i in range(z.size):
         g_z = 0.0
@@ -53,19 +60,20 @@ def geometric_law(params, q, dq, s, c, y, dy, z, v, dz, work):
         dz[i] = eta[i] - g_z
 
 
-@njit(AFTER_IMPACT_SIGNATURE, cache=True, _nrt=False)
+@kernel(AFTER_IMPACT_SIGNATURE, description="its integral at impacts")
 def geometric_after_impact(params, z):
-    if geometric_borrowed_views(params).reset:
+    """The integral state at an impact: kept, or zeroed (``integral_at_impact = "reset"``)."""
+    if GEOMETRIC.reset(params):
         for i in range(z.size):
             z[i] = 0.0
 
 
-@njit(cache=True)
+@kernel(types.float64[::1](types.float64[::1], types.float64[::1], types.float64[::1], types.float64[::1]), nrt=True,
+        description="the configuration error")
 def _configuration_error(params, q, dq, y):
-    P = geometric_views(params)
     p = y.size
     eta, Gamma = np.empty(p), np.empty(p * p)
-    configuration_error_into(P.metric, P.mp, np.sin(q), np.cos(q), dq, y, eta, Gamma)
+    configuration_error_into(GEOMETRIC.metric(params), GEOMETRIC.mp(params), np.sin(q), np.cos(q), dq, y, eta, Gamma)
     return eta
 
 

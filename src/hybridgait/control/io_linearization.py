@@ -4,21 +4,23 @@ gains it is the geometric PD of ``geometric_pid`` with ``y`` in place of ``sin y
 identity metric, which is what a comparison at equal gains wants.
 """
 
-from numba import njit
-
+from ..kernel import kernel
 from ..layout import Layout
 from .law import LAW_SIGNATURE, Controller
 from .geometric_pid import GeometricPID
 
-PD = Layout("PD", "kp kd")
-pd_borrowed_views = PD.borrowed_views
+PD = Layout("PD", """
+    kp   1/s^2, K_p
+    kd   1/s, K_d
+""")
 
 
-@njit(LAW_SIGNATURE, cache=True, _nrt=False)
+@kernel(LAW_SIGNATURE, description="the PD law")
 def pd_law(params, q, dq, s, c, y, dy, z, v, dz, work):
-    P = pd_borrowed_views(params)
+    """``y'' = -K_p y - K_d y'``."""
+    kp, kd = PD.kp(params), PD.kd(params)
     for i in range(y.size):
-        v[i] = -P.kp * y[i] - P.kd * dy[i]
+        v[i] = -kp * y[i] - kd * dy[i]
 
 
 class InputOutputPD(Controller):

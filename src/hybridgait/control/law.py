@@ -11,10 +11,11 @@ subclass that checks its parameters and packs them into one float row:
   ``z`` (``work``: ``work_size`` floats of scratch; the law may not allocate);
 * ``after_impact(params, z)``: update the states in place at an impact.
 
-The walk receives them as first-class function values (``numba.types.FunctionType``), so it
-is compiled once for every controller, and a controller written outside the package (a test
-file, a user's module) runs on the compiled path without recompiling it. A new controller is
-therefore one module and one line in the registry (``control.CONTROLLERS``).
+Both are kernels (``hybridgait.kernel``): the walk receives them as first-class function values,
+so it is compiled once for every controller, and a controller written outside the package (a
+test file, a user's module, with ``@kernel(LAW_SIGNATURE)`` or ``@njit(LAW_SIGNATURE)``) runs on
+the compiled walk without recompiling it. A new controller is therefore one module and one line
+in the registry (``control.CONTROLLERS``).
 
 Each controller declares its parameters once, in ``PARAMETERS``: ``name: Parameter(default,
 rule)``; the scenario schema, the constructor's checks and the defaults all come from there.
@@ -23,7 +24,9 @@ rule)``; the scenario schema, the constructor's checks and the defaults all come
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit, types
+from numba import types
+
+from ..kernel import as_kernel, kernel
 
 _a = types.float64[::1]
 LAW_SIGNATURE = types.void(_a, _a, _a, _a, _a, _a, _a, _a, _a, _a, _a)
@@ -60,7 +63,7 @@ class Parameter:
         return value
 
 
-@njit(AFTER_IMPACT_SIGNATURE, cache=True)
+@kernel(AFTER_IMPACT_SIGNATURE, description="the states kept at impacts")
 def keep_states(params, z):
     """``after_impact`` of a controller whose states carry over the impact (or that has none)."""
 
@@ -106,9 +109,14 @@ class Controller:
     def initial_states(self):
         return np.zeros(self.n_states)
 
+    @classmethod
+    def kernels(cls):
+        """``(law, after_impact)`` as kernels (a user's ``@njit(LAW_SIGNATURE)`` law wrapped)."""
+        return as_kernel(cls.law, LAW_SIGNATURE), as_kernel(cls.after_impact, AFTER_IMPACT_SIGNATURE)
+
     def states_after_impact(self, z):
         z = np.array(z, dtype=float)
-        type(self).after_impact(self.params, z)
+        self.kernels()[1](self.params, z)
         return z
 
     def desired_acceleration(self, q, dq, z=None):
@@ -117,5 +125,5 @@ class Controller:
         z = self.initial_states() if z is None else np.ascontiguousarray(z, float)
         y, dy, _, _ = self.outputs.evaluate(q, dq)
         v, dz = np.empty(self.outputs.p), np.empty(self.n_states)
-        type(self).law(self.params, q, dq, np.sin(q), np.cos(q), y, dy, z, v, dz, np.empty(self.work_size))
+        self.kernels()[0](self.params, q, dq, np.sin(q), np.cos(q), y, dy, z, v, dz, np.empty(self.work_size))
         return v, dz

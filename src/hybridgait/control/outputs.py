@@ -23,15 +23,27 @@ invertible (one degree of underactuation).
 """
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
+from ..kernel import kernel
 from ..layout import Layout
+
+_v = types.float64[::1]
 
 CONSTANT, POLYNOMIAL, BEZIER = 0, 1, 2
 KINDS = {"constant": CONSTANT, "polynomial": POLYNOMIAL, "bezier": BEZIER}
 
-OUTPUTS = Layout("Outputs", "p:int n:int kind:int d1:int H0:p,n c:n a:p,d1 theta_plus theta_minus")
-outputs_views = OUTPUTS.views
+OUTPUTS = Layout("Outputs", """
+    p:int         outputs
+    n:int         coordinates
+    kind:int      CONSTANT, POLYNOMIAL or BEZIER
+    d1:int        coefficients per output
+    H0:p,n        y = H0 q - h_d(theta)
+    c:n           the phase theta = c q
+    a:p,d1        rad, the coefficients of h_d (values, ascending powers, or Bezier control points)
+    theta_plus    rad, the phase at the start of a step (Bezier)
+    theta_minus   rad, the phase at its end (Bezier)
+""")
 
 
 @njit(cache=True, _nrt=False)
@@ -75,21 +87,23 @@ def shape_into(kind, a, theta, theta_plus, theta_minus, h, dh, ddh):
         h[i], dh[i], ddh[i] = v, dv * scale, ddv * scale * scale
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def outputs_into(O, q, dq, h, dh, ddh, y, dy, Jy, bias):
-    """``y``, ``y'``, ``J_y`` and ``b = -h'' theta'^2`` at ``(q, q')`` (``h``, ``dh``, ``ddh`` scratch)."""
-    p, n = O.p, O.n
+    """``y``, ``y'``, ``J_y`` and ``b = -h'' theta'^2`` at ``(q, q')`` of the outputs row ``O``
+    (``h``, ``dh``, ``ddh`` scratch)."""
+    H0, c = OUTPUTS.H0(O), OUTPUTS.c(O)
+    p, n = H0.shape
     theta, dtheta = 0.0, 0.0
     for j in range(n):
-        theta += O.c[j] * q[j]
-        dtheta += O.c[j] * dq[j]
-    shape_into(O.kind, O.a, theta, O.theta_plus, O.theta_minus, h, dh, ddh)
+        theta += c[j] * q[j]
+        dtheta += c[j] * dq[j]
+    shape_into(OUTPUTS.kind(O), OUTPUTS.a(O), theta, OUTPUTS.theta_plus(O), OUTPUTS.theta_minus(O), h, dh, ddh)
     for i in range(p):
         a, b = -h[i], 0.0
         for j in range(n):
-            a += O.H0[i, j] * q[j]
-            b += O.H0[i, j] * dq[j]
-            Jy[i, j] = O.H0[i, j] - dh[i] * O.c[j]
+            a += H0[i, j] * q[j]
+            b += H0[i, j] * dq[j]
+            Jy[i, j] = H0[i, j] - dh[i] * c[j]
         y[i], dy[i] = a, b - dh[i] * dtheta
         bias[i] = -ddh[i] * dtheta * dtheta
 
@@ -193,12 +207,12 @@ class VirtualConstraints:
         return q, q_theta * dtheta
 
 
-@njit(cache=True)
+@kernel(types.Tuple((_v, _v, types.float64[:, ::1], _v))(_v, _v, _v), nrt=True, description="the outputs")
 def _evaluate(row, q, dq):
-    O = outputs_views(row)
-    h, dh, ddh = np.empty(O.p), np.empty(O.p), np.empty(O.p)
-    y, dy, bias, Jy = np.empty(O.p), np.empty(O.p), np.empty(O.p), np.empty((O.p, O.n))
-    outputs_into(O, q, dq, h, dh, ddh, y, dy, Jy, bias)
+    p = OUTPUTS.p(row)
+    h, dh, ddh = np.empty(p), np.empty(p), np.empty(p)
+    y, dy, bias, Jy = np.empty(p), np.empty(p), np.empty(p), np.empty((p, q.size))
+    outputs_into(row, q, dq, h, dh, ddh, y, dy, Jy, bias)
     return y, dy, Jy, bias
 
 

@@ -2,14 +2,14 @@
 left to fall). It has no outputs; the walk skips feedback regularization."""
 
 import numpy as np
-from numba import njit
 
+from ..kernel import kernel
 from .law import LAW_SIGNATURE, Controller
 
 
-@njit(LAW_SIGNATURE, cache=True, _nrt=False)
+@kernel(LAW_SIGNATURE, description="no control")
 def no_law(params, q, dq, s, c, y, dy, z, v, dz, work):
-    pass
+    """No torque."""
 
 
 class Passive(Controller):

@@ -19,14 +19,15 @@ disturbance ``tau_d``.
 from numba import njit
 
 from ..linalg import lu_factor, lu_solve
-from ..model.kernels import drift_into, mass_matrix_into
+from ..model.kernels import ROBOT, drift_into, mass_matrix_into
 
 
-@njit(cache=True, _nrt=False, inline="always")
+@njit(cache=True, _nrt=False)
 def regularize_into(N, s, c, cd, sd, dq, Jy, bias, v, u, M, piv, drift, XB, A, piv_out):
-    """``u`` on the nominal model ``N`` (robot views), from the trigonometric values of ``q``;
+    """``u`` on the nominal model ``N`` (its robot row), from the trigonometric values of ``q``;
     ``M``, ``piv``, ``drift``, ``XB`` (m, n), ``A`` (p, m), ``piv_out`` are scratch."""
-    n, m = N.n, N.m
+    B = ROBOT.B(N)
+    n, m = B.shape
     p = Jy.shape[0]
     mass_matrix_into(N, cd, M)
     lu_factor(M, piv)
@@ -34,7 +35,7 @@ def regularize_into(N, s, c, cd, sd, dq, Jy, bias, v, u, M, piv, drift, XB, A, p
     lu_solve(M, piv, drift)
     for k in range(m):
         for j in range(n):
-            XB[k, j] = N.B[j, k]
+            XB[k, j] = B[j, k]
         lu_solve(M, piv, XB[k])
     for i in range(p):
         r = v[i] - bias[i]

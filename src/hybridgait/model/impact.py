@@ -30,7 +30,7 @@ class ImpactChecks:
         return float(self.positive_normal_impulse), float(self.stance_foot_lifts)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def impact_violation(positive_normal_impulse, friction, stance_foot_lifts, impulse, old_stance_vy):
     """The ``Outcome`` of the first violated condition, or ``COMPLETED`` when the impact is valid."""
     F_t, F_n = impulse[0], impulse[1]

@@ -34,14 +34,33 @@ then the legs are relabelled with ``R``. ``D_e`` uses the hip-based moments ``W_
 from math import cos, sin
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
+from ..kernel import kernel
 from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
 
-ROBOT = Layout("Robot", "n:int K:int m:int g slope cos_slope sin_slope total_mass W:n,n w:n J:n,n A:K,n "
-                        "masses:K hip:n foot:n B:n,m R:n,n W_h:n,n w_h:n")
-robot_views = ROBOT.views
+ROBOT = Layout("Robot", """
+    n:int        coordinates q
+    K:int        point masses
+    m:int        actuated inputs u
+    g            m/s^2, gravity
+    slope        rad, the walking surface's inclination (positive uphill)
+    cos_slope    cos(slope)
+    sin_slope    sin(slope)
+    total_mass   kg, the sum of the point masses
+    W:n,n        kg m^2, A^T diag(masses) A: M_ij = W_ij cos(q_i - q_j) + J_ij
+    w:n          kg m, A^T masses, the first moments: V = g sum_i w_i cos(q_i - slope)
+    J:n,n        kg m^2, the constant inertia (links' and rotors')
+    A:K,n        m, the point masses' coefficient rows (position = sum_i A_ki (sin q_i, cos q_i))
+    masses:K     kg
+    hip:n        m, the hip's coefficient row
+    foot:n       m, the swing foot's coefficient row
+    B:n,m        the input matrix (M q'' + C q' = G + B u)
+    R:n,n        the relabelling at an impact, q+ = R q-
+    W_h:n,n      kg m^2, W about the hip (rows A - hip)
+    w_h:n        kg m, w about the hip
+""")
 
 
 @njit(cache=True, _nrt=False)
@@ -64,29 +83,32 @@ def differences_into(s, c, cd, sd):
 
 @njit(cache=True, _nrt=False)
 def mass_matrix_into(P, cd, M):
-    n = P.n
+    W, J = ROBOT.W(P), ROBOT.J(P)
+    n = W.shape[0]
     for i in range(n):
         for j in range(n):
-            M[i, j] = P.W[i, j] * cd[i, j] + P.J[i, j]
+            M[i, j] = W[i, j] * cd[i, j] + J[i, j]
 
 
 @njit(cache=True, _nrt=False)
 def gravity_into(P, s, c, G):
     """``G(q) = -dV/dq``; ``sin(q_i - lambda) = s_i cos(lambda) - c_i sin(lambda)``."""
-    gc, gs = P.g * P.cos_slope, P.g * P.sin_slope
-    for i in range(P.n):
-        G[i] = P.w[i] * (gc * s[i] - gs * c[i])
+    w, g = ROBOT.w(P), ROBOT.g(P)
+    gc, gs = g * ROBOT.cos_slope(P), g * ROBOT.sin_slope(P)
+    for i in range(w.size):
+        G[i] = w[i] * (gc * s[i] - gs * c[i])
 
 
 @njit(cache=True, _nrt=False)
 def drift_into(P, s, c, sd, dq, out):
     """``G(q) - C(q, q') q'``."""
-    n = P.n
+    W = ROBOT.W(P)
+    n = W.shape[0]
     gravity_into(P, s, c, out)
     for i in range(n):
         a = 0.0
         for j in range(n):
-            a += P.W[i, j] * sd[i, j] * dq[j] * dq[j]
+            a += W[i, j] * sd[i, j] * dq[j] * dq[j]
         out[i] -= a
 
 
@@ -124,16 +146,18 @@ def stance_force_into(P, s, c, dq, ddq, F):
     for the whole robot: ``F = dp/dt + M_total g (sin lambda, cos lambda)``, with the linear
     momentum ``p = sum_j w_j (cos q_j, -sin q_j) q'_j`` (``w = A^T m``: only point masses carry
     momentum; link and rotor inertias do not). Needs the accelerations ``ddq`` of the swing."""
+    w = ROBOT.w(P)
     ft, fn = 0.0, 0.0
     for j in range(dq.size):
-        w2 = P.w[j] * dq[j] * dq[j]
-        ft += P.w[j] * c[j] * ddq[j] - w2 * s[j]
-        fn -= P.w[j] * s[j] * ddq[j] + w2 * c[j]
-    weight = P.total_mass * P.g
-    F[0], F[1] = ft + weight * P.sin_slope, fn + weight * P.cos_slope
+        w2 = w[j] * dq[j] * dq[j]
+        ft += w[j] * c[j] * ddq[j] - w2 * s[j]
+        fn -= w[j] * s[j] * ddq[j] + w2 * c[j]
+    weight = ROBOT.total_mass(P) * ROBOT.g(P)
+    F[0], F[1] = ft + weight * ROBOT.sin_slope(P), fn + weight * ROBOT.cos_slope(P)
 
 
 # -- the Python API's kernels (each allocates its result) ------------------------------------------
+_v, _f2 = types.float64[::1], types.float64[:, ::1]
 
 @njit(cache=True)
 def _trig(q):
@@ -144,77 +168,79 @@ def _trig(q):
     return s, c, cd, sd
 
 
-@njit(cache=True)
+@kernel(_f2(_v, _v), nrt=True, description="the mass matrix")
 def mass_matrix(row, q):
-    P = robot_views(row)
     _, _, cd, _ = _trig(q)
-    M = np.empty((P.n, P.n))
-    mass_matrix_into(P, cd, M)
+    M = np.empty((q.size, q.size))
+    mass_matrix_into(row, cd, M)
     return M
 
 
-@njit(cache=True)
+@kernel(_f2(_v, _v, _v), nrt=True, description="the Coriolis matrix")
 def coriolis_matrix(row, q, dq):
     """``C(q, q')`` with ``C q'`` the vector of centripetal forces."""
-    P = robot_views(row)
+    W = ROBOT.W(row)
     _, _, _, sd = _trig(q)
-    C = np.empty((P.n, P.n))
-    for i in range(P.n):
-        for j in range(P.n):
-            C[i, j] = P.W[i, j] * sd[i, j] * dq[j]
+    C = np.empty((q.size, q.size))
+    for i in range(q.size):
+        for j in range(q.size):
+            C[i, j] = W[i, j] * sd[i, j] * dq[j]
     return C
 
 
-@njit(cache=True)
+@kernel(_v(_v, _v), nrt=True, description="the gravity torques")
 def gravity(row, q):
-    P = robot_views(row)
     s, c, _, _ = _trig(q)
-    G = np.empty(P.n)
-    gravity_into(P, s, c, G)
+    G = np.empty(q.size)
+    gravity_into(row, s, c, G)
     return G
 
 
-@njit(cache=True)
+@kernel(_v(_v, _v, _v, _v), nrt=True, description="the accelerations")
 def acceleration(row, q, dq, u):
     """``q'' = M^{-1} (G - C q' + B u)``."""
-    P = robot_views(row)
+    n = q.size
     s, c, cd, sd = _trig(q)
-    M, rhs, piv = np.empty((P.n, P.n)), np.empty(P.n), np.empty(P.n, np.int64)
-    mass_matrix_into(P, cd, M)
-    drift_into(P, s, c, sd, dq, rhs)
-    rhs += P.B @ u
+    M, rhs, piv = np.empty((n, n)), np.empty(n), np.empty(n, np.int64)
+    mass_matrix_into(row, cd, M)
+    drift_into(row, s, c, sd, dq, rhs)
+    B = ROBOT.B(row)
+    for i in range(n):
+        for k in range(u.size):
+            rhs[i] += B[i, k] * u[k]
     lu_factor(M, piv)
     lu_solve(M, piv, rhs)
     return rhs
 
 
-@njit(cache=True)
+@kernel(_v(_v, _v, _v, _v), nrt=True, description="the stance force")
 def stance_force(row, q, dq, ddq):
     """``(F_t, F_n)`` on the stance foot at ``(q, q', q'')``."""
-    P = robot_views(row)
     s, c, _, _ = _trig(q)
     F = np.empty(2)
-    stance_force_into(P, s, c, dq, ddq, F)
+    stance_force_into(row, s, c, dq, ddq, F)
     return F
 
 
-@njit(cache=True)
+@kernel(types.float64(_v, _v), nrt=True, description="the potential energy")
 def potential_energy(row, q):
     """``V(q)`` relative to the stance foot, along gravity's up direction."""
-    P = robot_views(row)
+    w, slope = ROBOT.w(row), ROBOT.slope(row)
     v = 0.0
-    for i in range(P.n):
-        v += P.w[i] * cos(q[i] - P.slope)
-    return P.g * v
+    for i in range(q.size):
+        v += w[i] * cos(q[i] - slope)
+    return ROBOT.g(row) * v
 
 
-@njit(cache=True)
+@kernel(types.float64(_v, _v, _v), nrt=True, description="the kinetic energy")
 def kinetic_energy(row, q, dq):
-    M = mass_matrix(row, q)
+    _, _, cd, _ = _trig(q)
+    M = np.empty((q.size, q.size))
+    mass_matrix_into(row, cd, M)
     return 0.5 * dq @ (M @ dq)
 
 
-@njit(cache=True)
+@kernel(_f2(_f2, _v), nrt=True, description="the points' positions")
 def point_positions(rows, q):
     """Surface-frame positions ``(K, 2)`` of the points with coefficient rows ``rows`` (K, n)."""
     out = np.empty((rows.shape[0], 2))
@@ -227,7 +253,7 @@ def point_positions(rows, q):
     return out
 
 
-@njit(cache=True)
+@kernel(_v(_v, _v, _v), nrt=True, description="a point's velocity")
 def point_velocity(a, q, dq):
     s, c, _, _ = _trig(q)
     v = np.empty(2)
@@ -237,56 +263,65 @@ def point_velocity(a, q, dq):
 
 # -- the impact ------------------------------------------------------------------------------------
 
-@njit(cache=True)
-def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v):
+@njit(cache=True, _nrt=False)
+def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
     """Post-impact, relabelled ``(q+, dq+)``, the impulse ``(F_t, F_n)`` on the new stance foot
-    and the old stance foot's velocity just after the impact (``old_stance_v``, surface frame)."""
-    n = P.n
+    and the old stance foot's velocity just after the impact (``old_stance_v``, surface frame).
+    Scratch: ``K`` ``(n + 4, n + 4)``, ``work`` ``impact_work_size(n)`` floats, ``piv`` ``n + 4``."""
+    W_h, w_h, J, hip, foot, R = ROBOT.W_h(P), ROBOT.w_h(P), ROBOT.J(P), ROBOT.hip(P), ROBOT.foot(P), ROBOT.R(P)
+    n = q.size
     N = n + 4
-    K = np.zeros((N, N))
-    rhs = np.zeros(N)
-    s, c = np.empty(n), np.empty(n)
+    rhs, s, c, dqe, v = work[:N], work[N:N + n], work[N + n:N + 2 * n], work[N + 2 * n:N + 3 * n + 2], \
+        work[N + 3 * n + 2:N + 3 * n + 4]
     trig_into(q, s, c)
+    for i in range(N):
+        rhs[i] = 0.0
+        for j in range(N):
+            K[i, j] = 0.0
     for i in range(n):
         for j in range(n):
-            K[i, j] = P.W_h[i, j] * (c[i] * c[j] + s[i] * s[j]) + P.J[i, j]
-        K[i, n], K[i, n + 1] = P.w_h[i] * c[i], -P.w_h[i] * s[i]
+            K[i, j] = W_h[i, j] * (c[i] * c[j] + s[i] * s[j]) + J[i, j]
+        K[i, n], K[i, n + 1] = w_h[i] * c[i], -w_h[i] * s[i]
         K[n, i], K[n + 1, i] = K[i, n], K[i, n + 1]
-        a = P.foot[i] - P.hip[i]
+        a = foot[i] - hip[i]
         K[n + 2, i], K[n + 3, i] = a * c[i], -a * s[i]
         K[i, n + 2], K[i, n + 3] = -a * c[i], a * s[i]
-    K[n, n] = K[n + 1, n + 1] = P.total_mass
+    K[n, n] = K[n + 1, n + 1] = ROBOT.total_mass(P)
     K[n + 2, n], K[n + 3, n + 1] = 1.0, 1.0
     K[n, n + 2], K[n + 1, n + 3] = -1.0, -1.0
-    dqe = np.empty(n + 2)
     for j in range(n):
         dqe[j] = dq[j]
-    v = np.empty(2)
-    point_velocity_into(P.hip, s, c, dq, v)
+    point_velocity_into(hip, s, c, dq, v)
     dqe[n], dqe[n + 1] = v[0], v[1]
     for i in range(n + 2):
         a = 0.0
         for j in range(n + 2):
             a += K[i, j] * dqe[j]
         rhs[i] = a
-    piv = np.empty(N, np.int64)
     lu_factor(K, piv)
     lu_solve(K, piv, rhs)
-    point_velocity_into(P.hip, s, c, rhs[:n], v)
+    point_velocity_into(hip, s, c, rhs[:n], v)
     old_stance_v[0], old_stance_v[1] = rhs[n] - v[0], rhs[n + 1] - v[1]
     for i in range(n):
         a, b = 0.0, 0.0
         for j in range(n):
-            a += P.R[i, j] * q[j]
-            b += P.R[i, j] * rhs[j]
+            a += R[i, j] * q[j]
+            b += R[i, j] * rhs[j]
         q_plus[i], dq_plus[i] = a, b
     impulse[0], impulse[1] = rhs[n + 2], rhs[n + 3]
 
 
-@njit(cache=True)
+def impact_work_size(n):
+    """``impact_into``'s float scratch: the right-hand side, sines, cosines and extended rates."""
+    return 4 * n + 8
+
+
+
+@kernel(types.UniTuple(_v, 4)(_v, _v, _v), nrt=True, description="the impact map")
 def impact(row, q, dq):
     """``(q+, dq+, (F_t, F_n), old stance foot's velocity)`` of a robot row."""
-    P = robot_views(row)
-    q_plus, dq_plus, impulse, v = np.empty(P.n), np.empty(P.n), np.empty(2), np.empty(2)
-    impact_into(P, q, dq, q_plus, dq_plus, impulse, v)
+    n = q.size
+    q_plus, dq_plus, impulse, v = np.empty(n), np.empty(n), np.empty(2), np.empty(2)
+    impact_into(row, q, dq, q_plus, dq_plus, impulse, v, np.empty((n + 4, n + 4)), np.empty(4 * n + 8),
+                np.empty(n + 4, np.int64))
     return q_plus, dq_plus, impulse, v

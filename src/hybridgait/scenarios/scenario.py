@@ -6,7 +6,9 @@ its parameters, on the true slope ``plant.slope_deg``) are two instances of one 
 """
 
 import copy
+import dataclasses
 import math
+import re
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
@@ -68,7 +70,7 @@ def _robot_description(name, source):
 class Scenario:
     def __init__(self, data, source="<memory>"):
         self.source = source
-        self._robots = {}
+        self._robots, self._models, self._setups = {}, {}, {}
         self.data = validate(data, lambda name: self.robot_description(name).get("parameters", {}))
 
     def robot_description(self, name=None):
@@ -96,13 +98,26 @@ class Scenario:
                              lambda: self._robot(self.data["controller"]["slope_deg"] * DEG, {}, False))
 
     def with_overrides(self, overrides):
-        """A new scenario with ``{"section.key": value}`` replaced (``plant.scale.M_T`` too)."""
+        """A new scenario with ``{"section.key": value}`` replaced (``plant.scale.M_T`` too; an
+        entry of a list as ``"outputs.alpha_deg[1][2]"``); none: this scenario itself."""
+        if not overrides:
+            return self
         raw = copy.deepcopy(self.data)
         for dotted, value in overrides.items():
-            section, _, key = dotted.rpartition(".")
+            whole, index = split_key(dotted)
+            section, _, key = whole.rpartition(".")
             if section not in SCHEMA:
                 raise ScenarioError(f"unknown key {dotted!r}; keys are section.key, e.g. plant.slope_deg")
-            raw[section][key] = value
+            if index:
+                target = raw[section].get(key)
+                try:
+                    for i in index[:-1]:
+                        target = target[i]
+                    target[index[-1]] = value
+                except (IndexError, TypeError, KeyError):
+                    raise ScenarioError(f"{dotted}: {whole} has no entry {''.join(f'[{i}]' for i in index)}") from None
+            else:
+                raw[section][key] = value
         nested = {}
         for section, values in raw.items():
             target = nested
@@ -120,6 +135,14 @@ class Scenario:
 
     # -- building ------------------------------------------------------------------------
     def _robot(self, slope, scale, reflected_inertia=None):
+        """The robot of ``[robot]`` on ``slope`` with parameters multiplied by ``scale``, built once
+        (a scenario does not change)."""
+        key = (slope, tuple(sorted(scale.items())), reflected_inertia)
+        if key not in self._models:
+            self._models[key] = self._new_robot(slope, scale, reflected_inertia)
+        return self._models[key]
+
+    def _new_robot(self, slope, scale, reflected_inertia):
         r = self.data["robot"]
         params = {k: v for k, v in r.items() if k not in SCHEMA["robot"]}
         description = self.robot_description()
@@ -217,13 +240,15 @@ class Scenario:
             raise ScenarioError(f"gait.switch_deg: must be positive, got {g['switch_deg']:g}")
         return StepGuard.switch(g["switch_deg"] * DEG, self.phase(robot), g["min_step_m"])
 
-    def options(self):
+    def options(self, trajectory=True):
+        """The simulation options (``trajectory=False``: no sampled motion, whatever ``sample_dt``)."""
         s, i = self.data["simulation"], self.data["impact"]
         checks = ImpactChecks(positive_normal_impulse=i["check_normal_impulse"],
                               stance_foot_lifts=i["check_stance_foot_lifts"])
         return SimulationOptions(rtol=s["rtol"], atol=s["atol"], event_tol=s["event_tol"],
                                  max_step_time=s["max_step_time"], fall_hip_height=s["fall_hip_height"],
-                                 sample_dt=s["sample_dt"], max_rk_steps=s["max_rk_steps"], method=s["method"],
+                                 sample_dt=s["sample_dt"] if trajectory else None, max_rk_steps=s["max_rk_steps"],
+                                 method=s["method"],
                                  impact_checks=checks)
 
     def limits(self):
@@ -237,9 +262,9 @@ class Scenario:
         return Contact(friction=self.setting("contact.friction"), scuffing=self.setting("contact.scuffing"),
                        clearance=self.setting("contact.clearance_m"))
 
-    def problem(self):
+    def problem(self, trajectory=True):
         plant = self.plant_model()
-        return WalkProblem(plant, self.controller(), self.guard(plant), self.options(), self.limits(),
+        return WalkProblem(plant, self.controller(), self.guard(plant), self.options(trajectory), self.limits(),
                            self.contact())
 
     def initial_state(self, problem):
@@ -280,15 +305,19 @@ class Scenario:
                                     f"({', '.join(problem.plant.coordinates)})")
         return np.array(q_deg) * DEG, np.array(dq, dtype=float)
 
-    def build(self, steps=None, check_start=True):
+    def build(self, steps=None, check_start=True, trajectory=True):
         """The problem and the initial state, checked for consistency (``check_start``, see
-        ``check_start``)."""
-        problem = self.problem()
-        q0, dq0 = self.initial_state(problem)
-        phase = self.data["initial"]["phase"]
-        if check_start:
-            self.check_start(problem, q0)
-        return Setup(problem=problem, q0=q0, dq0=dq0, phase=phase, steps=steps or self.data["simulation"]["steps"])
+        ``check_start``); ``trajectory=False``: a problem that samples no motion. Built once
+        for each ``(check_start, trajectory)``: a command that checks its scenario first walks the
+        problem it checked."""
+        key = (check_start, trajectory)
+        if key not in self._setups:
+            problem = self.problem(trajectory)
+            q0, dq0 = self.initial_state(problem)
+            if check_start:
+                self.check_start(problem, q0)
+            self._setups[key] = Setup(problem=problem, q0=q0, dq0=dq0, phase=self.data["initial"]["phase"], steps=0)
+        return dataclasses.replace(self._setups[key], steps=steps or self.data["simulation"]["steps"])
 
     def check_start(self, problem, q0):
         """Refuse (``ScenarioError``) an initial configuration ``q0`` of ``problem`` whose swing
@@ -312,6 +341,17 @@ class Scenario:
         if phase == "swing" and guard.kind == "switch" and not guard.value_at(plant, q0) < 0:
             raise ScenarioError(f"initial.q_deg: the phase {math.degrees(guard.phase @ q0):g} deg is not below "
                                 f"the switching angle gait.switch_deg = {self.data['gait']['switch_deg']:g}")
+
+
+ENTRY = re.compile(r"^(?P<key>[^\[\]]+)(?P<index>(\[\d+\])*)$")
+
+
+def split_key(key):
+    """``"outputs.alpha_deg[1][2]"`` -> ``("outputs.alpha_deg", (1, 2))``; a plain key has no index."""
+    m = ENTRY.match(key)
+    if not m:
+        raise ScenarioError(f"key {key!r}: expected section.key, or section.key[i][j] for an entry of a list")
+    return m["key"], tuple(int(i) for i in re.findall(r"\d+", m["index"]))
 
 
 def load_scenario(name_or_path):

@@ -1,10 +1,12 @@
-"""Many walkers at once: ``walk_batch`` runs ``walk.walk_core`` for each walker, in parallel threads.
+"""Many walkers at once: ``walk_batch`` runs the walk kernel for each walker, in parallel threads.
 
-Each walker is one call of the compiled walk on its own rows, so a walker's result does not
-depend on the batch it is in: it is bit for bit what ``walk`` gives for it alone. The walkers
-are spread over the cores by a numba ``prange`` loop (threads share the input rows; no
-process start-up, no pickling). A row given once (one plant for every walker, say) is shared,
-not copied.
+Each walker is one call of the compiled walk on its own problem row (``swing.PROBLEM``) and
+scratch, so a walker's result does not depend on the batch it is in: it is bit for bit what
+``walk`` gives for it alone. The walkers are spread over the cores by threads that take chunks
+of them in turn (``batch_kernel`` releases the GIL; the threads share the input table; no
+process start-up, no pickling, and walkers that fall at once do not leave a thread idle while
+another walks its share). Where no row differs between the walkers, they all read the one
+problem row.
 
 Memory: per walker the batch keeps a summary (outcome, steps, final step time, last
 pre-impact state, final state, largest output error at an impact, peak torques, stance-force
@@ -14,44 +16,49 @@ walker, only with ``records=True``.
 
 from dataclasses import dataclass
 
-import numba
-import numpy as np
-from numba import njit, prange, typeof, types
+import os
+from concurrent.futures import ThreadPoolExecutor
 
-from ..control.law import AFTER_IMPACT, LAW
+import numpy as np
+from numba import njit, types
+
+from ..kernel import kernel
 from ..outcomes import Outcome
-from .result import WalkResult
-from .walk import METHODS, RECORD, SUMMARY, ball_row, compiled_entry, step_records, walk_core
+from .problem import WALKER, Walker
+from .result import RECORD, SUMMARY, StepTable, WalkResult
+from .swing import PROBLEM
+from .system import System
+from .walk import WALK_SIGNATURE, walk_kernel
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
+BATCH_SIGNATURE = types.void(types.FunctionType(WALK_SIGNATURE), WALKER, _m, _m, types.boolean[::1], _i, _i, _i,
+                             types.float64[:, :, ::1], types.boolean, _i[::1], _i[::1], types.boolean[::1], _m, _m)
+#: walkers a thread takes at a time (a Ctrl-C waits for the chunks being walked)
+CHUNK = 4
 
 
-def batch_signature(method):
-    return types.void(LAW, AFTER_IMPACT, _m, _m, _m, _m, _m, _m, _v, _v, _i, _m, types.boolean[::1], _i, typeof(method),
-                      types.float64[:, :, ::1], types.boolean, _i[::1], _i[::1], types.boolean[::1], _m, _m)
+@njit(cache=True)
+def _walk_one(walk, walker, data, x0, pre_impact, steps, records, keep_all, final_state, summary):
+    """One walker of a batch: ``walker`` on ``data`` with scratch of its own."""
+    template = walker.system
+    system = System(data, template.work.copy(), template.ints.copy(), template.law)
+    own = Walker(system, walker.hooks, walker.integrate, walker.method, walker.after_impact, walker.directions,
+                 walker.ball)
+    o, k, f, _ = walk(own, x0, pre_impact, steps, np.zeros(3), records, keep_all, final_state, summary,
+                      np.empty((0, 1)))
+    return o, k, f
 
 
-@njit(cache=True, parallel=True)
-def _batch(law, after_impact, plants, nominals, outputs, params, guards, limits, options, ball, work_size, x0,
-           pre_impact, steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary):
-    N = x0.shape[0]
-    for walker in prange(N):
-        i = np.int64(walker)
-        samples, start = np.empty((0, 1)), np.zeros(3)
-        o, k, f, _, _ = walk_core(
-            law, after_impact, plants[i if plants.shape[0] > 1 else 0], nominals[i if nominals.shape[0] > 1 else 0],
-            outputs[i if outputs.shape[0] > 1 else 0], params[i if params.shape[0] > 1 else 0],
-            guards[i if guards.shape[0] > 1 else 0], limits[i if limits.shape[0] > 1 else 0], options, ball, work_size,
-            x0[i], pre_impact[i if pre_impact.size > 1 else 0], steps, method, start, records[i], keep_all,
-            final_state[i], summary[i], samples)
+@kernel(BATCH_SIGNATURE, nrt=True, nogil=True, description="batches")
+def batch_kernel(walk, walker, data, x0, pre_impact, first, last, steps, records, keep_all, outcome, steps_done,
+                 has_final, final_state, summary):
+    """Walk walkers ``first`` to ``last - 1`` by ``walk`` on ``walker``'s hooks and methods, walker
+    ``i`` on its own ``data[i]`` (or ``data[0]`` for all) with scratch of its own."""
+    for i in range(first, last):
+        o, k, f = _walk_one(walk, walker, data[i if data.shape[0] > 1 else 0], x0[i],
+                            pre_impact[i if pre_impact.size > 1 else 0], steps, records[i], keep_all, final_state[i],
+                            summary[i])
         outcome[i], steps_done[i], has_final[i] = o, k, f
-
-
-def _batch_entry(law, after_impact, plants, nominals, outputs, params, guards, limits, options, ball, work_size, x0,
-                 pre_impact, steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary):
-    """``_batch`` from Python (see ``walk.compiled_entry``)."""
-    _batch(law, after_impact, plants, nominals, outputs, params, guards, limits, options, ball, work_size, x0,
-           pre_impact, steps, method, records, keep_all, outcome, steps_done, has_final, final_state, summary)
 
 
 @dataclass
@@ -95,7 +102,7 @@ class BatchResult:
         done = int(self.steps_completed[i])
         final = None if np.isnan(self.final_state[i]).all() else self.final_state[i].copy()
         return WalkResult(scenario=name, outcome=Outcome(self.outcome[i]).label,
-                          steps=step_records(self.records[i, :done], *self.sizes), final_state=final,
+                          steps=StepTable(self.records[i, :done], self.sizes), final_state=final,
                           end_time=float(self.end_time[i]))
 
 
@@ -107,27 +114,38 @@ def _stack(rows, what):
                          "kind)") from None
 
 
+ROW_NAMES = ("plant", "nominal", "outputs", "params", "guard", "limits")
+
+
 def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=False, workers=None, ball=None):
     """The batch on rows: ``problem`` gives the controller kind, the options and the sizes;
-    ``rows`` (a dict of ``plant``, ``nominal``, ``outputs``, ``params``, ``guard``, ``limits``,
-    each (N or 1, L)) replaces its rows per walker; ``x0`` (N, 2n + n_z) the initial states
-    (pre-impact states where ``pre_impact``, a scalar or (N,)). With ``ball`` (a
+    ``rows`` (a dict of some of ``plant``, ``nominal``, ``outputs``, ``params``, ``guard``,
+    ``limits``, each (N or 1, L)) replaces its rows per walker; ``x0`` (N, 2n + n_z) the initial
+    states (pre-impact states where ``pre_impact``, a scalar or (N,)). With ``ball`` (a
     ``ContractionBall``), a walker stops as soon as a pre-impact state enters it (outcome
     ``reached_orbit``: early exit)."""
-    names = ("plant", "nominal", "outputs", "params", "guard", "limits")
-    rows = {**dict(zip(names, problem.rows[:6])), **(rows or {})}
-    stacked = [_stack(np.atleast_2d(rows[k]), k) for k in names]
+    rows = {**problem.rows, **{k: _stack(np.atleast_2d(v), k) for k, v in (rows or {}).items()}}
+    unknown = set(rows) - set(problem.rows)
+    if unknown:
+        raise ValueError(f"no rows named {sorted(unknown)}; the rows are {', '.join(ROW_NAMES)}")
     x0 = np.ascontiguousarray(np.atleast_2d(np.asarray(x0, dtype=float)))
     N = x0.shape[0]
-    for k, r in zip(names, stacked):
+    for k in ROW_NAMES:
+        r = np.atleast_2d(rows[k])
         if r.shape[0] not in (1, N):
             raise ValueError(f"{r.shape[0]} {k} rows for {N} walkers")
-    c = problem.controller
-    n, n_z, p, m = problem.n, c.n_states, c.outputs.p, problem.plant.m
-    if x0.shape[1] != 2 * n + n_z:
-        raise ValueError(f"initial states have {x0.shape[1]} entries, the walkers need {2 * n + n_z}")
+        if r.shape[1] != problem.rows[k].size:
+            raise ValueError(f"the walkers of a batch need {k} rows of one size (one robot structure, one "
+                             "controller kind)")
+    n, n_z, p, m = problem.sizes
+    if x0.shape[1] != problem.nx:
+        raise ValueError(f"initial states have {x0.shape[1]} entries, the walkers need {problem.nx}")
     if problem.options.sample_dt:
         raise ValueError("batches record no sampled trajectories: set options.sample_dt to None")
+    per_walker = any(np.ndim(rows[k]) == 2 and rows[k].shape[0] == N and N > 1 for k in ROW_NAMES)
+    data = (PROBLEM.pack_rows(N, **{k: rows[k][0] if np.ndim(rows[k]) == 2 and rows[k].shape[0] == 1 else rows[k]
+                                    for k in rows})
+            if per_walker else problem.data[None, :].copy())
     pre = np.array(np.broadcast_to(np.asarray(pre_impact, bool), (N,)) if np.ndim(pre_impact)
                    else [bool(pre_impact)], dtype=np.bool_)
     width = RECORD.size(nx=x0.shape[1], p=p, m=m)
@@ -135,17 +153,22 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     outcome, done = np.empty(N, np.int64), np.empty(N, np.int64)
     has_final, final_state = np.empty(N, np.bool_), np.empty((N, x0.shape[1]))
     summary = np.empty((N, SUMMARY.size(m=m)))
-    previous = numba.get_num_threads()
-    if workers is not None:
-        numba.set_num_threads(int(workers))
+    walker = problem.walker(1, ball)
+
+    def run(first):
+        batch_kernel(walk_kernel, walker, data, x0, pre, first, min(first + CHUNK, N), int(steps), recs,
+                     bool(records), outcome, done, has_final, final_state, summary)
+
+    run(0)                       # the first chunk here: what the threads call is compiled (or loaded) once
+    pool = ThreadPoolExecutor(max(1, min(int(workers or os.cpu_count() or 1), -(-N // CHUNK))))
+    futures = [pool.submit(run, first) for first in range(CHUNK, N, CHUNK)]
     try:
-        method = METHODS[problem.options.integration[0]]
-        compiled_entry(_batch_entry, batch_signature(method))(
-            type(c).law, type(c).after_impact, *stacked, problem.rows[6], ball_row(ball, x0.shape[1]),
-            c.work_size, x0, pre, int(steps), method, recs, bool(records), outcome, done, has_final, final_state,
-            summary)
-    finally:
-        numba.set_num_threads(previous)
+        for f in futures:
+            f.result()
+    finally:                     # an interrupt or an error: the chunks not started are not walked
+        for f in futures:
+            f.cancel()
+        pool.shutdown(wait=True)
     last = recs[np.arange(N), np.maximum(done - 1, 0) if records else 0]
     columns = RECORD.columns(last, nx=x0.shape[1], p=p, m=m)
     none = done == 0
@@ -174,7 +197,7 @@ def walk_batch(walkers, steps, records=False, workers=None, ball=None):
     if not walkers:
         raise ValueError("walk_batch needs at least one walker")
     first = walkers[0][0]
-    rows = {k: [] for k in ("plant", "nominal", "outputs", "params", "guard", "limits")}
+    rows = {k: [] for k in ROW_NAMES}
     x0, pre = [], []
     for w in walkers:
         problem, q0, dq0 = w[:3]
@@ -183,8 +206,8 @@ def walk_batch(walkers, steps, records=False, workers=None, ball=None):
             raise ValueError(f"phase must be 'swing' or 'pre-impact', got {phase!r}")
         if type(problem.controller) is not type(first.controller) or problem.options != first.options:
             raise ValueError("the walkers of a batch share the controller kind and the simulation options")
-        for k, row in zip(rows, problem.rows[:6]):
-            rows[k].append(row)
+        for k in ROW_NAMES:
+            rows[k].append(problem.rows[k])
         x0.append(problem.initial_state(q0, dq0, w[4] if len(w) > 4 else None))
         pre.append(phase == "pre-impact")
     return walk_batch_rows(first, _stack(x0, "initial states"), steps, np.array(pre), rows, records, workers, ball)

@@ -16,21 +16,21 @@ event location costs accuracy) for errors near 1e-6, slower at 1e-8 and tighter;
 stays the default and this is ``method="bdf"``.
 """
 
-from collections import namedtuple
 from math import inf, sqrt
 
 import numpy as np
 from numba import njit
 
-from ..dispatch import implements
-
+from ..kernel import kernel
+from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
-from .integrator import (NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step, all_finite, evaluate,
-                         guards_into, initial_step, integrate)
+from .integrator import (NON_FINITE, SETTINGS, STEP_LIMIT, T_MAX, UNDERFLOW, accepted_step, all_finite, guards_into,
+                         initial_step)
+from .system import INTEGRATE_SIGNATURE
 
 MAX_ORDER, NEWTON_MAXITER = 5, 4
-#: the method as the integrator takes it (its constants are this module's)
-BDF = namedtuple("BDF", "max_order")
+#: the method's row (its constants are this module's, for orders up to ``MAX_ORDER``)
+BDF = Layout("BDF", "max_order:int")
 MIN_FACTOR, MAX_FACTOR = 0.2, 10.0
 KAPPA = np.array([0.0, -0.1850, -1.0 / 9.0, -0.0823, -0.0415, 0.0])
 GAMMA = np.concatenate((np.zeros(1), np.cumsum(1.0 / np.arange(1, MAX_ORDER + 1))))
@@ -79,7 +79,7 @@ def change_step(D, order, factor, R, U, Dtmp):
 
 
 @njit(cache=True, _nrt=False)
-def jacobian_into(system, t, y, f, J, ytmp, fy):
+def jacobian_into(system, rhs, t, y, f, J, ytmp, fy):
     """Forward differences ``J[:, j] = (f(y + delta e_j) - f(y)) / delta``."""
     nx = y.size
     for j in range(nx):
@@ -87,7 +87,7 @@ def jacobian_into(system, t, y, f, J, ytmp, fy):
         for i in range(nx):
             ytmp[i] = y[i]
         ytmp[j] += delta
-        evaluate(system, t, ytmp, fy)
+        rhs(system, t, ytmp, fy)
         for i in range(nx):
             J[i, j] = (fy[i] - f[i]) / delta
 
@@ -111,31 +111,28 @@ def interpolant(D, order, basis, coef):
                 coef[d, j] += D[i, j] * basis[d]
 
 
-@implements(integrate, BDF, allocates=True)
-def integrate_bdf(method, system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end):
-    """``integrator.integrate`` by BDF (``method = BDF(MAX_ORDER)``)."""
+@kernel(INTEGRATE_SIGNATURE, nrt=True, description="BDF")
+def integrate_bdf(method, system, hooks, directions, y0, t0, t_max, settings, y_end):
+    """``integrator``'s integration by BDF of orders 1 to ``MAX_ORDER`` (``method``: a ``BDF`` row)."""
+    rtol, atol, event_tol = SETTINGS.rtol(settings), SETTINGS.atol(settings), SETTINGS.event_tol(settings)
+    h_min, max_steps = SETTINGS.h_min(settings), SETTINGS.max_steps(settings)
+    rhs = hooks.rhs
     nx = y0.size
     D = np.zeros((MAX_ORDER + 3, nx))
-    scratch = (np.empty((MAX_ORDER + 1, nx)), np.empty(MAX_ORDER + 1), np.empty(nx), np.empty(nx), np.empty(nx),
-               np.empty(nx), np.empty((nx, nx)), np.empty((nx, nx)), np.empty(nx, np.int64), np.empty(nx),
-               np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx),
-               np.empty(directions.size), np.empty(directions.size),
-               np.empty((MAX_ORDER + 1, MAX_ORDER + 1)), np.empty((MAX_ORDER + 1, MAX_ORDER + 1)),
-               np.empty((MAX_ORDER + 1, nx)))
-    return _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end, D, *scratch)
-
-
-@njit(cache=True, _nrt=False)
-def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end, D, coef, basis, f,
-              fy, ytmp, mid, J, LU, piv, y, y_new, d, dy, scale, psi, g_prev, g_new, R, U, Dtmp):
-    nx = y0.size
+    coef, basis = np.empty((MAX_ORDER + 1, nx)), np.empty(MAX_ORDER + 1)
+    f, fy, ytmp, mid = np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx)
+    J, LU, piv = np.empty((nx, nx)), np.empty((nx, nx)), np.empty(nx, np.int64)
+    y, y_new, d, dy, scale, psi = np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx)
+    g_prev, g_new = np.empty(directions.size), np.empty(directions.size)
+    R, U = np.empty((MAX_ORDER + 1, MAX_ORDER + 1)), np.empty((MAX_ORDER + 1, MAX_ORDER + 1))
+    Dtmp = np.empty((MAX_ORDER + 1, nx))
     for j in range(nx):
         y[j] = y0[j]
     t = t0
-    evaluate(system, t, y, f)
-    guards_into(system, directions, t, y, g_prev)
-    h = initial_step(system, t, y, f, 1, rtol, atol, ytmp, fy)
-    jacobian_into(system, t, y, f, J, ytmp, fy)
+    rhs(system, t, y, f)
+    guards_into(system, hooks, directions, t, y, g_prev)
+    h = initial_step(system, rhs, t, y, f, 1, rtol, atol, ytmp, fy)
+    jacobian_into(system, rhs, t, y, f, J, ytmp, fy)
     newton_tol = max(10 * 2.2e-16 / rtol, min(0.03, sqrt(rtol)))
     for j in range(nx):
         D[0, j] = y[j]
@@ -183,7 +180,7 @@ def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, m
                     d[j] = 0.0
                 old = -1.0
                 for k in range(NEWTON_MAXITER):
-                    evaluate(system, t + h, y_new, fy)
+                    rhs(system, t + h, y_new, fy)
                     n_iter = k + 1
                     if not all_finite(fy):
                         break
@@ -204,8 +201,8 @@ def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, m
                 if not converged:
                     if current_jac:
                         break
-                    evaluate(system, t + h, ytmp, fy)
-                    jacobian_into(system, t + h, ytmp, fy, J, mid, dy)
+                    rhs(system, t + h, ytmp, fy)
+                    jacobian_into(system, rhs, t + h, ytmp, fy, J, mid, dy)
                     have_lu, current_jac = False, True
             if not converged:
                 h *= 0.5
@@ -234,7 +231,7 @@ def _bdf_loop(system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, m
             for j in range(nx):
                 D[i, j] += D[i + 1, j]
         interpolant(D, order, basis, coef)
-        fired, t_next = accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp)
+        fired, t_next = accepted_step(system, hooks, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp)
         t = t_max if last and fired < 0 else t_next
         for j in range(nx):
             y[j] = y_new[j]

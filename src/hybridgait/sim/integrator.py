@@ -1,28 +1,16 @@
-"""What every integration method shares: the system's hooks, dense output, events.
+"""What every integration method shares: settings, dense output, events, the first step.
 
-The integrators (``runge_kutta``, ``bdf``) know nothing about walkers. They integrate a
-*system*: a named tuple of the caller's data whose class provides three hooks,
+The integrators (``runge_kutta``, ``bdf``) know nothing about walkers. Each is a kernel of
+``system.INTEGRATE_SIGNATURE`` that integrates a *system* by its hooks (``system``), compiled
+once for every system: it calls the hooks through pointers. Every method writes its steps' dense
+output as a polynomial in ``theta`` (``coef``), so event location (a safeguarded Illinois
+iteration on the dense output, to ``event_tol`` in time, never a sign check on the steps alone)
+and ``on_step`` are the same for all methods (``accepted_step``).
 
-* ``rhs(system, t, y, dydt)``: write ``y' = f(t, y)``;
-* ``guard(system, k, t, y)``: the value of guard ``k``; an event fires where guard ``k``
-  crosses zero in ``directions[k]`` (+1 upward, -1 downward; 0: the guard is off and never
-  evaluated);
-* ``on_step(system, t, h, coef, t_end, y_end)``: an accepted step from ``t`` (of size
-  ``h``) that ends at ``t_end`` (earlier than ``t + h`` when an event cut it) in state
-  ``y_end``; ``coef`` is the step's dense output, ``y(t + theta h) = sum_d coef[d] theta^d``.
-
-The guards of a step's end and ``on_step`` are called at the state where a first-same-as-last
-method has just evaluated ``rhs``: a system may keep what its ``rhs`` computed there.
-
-A class registers its hooks with ``dispatch.implements(hook, cls)``; numba resolves them from
-the system's type when it compiles an integrator for it (no call through a pointer, and the
-compiled integrator is cached per system type). Methods are data too: ``integrate(method,
-system, ...)`` resolves from the method's class (``runge_kutta.RungeKutta``, a tableau's arrays;
-``bdf.BDF``), so a walk compiles only the method it uses.
-
-Every method writes its steps' dense output as a polynomial in ``theta`` (``coef``), so event
-location (a safeguarded Illinois iteration on the dense output, to ``event_tol`` in time, never
-a sign check on the steps alone) and ``on_step`` are the same for all methods.
+``integrate(method, system, hooks, directions, y0, t0, t_max, settings, y_end)`` integrates from
+``(t0, y0)`` until the first event or ``t_max``, writes the end state to ``y_end`` and returns
+``(status, t_end)``: the guard that fired, or ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``,
+``STEP_LIMIT`` (more than ``max_steps`` attempted steps).
 """
 
 from math import sqrt
@@ -30,36 +18,19 @@ from math import sqrt
 import numpy as np
 from numba import njit
 
-from ..dispatch import generic
+from ..layout import Layout
 
 # integrator statuses besides "event k fired" (k >= 0)
 T_MAX, NON_FINITE, UNDERFLOW, STEP_LIMIT = -1, -2, -3, -4
 SAFETY, MIN_FACTOR, MAX_FACTOR = 0.9, 0.2, 10.0
 
-@generic
-def rhs(system, t, y, dydt):
-    """Write ``y' = f(t, y)`` into ``dydt``."""
-
-
-@generic
-def guard(system, k, t, y):
-    """The value of guard ``k`` at ``(t, y)``."""
-
-
-@generic
-def on_step(system, t, h, coef, t_end, y_end):
-    """An accepted step (see the module notes)."""
-
-
-@generic
-def integrate(method, system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end):
-    """Integrate ``system`` from ``(t0, y0)`` by ``method`` until the first event or ``t_max``.
-
-    Writes the end state to ``y_end``; returns ``(status, t_end)``, ``status`` the guard that
-    fired or one of ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT`` (more than
-    ``max_steps`` attempted steps). Implemented per method class: ``runge_kutta.RungeKutta``
-    (a tableau's arrays), ``bdf.BDF``.
-    """
+SETTINGS = Layout("Settings", """
+    rtol            relative tolerance
+    atol            absolute tolerance
+    event_tol       s, the accuracy of an event's time on the dense output
+    h_min           s, the smallest step before UNDERFLOW
+    max_steps:int   attempted steps of one integration before STEP_LIMIT
+""")
 
 
 @njit(cache=True, _nrt=False)
@@ -92,22 +63,14 @@ def all_finite(v):
 
 
 @njit(cache=True, _nrt=False)
-def evaluate(system, t, y, dydt):
-    """``rhs`` behind a call: where a system's ``rhs`` is inlined into its callers (``inline =
-    "always"``), the places that call it seldom call it through here, so that it is compiled
-    into few of them."""
-    rhs(system, t, y, dydt)
-
-
-@njit(cache=True, _nrt=False)
-def initial_step(system, t, y0, f0, order, rtol, atol, ytmp, f1):
+def initial_step(system, rhs, t, y0, f0, order, rtol, atol, ytmp, f1):
     """Hairer, Norsett & Wanner's starting step size (*Solving ODEs I*, II.4; SciPy's)."""
     d0 = rms_scaled(y0, y0, y0, rtol, atol)
     d1 = rms_scaled(f0, y0, y0, rtol, atol)
     h0 = 1e-6 if d0 < 1e-5 or d1 < 1e-5 or not np.isfinite(d1) else 0.01 * d0 / d1
     for j in range(y0.size):
         ytmp[j] = y0[j] + h0 * f0[j]
-    evaluate(system, t + h0, ytmp, f1)
+    rhs(system, t + h0, ytmp, f1)
     for j in range(y0.size):
         ytmp[j] = f1[j] - f0[j]
     d2 = rms_scaled(ytmp, y0, y0, rtol, atol) / h0
@@ -120,7 +83,7 @@ def initial_step(system, t, y0, f0, order, rtol, atol, ytmp, f1):
 
 
 @njit(cache=True, _nrt=False)
-def locate_root(system, k, coef, t, h, g0, g1, tol, ytmp):
+def locate_root(system, hooks, k, coef, t, h, g0, g1, tol, ytmp):
     """``theta`` in ``[0, 1]`` where guard ``k`` changes sign on the dense output.
 
     ``g0`` (at ``theta = 0``) is nonzero; ``g1`` may be zero (a root at the end of the step).
@@ -136,7 +99,7 @@ def locate_root(system, k, coef, t, h, g0, g1, tol, ytmp):
         if not a < c < b:
             c = 0.5 * (a + b)
         poly_into(coef, c, ytmp)
-        gc = guard(system, k, t + c * h, ytmp)
+        gc = hooks.guard(system, hooks.rhs, k, t + c * h, ytmp)
         if gc == 0.0:
             return c
         if (gc > 0) != (ga > 0):
@@ -152,15 +115,15 @@ def locate_root(system, k, coef, t, h, g0, g1, tol, ytmp):
     return b
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def guards_into(system, directions, t, y, g):
+@njit(cache=True, _nrt=False)
+def guards_into(system, hooks, directions, t, y, g):
     """``g[k]``: guard ``k`` at ``(t, y)`` where it is on (``directions[k] != 0``), else 1."""
     for k in range(g.size):
-        g[k] = guard(system, k, t, y) if directions[k] != 0 else 1.0
+        g[k] = hooks.guard(system, hooks.rhs, k, t, y) if directions[k] != 0 else 1.0
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp):
+@njit(cache=True, _nrt=False)
+def accepted_step(system, hooks, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp):
     """Events and ``on_step`` of a step accepted from ``t`` to ``t + h``.
 
     The earliest event inside the step cuts it short: ``y_new`` becomes the event state.
@@ -168,16 +131,16 @@ def accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_to
     (at the uncut end when no event fired).
     """
     fired, theta_fired = -1, 2.0
-    guards_into(system, directions, t + h, y_new, g_new)
+    guards_into(system, hooks, directions, t + h, y_new, g_new)
     for k in range(g_new.size):
         crossed = (g_prev[k] < 0 <= g_new[k]) if directions[k] > 0 else (g_prev[k] > 0 >= g_new[k])
         if crossed:
-            theta = locate_root(system, k, coef, t, h, g_prev[k], g_new[k], event_tol, ytmp)
+            theta = locate_root(system, hooks, k, coef, t, h, g_prev[k], g_new[k], event_tol, ytmp)
             if theta < theta_fired:
                 fired, theta_fired = k, theta
     t_end = t + h
     if fired >= 0:
         t_end = t + theta_fired * h
         poly_into(coef, theta_fired, y_new)
-    on_step(system, t, h, coef, t_end, y_new)
+    hooks.on_step(system, hooks.rhs, t, h, coef, t_end, y_new)
     return fired, t_end

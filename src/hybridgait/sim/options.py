@@ -9,6 +9,7 @@ import numpy as np
 
 from ..layout import Layout
 from ..model.impact import ImpactChecks
+from .integrator import SETTINGS
 
 METHODS = ("auto", "dopri5", "bdf")
 #: ``method = "auto"``: at ``rtol >= AUTO_BDF_RTOL``, BDF with ``rtol`` and ``atol`` times ``BDF_TIGHTENING``
@@ -21,8 +22,13 @@ MAX_SAMPLES = 5_000_000  # samples a trajectory may need at most (steps x sample
 MIN_STEP = 0.05          # m, how far ahead of the stance foot a touchdown ends a step (guard "foot")
 SCUFFING = ("ignore", "fail")
 
-OPTIONS = Layout("Options", "rtol atol event_tol max_step_time fall_hip_height sample_dt h_min max_steps:int "
-                            "check_normal_impulse check_stance_foot_lifts")
+OPTIONS = Layout("Options", """
+    max_step_time              s, a swing phase with no impact by then ends the walk (no_impact)
+    fall_hip_height            m, the hip height below which the walker fell
+    sample_dt                  s, the sampled trajectory's interval (0: none)
+    check_normal_impulse:int   1: an impact's normal impulse must be positive
+    check_stance_foot_lifts:int  1: the old stance foot must leave the ground at an impact
+""")
 
 
 @dataclass(frozen=True)
@@ -66,15 +72,35 @@ class SimulationOptions:
         return 0 if not self.sample_dt else int(math.floor(self.max_step_time / self.sample_dt)) + 3
 
     def pack(self):
+        """The ``OPTIONS`` row."""
         normal, lifts = self.impact_checks.flags()
+        return OPTIONS.pack(max_step_time=self.max_step_time, fall_hip_height=self.fall_hip_height,
+                            sample_dt=self.sample_dt or 0.0, check_normal_impulse=normal, check_stance_foot_lifts=lifts)
+
+    def settings(self):
+        """The integrator's ``integrator.SETTINGS`` row (the tolerances of ``integration``)."""
         _, rtol, atol = self.integration
-        return OPTIONS.pack(rtol=rtol, atol=atol, event_tol=self.event_tol, max_step_time=self.max_step_time,
-                            fall_hip_height=self.fall_hip_height, sample_dt=self.sample_dt or 0.0, h_min=H_MIN,
-                            max_steps=self.max_rk_steps, check_normal_impulse=normal, check_stance_foot_lifts=lifts)
+        return SETTINGS.pack(rtol=rtol, atol=atol, event_tol=self.event_tol, h_min=H_MIN, max_steps=self.max_rk_steps)
 
 
 #: the actuators' limits and the floor, one row per walker (``limits_row``)
-LIMITS = Layout("Limits", "torque_limit saturate:int speed_limit friction scuff:int clearance")
+LIMITS = Layout("Limits", """
+    torque_limit   N m, |u_i| at most (inf: none)
+    saturate:int   1: torques are clipped at the limit; 0: reaching it ends the walk
+    speed_limit    rad/s, |(B^T q')_i| at most (inf: none)
+    friction       Coulomb's mu of the floor (NaN: a floor that holds any force)
+    scuff:int      1: the swing foot below -clearance ends the walk (swing_foot_scuffs)
+    clearance      m, how far the swing foot may go into the floor
+""")
+#: where a step ends (``StepGuard``)
+SWITCH, FOOT_CONTACT = 0, 1
+GUARD = Layout("Guard", """
+    kind:int   SWITCH (the phase c q reaching value) or FOOT_CONTACT (the swing foot touching down)
+    n:int      coordinates
+    c:n        the phase of a switching guard
+    value      rad, the switching value
+    min_step   m, how far ahead of the stance foot a touchdown ends a step (and scuffing's window)
+""")
 
 
 @dataclass(frozen=True)
@@ -142,8 +168,7 @@ class StepGuard:
         return cls("foot", np.zeros(n), 0.0, float(min_step))
 
     def pack(self):
-        from .swing import FOOT_CONTACT, GUARD, SWITCH
-
+        """The ``GUARD`` row."""
         return GUARD.pack(kind=SWITCH if self.kind == "switch" else FOOT_CONTACT, c=self.phase, value=self.value,
                           min_step=self.min_step)
 

@@ -1,11 +1,45 @@
-"""Per-step records and the result of a walk, with the JSON shape of the command line."""
+"""Per-step records and the result of a walk, with the JSON shape of the command line.
 
+A walk's steps are rows of a table written by the compiled walk (``RECORD``, one row a step):
+``StepTable`` is that table, with each column an array (``steps.step_time``,
+``steps.pre_q``...) and each step a ``StepRecord`` built only when asked for (``steps[k]``,
+iteration), so that a million steps take their rows' memory and no Python object each.
+"""
+
+import json
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..layout import Layout
 from ..outcomes import Outcome
+
+RECORD = Layout("Record", """
+    step_time:1               s, the swing phase's duration
+    t_impact:1                s from the walk's start, the impact's time
+    pre:nx                    the state (q, q', z) just before the impact
+    post:nx                   the state just after it, relabelled, after the controller's after_impact
+    impulse:2                 N s, (tangential, normal) impulse on the new stance foot
+    output_error:p            rad, y at the pre-impact state
+    output_error_rate:p       rad/s, y' there
+    peak_torque:m             N m, the largest |u_i| over the swing
+    min_swing_foot_height:1   m, the swing foot's lowest height (negative: below the surface)
+    step_length:1             m, the swing foot's advance along the surface at the impact
+    stance_force:3            over the swing: (least F_n N, most F_n N, largest |F_t| / F_n; inf where F_n <= 0)
+    peak_power:m              W, the largest |u_i (B^T q')_i|
+    peak_speed:m              rad/s, the largest |(B^T q')_i|
+""", extern=("nx", "p", "m"))
+#: a walk's summary: over its completed steps, and where it ended (``end_time``, s from its start)
+SUMMARY = Layout("Summary", """
+    max_output_error:1        the largest sqrt(|y|^2 + |y'|^2) at an impact
+    peak_torque:m             N m, the largest |u_i|
+    max_friction_ratio:1      the largest |F_t| / F_n
+    min_normal_force:1        N, the least F_n
+    min_swing_foot_height:1   m, the swing foot's lowest height
+    end_time:1                s from the start, where the walk ended
+    evaluations:1             right-hand-side evaluations of the closed loop
+""", extern=("m",))
 
 
 def _finite_or_none(v):
@@ -68,6 +102,57 @@ class StepRecord:
         }
 
 
+class StepTable:
+    """A walk's steps: the record rows ``(steps, RECORD width)`` of a walker of ``sizes = (n,
+    n_states, p, m)``, numbered from ``first``. ``len``, indexing and iteration give
+    ``StepRecord`` objects (made on demand); the columns are arrays (``step_time``, ``t_impact``,
+    ``step_length``, ``min_swing_foot_height``: ``(steps,)``; ``pre_q``, ``pre_dq``, ``pre_z``,
+    ``post_q``, ``post_dq``, ``post_z``, ``impulse``, ``output_error``, ``output_error_rate``,
+    ``peak_torque``, ``stance_force``, ``peak_power``, ``peak_speed``: ``(steps, size)``)."""
+
+    def __init__(self, rows, sizes, first=0):
+        self.rows, self.sizes, self.first = rows, tuple(int(v) for v in sizes), first
+        n, n_z, p, m = self.sizes
+        self._columns = RECORD.columns(rows, nx=2 * n + n_z, p=p, m=m)
+
+    def __len__(self):
+        return self.rows.shape[0]
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return [self[i] for i in range(*k.indices(len(self)))]
+        if k < 0:
+            k += len(self)
+        if not 0 <= k < len(self):
+            raise IndexError(f"step index {k} out of range for {len(self)} steps")
+        n = self.sizes[0]
+        c = self._columns
+        return StepRecord(
+            index=self.first + k, step_time=float(c.step_time[k, 0]), t_impact=float(c.t_impact[k, 0]),
+            pre_q=c.pre[k, :n].copy(), pre_dq=c.pre[k, n:2 * n].copy(), pre_z=c.pre[k, 2 * n:].copy(),
+            post_q=c.post[k, :n].copy(), post_dq=c.post[k, n:2 * n].copy(), post_z=c.post[k, 2 * n:].copy(),
+            impulse=c.impulse[k].copy(), output_error=c.output_error[k].copy(),
+            output_error_rate=c.output_error_rate[k].copy(), peak_torque=c.peak_torque[k].copy(),
+            min_swing_foot_height=float(c.min_swing_foot_height[k, 0]), step_length=float(c.step_length[k, 0]),
+            stance_force=c.stance_force[k].copy(), peak_power=c.peak_power[k].copy(), peak_speed=c.peak_speed[k].copy())
+
+    def __iter__(self):
+        return (self[k] for k in range(len(self)))
+
+    def __getattr__(self, name):
+        n = self.sizes[0]
+        c = self.__dict__["_columns"]
+        if name in ("step_time", "t_impact", "step_length", "min_swing_foot_height"):
+            return getattr(c, name)[:, 0]
+        if name in ("pre_q", "pre_dq", "pre_z", "post_q", "post_dq", "post_z"):
+            block = c.pre if name.startswith("pre") else c.post
+            part = name.split("_")[1]
+            return block[:, :n] if part == "q" else block[:, n:2 * n] if part == "dq" else block[:, 2 * n:]
+        if name in RECORD.names:
+            return getattr(c, name)
+        raise AttributeError(name)
+
+
 @dataclass
 class Trajectory:
     """The continuous motion sampled on a uniform grid, plus each phase's end points.
@@ -98,7 +183,7 @@ class Trajectory:
 class WalkResult:
     scenario: str
     outcome: str
-    steps: list = field(default_factory=list)
+    steps: StepTable | list = field(default_factory=list)
     trajectory: Trajectory | None = None
     final_state: np.ndarray | None = None
     message: str = ""
@@ -120,9 +205,11 @@ class WalkResult:
         return f"{self.outcome} after {n} step{'' if n == 1 else 's'}"
 
     def step_times(self):
+        if isinstance(self.steps, StepTable):
+            return self.steps.step_time.copy()
         return np.array([s.step_time for s in self.steps])
 
-    def to_dict(self):
+    def _head(self):
         return {
             "scenario": self.scenario,
             "outcome": self.outcome,
@@ -131,5 +218,16 @@ class WalkResult:
             "end_time": self.end_time,
             "final_state": None if self.final_state is None else self.final_state.tolist(),
             "message": self.message or Outcome.from_label(self.outcome).description,
-            "steps": [s.to_dict() for s in self.steps],
         }
+
+    def to_dict(self):
+        return {**self._head(), "steps": [s.to_dict() for s in self.steps]}
+
+    def json_chunks(self):
+        """``json.dumps(self.to_dict())`` in pieces, a step at a time (a long walk's JSON is
+        never held whole)."""
+        head = json.dumps(self._head())
+        yield head[:-1] + ', "steps": ['
+        for k, s in enumerate(self.steps):
+            yield (", " if k else "") + json.dumps(s.to_dict())
+        yield "]}"

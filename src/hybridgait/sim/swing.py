@@ -6,23 +6,27 @@ The right-hand side is the plant driven by the controller::
     u = regularize(nominal model, outputs, v),   (v, z') = law(q, q', y, y', z),
     q'' = M^{-1} (G - C q' + B u)                 on the plant (the true robot and slope).
 
-Torques are clipped to ``+-torque_limit`` when the limit saturates. The right-hand side keeps
-the state it was last evaluated at, its torques, accelerations and the sines and cosines of
-``q`` (``current``), so that the guards and statistics at a state the integrator has just
-evaluated cost no second evaluation. Guards (events); a guard that does not apply is off
-(``guard_directions``: direction 0, never evaluated):
+Torques are clipped to ``+-torque_limit`` when the limit saturates. The system's ``data`` is a
+``PROBLEM`` row (the plant, the controller's model, outputs and parameters, the guard, the
+limits, the options, the integrator's settings), its ``work`` a ``SWING`` row (scratch,
+statistics and samples) and its ``ints`` ``(samples written, next sample, evaluations,
+pivots...)``. The right-hand side keeps the state it was last evaluated at, its torques,
+accelerations and the sines and cosines of ``q`` (``current``), so that the guards and
+statistics at a state the integrator has just evaluated cost no second evaluation. Guards
+(events), by name in ``GUARD_NAMES``; a guard that does not apply is off (``directions``:
+direction 0, never evaluated):
 
-0. the end of the step: the phase ``c q`` reaching the switching value upward (the paper's
+0. ``step_end``, the end of the step: the phase ``c q`` reaching the switching value upward (the paper's
    ``q1 = q1_ref``), or the swing foot reaching the surface moving down more than
    ``min_step`` ahead of the stance foot: ``max(y_foot, min_step - x_foot)`` crossing zero
    downward (the second term keeps the start of the step and a dip below the surface behind
    ``min_step`` from counting);
-1. a fall: ``min(hip height - fall height, lowest centre of mass height)`` crossing zero downward;
-2. with an unsaturated torque limit, ``limit - max |u_i|`` crossing zero downward;
-3. with a speed limit, ``limit - max |(B^T q')_i|``;
-4. with a friction coefficient, the stance foot's normal force ``F_n`` (lifts);
-5. with a friction coefficient, ``mu F_n - |F_t|`` (slips);
-6. with scuffing failing, ``max(y_foot + clearance, min_step - (x_foot - x_lift), x_foot - min_step)``:
+1. ``fall``: ``min(hip height - fall height, lowest centre of mass height)`` crossing zero downward;
+2. ``torque_limit``, with an unsaturated torque limit, ``limit - max |u_i|`` crossing zero downward;
+3. ``speed_limit``, with a speed limit, ``limit - max |(B^T q')_i|``;
+4. ``stance_lifts``, with a friction coefficient: the stance foot's normal force ``F_n``;
+5. ``stance_slips``, with a friction coefficient: ``mu F_n - |F_t|``;
+6. ``scuffs``, with scuffing failing, ``max(y_foot + clearance, min_step - (x_foot - x_lift), x_foot - min_step)``:
    the swing foot below ``-clearance`` more than ``min_step`` past where it lifted off
    (``x_lift``, at the step's start) and behind the step's end region (``min_step`` ahead of the
    stance foot, where a foot that touches the surface ends the step, or, by a switching guard,
@@ -35,7 +39,6 @@ foot's lowest height (at the end point and the step's midpoint); when sampling, 
 states at ``0, dt, 2 dt, ..`` to the sample buffer.
 """
 
-from collections import namedtuple
 from math import inf
 
 import numpy as np
@@ -43,203 +46,278 @@ from numba import njit
 
 from ..control.outputs import outputs_into
 from ..control.regularization import regularize_into
+from ..kernel import kernel
 from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
-from ..model.kernels import (differences_into, drift_into, mass_matrix_into, point_advance, point_height,
-                             stance_force_into, trig_into)
-from ..dispatch import implements
-from .integrator import evaluate, guard, on_step, poly_into, rhs
+from ..model.kernels import (ROBOT, differences_into, drift_into, impact_work_size, mass_matrix_into, point_advance,
+                             point_height, stance_force_into, trig_into)
+from ..views import vector_view
+from .integrator import poly_into
+from .options import GUARD, LIMITS, OPTIONS, SWITCH
+from .system import GUARD_SIGNATURE, ON_STEP_SIGNATURE, RHS_SIGNATURE, START_SIGNATURE
 
-SWITCH, FOOT_CONTACT = 0, 1
-GUARD = Layout("Guard", "kind:int n:int c:n value min_step")
-guard_views = GUARD.views
-
-STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS = range(7)
-GUARDS = 7
+GUARD_NAMES = ("step_end", "fall", "torque_limit", "speed_limit", "stance_lifts", "stance_slips", "scuffs")
+STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS = range(len(GUARD_NAMES))
 #: the sample buffer's row: ``(t, x, u, F_t, F_n, step, stance_x)``: four columns past ``u``
 SAMPLE_EXTRA = 4
 
-Swing = namedtuple("Swing", (
-    "P N O G L law params fall_height sample_dt "                                  # the problem
-    "s c cd sd M piv drift XB A piv_out h dh ddh y dy Jy bias v dz work u acc at F sg cg xtmp f "  # scratch
-    "peak speed power force lowest lift samples counts tail"))                           # statistics, samples
+PROBLEM = Layout("Problem", """
+    plant_size:int
+    nominal_size:int
+    outputs_size:int
+    params_size:int
+    guard_size:int
+    limits_size:int
+    options_size:int
+    settings_size:int
+    plant:plant_size          the true robot on the true slope (model.kernels.ROBOT)
+    nominal:nominal_size      the controller's model: the robot and slope it assumes (ROBOT)
+    outputs:outputs_size      the virtual constraints (control.outputs.OUTPUTS)
+    params:params_size        the controller's parameters (its own layout)
+    guard:guard_size          where a step ends (options.GUARD)
+    limits:limits_size        the actuators' limits and the floor (options.LIMITS)
+    options:options_size      the walk's options (options.OPTIONS)
+    settings:settings_size    the integrator's (integrator.SETTINGS)
+""")
+
+SWING = Layout("Swing", """
+    n:int          coordinates
+    m:int          inputs
+    p:int          outputs
+    nz:int         the controller's states
+    nx:int         2 n + nz, the state x = (q, q', z)
+    ws:int         the law's scratch
+    rows:int       the sample buffer's rows
+    cols:int       1 + nx + m + SAMPLE_EXTRA
+    nk:int         n + 4, the impact's system
+    kw:int         the impact's scratch (model.kernels.impact_work_size)
+    s:n            sin q at the state last evaluated (at)
+    c:n            cos q there
+    cd:n,n         cos(q_i - q_j)
+    sd:n,n         sin(q_i - q_j)
+    M:n,n          a mass matrix, then its LU factors
+    drift:n        G - C q' (nominal), then M^-1 of it
+    XB:m,n         (M^-1 B)^T (nominal)
+    A:p,m          the decoupling matrix J_y M^-1 B, then its LU factors
+    h:p            h_d(theta)
+    dh:p           dh_d/dtheta
+    ddh:p          d^2h_d/dtheta^2
+    y:p            rad, the outputs
+    dy:p           rad/s, their rates
+    Jy:p,n         dy/dq
+    bias:p         -h_d'' theta'^2
+    v:p            rad/s^2, the law's desired output acceleration
+    dz:nz          the law's state rates
+    law_work:ws    the law's scratch
+    u:m            N m, the torques at the state last evaluated
+    acc:n          rad/s^2, q'' there
+    at:nx          the state last evaluated (NaN: none yet)
+    f:nx           the right-hand side's value where a guard evaluates it
+    F:2            N, the stance foot's force (F_t, F_n)
+    sg:n           sin q of a guard's state
+    cg:n           cos q of a guard's state
+    xtmp:nx        a state on a step's dense output
+    peak:m         N m, the step's largest |u_i|
+    speed:m        rad/s, its largest |(B^T q')_i|
+    power:m        W, its largest |u_i (B^T q')_i|
+    force:3        (least F_n N, most F_n N, largest |F_t| / F_n) over the step
+    lowest:1       m, the swing foot's lowest height over the step
+    lift:1         m, the swing foot's advance where the step started
+    tail:3         (s, 1, m) the step's start time, index and stance foot position, for samples
+    samples:rows,cols  the sampled motion (t, x, u, F_t, F_n, step, stance_x)
+    x:nx           the walk's state
+    x_minus:nx     a swing phase's end state
+    x_plus:nx      the state after an impact
+    q_plus:n       rad, the configuration after an impact, relabelled
+    dq_plus:n      rad/s, its rates
+    impulse:2      N s, the impact's (tangential, normal) impulse on the new stance foot
+    v_old:2        m/s, the old stance foot's velocity just after the impact
+    K:nk,nk        the impact's system
+    impact_work:kw the impact's scratch
+""")
+#: ints: (samples written, index of the next sample time, right-hand-side evaluations), then the
+#: pivots of the mass matrix (n), the decoupling matrix (p) and the impact's system (n + 4): ``pivots``
+COUNTS = 3
 
 
-@njit(cache=True)
-def swing_buffer_sizes(n, m, p, n_states, work_size, sample_rows):
-    """``(floats, ints)``: the entries of a Swing's scratch, statistics and samples (``swing_on``)."""
-    nx = 2 * n + n_states
-    floats = (6 * n + 3 * n * n + m * n + p * m + 7 * p + p * n + n_states + max(work_size, 1) + 4 * m + 3 * nx + 10
-              + sample_rows * (1 + nx + m + SAMPLE_EXTRA))
-    return floats, n + p + 3
-
-
-@njit(cache=True, inline="always")
-def _vector(buffer, at, size):
-    return buffer[at:at + size], at + size
-
-
-@njit(cache=True, inline="always")
-def _matrix(buffer, at, rows, cols):
-    return buffer[at:at + rows * cols].reshape((rows, cols)), at + rows * cols
-
-
-@njit(cache=True)
-def swing_on(P, N, O, G, L, law, params, work_size, n_states, fall_height, sample_dt, sample_rows, floats, ints):
-    """A ``Swing`` whose scratch, statistics and samples are views of the buffers ``floats`` and
-    ``ints`` (sized by ``swing_buffer_sizes``), as they are: ``new_swing`` allocates and
-    initializes them; a caller that keeps its own buffers (a ``cfunc`` right-hand side for
-    another solver, which gets only a pointer at each call) carves the same Swing every time."""
-    n, m, p = P.n, P.m, O.p
-    nx = 2 * n + n_states
-    s, a = _vector(floats, 0, n)
-    c, a = _vector(floats, a, n)
-    cd, a = _matrix(floats, a, n, n)
-    sd, a = _matrix(floats, a, n, n)
-    M, a = _matrix(floats, a, n, n)
-    drift, a = _vector(floats, a, n)
-    XB, a = _matrix(floats, a, m, n)
-    A, a = _matrix(floats, a, p, m)
-    h, a = _vector(floats, a, p)
-    dh, a = _vector(floats, a, p)
-    ddh, a = _vector(floats, a, p)
-    y, a = _vector(floats, a, p)
-    dy, a = _vector(floats, a, p)
-    Jy, a = _matrix(floats, a, p, n)
-    bias, a = _vector(floats, a, p)
-    v, a = _vector(floats, a, p)
-    dz, a = _vector(floats, a, n_states)
-    work, a = _vector(floats, a, max(work_size, 1))
-    u, a = _vector(floats, a, m)
-    acc, a = _vector(floats, a, n)
-    at, a = _vector(floats, a, nx)
-    F, a = _vector(floats, a, 2)
-    sg, a = _vector(floats, a, n)
-    cg, a = _vector(floats, a, n)
-    xtmp, a = _vector(floats, a, nx)
-    f, a = _vector(floats, a, nx)
-    peak, a = _vector(floats, a, m)
-    speed, a = _vector(floats, a, m)
-    power, a = _vector(floats, a, m)
-    force, a = _vector(floats, a, 3)
-    lowest, a = _vector(floats, a, 1)
-    lift, a = _vector(floats, a, 1)
-    tail, a = _vector(floats, a, 3)
-    samples, a = _matrix(floats, a, sample_rows, 1 + nx + m + SAMPLE_EXTRA)
-    piv, b = _vector(ints, 0, n)
-    piv_out, b = _vector(ints, b, p)
-    counts, b = _vector(ints, b, 3)
-    if a != floats.size or b != ints.size:
-        raise ValueError("swing_on: the buffers are not of swing_buffer_sizes")
-    return Swing(P, N, O, G, L, law, params, fall_height, sample_dt,
-                 s, c, cd, sd, M, piv, drift, XB, A, piv_out, h, dh, ddh, y, dy, Jy, bias, v, dz, work, u, acc, at, F,
-                 sg, cg, xtmp, f, peak, speed, power, force, lowest, lift, samples, counts, tail)
-
-
-@njit(cache=True)
-def new_swing(P, N, O, G, L, law, params, work_size, n_states, fall_height, sample_dt, sample_rows):
-    """A ``Swing`` with its scratch allocated once (a walk reuses it for every step)."""
-    floats, ints = swing_buffer_sizes(P.n, P.m, O.p, n_states, work_size, sample_rows)
-    S = swing_on(P, N, O, G, L, law, params, work_size, n_states, fall_height, sample_dt, sample_rows,
-                 np.empty(floats), np.empty(ints, np.int64))
-    clear_swing(S)
-    return S
-
-
-@njit(cache=True)
-def clear_swing(S):
-    """A new Swing's torques, accelerations, statistics and counts zero, its last evaluated
-    state none (``current``)."""
-    for z in (S.u, S.acc, S.F, S.peak, S.speed, S.power, S.force, S.lift, S.tail):
-        z[:] = 0.0
-    S.at[:] = np.nan
-    S.lowest[0] = inf
-    S.counts[:] = 0
+def ints_size(n, p):
+    return COUNTS + 2 * n + p + 4
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def torque_into(S, x):
-    """``S.u``: the controller's torques at ``x`` (and the trigonometric values of ``q`` in ``S``)."""
-    n = S.P.n
-    q, dq, z = x[:n], x[n:2 * n], x[2 * n:]
-    trig_into(q, S.s, S.c)
-    differences_into(S.s, S.c, S.cd, S.sd)
-    if S.O.p == 0:
-        for k in range(S.u.size):
-            S.u[k] = 0.0
+def pivots(ints, n, p):
+    """The pivots of a walker's ``ints``: of the mass matrix, the decoupling matrix, the impact's system."""
+    return vector_view(ints, COUNTS, n), vector_view(ints, COUNTS + n, p), vector_view(ints, COUNTS + n + p, n + 4)
+
+
+def scratch(n, m, p, nz, ws, sample_rows):
+    """A ``SWING`` row for a walker of these sizes, its last state none, and its ``ints``."""
+    nx = 2 * n + nz
+    work = SWING.empty(n=n, m=m, p=p, nz=nz, nx=nx, ws=max(ws, 1), rows=max(sample_rows, 1),
+                       cols=1 + nx + m + SAMPLE_EXTRA, nk=n + 4, kw=impact_work_size(n))
+    SWING.read(work).at[:] = np.nan
+    return work, np.zeros(ints_size(n, p), np.int64)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _counts(ints):
+    return vector_view(ints, 0, COUNTS)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _torques(system, x):
+    """``u`` (``SWING.u``): the controller's torques at ``x``, with the trigonometric values of ``q``."""
+    data, W, ints = system.data, system.work, system.ints
+    n, p = SWING.n(W), SWING.p(W)
+    q, dq = x[:n], x[n:2 * n]
+    s, c, cd, sd, u = SWING.s(W), SWING.c(W), SWING.cd(W), SWING.sd(W), SWING.u(W)
+    trig_into(q, s, c)
+    differences_into(s, c, cd, sd)
+    if p == 0:
+        for k in range(u.size):
+            u[k] = 0.0
         return
-    outputs_into(S.O, q, dq, S.h, S.dh, S.ddh, S.y, S.dy, S.Jy, S.bias)
-    S.law(S.params, q, dq, S.s, S.c, S.y, S.dy, z, S.v, S.dz, S.work)
-    regularize_into(S.N, S.s, S.c, S.cd, S.sd, dq, S.Jy, S.bias, S.v, S.u, S.M, S.piv, S.drift, S.XB, S.A, S.piv_out)
-    limit = S.L.torque_limit
-    if S.L.saturate != 0 and limit < inf:
-        for k in range(S.u.size):
-            S.u[k] = min(max(S.u[k], -limit), limit)
+    y, dy, Jy, bias, v = SWING.y(W), SWING.dy(W), SWING.Jy(W), SWING.bias(W), SWING.v(W)
+    outputs_into(PROBLEM.outputs(data), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)
+    system.law(PROBLEM.params(data), q, dq, s, c, y, dy, x[2 * n:], v, SWING.dz(W), SWING.law_work(W))
+    piv, piv_out, _ = pivots(ints, n, p)
+    regularize_into(PROBLEM.nominal(data), s, c, cd, sd, dq, Jy, bias, v, u, SWING.M(W), piv, SWING.drift(W),
+                    SWING.XB(W), SWING.A(W), piv_out)
+    L = PROBLEM.limits(data)
+    limit = LIMITS.torque_limit(L)
+    if LIMITS.saturate(L) != 0 and limit < inf:
+        for k in range(u.size):
+            u[k] = min(max(u[k], -limit), limit)
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def current(S, x):
-    """Make ``S.u``, ``S.acc``, ``S.s``, ``S.c`` those at ``x``: nothing to do where the right-hand
-    side was last evaluated at ``x``; else through ``integrator.evaluate`` (the whole right-hand
-    side, into ``S.f``), whose compiled code the integrator shares, rather than another inlined
-    copy of it."""
-    for j in range(x.size):
-        if S.at[j] != x[j]:
-            evaluate(S, 0.0, x, S.f)
-            return
-
-
-@implements(rhs, Swing, inline="always")
+@kernel(RHS_SIGNATURE, description="the closed loop")
 def swing_rhs(system, t, y, dydt):
-    S, x, out = system, y, dydt
-    P = S.P
-    n, m = P.n, P.m
+    """The closed loop's ``x' = f(x)``: the plant driven by the controller's torques."""
+    x, out, W = y, dydt, system.work
+    P = PROBLEM.plant(system.data)
+    n, m = SWING.n(W), SWING.m(W)
     dq = x[n:2 * n]
-    n_z = x.size - 2 * n
-    torque_into(S, x)
-    for i in range(n_z):
-        out[2 * n + i] = S.dz[i]
+    _torques(system, x)
+    dz, u, acc_at, at = SWING.dz(W), SWING.u(W), SWING.acc(W), SWING.at(W)
+    for i in range(x.size - 2 * n):
+        out[2 * n + i] = dz[i]
     acc = out[n:2 * n]
-    mass_matrix_into(P, S.cd, S.M)
-    lu_factor(S.M, S.piv)
-    drift_into(P, S.s, S.c, S.sd, dq, acc)
+    M, piv = SWING.M(W), pivots(system.ints, n, SWING.p(W))[0]
+    mass_matrix_into(P, SWING.cd(W), M)
+    lu_factor(M, piv)
+    drift_into(P, SWING.s(W), SWING.c(W), SWING.sd(W), dq, acc)
+    B = ROBOT.B(P)
     for i in range(n):
         bu = 0.0
         for k in range(m):
-            bu += P.B[i, k] * S.u[k]
+            bu += B[i, k] * u[k]
         acc[i] += bu
-    lu_solve(S.M, S.piv, acc)
+    lu_solve(M, piv, acc)
     for i in range(n):
         out[i] = dq[i]
-        S.acc[i] = acc[i]
+        acc_at[i] = acc[i]
     for j in range(x.size):
-        S.at[j] = x[j]
-    S.counts[2] += 1
+        at[j] = x[j]
+    _counts(system.ints)[2] += 1
 
 
 @njit(cache=True, _nrt=False)
-def ground_clearance(S, q):
+def current(system, rhs, x):
+    """Make ``u``, ``acc``, ``s``, ``c`` those at ``x``: nothing to do where the right-hand side
+    was last evaluated at ``x``; else it is evaluated there (into ``f``)."""
+    at = SWING.at(system.work)
+    for j in range(x.size):
+        if at[j] != x[j]:
+            rhs(system, 0.0, x, SWING.f(system.work))
+            return
+
+
+@njit(cache=True, _nrt=False)
+def stance_force_at(system, rhs, x):
+    """``F = (F_t, F_n)`` on the stance foot at ``x`` (see ``kernels.stance_force_into``)."""
+    current(system, rhs, x)
+    W = system.work
+    n = SWING.n(W)
+    stance_force_into(PROBLEM.plant(system.data), SWING.s(W), SWING.c(W), x[n:2 * n], SWING.acc(W), SWING.F(W))
+
+
+@njit(cache=True, _nrt=False)
+def ground_clearance(P, q, cg, fall_height):
     """``min(hip height - fall height, lowest centre of mass height)``: negative, the walker fell."""
-    P = S.P
-    for j in range(P.n):
-        S.cg[j] = np.cos(q[j])
+    for j in range(q.size):
+        cg[j] = np.cos(q[j])
+    hip, A = ROBOT.hip(P), ROBOT.A(P)
     lowest = inf
-    hip = -S.fall_height
-    for j in range(P.n):
-        hip += P.hip[j] * S.cg[j]
-    for k in range(P.A.shape[0]):
-        lowest = min(lowest, point_height(P.A[k], S.cg))
-    return min(hip, lowest)
+    height = -fall_height
+    for j in range(q.size):
+        height += hip[j] * cg[j]
+    for k in range(A.shape[0]):
+        lowest = min(lowest, point_height(A[k], cg))
+    return min(height, lowest)
 
 
-@njit(cache=True)
-def guard_directions(G, L):
-    """The direction of each guard's event (``integrator.integrate``): the step's end upward
-    for a switching guard, downward otherwise; a fall and the limits downward; 0 for the limits
-    that are off (no torque limit or a saturating one, no speed limit, no friction, scuffing
-    ignored), which the integrator then never evaluates."""
-    d = np.full(GUARDS, -1.0)
-    d[STEP_END] = 1.0 if G.kind == SWITCH else -1.0
+@njit(cache=True, _nrt=False)
+def joint_rate(B, dq, k):
+    """Actuator ``k``'s joint rate ``(B^T q')_k``."""
+    w = 0.0
+    for i in range(dq.size):
+        w += B[i, k] * dq[i]
+    return w
+
+
+@kernel(GUARD_SIGNATURE, description="its guards")
+def swing_guard(system, rhs, k, t, y):
+    """The value of guard ``k`` (``GUARD_NAMES``) at ``y``."""
+    x, W, data = y, system.work, system.data
+    P, L, G = PROBLEM.plant(data), PROBLEM.limits(data), PROBLEM.guard(data)
+    n = SWING.n(W)
+    sg, cg = SWING.sg(W), SWING.cg(W)
+    if k == STEP_END:
+        if GUARD.kind(G) == SWITCH:
+            c = GUARD.c(G)
+            theta = 0.0
+            for j in range(n):
+                theta += c[j] * x[j]
+            return theta - GUARD.value(G)
+        for j in range(n):
+            sg[j], cg[j] = np.sin(x[j]), np.cos(x[j])
+        foot = ROBOT.foot(P)
+        return max(point_height(foot, cg), GUARD.min_step(G) - point_advance(foot, sg))
+    if k == FALL:
+        return ground_clearance(P, x[:n], cg, OPTIONS.fall_hip_height(PROBLEM.options(data)))
+    if k == TORQUE_LIMIT:
+        current(system, rhs, x)
+        u = SWING.u(W)
+        peak = 0.0
+        for i in range(u.size):
+            peak = max(peak, abs(u[i]))
+        return LIMITS.torque_limit(L) - peak
+    if k == SPEED_LIMIT:
+        B = ROBOT.B(P)
+        peak = 0.0
+        for i in range(B.shape[1]):
+            peak = max(peak, abs(joint_rate(B, x[n:2 * n], i)))
+        return LIMITS.speed_limit(L) - peak
+    if k == STANCE_LIFTS or k == STANCE_SLIPS:
+        stance_force_at(system, rhs, x)
+        F = SWING.F(W)
+        return F[1] if k == STANCE_LIFTS else LIMITS.friction(L) * F[1] - abs(F[0])
+    for j in range(n):
+        sg[j], cg[j] = np.sin(x[j]), np.cos(x[j])
+    foot = ROBOT.foot(P)
+    advance, min_step = point_advance(foot, sg), GUARD.min_step(G)
+    return max(point_height(foot, cg) + LIMITS.clearance(L), min_step - (advance - SWING.lift(W)[0]),
+               advance - min_step)
+
+
+def directions(guard, limits):
+    """The direction of each guard's event (``integrator``) for a ``StepGuard`` and a ``LIMITS``
+    row: the step's end upward for a switching guard, downward otherwise; a fall and the limits
+    downward; 0 for the limits that are off (no torque limit or a saturating one, no speed
+    limit, no friction, scuffing ignored), which the integrator then never evaluates."""
+    L = LIMITS.read(limits)
+    d = np.full(len(GUARD_NAMES), -1.0)
+    d[STEP_END] = 1.0 if guard.kind == "switch" else -1.0
     if not (L.torque_limit < inf and L.saturate == 0):
         d[TORQUE_LIMIT] = 0.0
     if not L.speed_limit < inf:
@@ -251,136 +329,87 @@ def guard_directions(G, L):
     return d
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def joint_rate(S, dq, k):
-    """Actuator ``k``'s joint rate ``(B^T q')_k``."""
-    w = 0.0
-    for i in range(dq.size):
-        w += S.P.B[i, k] * dq[i]
-    return w
-
-
-@njit(cache=True, _nrt=False, inline="always")
-def stance_force_at(S, x):
-    """``S.F = (F_t, F_n)`` on the stance foot at ``x`` (see ``kernels.stance_force_into``)."""
-    current(S, x)
-    n = S.P.n
-    stance_force_into(S.P, S.s, S.c, x[n:2 * n], S.acc, S.F)
-
-
-@implements(guard, Swing, inline="always")
-def swing_guard(system, k, t, y):
-    S, x = system, y
-    n, L = S.P.n, S.L
-    if k == STEP_END:
-        G = S.G
-        if G.kind == SWITCH:
-            theta = 0.0
-            for j in range(n):
-                theta += G.c[j] * x[j]
-            return theta - G.value
-        for j in range(n):
-            S.sg[j], S.cg[j] = np.sin(x[j]), np.cos(x[j])
-        return max(point_height(S.P.foot, S.cg), G.min_step - point_advance(S.P.foot, S.sg))
-    if k == FALL:
-        return ground_clearance(S, x[:n])
-    if k == TORQUE_LIMIT:
-        current(S, x)
-        peak = 0.0
-        for i in range(S.u.size):
-            peak = max(peak, abs(S.u[i]))
-        return L.torque_limit - peak
-    if k == SPEED_LIMIT:
-        peak = 0.0
-        for i in range(S.u.size):
-            peak = max(peak, abs(joint_rate(S, x[n:2 * n], i)))
-        return L.speed_limit - peak
-    if k == STANCE_LIFTS or k == STANCE_SLIPS:
-        stance_force_at(S, x)
-        return S.F[1] if k == STANCE_LIFTS else L.friction * S.F[1] - abs(S.F[0])
-    for j in range(n):
-        S.sg[j], S.cg[j] = np.sin(x[j]), np.cos(x[j])
-    advance = point_advance(S.P.foot, S.sg)
-    return max(point_height(S.P.foot, S.cg) + L.clearance, S.G.min_step - (advance - S.lift[0]),
-               advance - S.G.min_step)
-
-
 @njit(cache=True, _nrt=False)
-def violated_at_start(S, directions, x):
-    """The first of the torque, speed and stance-force guards that is on (``directions``) and
-    already violated (negative) at ``x``, where a step starts, or -1: a guard negative from the
-    start never crosses zero."""
-    for k in (TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS):
-        if directions[k] != 0 and swing_guard(S, k, 0.0, x) < 0:
-            return k
-    return -1
-
-
-@njit(cache=True, _nrt=False, inline="always")
-def fold_stats(S, x):
+def fold_stats(system, rhs, x):
     """Fold the torques, joint rates, powers and stance force at ``x`` into the step's statistics."""
-    stance_force_at(S, x)
-    n = S.P.n
-    for i in range(S.u.size):
-        w = joint_rate(S, x[n:2 * n], i)
-        S.peak[i] = max(S.peak[i], abs(S.u[i]))
-        S.speed[i] = max(S.speed[i], abs(w))
-        S.power[i] = max(S.power[i], abs(S.u[i] * w))
-    ft, fn = S.F[0], S.F[1]
-    S.force[0], S.force[1] = min(S.force[0], fn), max(S.force[1], fn)
-    S.force[2] = max(S.force[2], abs(ft) / fn if fn > 0 else inf)
+    stance_force_at(system, rhs, x)
+    W = system.work
+    n = SWING.n(W)
+    B, u = ROBOT.B(PROBLEM.plant(system.data)), SWING.u(W)
+    peak, speed, power, force, F = SWING.peak(W), SWING.speed(W), SWING.power(W), SWING.force(W), SWING.F(W)
+    for i in range(u.size):
+        w = joint_rate(B, x[n:2 * n], i)
+        peak[i] = max(peak[i], abs(u[i]))
+        speed[i] = max(speed[i], abs(w))
+        power[i] = max(power[i], abs(u[i] * w))
+    ft, fn = F[0], F[1]
+    force[0], force[1] = min(force[0], fn), max(force[1], fn)
+    force[2] = max(force[2], abs(ft) / fn if fn > 0 else inf)
 
 
-@njit(cache=True, _nrt=False)
-def start_stats(S, x):
-    """Reset the step's statistics, fold in its initial state ``x`` and note where the swing
+@kernel(START_SIGNATURE, description="its start")
+def swing_start(system, rhs, t, y):
+    """Reset the step's statistics and counts, fold in its initial state and note where the swing
     foot lifts off."""
-    for j in range(S.P.n):
-        S.sg[j] = np.sin(x[j])
-    S.lift[0] = point_advance(S.P.foot, S.sg)
-    for i in range(S.peak.size):
-        S.peak[i], S.speed[i], S.power[i] = 0.0, 0.0, 0.0
-    S.force[0], S.force[1], S.force[2] = inf, -inf, 0.0
-    S.lowest[0] = inf
-    fold_stats(S, x)
+    W = system.work
+    n = SWING.n(W)
+    sg = SWING.sg(W)
+    for j in range(n):
+        sg[j] = np.sin(y[j])
+    SWING.lift(W)[0] = point_advance(ROBOT.foot(PROBLEM.plant(system.data)), sg)
+    peak, speed, power, force = SWING.peak(W), SWING.speed(W), SWING.power(W), SWING.force(W)
+    for i in range(peak.size):
+        peak[i], speed[i], power[i] = 0.0, 0.0, 0.0
+    force[0], force[1], force[2] = inf, -inf, 0.0
+    SWING.lowest(W)[0] = inf
+    counts = _counts(system.ints)
+    counts[0], counts[1] = 0, 0
+    fold_stats(system, rhs, y)
 
 
 @njit(cache=True, _nrt=False)
-def append_sample(S, t, x):
+def append_sample(system, rhs, t, x):
     """Row ``(t, x, u(x), F(x), step, stance_x)`` of the sample buffer (dropped when it is full)."""
-    k = S.counts[0]
-    if k >= S.samples.shape[0]:
+    W = system.work
+    counts, samples = _counts(system.ints), SWING.samples(W)
+    k = counts[0]
+    if k >= samples.shape[0]:
         return
-    stance_force_at(S, x)
-    row = S.samples[k]
-    nx, m = x.size, S.u.size
-    row[0] = S.tail[0] + t
+    stance_force_at(system, rhs, x)
+    row, u, F, tail = samples[k], SWING.u(W), SWING.F(W), SWING.tail(W)
+    nx, m = x.size, u.size
+    row[0] = tail[0] + t
     for j in range(nx):
         row[1 + j] = x[j]
     for j in range(m):
-        row[1 + nx + j] = S.u[j]
-    row[1 + nx + m], row[2 + nx + m] = S.F[0], S.F[1]
-    row[3 + nx + m], row[4 + nx + m] = S.tail[1], S.tail[2]
-    S.counts[0] = k + 1
+        row[1 + nx + j] = u[j]
+    row[1 + nx + m], row[2 + nx + m] = F[0], F[1]
+    row[3 + nx + m], row[4 + nx + m] = tail[1], tail[2]
+    counts[0] = k + 1
 
 
-@implements(on_step, Swing, inline="always")
-def swing_on_step(system, t, h, coef, t_end, y_end):
-    S = system
-    n = S.P.n
-    fold_stats(S, y_end)
-    poly_into(coef, (0.5 * (t + t_end) - t) / h, S.xtmp)
+@kernel(ON_STEP_SIGNATURE, description="its statistics")
+def swing_on_step(system, rhs, t, h, coef, t_end, y_end):
+    """Fold an accepted step into the statistics (at its end and, for the swing foot, its
+    midpoint) and sample it."""
+    W = system.work
+    n = SWING.n(W)
+    fold_stats(system, rhs, y_end)
+    xtmp, cg, foot = SWING.xtmp(W), SWING.cg(W), ROBOT.foot(PROBLEM.plant(system.data))
+    poly_into(coef, (0.5 * (t + t_end) - t) / h, xtmp)
     for j in range(n):
-        S.cg[j] = np.cos(S.xtmp[j])
-    lowest = min(S.lowest[0], point_height(S.P.foot, S.cg))
+        cg[j] = np.cos(xtmp[j])
+    lowest = SWING.lowest(W)
+    low = min(lowest[0], point_height(foot, cg))
     for j in range(n):
-        S.cg[j] = np.cos(y_end[j])
-    S.lowest[0] = min(lowest, point_height(S.P.foot, S.cg))
-    dt = S.sample_dt
+        cg[j] = np.cos(y_end[j])
+    lowest[0] = min(low, point_height(foot, cg))
+    dt = OPTIONS.sample_dt(PROBLEM.options(system.data))
     if dt > 0:
-        k = S.counts[1]
+        counts = _counts(system.ints)
+        k = counts[1]
         while k * dt < t_end:
-            poly_into(coef, (k * dt - t) / h, S.xtmp)
-            append_sample(S, k * dt, S.xtmp)
+            poly_into(coef, (k * dt - t) / h, xtmp)
+            append_sample(system, rhs, k * dt, xtmp)
             k += 1
-        S.counts[1] = k
+        counts[1] = k

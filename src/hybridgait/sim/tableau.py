@@ -1,4 +1,4 @@
-"""Butcher tableaux as data. The stepping and interpolation code lives once, in ``rk``.
+"""Butcher tableaux as data. The stepping and interpolation code lives once, in ``runge_kutta``.
 
 Dormand-Prince 5(4) (Dormand & Prince 1980, "A family of embedded Runge-Kutta formulae",
 J. Comp. Appl. Math. 6), first same as last, with Shampine's fourth-order continuous
@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .runge_kutta import RungeKutta
+from .runge_kutta import TABLEAU
 
 
 @dataclass(frozen=True, eq=False)
@@ -25,9 +25,11 @@ class Tableau:
     P: np.ndarray       # dense output coefficients (stages+1, degree)
 
     def method(self):
-        """The tableau as the integrator takes it (``runge_kutta.RungeKutta``)."""
-        return RungeKutta(*(np.ascontiguousarray(a, dtype=float) for a in (self.C, self.A, self.B, self.E, self.P)),
-                          self.error_order)
+        """The tableau as the integrator takes it: a ``runge_kutta.TABLEAU`` row."""
+        s = self.C.size
+        A = np.zeros((s, s))
+        A[:, :self.A.shape[1]] = self.A          # explicit: the stages' weights below the diagonal
+        return TABLEAU.pack(error_order=self.error_order, C=self.C, A=A, B=self.B, E=self.E, P=self.P)
 
 
 DOPRI5 = Tableau(

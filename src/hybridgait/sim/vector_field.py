@@ -23,92 +23,73 @@ a torque saturates, ``f`` has a kink; the differences there are one-sided averag
 """
 
 import numpy as np
-from numba import njit, types
+from numba import types
 
-from ..control.law import LAW
-from ..control.outputs import outputs_views
-from ..model.kernels import robot_views
-from .integrator import rhs
-from .options import LIMITS
-from .swing import guard_views, new_swing
-from .walk import compiled_entry
+from ..kernel import kernel
+from .problem import SWING_HOOKS
+from .swing import SWING
+from .system import RHS, SYSTEM
 
-_i, _f, _v, _m = types.int64, types.float64, types.float64[::1], types.float64[:, ::1]
-limits_views = LIMITS.views
+_f, _v, _m = types.float64, types.float64[::1], types.float64[:, ::1]
 JACOBIAN_STEP = 1e-3
 
 
-@njit(cache=True)
-def _swing(law, plant, nominal, outputs, params, guard, limits, work_size, nx):
-    P = robot_views(plant)
-    return new_swing(P, robot_views(nominal), outputs_views(outputs), guard_views(guard), limits_views(limits), law,
-                     params, work_size, nx - 2 * P.n, 0.0, 0.0, 1)
-
-
-@njit(cache=True)
-def _field_body(law, plant, nominal, outputs, params, guard, limits, work_size, X):
-    S = _swing(law, plant, nominal, outputs, params, guard, limits, work_size, X.shape[1])
-    F, U = np.empty_like(X), np.empty((X.shape[0], S.P.m))
+@kernel(types.void(SYSTEM, RHS, _m, _m, _m), description="the vector field")
+def field_kernel(system, rhs, X, F, U):
+    """``F[k] = f(X[k])`` and ``U[k]`` the torques there."""
+    u = SWING.u(system.work)
     for k in range(X.shape[0]):
-        rhs(S, 0.0, X[k], F[k])
-        U[k] = S.u
-    return F, U
+        rhs(system, 0.0, X[k], F[k])
+        for i in range(u.size):
+            U[k, i] = u[i]
 
 
-def _field_entry(law, plant, nominal, outputs, params, guard, limits, work_size, X):
-    return _field_body(law, plant, nominal, outputs, params, guard, limits, work_size, X)
-
-
-@njit(cache=True)
-def _jacobian_body(law, plant, nominal, outputs, params, guard, limits, work_size, x, h):
+@kernel(types.void(SYSTEM, RHS, _v, _f, _v, _m, _v, _v), description="its Jacobian")
+def jacobian_kernel(system, rhs, x, h, f, J, y, g):
+    """``f = f(x)`` and ``J = Df(x)`` by sixth-order central differences (``y``, ``g`` scratch)."""
     nx = x.size
-    S = _swing(law, plant, nominal, outputs, params, guard, limits, work_size, nx)
-    f, J, y, g = np.empty(nx), np.empty((nx, nx)), x.copy(), np.empty(nx)
     weights = (-1.0, 9.0, -45.0, 45.0, -9.0, 1.0)
     offsets = (-3.0, -2.0, -1.0, 1.0, 2.0, 3.0)
+    for j in range(nx):
+        y[j] = x[j]
     for j in range(nx):
         hj = h * (1.0 + abs(x[j]))
         for i in range(nx):
             J[i, j] = 0.0
         for w, o in zip(weights, offsets):
             y[j] = x[j] + o * hj
-            rhs(S, 0.0, y, g)
+            rhs(system, 0.0, y, g)
             for i in range(nx):
                 J[i, j] += w * g[i]
         y[j] = x[j]
         for i in range(nx):
             J[i, j] /= 60.0 * hj
-    rhs(S, 0.0, x, f)
-    return f, J
+    rhs(system, 0.0, x, f)
 
 
-def _jacobian_entry(law, plant, nominal, outputs, params, guard, limits, work_size, x, h):
-    return _jacobian_body(law, plant, nominal, outputs, params, guard, limits, work_size, x, h)
-
-
-FIELD_SIGNATURE = types.Tuple((_m, _m))(LAW, _v, _v, _v, _v, _v, _v, _i, _m)
-JACOBIAN_SIGNATURE = types.Tuple((_v, _m))(LAW, _v, _v, _v, _v, _v, _v, _i, _v, _f)
-
-
-def _rows(problem):
-    c = problem.controller
-    return (type(c).law, *problem.rows[:6], c.work_size)
+KERNELS = (field_kernel, jacobian_kernel)
 
 
 def _states(problem, X):
     X = np.ascontiguousarray(np.atleast_2d(X), dtype=float)
-    nx = 2 * problem.n + problem.n_states
-    if X.shape[1] != nx:
-        raise ValueError(f"states of {X.shape[1]} entries; the walker's have {nx}")
+    if X.shape[1] != problem.nx:
+        raise ValueError(f"states of {X.shape[1]} entries; the walker's have {problem.nx}")
     return X
 
 
 def vector_field(problem, X):
     """``(F, U)``: ``f(x)`` and the torques at each row ``x = (q, q', z)`` of ``X``."""
-    return compiled_entry(_field_entry, FIELD_SIGNATURE)(*_rows(problem), _states(problem, X))
+    X = _states(problem, X)
+    system = problem.system()
+    F, U = np.empty_like(X), np.empty((X.shape[0], problem.plant.m))
+    field_kernel(system, SWING_HOOKS.rhs, X, F, U)
+    return F, U
 
 
 def vector_field_jacobian(problem, x, h=JACOBIAN_STEP):
     """``(f(x), Df(x))`` at one state ``x`` (see the module notes)."""
     x = _states(problem, x)[0]
-    return compiled_entry(_jacobian_entry, JACOBIAN_SIGNATURE)(*_rows(problem), x, float(h))
+    nx = x.size
+    f, J = np.empty(nx), np.empty((nx, nx))
+    jacobian_kernel(problem.system(), SWING_HOOKS.rhs, x, float(h), f, J, np.empty(nx), np.empty(nx))
+    return f, J

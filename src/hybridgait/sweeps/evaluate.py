@@ -15,7 +15,6 @@ import numpy as np
 
 from ..scenarios import Scenario, ScenarioError
 from ..model import InvalidParameter
-from ..analysis.contraction import ContractionBall
 from ..sim.batch import walk_batch_rows
 from .spec import OFFSET_KEYS, VECTOR_OFFSET_KEYS
 
@@ -177,7 +176,12 @@ def evaluate_chunk(task):
     built and one batch walked per group: a grid over initial-state offsets is one group).
     """
     base = Scenario(task["base"], task.get("source", "<sweep>"))
-    ball = None if task.get("ball") is None else ContractionBall.from_dict(task["ball"])
+    if task.get("ball") is None:
+        ball = None
+    else:
+        from ..analysis.contraction import ContractionBall     # (SciPy's import, only for a basin)
+
+        ball = ContractionBall.from_dict(task["ball"])
     groups = {}
     for idx, overrides in task["samples"]:
         plain, offsets = split_overrides(overrides)

@@ -37,11 +37,9 @@ The search starts at the base scenario's own values of the tuned keys (after ``[
 is the baseline the result is compared with. Every key is checked when the file is read.
 """
 
-import copy
 import hashlib
 import json
 import math
-import re
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -49,6 +47,7 @@ from pathlib import Path
 import numpy as np
 
 from ..scenarios import ScenarioError, load_scenario
+from ..scenarios.scenario import split_key as scenario_split_key
 from ..scenarios.schema import choice, integer, number, positive, text
 from ..sim.options import MAX_STEPS
 from ..toml_files import builtin_names as toml_names
@@ -115,19 +114,7 @@ class TuneSpec:
 
     def apply(self, scenario, params):
         """``scenario`` with the tuned keys set to ``params`` ({key: value}; entries of list keys too)."""
-        overrides = {}
-        for key, value in params.items():
-            dotted, index = split_key(key)
-            if not index:
-                overrides[key] = value
-                continue
-            if dotted not in overrides:
-                overrides[dotted] = copy.deepcopy(_value(scenario, dotted))
-            target = overrides[dotted]
-            for i in index[:-1]:
-                target = target[i]
-            target[index[-1]] = value
-        return scenario.with_overrides(overrides)
+        return scenario.with_overrides(params)
 
     def baseline(self):
         """The base scenario's values of the tuned keys."""
@@ -152,15 +139,12 @@ class TuneSpec:
         return TuneSpec(**{**self.__dict__, "generations": generations})
 
 
-ENTRY = re.compile(r"^(?P<key>[^\[\]]+)(?P<index>(\[\d+\])*)$")
-
-
 def split_key(key):
-    """``"outputs.alpha_deg[1][2]"`` -> ``("outputs.alpha_deg", (1, 2))``; a plain key has no index."""
-    m = ENTRY.match(key)
-    if not m:
-        raise TuneError(f"parameter key {key!r}: expected section.key, or section.key[i][j] for an entry")
-    return m["key"], tuple(int(i) for i in re.findall(r"\d+", m["index"]))
+    """``scenario.split_key``, its refusal a ``TuneError`` naming the parameter."""
+    try:
+        return scenario_split_key(key)
+    except ScenarioError:
+        raise TuneError(f"parameter key {key!r}: expected section.key, or section.key[i][j] for an entry") from None
 
 
 def _value(scenario, dotted):
@@ -248,5 +232,17 @@ def _check(spec):
         if not p.low <= baseline[p.key] <= p.high:
             raise TuneError(f"the base scenario's {p.key} = {baseline[p.key]:g} lies outside [{p.low:g}, {p.high:g}]: "
                             "the search starts there")
-        for value in (p.low, p.high):
-            spec.apply(base, {**baseline, p.key: value}).with_overrides({"plant.slope_deg": spec.slopes[0]}).build()
+        ends = [spec.apply(base, {**baseline, p.key: value}).with_overrides({"plant.slope_deg": spec.slopes[0]})
+                .build(trajectory=False) for value in (p.low, p.high)]
+        if np.array_equal(ends[0].problem.data, ends[1].problem.data) and \
+                np.array_equal(np.concatenate((ends[0].q0, ends[0].dq0)), np.concatenate((ends[1].q0, ends[1].dq0))):
+            raise TuneError(f"parameter {p.key}: the walk is the same at its low and at its high value, so tuning it "
+                            f"would change nothing{_why_inert(base, p.key)}")
+
+
+def _why_inert(base, key):
+    dotted, index = split_key(key)
+    if dotted == "outputs.alpha_deg" and len(index) == 2 and index[1] in (0, 1) and base["outputs.impact_invariant"]:
+        return (" (impact invariance sets the first two control points of each output, columns 0 and 1, from the "
+                "last two: tune a later column, or set outputs.impact_invariant = false)")
+    return ""

@@ -163,10 +163,14 @@ def outcomes_text(j):
 def interval_text(j, slopes):
     """The range held, as text; an end at the grid's edge as ``<= -10`` (the range may go on).
 
-    For example ``"-10 .. 0 deg (10 deg of grid)"``."""
+    For example ``"-10 .. 0 deg (11 slopes of the grid, 1 deg apart)"``, ``"0 deg only (one slope
+    of the grid)"``."""
     if j.interval is None:
         return "none (the assumed slope does not hold)"
     lo, hi = j.interval
+    count = int(np.searchsorted(slopes, hi + 1e-9) - np.searchsorted(slopes, lo - 1e-9))
+    if count == 1:
+        return f"{lo:g} deg only (one slope of the grid)"
     low = f"<= {lo:g}" if lo == slopes[0] else f"{lo:g}"
     high = f">= {hi:g}" if hi == slopes[-1] else f"{hi:g}"
-    return f"{low} .. {high} deg ({j.width:g} deg of grid)"
+    return f"{low} .. {high} deg ({count} slopes of the grid, {(hi - lo) / (count - 1):g} deg apart)"

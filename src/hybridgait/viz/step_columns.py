@@ -35,9 +35,15 @@ STEP_COLUMNS = (
 )
 
 
+def _cell(fmt, value):
+    """``fmt`` of ``value``; a value that rounds to zero is ``0``, never ``-0``."""
+    text = fmt.format(value)
+    return text[1:] if text.startswith("-") and not any(ch in "123456789" for ch in text.split("e")[0]) else text
+
+
 def step_cells(step):
     """The formatted cells of one step, in the order of ``STEP_COLUMNS``."""
-    return [fmt.format(value(step)) for _, _, fmt, value, _ in STEP_COLUMNS]
+    return [_cell(fmt, value(step)) for _, _, fmt, value, _ in STEP_COLUMNS]
 
 
 def legend():
@@ -46,13 +52,19 @@ def legend():
         f"{h} ({u}): {meaning}" for h, u, _, _, meaning in STEP_COLUMNS]
 
 
+def text_table_lines(result):
+    """The step table as fixed-width text, line by line: headings and units on two lines, then
+    one line a step (numbered from 1). Two passes over the steps (the columns' widths, then the
+    lines), so that a long walk's table is never held whole."""
+    widths = [max(len(h), len(u)) for h, u, *_ in STEP_COLUMNS]
+    for s in result.steps:
+        widths = [max(w, len(c)) for w, c in zip(widths, step_cells(s))]
+    yield "step " + " ".join(h.rjust(w) for (h, *_), w in zip(STEP_COLUMNS, widths))
+    yield ("     " + " ".join(u.rjust(w) for (_, u, *_), w in zip(STEP_COLUMNS, widths))).rstrip()
+    for s in result.steps:
+        yield f"{s.index + 1:4d} " + " ".join(c.rjust(w) for c, w in zip(step_cells(s), widths))
+
+
 def text_table(result):
-    """The step table as fixed-width text, headings and units on two lines, steps from 1."""
-    cells = [step_cells(s) for s in result.steps]
-    widths = [max([len(h), len(u)] + [len(row[k]) for row in cells])
-              for k, (h, u, _, _, _) in enumerate(STEP_COLUMNS)]
-    first = "step " + " ".join(h.rjust(w) for (h, *_), w in zip(STEP_COLUMNS, widths))
-    second = "     " + " ".join(u.rjust(w) for (_, u, *_), w in zip(STEP_COLUMNS, widths))
-    rows = [f"{s.index + 1:4d} " + " ".join(c.rjust(w) for c, w in zip(row, widths))
-            for s, row in zip(result.steps, cells)]
-    return "\n".join([first, second.rstrip(), *rows])
+    """``text_table_lines`` joined."""
+    return "\n".join(text_table_lines(result))

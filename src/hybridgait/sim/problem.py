@@ -1,0 +1,125 @@
+"""A walk's problem, built once: the plant, the controller, the guard, the options and limits,
+and their compiled form (the ``swing.PROBLEM`` row, the guards' directions, the kernels).
+
+``WalkProblem`` checks that the controller's model and the plant agree, packs every row once
+(``data``) and names the kernels a walk runs (``kernels``): the controller's law and
+``after_impact``, the swing phase's hooks, the integration method and the walk itself. A
+``walker`` is that problem as the compiled walk takes it (``walk.Walker``), with scratch of its
+own. Nothing is packed or validated again on the way down.
+"""
+
+from collections import namedtuple
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from numba import types
+
+from ..control.law import AFTER_IMPACT
+from .bdf import BDF, MAX_ORDER, integrate_bdf
+from .options import ActuatorLimits, Contact, SimulationOptions, limits_row
+from .runge_kutta import integrate_rk
+from .swing import PROBLEM, directions, scratch, swing_guard, swing_on_step, swing_rhs, swing_start
+from .system import HOOKS, INTEGRATE, SYSTEM, Hooks, System
+from .tableau import DOPRI5
+
+#: the integration methods by name: ``(kernel, its row)``
+METHODS = {"dopri5": (integrate_rk, DOPRI5.method()), "bdf": (integrate_bdf, BDF.pack(max_order=MAX_ORDER))}
+SWING_HOOKS = Hooks(swing_rhs, swing_guard, swing_on_step, swing_start)
+
+Walker = namedtuple("Walker", "system hooks integrate method after_impact directions ball")
+_v = types.float64[::1]
+WALKER = types.NamedTuple((SYSTEM, HOOKS, INTEGRATE, _v, AFTER_IMPACT, _v, _v), Walker)
+NO_BALL = np.zeros(1)   # a walker's ball row for none
+
+
+def ball_row(ball, nx):
+    """A walker's row of a ``ContractionBall`` (or of none) for walkers of ``nx`` states."""
+    if ball is None:
+        return NO_BALL
+    if ball.center.size != nx:
+        raise ValueError(f"the contraction ball is about states of {ball.center.size} entries, "
+                         f"the walkers have {nx}")
+    return ball.row()
+
+
+@dataclass(frozen=True, eq=False)
+class WalkProblem:
+    """Everything a walk needs but its initial state: the plant (the true robot and slope), the
+    controller (with its own nominal model and outputs), where a step ends, the simulation
+    options, the actuators' limits and the floor. ``rows`` and ``data`` are its compiled form,
+    packed once."""
+
+    plant: object
+    controller: object
+    guard: object
+    options: SimulationOptions = field(default_factory=SimulationOptions)
+    limits: ActuatorLimits = field(default_factory=ActuatorLimits)
+    contact: Contact = field(default_factory=Contact)
+
+    def __post_init__(self):
+        c = self.controller
+        if c.nominal.n != self.plant.n or c.nominal.m != self.plant.m:
+            raise ValueError(f"the controller's model has {c.nominal.n} coordinates and {c.nominal.m} inputs, "
+                             f"the plant {self.plant.n} and {self.plant.m}")
+        limits = limits_row(self.limits, self.contact)
+        rows = dict(plant=self.plant.row, nominal=c.nominal.row, outputs=c.outputs.row, params=c.params,
+                    guard=self.guard.pack(), limits=limits, options=self.options.pack(),
+                    settings=self.options.settings())
+        law, after_impact = c.kernels()
+        integrate, method = METHODS[self.options.integration[0]]
+        object.__setattr__(self, "rows", rows)
+        object.__setattr__(self, "data", PROBLEM.pack(**rows))
+        object.__setattr__(self, "directions", directions(self.guard, limits))
+        object.__setattr__(self, "law", law)
+        object.__setattr__(self, "after_impact", after_impact)
+        object.__setattr__(self, "integrate", integrate)
+        object.__setattr__(self, "method", method)
+
+    @property
+    def n(self):
+        return self.plant.n
+
+    @property
+    def n_states(self):
+        return self.controller.n_states
+
+    @property
+    def nx(self):
+        return 2 * self.n + self.n_states
+
+    @property
+    def sizes(self):
+        """``(n, n_states, p, m)``: coordinates, controller states, outputs, inputs."""
+        return self.n, self.n_states, self.controller.outputs.p, self.plant.m
+
+    def replace(self, **changes):
+        return replace(self, **changes)
+
+    def initial_state(self, q0, dq0, z0=None):
+        z = self.controller.initial_states() if z0 is None else np.asarray(z0, float)
+        return np.concatenate((np.asarray(q0, float), np.asarray(dq0, float), z))
+
+    def scratch(self, sample_rows=1):
+        """A walker's ``swing.SWING`` row and ``ints`` (fresh scratch: copies of a template made once)."""
+        templates = self.__dict__.setdefault("_scratch", {})
+        if sample_rows not in templates:
+            n, nz, p, m = self.sizes
+            templates[sample_rows] = scratch(n, m, p, nz, self.controller.work_size, sample_rows)
+        work, ints = templates[sample_rows]
+        return work.copy(), ints.copy()
+
+    def system(self, sample_rows=1, data=None):
+        """The swing phase as a ``system.System`` on this problem's data (or ``data``)."""
+        work, ints = self.scratch(sample_rows)
+        return System(self.data if data is None else data, work, ints, self.law)
+
+    def walker(self, sample_rows=1, ball=None, data=None):
+        """The problem as the compiled walk takes it (``walk.Walker``)."""
+        return Walker(self.system(sample_rows, data), SWING_HOOKS, self.integrate, self.method, self.after_impact,
+                      self.directions, ball_row(ball, self.nx))
+
+    def kernels(self):
+        """The kernels a walk of this problem runs (to compile before it, or to name)."""
+        from .walk import walk_kernel
+
+        return [self.law, self.after_impact, *SWING_HOOKS, self.integrate, walk_kernel]
