@@ -2,16 +2,16 @@
 
 numbalsoda integrates ``y' = f(t, y)`` given as a ``numba.cfunc`` of the C signature
 ``void(double t, double *y, double *dy, double *data)``. The closed loop here is the walk's own
-swing phase (``hybridgait.sim.swing.Swing``, evaluated by ``integrator.rhs``): the cfunc carves
-a Swing out of ``data`` at every call (``swing.swing_on``: the problem's rows, then the Swing's
-scratch, statistics and an int64 block, all in one float64 buffer that lives as long as the
-solver runs) and evaluates it, so numbalsoda and the package's methods evaluate the same
-compiled arithmetic; carving the Swing adds a constant cost per call, which ``call_seconds``
-measures against the package's own evaluation.
+swing phase (its ``system.System`` and the kernel ``swing_rhs``): the cfunc rebuilds the system
+out of ``data`` at every call (the problem's data row, then the walker's scratch and its int64
+block, all in one float64 buffer that lives as long as the solver runs) and evaluates it, so
+numbalsoda and the package's methods evaluate the same compiled arithmetic; rebuilding the
+system adds a constant cost per call, which ``call_seconds`` measures against the package's
+own evaluation.
 
 numbalsoda has no events: like Rodas4 in ``stiff.py`` it integrates each swing phase over a
-given duration (the reference step time), from the reference post-impact state. Actuators
-without limits and an ideal floor, as ``swing_kernels._swing`` (the other rows of that table).
+given duration (the reference step time), from the reference post-impact state, with the
+problem's own limits (none, for the benchmark's walker).
 """
 
 import time
@@ -20,61 +20,38 @@ import numpy as np
 from numba import carray, cfunc, njit
 from numbalsoda import lsoda, lsoda_sig
 
-from hybridgait.control.outputs import OUTPUTS
-from hybridgait.model.kernels import ROBOT
-from hybridgait.sim.integrator import rhs
-from hybridgait.sim.options import LIMITS
-from hybridgait.sim.swing import GUARD, clear_swing, swing_buffer_sizes, swing_on
-from swing_kernels import NO_LIMITS
+from hybridgait.sim.problem import SWING_HOOKS
+from hybridgait.sim.system import System
+from hybridgait.views import vector_view
 
-# the cfunc's body is compiled without numba's runtime, as the integrator's loops are (with it,
-# every view of the buffer pays reference counting: measured 7.9 us a call against 1.1 us for
-# the evaluation itself); so are the views and the Swing it carves, by dispatchers of their own
-# (one dispatcher must not serve both modes: ``hybridgait.layout``)
-robot_views, outputs_views = ROBOT.borrowed_views, OUTPUTS.borrowed_views
-guard_views, limits_views = GUARD.borrowed_views, LIMITS.borrowed_views
-borrowed_swing_on = njit(_nrt=False)(swing_on.py_func)
-borrowed_clear_swing = njit(_nrt=False)(clear_swing.py_func)
+RHS = SWING_HOOKS.rhs
 
 
 def closed_loop(problem):
     """``(cfunc, data, evaluations, evaluate)``: numbalsoda's right-hand side for ``problem``'s
     closed loop, the buffer to pass it as ``data``, a function reading the evaluations counted
-    so far, and the cfunc's compiled body ``evaluate(t, y, dy, data)``."""
-    c = problem.controller
-    law = type(c).law
-    plant, nominal, outputs, params, guard = problem.rows[:5]
-    n, n_states, work_size = problem.n, problem.n_states, c.work_size
-    floats, ints = swing_buffer_sizes(n, problem.plant.m, c.outputs.p, n_states, work_size, 1)
-    parts = (plant, nominal, outputs, params, guard, NO_LIMITS, np.zeros(floats), np.zeros(ints))
-    ends = np.cumsum([0] + [p.size for p in parts])
-    e0, e1, e2, e3, e4, e5, e6, e7, size = (int(e) for e in ends)
-    fall_height = problem.options.fall_hip_height
-    nx = 2 * n + n_states
-
-    @njit(_nrt=False)
-    def swing(D):
-        P, N, O = robot_views(D[e0:e1]), robot_views(D[e1:e2]), outputs_views(D[e2:e3])
-        return borrowed_swing_on(P, N, O, guard_views(D[e4:e5]), limits_views(D[e5:e6]), law, D[e3:e4],
-                                 work_size, n_states, fall_height, 0.0, 1, D[e6:e7], D[e7:size].view(np.int64))
+    so far, and the cfunc's compiled body ``evaluate(t, y, dy, data)``. (The law and the right-hand
+    side are compiled into the cfunc as addresses: it is compiled anew in each process.)"""
+    law = problem.law
+    work, ints = problem.scratch()
+    nd, nw, ni = problem.data.size, work.size, ints.size
+    nx = problem.nx
+    size = nd + nw + ni
 
     @njit(_nrt=False)
     def evaluate(t, y, dy, D):
-        rhs(swing(D), t, y, dy)
-
-    @njit(_nrt=False)
-    def clear(D):
-        borrowed_clear_swing(swing(D))
+        system = System(vector_view(D, 0, nd), vector_view(D, nd, nw), vector_view(D, nd + nw, ni).view(np.int64),
+                        law)
+        RHS(system, t, y, dy)
 
     @cfunc(lsoda_sig)
     def f(t, y, dy, data):
         evaluate(t, carray(y, (nx,)), carray(dy, (nx,)), carray(data, (size,)))
 
-    data = np.concatenate(parts)
-    clear(data)
+    data = np.concatenate((problem.data, work, ints.view(np.float64)))
 
     def evaluations():
-        return int(data[e7:].view(np.int64)[-1])      # the Swing's counts[2]
+        return int(data[nd + nw:].view(np.int64)[2])      # the system's ints[2]
 
     return f, data, evaluations, evaluate
 
@@ -103,7 +80,7 @@ def _call_loop(evaluate, y, dy, data, calls):
 
 
 def call_seconds(loop, x, calls):
-    """Wall seconds of ``calls`` evaluations of the cfunc's body (the Swing carved, then
+    """Wall seconds of ``calls`` evaluations of the cfunc's body (the system rebuilt, then
     evaluated) at about ``x``, in a compiled loop."""
     _, data, _, evaluate = loop
     y, dy = np.array(x, dtype=float), np.empty(len(x))
@@ -162,6 +139,6 @@ def phase_rows(problem, tight, x0, targets, tolerances):
         rows.append((label, f"{s0 * 1e3:.1f} ms ({m}, rtol {r0:.0e}, err {e0:.1e}, {n0} evaluations)",
                      f"numbalsoda LSODA: {s1 * 1e3:.1f} ms (rtol {r1:.0e}, err {e1:.1e}, {n1} evaluations)",
                      s1 / s0))
-    rows.append(("   the closed loop's evaluation: the package's, and numbalsoda's call (the Swing carved from "
+    rows.append(("   the closed loop's evaluation: the package's, and numbalsoda's call (the system rebuilt from "
                  "its data, then evaluated)", f"{own * 1e9:.0f} ns", f"{body * 1e9:.0f} ns", body / own))
     return rows

@@ -3,12 +3,12 @@
     python benchmarks/profile.py
 
 Times each compiled kernel in a tight numba loop (nanoseconds per call, ``swing_kernels``):
-the closed-loop right-hand side (``integrator.rhs`` on the walker's ``Swing``), the
+the closed-loop right-hand side (the kernel ``swing_rhs`` on the walker's system), the
 controller's torque alone (``swing.torque_into``; the rest of the right-hand side is the
 plant) and the impact map (``kernels.impact_into``). Counts the closed-loop evaluations of the
 Fig. 4 walk by integrating its 30 swing phases from the walk's own start states exactly as
 the walk does (same system, same method, same events; the end states are checked to equal
-the walk's pre-impact states) and reading the Swing's counter; Dopri5 makes 6 new
+the walk's pre-impact states) and reading the system's counter; Dopri5 makes 6 new
 evaluations per attempted step (first same as last), 2 at the start of each phase and 1 at
 its event (its statistics there, through a whole evaluation: ``swing.current``). Then
 splits one walk's measured time (``hybridgait.walk``) into right-hand-side evaluations

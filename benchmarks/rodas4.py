@@ -11,8 +11,8 @@ order 4 with an embedded order-3 solution, stiffly accurate and L-stable. For th
 ``J`` by forward differences at every step (``n_x`` extra evaluations), ``W`` factored by
 ``hybridgait.linalg.lu_factor``. Step control: ``h *= min(6, max(0.2, 0.9 err^(-1/4)))``,
 starting from the integrator's ``initial_step``. The closed loop is the package's swing phase
-as a system of its integrator (``hybridgait.sim.swing.Swing``, evaluated by
-``integrator.rhs``, which counts the evaluations in ``S.counts[2]``).
+as a system of its integrator (a ``hybridgait.sim.system.System`` and the kernel ``rhs``, which
+counts the evaluations in ``system.ints[2]``).
 Coefficients as published (``rodas.f``, ``METH = 1``).
 
 Integration over a fixed interval only (``stiff.py`` integrates each swing phase over its
@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from hybridgait.linalg import lu_factor, lu_solve
-from hybridgait.sim.integrator import MIN_FACTOR, SAFETY, all_finite, initial_step, rhs, rms_scaled
+from hybridgait.sim.integrator import MIN_FACTOR, SAFETY, all_finite, initial_step, rms_scaled
 
 GAMMA = 0.25
 A = np.array([
@@ -46,9 +46,9 @@ C = np.array([
 ])
 
 
-@njit(cache=True)
-def rodas4_interval(S, y0, T, rtol, atol, A, Cc, reuse):
-    """Integrate the system ``S`` (a ``Swing``) from ``y0`` over ``[0, T]``; returns ``y(T)``.
+@njit
+def rodas4_interval(system, rhs, y0, T, rtol, atol, A, Cc, reuse):
+    """Integrate ``system`` by its right-hand side ``rhs`` from ``y0`` over ``[0, T]``; returns ``y(T)``.
 
     The Jacobian is kept for up to ``reuse`` accepted steps and refreshed after a rejection
     (``reuse = 1``: a fresh one at every step, as the method's order conditions assume).
@@ -57,17 +57,17 @@ def rodas4_interval(S, y0, T, rtol, atol, A, Cc, reuse):
     """
     nx = y0.size
     y = y0.copy()
-    _rodas4_loop(S, y, T, rtol, atol, A, Cc, reuse, np.empty(nx), np.empty(nx), np.empty(nx),
+    _rodas4_loop(system, rhs, y, T, rtol, atol, A, Cc, reuse, np.empty(nx), np.empty(nx), np.empty(nx),
                  np.empty((nx, nx)), np.empty((nx, nx)), np.empty(nx, np.int64), np.empty((6, nx)))
     return y
 
 
-@njit(cache=True, _nrt=False)
-def _rodas4_loop(S, y, T, rtol, atol, A, Cc, reuse, f0, ytmp, fy, J, Wm, piv, K):
+@njit(_nrt=False)
+def _rodas4_loop(system, rhs, y, T, rtol, atol, A, Cc, reuse, f0, ytmp, fy, J, Wm, piv, K):
     nx = y.size
     t, age = 0.0, reuse
-    rhs(S, t, y, f0)
-    h = initial_step(S, t, y, f0, 3, rtol, atol, ytmp, fy)
+    rhs(system, t, y, f0)
+    h = initial_step(system, rhs, t, y, f0, 3, rtol, atol, ytmp, fy)
     while t < T:
         if t + h > T:
             h = T - t
@@ -78,7 +78,7 @@ def _rodas4_loop(S, y, T, rtol, atol, A, Cc, reuse, f0, ytmp, fy, J, Wm, piv, K)
                     for i in range(nx):
                         ytmp[i] = y[i]
                     ytmp[j] += delta
-                    rhs(S, t, ytmp, fy)
+                    rhs(system, t, ytmp, fy)
                     for i in range(nx):
                         J[i, j] = (fy[i] - f0[i]) / delta
                 age = 0
@@ -98,7 +98,7 @@ def _rodas4_loop(S, y, T, rtol, atol, A, Cc, reuse, f0, ytmp, fy, J, Wm, piv, K)
                         for l in range(row):
                             a += A[row, l] * K[l, j]
                         ytmp[j] = y[j] + a
-                    rhs(S, t, ytmp, fy)
+                    rhs(system, t, ytmp, fy)
                 for j in range(nx):
                     c = 0.0
                     for l in range(s):
@@ -117,5 +117,5 @@ def _rodas4_loop(S, y, T, rtol, atol, A, Cc, reuse, f0, ytmp, fy, J, Wm, piv, K)
         t += h
         for j in range(nx):
             y[j] = ytmp[j]
-        rhs(S, t, y, f0)
+        rhs(system, t, y, f0)
         h *= min(6.0, max(MIN_FACTOR, SAFETY * err ** -0.25)) if err > 0 else 6.0

@@ -43,33 +43,40 @@ error estimate through ``(I - h gamma W)^-1`` (Hairer & Wanner IV.8) changes not
 must treat the linear output dynamics exactly (exponential integration).
 """
 
-from collections import namedtuple
-
 import numpy as np
 from numba import njit
 
-from hybridgait.dispatch import implements
+from hybridgait.kernel import kernel
+from hybridgait.layout import Layout
 from hybridgait.linalg import copy_into, lu_factor, lu_solve
 from hybridgait.sim.bdf import jacobian_into
-from hybridgait.sim.integrator import (MAX_FACTOR, MIN_FACTOR, NON_FINITE, SAFETY, STEP_LIMIT, T_MAX, UNDERFLOW,
-                                      accepted_step, all_finite, evaluate, guards_into, initial_step, integrate,
-                                      rms_scaled)
+from hybridgait.sim.integrator import (MAX_FACTOR, MIN_FACTOR, NON_FINITE, SAFETY, SETTINGS, STEP_LIMIT, T_MAX,
+                                      UNDERFLOW, accepted_step, all_finite, guards_into, initial_step, rms_scaled)
+from hybridgait.sim.system import INTEGRATE_SIGNATURE
 
 #: a Rosenbrock-W method as the integrator takes it: the transformed coefficients (``rosenbrock_w``), the
 #: embedded order, and how many accepted steps a Jacobian is kept
-RosenbrockW = namedtuple("RosenbrockW", "gamma a c m e error_order jacobian_steps")
+ROSENBROCK_W = Layout("RosenbrockW", """
+    s:int               stages
+    error_order:int     the embedded solution's order
+    jacobian_steps:int  accepted steps a Jacobian is kept
+    gamma               the diagonal of Gamma
+    a:s,s               alpha Gamma^-1
+    c:s,s               diag(1 / gamma) - Gamma^-1
+    m:s                 b Gamma^-1
+    e:s                 (b - b_hat) Gamma^-1
+""")
 
 
 def rosenbrock_w(gamma, alpha, Gamma, b, b_hat, error_order, jacobian_steps):
-    """The ``RosenbrockW`` of a method given as ``alpha`` (strictly lower), ``Gamma`` (strictly
-    lower, its diagonal all ``gamma``), ``b`` and the embedded ``b_hat``."""
+    """``(integrate_rosenbrock, its row)`` of a method given as ``alpha`` (strictly lower),
+    ``Gamma`` (strictly lower, its diagonal all ``gamma``), ``b`` and the embedded ``b_hat``."""
     Gamma = np.array(Gamma, float) + gamma * np.eye(len(b))
     inv = np.linalg.inv(Gamma)
-    return RosenbrockW(float(gamma), np.ascontiguousarray(np.array(alpha, float) @ inv),
-                       np.ascontiguousarray(np.diag(1.0 / np.diag(Gamma)) - inv),
-                       np.ascontiguousarray(np.array(b, float) @ inv),
-                       np.ascontiguousarray((np.array(b, float) - np.array(b_hat, float)) @ inv),
-                       int(error_order), int(jacobian_steps))
+    return integrate_rosenbrock, ROSENBROCK_W.pack(
+        gamma=float(gamma), a=np.array(alpha, float) @ inv, c=np.diag(1.0 / np.diag(Gamma)) - inv,
+        m=np.array(b, float) @ inv, e=(np.array(b, float) - np.array(b_hat, float)) @ inv,
+        error_order=int(error_order), jacobian_steps=int(jacobian_steps))
 
 
 #: Rang & Angermann's ROS34PW2 (Table 2.2 of their paper)
@@ -88,7 +95,7 @@ ROS34PW2 = dict(
     error_order=2)
 
 
-@njit(cache=True, _nrt=False)
+@njit(_nrt=False)
 def hermite_coefficients(y0, y1, f0, f1, h, coef):
     """``coef[d]``: the cubic through ``y0, y1`` with slopes ``h f0, h f1``, in powers of ``theta``."""
     for j in range(y0.size):
@@ -99,29 +106,26 @@ def hermite_coefficients(y0, y1, f0, f1, h, coef):
         coef[3, j] = -2.0 * dy + a + b
 
 
-@implements(integrate, RosenbrockW, allocates=True)
-def integrate_rosenbrock(method, system, directions, y0, t0, t_max, rtol, atol, event_tol, h_min, max_steps, y_end):
-    """``integrator.integrate`` by the Rosenbrock-W method ``method``."""
-    nx, s = y0.size, method.m.size
+@kernel(INTEGRATE_SIGNATURE, nrt=True, description="ROS34PW2")
+def integrate_rosenbrock(method, system, hooks, directions, y0, t0, t_max, settings, y_end):
+    """``integrator``'s integration by the Rosenbrock-W method of the row ``method``."""
+    rtol, atol, event_tol = SETTINGS.rtol(settings), SETTINGS.atol(settings), SETTINGS.event_tol(settings)
+    h_min, max_steps = SETTINGS.h_min(settings), SETTINGS.max_steps(settings)
+    error_order = ROSENBROCK_W.error_order(method)
+    nx, s = y0.size, ROSENBROCK_W.s(method)
     U = np.empty((s, nx))
     coef = np.empty((4, nx))
     J, LU, piv = np.empty((nx, nx)), np.empty((nx, nx)), np.empty(nx, np.int64)
     y, y_new, err, ytmp = y0.copy(), np.empty(nx), np.empty(nx), np.empty(nx)
     f0, f1, ftmp = np.empty(nx), np.empty(nx), np.empty(nx)
     g_prev, g_new = np.empty(directions.size), np.empty(directions.size)
-    evaluate(system, t0, y, f0)
-    guards_into(system, directions, t0, y, g_prev)
-    h = initial_step(system, t0, y, f0, method.error_order, rtol, atol, ytmp, f1)
-    return _rosenbrock_loop(system, method.gamma, method.a, method.c, method.m, method.e, method.error_order,
-                            method.jacobian_steps, directions, t0, t_max, h, rtol, atol, event_tol, h_min, max_steps,
-                            U, coef, J, LU, piv, y, y_new, err, ytmp, f0, f1, ftmp, g_prev, g_new, y_end)
-
-
-@njit(cache=True, _nrt=False)
-def _rosenbrock_loop(system, gamma, a, c, m, e, error_order, jacobian_steps, directions, t, t_max, h, rtol, atol,
-                     event_tol, h_min, max_steps, U, coef, J, LU, piv, y, y_new, err, ytmp, f0, f1, ftmp, g_prev,
-                     g_new, y_end):
-    s, nx = m.size, y.size
+    rhs = hooks.rhs
+    rhs(system, t0, y, f0)
+    guards_into(system, hooks, directions, t0, y, g_prev)
+    h = initial_step(system, rhs, t0, y, f0, error_order, rtol, atol, ytmp, f1)
+    gamma, a, c, m, e = (ROSENBROCK_W.gamma(method), ROSENBROCK_W.a(method), ROSENBROCK_W.c(method),
+                         ROSENBROCK_W.m(method), ROSENBROCK_W.e(method))
+    jacobian_steps, t = ROSENBROCK_W.jacobian_steps(method), t0
     exponent = -1.0 / (error_order + 1)
     status = T_MAX
     attempts, age = 0, jacobian_steps          # age >= jacobian_steps: the Jacobian is due
@@ -133,7 +137,7 @@ def _rosenbrock_loop(system, gamma, a, c, m, e, error_order, jacobian_steps, dir
         if t + h > t_max:
             h = t_max - t
         if age >= jacobian_steps:
-            jacobian_into(system, t, y, f0, J, ytmp, ftmp)
+            jacobian_into(system, rhs, t, y, f0, J, ytmp, ftmp)
             age = 0
         inv = 1.0 / (h * gamma)
         for i in range(nx):
@@ -150,7 +154,7 @@ def _rosenbrock_loop(system, gamma, a, c, m, e, error_order, jacobian_steps, dir
                     for l in range(i):
                         v += a[i, l] * U[l, j]
                     ytmp[j] = v
-                evaluate(system, t + h, ytmp, ftmp)
+                rhs(system, t + h, ytmp, ftmp)
             for j in range(nx):
                 v = ftmp[j]
                 for l in range(i):
@@ -179,9 +183,9 @@ def _rosenbrock_loop(system, gamma, a, c, m, e, error_order, jacobian_steps, dir
             if age > 0:
                 age = jacobian_steps       # rejected with a kept Jacobian: a fresh one
             continue
-        evaluate(system, t + h, y_new, f1)
+        rhs(system, t + h, y_new, f1)
         hermite_coefficients(y, y_new, f0, f1, h, coef)
-        fired, t_next = accepted_step(system, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp)
+        fired, t_next = accepted_step(system, hooks, directions, coef, t, h, y_new, g_prev, g_new, event_tol, ytmp)
         if fired >= 0:
             t = t_next
             copy_into(y, y_new)

@@ -65,8 +65,10 @@ FIRST_RESULT = """
 import time; t0 = time.perf_counter()
 import sys; sys.path.insert(0, {here!r})
 from scenario import paper_fig4, STEPS
-from hybridgait import walk
-r = walk(*paper_fig4(), STEPS)
+from hybridgait import kernel, walk
+problem, q0, dq0 = paper_fig4()
+kernel.compile_all(problem.kernels())      # as the command line does: its kernels on every core
+r = walk(problem, q0, dq0, STEPS)
 assert r.outcome == "completed"
 print(time.perf_counter() - t0)
 """

@@ -2,7 +2,7 @@
 
     python benchmarks/stiff.py [--compiled-only]
 
-Part 1, compiled, all on the same closed-loop kernel (the walk's ``Swing``, ``swing_kernels``):
+Part 1, compiled, all on the same closed-loop kernel (the walk's system, ``swing_kernels``):
 Dopri5 (the default) and BDF (``method="bdf"``) as a walk integrates a swing phase
 (``integrator.integrate``, events on, located on each method's dense output), and Rodas4
 (``rodas4.py``, a stiffly accurate, L-stable Rosenbrock method) over a fixed interval, and the
@@ -44,7 +44,7 @@ METHODS = ("RK45", "DOP853", "Radau", "BDF", "LSODA")
 
 def compiled_comparison(problem, tight, x0):
     """Every phase of the walk from the reference post-impact state, up to the switching surface
-    or the reference step time (``swing_kernels.phases``: the walk's Swing and integrator)."""
+    or the reference step time (``swing_kernels.phases``: the walk's system and integrator)."""
     starts, durations, targets = reference_phases(tight, x0)
 
     def run(method, rtol, rodas, reuse):
