@@ -365,3 +365,20 @@ def test_bad_values_for_any_key(capsys, tmp_path, key, literal):
     assert not out.exists() and stdout == ""
     if schema_refuses(key, literal):
         assert key in err
+
+
+@pytest.mark.parametrize("seconds, said", [(None, "no time measured here yet"),
+                                           (0.0, "under 1 s, as measured here before"),
+                                           (0.4, "under 1 s, as measured here before"),
+                                           (12.4, "about 12 s, as measured here before")])
+def test_the_compile_line_names_what_compiles_and_how_long_it_took_here(capsys, seconds, said):
+    class Compilation:
+        description = "the walk"
+
+        @staticmethod
+        def estimate():
+            return seconds
+
+    common.say_compiling("start", [Compilation()])
+    common.say_compiling("end", [Compilation()])
+    assert capsys.readouterr().err == f"hybridgait: compiling the walk for this machine (once; {said})\n"

@@ -123,7 +123,10 @@ def say_compiling(event, compilations):
         return
     names = ", ".join(c.description for c in compilations)
     seconds = kernel.group_estimate(compilations)
-    how_long = f"about {seconds:.0f} s, as measured here before" if seconds else "no time measured here yet"
+    if seconds is None:
+        how_long = "no time measured here yet"
+    else:
+        how_long = ("under 1 s" if seconds < 1 else f"about {seconds:.0f} s") + ", as measured here before"
     print(f"hybridgait: compiling {names} for this machine (once; {how_long})", file=sys.stderr, flush=True)
 
 
