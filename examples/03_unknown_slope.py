@@ -5,7 +5,7 @@ Slopes the controller does not know
 The paper's claim: the geometric controllers (PID and PD) walk the three-link robot up
 inclinations they do not know over a far wider range than the finite-time controller of
 Grizzle et al. (2001). Each controller here believes the slope is 25 deg
-(``controller.slope_deg``) while the true slope (``plant.slope_deg``) varies; the true torso
+(``controller.slope_deg``) while the true slope (``terrain.slope_deg``) varies; the true torso
 is 50 % heavier than the model's (scenario ``paper-fig4``). Each walk is tried on the paper's
 ideal model and under the ``realistic`` profile (floor friction 0.6, the swing foot at most
 1 mm into the floor, torque and speed limits).
@@ -33,7 +33,7 @@ profiles = ["ideal", "realistic"]
 runs = {}
 for kind in controllers:
     scenarios = [base.with_overrides({"controller.kind": kind, "controller.slope_deg": 25.0,
-                                      "plant.slope_deg": float(s), "limits.profile": p})
+                                      "terrain.slope_deg": float(s), "limits.profile": p})
                  for p in profiles for s in slopes]
     batch = hg.simulate_batch(scenarios)
     for i, p in enumerate(profiles):

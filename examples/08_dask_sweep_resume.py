@@ -34,7 +34,7 @@ steps = 10
 key = "controller.kind"
 values = ["geometric-pid", "finite-time"]
 [[axis]]
-key = "plant.slope_deg"
+key = "terrain.slope_deg"
 start = 10.0
 stop = 40.0
 step = 2.5
@@ -75,5 +75,5 @@ print("outcomes:", dict(Counter(r["status"] if r["status"] != "failed" else r["o
 # ``outcome_map`` reads the table in ``out`` and draws one panel per controller, green where
 # the walker lasted all steps and otherwise how it failed (``hybridgait sweep`` writes it as
 # ``outcome_map.png``).
-outcome_map(out, "plant.slope_deg", "plant.scale.M_T", panel="controller.kind", title=spec.name)
+outcome_map(out, "terrain.slope_deg", "plant.scale.M_T", panel="controller.kind", title=spec.name)
 plt.show()

@@ -29,6 +29,12 @@ def geometry(description, parameters, q, base=None):
     hip at ``base`` (a 2-vector of symbols) when given."""
     num = lambda item, key, default=None: (_expression(item[key], parameters) if key in item  # noqa: E731
                                            else default)
+    if "wheel" in description:      # the hub at the stance spoke's far end; spoke 1 turned 2 pi / N back
+        w = description["wheel"]
+        L = num(w, "length")
+        hub = base if base is not None else L * _e(q[0])
+        foot = hub + L * _e(q[0] + sp.pi - 2 * sp.pi / w["spokes"])
+        return [(num(w, "hub_mass"), num(w, "inertia", 0.0), hub, q[0])], hub, foot
     legs, bodies = description["leg"], description.get("body", [])
     ns = len(legs)
     stance = [ns - 1 - j for j in range(ns)]
@@ -71,6 +77,8 @@ def _expression(value, parameters):
 
 def rotor_terms(description, parameters, dq):
     """``sum I_r N^2 (dq_b - dq_a)^2 / 2`` over the actuators (each joint of a leg twice)."""
+    if "wheel" in description:
+        return 0
     legs, bodies = description["leg"], description.get("body", [])
     ns = len(legs)
     index = {"stance": {s["name"]: ns - 1 - j for j, s in enumerate(legs)},
@@ -93,7 +101,7 @@ def _model(name, reflected):
     description = load_robot(name).description
     parameters = {k: sp.Symbol(k, real=True) for k in description.get("parameters", {})}
     g, slope = sp.symbols("g_ lambda_", real=True)
-    n = 2 * len(description["leg"]) + len(description.get("body", []))
+    n = 1 if "wheel" in description else 2 * len(description["leg"]) + len(description.get("body", []))
     q = sp.Matrix(sp.symbols(f"q0:{n}", real=True))
     dq = sp.Matrix(sp.symbols(f"dq0:{n}", real=True))
     items, hip, foot = geometry(description, parameters, q)

@@ -33,7 +33,7 @@ def test_unknown_scenario_exit_2():
 
 
 def test_falling_walker_is_an_outcome():
-    p = run("simulate", "paper-fig3", "--set", "plant.slope_deg=45", "--steps", "5", "--json")
+    p = run("simulate", "paper-fig3", "--set", "terrain.slope_deg=45", "--steps", "5", "--json")
     assert p.returncode == 0, p.stderr
     assert json.loads(p.stdout)["outcome"] != "completed"
 

@@ -21,7 +21,7 @@ from hybridgait.sim.walk import _next_chunk
 from hybridgait.viz.step_columns import STEP_COLUMNS, step_cells, text_table
 
 #: overrides that end a paper-fig4 walk in each way a swing can end early
-FALLS = {"fell": ["--set", "plant.slope_deg=45"],
+FALLS = {"fell": ["--set", "terrain.slope_deg=45"],
          "no_impact": ["--set", "simulation.max_step_time=0.1"],
          "step_limit_exceeded": ["--set", "controller.kd=1e7", "--set", "simulation.max_rk_steps=2000"]}
 
@@ -269,7 +269,7 @@ def test_a_strip_past_the_fall_is_refused_after_the_walk(capsys, tmp_path):
 
 # -- 5. orbit's failures ------------------------------------------------------------------
 def test_orbit_says_why_it_failed_on_stderr(capsys):
-    code, out, err = cli(capsys, "orbit", "paper-fig4", "--set", "plant.slope_deg=45", "--warmup", 3)
+    code, out, err = cli(capsys, "orbit", "paper-fig4", "--set", "terrain.slope_deg=45", "--warmup", 3)
     assert code == 1 and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1 and err.startswith("hybridgait: no periodic gait found: ")
     assert "fell" in err and "paper-fig4:" in out

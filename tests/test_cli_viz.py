@@ -41,10 +41,10 @@ def test_strip(tmp_path, ext):
 
 def test_report(tmp_path):
     out = tmp_path / "walk.html"
-    p = run("report", "paper-fig4", "--steps", "2", "--set", "plant.slope_deg=20", "--out", str(out))
+    p = run("report", "paper-fig4", "--steps", "2", "--set", "terrain.slope_deg=20", "--out", str(out))
     assert p.returncode == 0, p.stderr
     html = out.read_text()
-    assert "<canvas" in html and "plant.slope_deg" in html and "20.0" in html
+    assert "<canvas" in html and "terrain.slope_deg" in html and "20.0" in html
 
 
 def test_animate_strip_and_report_of_the_compass_gait(tmp_path):
@@ -58,7 +58,7 @@ def test_animate_strip_and_report_of_the_compass_gait(tmp_path):
     assert p.returncode == 0, p.stderr
     assert strip.read_bytes().startswith(b"<?xml") and strip.stat().st_size > 1000
     page = tmp_path / "cg.html"
-    p = run("report", "compass-gait", "--steps", "2", "--set", "plant.slope_deg=-4", "--out", str(page))
+    p = run("report", "compass-gait", "--steps", "2", "--set", "terrain.slope_deg=-4", "--out", str(page))
     assert p.returncode == 0, p.stderr
     html = page.read_text()
     assert "<canvas" in html and "compass-gait" in html and '"slopeDeg":-4.0' in html

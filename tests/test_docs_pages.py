@@ -65,7 +65,7 @@ def test_the_sweep_keys_are_exactly_what_a_sweep_file_accepts():
         assert TABLES[table][1:] in text
         for key, meaning in keys.items():
             assert meaning and pages._cell(meaning) in _row_of(text, key)
-    base = {"scenario": "paper-fig4", "steps": 2, "axis": [{"key": "plant.slope_deg", "values": [20.0]}]}
+    base = {"scenario": "paper-fig4", "steps": 2, "axis": [{"key": "terrain.slope_deg", "values": [20.0]}]}
     parse_sweep(base)
     for table, extra in [("", {"colour": 1}), ("axis", None), ("convergence", {"tolerance": 1e-3, "colour": 1}),
                          ("basin", {"colour": 1}), ("maps", {"colour": "x"})]:
@@ -73,7 +73,7 @@ def test_the_sweep_keys_are_exactly_what_a_sweep_file_accepts():
         if table == "":
             data.update(extra)
         elif table == "axis":
-            data["axis"] = [{"key": "plant.slope_deg", "values": [20.0], "colour": 1}]
+            data["axis"] = [{"key": "terrain.slope_deg", "values": [20.0], "colour": 1}]
         else:
             data[table] = extra
         with pytest.raises(SweepError, match="colour"):

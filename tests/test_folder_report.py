@@ -51,4 +51,4 @@ def test_folder_without_results_is_refused(tmp_path, capsys):
     assert main(["report", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert "REPRODUCTION.md" in err and "Traceback" not in err
-    assert main(["report", str(tmp_path), "--set", "plant.slope_deg=3"]) == 2
+    assert main(["report", str(tmp_path), "--set", "terrain.slope_deg=3"]) == 2

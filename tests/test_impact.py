@@ -191,7 +191,7 @@ def test_every_robot_impact_equals_the_symbolic_floating_base_model(robot, data)
     scale = 1.0 + np.max(np.abs(dq_plus))
     assert np.allclose(robot.relabel @ imp.dq, dq_plus, rtol=0, atol=1e-9 * scale)
     assert np.allclose(imp.impulse, impulse, rtol=0, atol=1e-9 * (1.0 + np.max(np.abs(impulse))))
-    assert np.array_equal(imp.q, robot.relabel @ q)
+    assert np.array_equal(imp.q, robot.relabel @ q + robot.relabel_offset)
 
 
 def angular_momentum_about(robot, q, dq, point):

@@ -80,7 +80,7 @@ def test_compass_gait_orbit_json():
 
 def test_falling_walker_is_a_clean_failure():
     from hybridgait import load_scenario
-    r = find_orbit(load_scenario("paper-fig3").with_overrides({"plant.slope_deg": 45.0}), warmup_steps=3)
+    r = find_orbit(load_scenario("paper-fig3").with_overrides({"terrain.slope_deg": 45.0}), warmup_steps=3)
     assert not r.converged and r.message
     assert r.to_dict()["step_time"] is None
 

@@ -349,7 +349,7 @@ def test_compass_gait_plays_without_outputs(compass_page, compass_walk):
 
 @pytest.fixture(scope="module")
 def fall_walk(tmp_path_factory):
-    scenario = hybridgait.scenarios.load_scenario("paper-fig4").with_overrides({"plant.slope_deg": 45.0})
+    scenario = hybridgait.scenarios.load_scenario("paper-fig4").with_overrides({"terrain.slope_deg": 45.0})
     result = hybridgait.simulate(scenario, steps=5)
     path = write_report(result, scenario, tmp_path_factory.mktemp("report") / "fall.html")
     return result, path

@@ -10,7 +10,7 @@ from hybridgait.scenarios import ScenarioError, builtin_names
 DEG = 3.141592653589793 / 180
 
 # coordinates and torques of each built-in scenario's robot
-SIZES = {"compass-gait": (2, 0), "rabbit-walk": (5, 4)}
+SIZES = {"compass-gait": (2, 0), "rabbit-walk": (5, 4), "rimless-wheel": (1, 0)}
 
 
 def test_builtin_scenarios_are_the_papers_figures_the_baseline_and_the_book():
@@ -40,7 +40,7 @@ def test_compass_gait_is_passive_on_its_slope():
 
 
 def test_override_changes_plant_not_controller():
-    sc = load_scenario("paper-fig4").with_overrides({"plant.slope_deg": 20.0, "plant.scale.m": 1.5})
+    sc = load_scenario("paper-fig4").with_overrides({"terrain.slope_deg": 20.0, "plant.scale.m": 1.5})
     setup = sc.build()
     assert setup.plant.slope == pytest.approx(20.0 * DEG)
     assert setup.plant.parameters["m"] == pytest.approx(1.5)
@@ -62,7 +62,7 @@ def test_override_changes_plant_not_controller():
     ({"controller.torque_limit": 5.0}, ["controller.torque_limit", "actuator.torque_limit"]),
     ({"contact.scuffing": "warn"}, ["contact.scuffing", "fail"]),
     ({"limits.profile": "real"}, ["limits.profile", "realistic"]),
-    ({"plant.slope_deg": 0.4363 * 1000}, ["plant.slope_deg", "degrees"]),
+    ({"terrain.slope_deg": 0.4363 * 1000}, ["terrain.slope_deg", "degrees"]),
     ({"initial.q_deg": [14.0, -10.0, 110.0]}, ["swing foot", "below the surface"]),
     ({"initial.q_deg": [16.0, -16.0, 110.0]}, ["initial.q_deg", "switching"]),
 ])

@@ -52,7 +52,7 @@ def test_walk_starts_where_the_phase_says():
 
 def test_batch_of_scenarios_equals_each_alone():
     base = load_scenario("paper-fig4")
-    scenarios = [base.with_overrides({"plant.slope_deg": s, "plant.scale.M_T": m})
+    scenarios = [base.with_overrides({"terrain.slope_deg": s, "plant.scale.M_T": m})
                  for s in (15.0, 25.0, 40.0) for m in (0.5, 1.0, 1.5)]
     batch = simulate_batch(scenarios, steps=6)
     for i, sc in enumerate(scenarios):
@@ -66,7 +66,7 @@ def test_batch_of_scenarios_equals_each_alone():
 def test_batch_of_compass_gaits_equals_each_alone():
     """The same for the passive walker (no outputs, no torques), through ``walk_batch``."""
     base = load_scenario("compass-gait")
-    setups = [base.with_overrides({"plant.slope_deg": s, "plant.scale.m_H": m}).build(5)
+    setups = [base.with_overrides({"terrain.slope_deg": s, "plant.scale.m_H": m}).build(5)
               for s in (-2.0, -3.0, -4.0) for m in (0.8, 1.2)]
     no_samples = [s.problem.replace(options=dataclasses.replace(s.options, sample_dt=None)) for s in setups]
     batch = walk_batch([(p, s.q0, s.dq0, s.phase) for p, s in zip(no_samples, setups)], 5, records=True)

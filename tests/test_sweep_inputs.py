@@ -77,8 +77,8 @@ def write_sweep(folder, data):
     ({"random": {"samples": 1_000_000_000, "axis": [{"key": "plant.scale.m", "low": 0.5, "high": 1.5}]}},
      ["1,000,000,000 walkers", "--max-walkers"]),
     ({"axis": [{"key": k, "start": 0.0, "stop": 9.99, "num": 1000}
-               for k in ("plant.slope_deg", "plant.scale.m", "plant.scale.M_T")]}, ["1,000,000,000 walkers"]),
-    ({"axis": [{"key": "plant.slope_deg", "start": 0.0, "stop": 45.0, "step": 1e-300}]}, ["too many values"]),
+               for k in ("terrain.slope_deg", "plant.scale.m", "plant.scale.M_T")]}, ["1,000,000,000 walkers"]),
+    ({"axis": [{"key": "terrain.slope_deg", "start": 0.0, "stop": 45.0, "step": 1e-300}]}, ["too many values"]),
 ])
 def test_a_huge_sweep_is_refused_before_its_samples_exist(tmp_path, extra, words):
     spec = write_sweep(tmp_path, {"name": "huge", "scenario": "paper-fig4", **extra})
@@ -97,7 +97,7 @@ def test_max_walkers_raises_the_limit_but_not_past_the_memory(tmp_path):
     assert_refused(["sweep", str(spec), "--max-walkers", str(walkers), "--out", str(tmp_path / "o")], tmp_path,
                    "memory")
     with pytest.raises(SweepError, match="limit of 5"):
-        parse_sweep({"scenario": "paper-fig4", "axis": [{"key": "plant.slope_deg", "values": [1.0, 2.0, 3.0]},
+        parse_sweep({"scenario": "paper-fig4", "axis": [{"key": "terrain.slope_deg", "values": [1.0, 2.0, 3.0]},
                                                          {"key": "plant.scale.m", "values": [1.0, 2.0]}]}, max_walkers=5)
 
 
@@ -187,12 +187,12 @@ def test_an_unusable_out_folder_is_one_line_before_any_work(tmp_path):
 BASE = {"name": "p", "description": "d", "scenario": "paper-fig4", "steps": 3, "chunk_size": 2,
         "set": {"controller.slope_deg": 25.0},
         "axis": [{"key": "controller.kind", "values": ["geometric-pd", "finite-time"]},
-                 {"key": "plant.slope_deg", "start": 20.0, "stop": 25.0, "step": 5.0},
+                 {"key": "terrain.slope_deg", "start": 20.0, "stop": 25.0, "step": 5.0},
                  {"key": "plant.scale.M_T", "start": 1.0, "stop": 1.5, "num": 2}],
         "random": {"samples": 2, "seed": 1, "axis": [{"key": "plant.scale.m", "low": 0.9, "high": 1.1},
                                                       {"key": "controller.metric", "values": ["paper", "identity"]}]},
         "convergence": {"tolerance": 1e-3, "window": 2},
-        "maps": {"x": "plant.slope_deg", "y": "plant.scale.M_T", "panel": "controller.kind"},
+        "maps": {"x": "terrain.slope_deg", "y": "plant.scale.M_T", "panel": "controller.kind"},
         "basin": {"center": "gait", "settle_steps": 3}}
 
 def texts(**kw):
@@ -243,7 +243,7 @@ BAD = {  # path into BASE -> values that must be refused there
     ("random", "axis", 1, "values"): not_values, ("random", "axis", 1, "key"): not_key,
     ("convergence",): not_table, ("convergence", "tolerance"): not_positive, ("convergence", "window"): not_int(2, 3),
     ("maps",): not_table, ("maps", "x"): st.one_of(not_text, st.just("plant.scale.M_H")),
-    ("maps", "y"): st.one_of(not_text, st.just("plant.slope_deg")), ("maps", "panel"): st.one_of(not_text, st.just("plant.scale.m")),
+    ("maps", "y"): st.one_of(not_text, st.just("terrain.slope_deg")), ("maps", "panel"): st.one_of(not_text, st.just("plant.scale.m")),
     ("basin",): not_table, ("basin", "center"): anything.filter(lambda v: v not in ("gait", "initial")),
     ("basin", "settle_steps"): not_int(1),
 }
@@ -254,7 +254,7 @@ KNOWN = {"key", "values", "start", "stop", "step", "num", "low", "high", "sample
          "name", "description", "scenario", "steps", "chunk_size", "controller.slope_deg"}
 CONFLICTS = [  # keys that would have no effect together
     ("axis", 1, "values", [20.0]), ("axis", 1, "num", 3), ("random", "axis", 0, "values", [1.0]),
-    ("set", "plant.slope_deg", 10.0), ("set", "simulation.steps", 5), ("set", "initial.dq", [0.0, 0.0, 0.0]),
+    ("set", "terrain.slope_deg", 10.0), ("set", "simulation.steps", 5), ("set", "initial.dq", [0.0, 0.0, 0.0]),
     ("basin", "center", "initial"), ("axis", 0, "values", ["finite-time", "finite-time"]),
 ]
 
@@ -308,7 +308,7 @@ def test_a_non_uniform_axis_is_drawn_as_labelled_cells_covering_only_sampled_val
     assert list(slopes.edges) == [-0.5, 0.5, 1.5, 2.5]          # three equal cells, one per value
     assert slopes.at(25.0) == 1.0 and slopes.at(42.5) == pytest.approx(1.5)
     ticks = []
-    assert "not to scale" in slopes.label(lambda t, labels: ticks.append(labels), "plant.slope_deg")
+    assert "not to scale" in slopes.label(lambda t, labels: ticks.append(labels), "terrain.slope_deg")
     assert ticks == [["20", "25", "60"]]
     uniform = Scale([0.5, 1.0, 1.5, 2.0])
     assert uniform.to_scale and list(uniform.edges) == [0.25, 0.75, 1.25, 1.75, 2.25]
@@ -376,4 +376,4 @@ def test_a_sweep_of_more_steps_than_a_walk_may_take_is_refused():
 
     with pytest.raises(SweepError, match="steps: must be at most"):
         parse_sweep({"scenario": "paper-fig4", "steps": MAX_STEPS + 1,
-                     "axis": [{"key": "plant.slope_deg", "values": [20.0]}]})
+                     "axis": [{"key": "terrain.slope_deg", "values": [20.0]}]})

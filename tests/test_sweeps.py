@@ -17,7 +17,7 @@ from hybridgait.scenarios import load_scenario
 def tiny(**extra):
     data = {"name": "t", "scenario": "paper-fig4", "steps": 2, "set": {"controller.slope_deg": 25.0},
             "axis": [{"key": "controller.kind", "values": ["geometric-pd", "finite-time"]},
-                     {"key": "plant.slope_deg", "values": [25.0, 60.0]},
+                     {"key": "terrain.slope_deg", "values": [25.0, 60.0]},
                      {"key": "plant.scale.M_T", "values": [1.5]}]}
     data.update(extra)
     return parse_sweep(data)
@@ -30,21 +30,21 @@ def rows_of(out):
 # -- the spec ----------------------------------------------------------------------------
 def test_grid_axes_make_the_cartesian_product_in_index_order():
     spec = parse_sweep({"scenario": "paper-fig4", "axis": [
-        {"key": "plant.slope_deg", "start": 0.0, "stop": 2.0, "step": 0.5},
+        {"key": "terrain.slope_deg", "start": 0.0, "stop": 2.0, "step": 0.5},
         {"key": "plant.scale.M_T", "start": 0.5, "stop": 1.5, "num": 3}]})
     samples = spec.samples()
     assert len(spec) == 15 and [i for i, _ in samples] == list(range(15))
-    assert samples[0][1] == {"plant.slope_deg": 0.0, "plant.scale.M_T": 0.5}
-    assert samples[14][1] == {"plant.slope_deg": 2.0, "plant.scale.M_T": 1.5}
+    assert samples[0][1] == {"terrain.slope_deg": 0.0, "plant.scale.M_T": 0.5}
+    assert samples[14][1] == {"terrain.slope_deg": 2.0, "plant.scale.M_T": 1.5}
 
 
 def test_random_samples_are_reproducible_from_the_seed():
     data = {"scenario": "paper-fig4", "axis": [{"key": "controller.kind", "values": ["geometric-pid", "finite-time"]}],
-            "random": {"samples": 5, "seed": 7, "axis": [{"key": "plant.slope_deg", "low": 10.0, "high": 30.0},
+            "random": {"samples": 5, "seed": 7, "axis": [{"key": "terrain.slope_deg", "low": 10.0, "high": 30.0},
                                                           {"key": "controller.metric", "values": ["paper", "identity"]}]}}
     a, b = parse_sweep(data).samples(), parse_sweep(data).samples()
     assert a == b and len(a) == 10
-    assert all(10.0 <= v["plant.slope_deg"] <= 30.0 for _, v in a)
+    assert all(10.0 <= v["terrain.slope_deg"] <= 30.0 for _, v in a)
     other = parse_sweep({**data, "random": {**data["random"], "seed": 8}}).samples()
     assert other != a
     assert parse_sweep(data).spec_hash != parse_sweep({**data, "random": {**data["random"], "seed": 8}}).spec_hash
@@ -59,10 +59,10 @@ def test_unknown_keys_are_refused_naming_the_key():
 
 def test_initial_state_offsets_add_to_the_base_state():
     base = load_scenario("paper-fig2")
-    s = apply_overrides(base, {"initial.offset.dq1": 0.25, "initial.offset.q3_deg": -5.0, "plant.slope_deg": 20.0})
+    s = apply_overrides(base, {"initial.offset.dq1": 0.25, "initial.offset.q3_deg": -5.0, "terrain.slope_deg": 20.0})
     assert s["initial.dq"] == pytest.approx([1.168 + 0.25, -1.168, 0.0])
     assert s["initial.q_deg"] == pytest.approx([15.0, -15.0, 100.0])
-    assert s["plant.slope_deg"] == 20.0 and base["initial.dq"][0] == 1.168
+    assert s["terrain.slope_deg"] == 20.0 and base["initial.dq"][0] == 1.168
 
 
 def test_builtin_sweeps_load_and_the_big_ones_have_ten_thousand_and_a_million_walkers():
@@ -81,7 +81,8 @@ def _record(k, t, dq1):
                       impulse=np.array([0.0, 1.0]), output_error=np.zeros(2), output_error_rate=np.zeros(2),
                       peak_torque=np.array([3.0, 4.0]), min_swing_foot_height=-0.001 * k, step_length=0.5,
                       stance_force=np.array([10.0 + k, 50.0, 0.3 + 0.1 * k]), peak_power=np.array([1.0, 2.0]),
-                      peak_speed=np.array([1.0, 1.0]))
+                      peak_speed=np.array([1.0, 1.0]), footfall=np.array([0.5 * (k + 1), 0.0]), ground_slope=0.0,
+                      durations=np.array([t]), domains=(("single_support", t, "touchdown"),))
 
 
 def test_converged_means_the_last_steps_repeat_within_the_tolerance():
@@ -233,7 +234,7 @@ def test_the_command_line_writes_table_maps_and_summary(tmp_path, capsys):
     spec = tmp_path / "s.toml"
     spec.write_text('name = "cli"\nscenario = "paper-fig4"\nsteps = 2\n'
                     '[[axis]]\nkey = "controller.kind"\nvalues = ["geometric-pd", "finite-time"]\n'
-                    '[[axis]]\nkey = "plant.slope_deg"\nvalues = [25.0, 60.0]\n'
+                    '[[axis]]\nkey = "terrain.slope_deg"\nvalues = [25.0, 60.0]\n'
                     '[[axis]]\nkey = "plant.scale.M_T"\nvalues = [1.0]\n')
     out = tmp_path / "out"
     assert main(["sweep", str(spec), "--out", str(out), "--workers", "1"]) == 0
@@ -319,8 +320,8 @@ def test_offsets_apply_to_a_scenario_started_on_the_zero_dynamics():
     """rabbit-walk gives its start as a phase rate on Z (no q_deg, dq): a sample without offsets
     keeps that start, one with offsets adds them to the state it gives."""
     base = load_scenario("rabbit-walk")
-    plain = apply_overrides(base, {"plant.slope_deg": 1.0})
-    assert "q_deg" not in plain.data["initial"] and plain["plant.slope_deg"] == 1.0
+    plain = apply_overrides(base, {"terrain.slope_deg": 1.0})
+    assert "q_deg" not in plain.data["initial"] and plain["terrain.slope_deg"] == 1.0
     setup = base.build()
     moved = apply_overrides(base, {"initial.offset.dq1": 0.25}).build()
     np.testing.assert_allclose(moved.q0, setup.q0, atol=1e-12)
@@ -374,15 +375,15 @@ def test_cells_count_the_table_as_the_rows_do(tmp_path):
     spec = parse_sweep({"name": "c", "scenario": "paper-fig4", "steps": 2,
                         "axis": [{"key": "controller.kind", "values": ["geometric-pd", "finite-time"]}],
                         "random": {"samples": 6, "seed": 2, "axis": [
-                            {"key": "plant.slope_deg", "values": [25.0, 60.0]},
+                            {"key": "terrain.slope_deg", "values": [25.0, 60.0]},
                             {"key": "initial.offset.dq1", "low": -0.5, "high": 0.5}]}})
     run_sweep(spec, tmp_path, workers=1)
     columns, rows = read_table(tmp_path)
     recs = [dict(zip(columns, r)) for r in rows]
-    cells = read_cells(tmp_path, ["controller.kind", "plant.slope_deg"], ["final_step_time"])
+    cells = read_cells(tmp_path, ["controller.kind", "terrain.slope_deg"], ["final_step_time"])
     assert len(cells["keys"]) == 4 and sum(cells["samples"]) == len(spec)
     for k, key in enumerate(cells["keys"]):
-        mine = [r for r in recs if (r["controller.kind"], r["plant.slope_deg"]) == key]
+        mine = [r for r in recs if (r["controller.kind"], r["terrain.slope_deg"]) == key]
         labels = Counter(r["status"] if r["status"] in ("converged", "walked") else r["outcome"] for r in mine)
         assert cells["category"][k] == labels.most_common(1)[0][0] and cells["samples"][k] == len(mine)
         assert cells["inside"][k] == pytest.approx(sum(r["status"] == "converged" for r in mine) / len(mine))

@@ -23,7 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..outcomes import Outcome
-from ..scenarios import Scenario, load_scenario
+from ..scenarios import Scenario, ScenarioError, load_scenario
 from ..sim import walk
 from . import statics
 from .fixed_point import MapFailure, jacobian, newton_fixed_point
@@ -104,6 +104,9 @@ def find_orbit(scenario, warmup_steps=20, tol=1e-9, max_iter=12, h=1e-5, progres
         scenario = load_scenario(scenario)
     setup = scenario.build()
     problem = setup.problem
+    if not problem.terrain.is_plane:
+        raise ScenarioError(f"terrain.kind = {problem.terrain.kind}: a period-one gait needs ground that repeats "
+                            "from step to step; orbits are found on a plane (terrain.kind = slope)")
     nominal, plant = problem.controller.nominal, problem.plant
     result = OrbitResult(scenario=scenario.name, converged=False, message="")
     if statics.applies(nominal):

@@ -30,6 +30,9 @@ class ReturnMap:
     """
 
     def __init__(self, problem, tight=True):
+        if not problem.terrain.is_plane:
+            raise ValueError(f"a return map needs ground that repeats from step to step (a plane: terrain kind "
+                             f"slope), not {problem.terrain.describe()}")
         options = dataclasses.replace(problem.options, sample_dt=None, **(TIGHT if tight else {}))
         self.problem = problem.replace(options=options)
         self.n = problem.n
@@ -88,7 +91,7 @@ class ReturnMap:
         """``DP(x)`` from the variational equations and the saltation matrix (``variational``)."""
         s = self.step(x)
         x_minus = self.to_section(s.pre_q, s.pre_dq, s.pre_z)
-        return variational.return_map_jacobian(self.problem, x, s.step_time, x_minus, rtol=rtol)
+        return variational.return_map_jacobian(self.problem, x, s.durations, x_minus, rtol=rtol)
 
     def multipliers(self, x, jacobian):
         """The Floquet multipliers at a fixed point ``x`` from the full-state ``DP``."""

@@ -7,6 +7,9 @@ with ``x+ = Delta(x)`` (the impact, the relabelling and the controller's ``after
 
     DP(x) = S(x-) Phi(T) DDelta(x),     S(x-) = I - f(x-) dg^T / (dg^T f(x-)),
 
+(and across a cycle of domains, ``Phi(T)`` is each domain's flow in turn with the saltation
+of each transition between them: ``saltation``),
+
 * ``Phi(T) = d phi(T, x+) / d x+``, from the variational equations ``Phi' = Df(x(t)) Phi``,
   ``Phi(0) = I``, integrated beside the state by SciPy's DOP853 (eighth order) at
   ``rtol = 1e-12``; ``Df`` from the compiled vector field (``sim.vector_field``);
@@ -32,13 +35,14 @@ RTOL, ATOL = 1e-12, 1e-12
 IMPACT_STEP = 1e-3
 
 
-def flow_jacobian(problem, x0, T, rtol=RTOL, atol=ATOL):
-    """``(x(T), Phi(T))`` of the swing from ``x0`` over ``[0, T]`` (variational equations)."""
+def flow_jacobian(problem, x0, T, rtol=RTOL, atol=ATOL, domain=0):
+    """``(x(T), Phi(T))`` of the swing in ``domain`` from ``x0`` over ``[0, T]`` (variational
+    equations)."""
     x0 = np.asarray(x0, float)
     nx = x0.size
 
     def augmented(t, y):
-        f, J = vector_field_jacobian(problem, y[:nx])
+        f, J = vector_field_jacobian(problem, y[:nx], domain=domain)
         return np.concatenate((f, (J @ y[nx:].reshape(nx, nx)).ravel()))
 
     y0 = np.concatenate((x0, np.eye(nx).ravel()))
@@ -72,20 +76,37 @@ def impact_jacobian(problem, x, h=IMPACT_STEP):
     return J
 
 
-def saltation(problem, x_minus):
-    """``S(x-) = I - f dg^T / (dg^T f)`` at the state ``x-`` where the swing meets its guard."""
+def saltation(problem, x_minus, domain=0, into=None):
+    """The saltation matrix where the swing in ``domain`` meets a guard at ``x-``: of the step's
+    end, ``S = I - f dg^T / (dg^T f)`` (the impact's own Jacobian follows in ``DDelta``); of a
+    ``CONTINUE`` transition into domain ``into`` (no jump, the phase's guard ``dg = (c, 0, 0)``),
+    ``S = I + (f+ - f-) dg^T / (dg^T f-)`` (Hiskens & Pai 2000): the identity where the two
+    domains' vector fields agree."""
     n, nx = problem.n, len(x_minus)
+    x_minus = np.asarray(x_minus, float)
     dg = np.zeros(nx)
-    dg[:n] = problem.guard.gradient(problem.plant, np.asarray(x_minus[:n], float))
-    f = vector_field(problem, x_minus)[0][0]
+    if into is None:
+        dg[:n] = problem.guard.gradient(problem.plant, x_minus[:n])
+    else:
+        dg[:n] = problem.guard.phase
+    f = vector_field(problem, x_minus, domain)[0][0]
     rate = dg @ f
     if not abs(rate) > 0:
-        raise ValueError("the swing meets its guard tangentially (dg/dt = 0): the step's end is not transversal")
-    return np.eye(nx) - np.outer(f, dg) / rate
+        raise ValueError("the swing meets a guard tangentially (dg/dt = 0): the transition is not transversal")
+    jump = -f if into is None else vector_field(problem, x_minus, into)[0][0] - f
+    return np.eye(nx) + np.outer(jump, dg) / rate
 
 
-def return_map_jacobian(problem, x, T, x_minus, rtol=RTOL):
-    """``DP(x)`` from a step's pre-impact state ``x``, its duration ``T`` and where it ended,
-    ``x_minus`` (``ReturnMap.step`` gives both)."""
-    _, Phi = flow_jacobian(problem, post_impact(problem, np.asarray(x, float)), T, rtol=rtol)
-    return saltation(problem, x_minus) @ Phi @ impact_jacobian(problem, x)
+def return_map_jacobian(problem, x, durations, x_minus, rtol=RTOL):
+    """``DP(x)`` from a step's pre-impact state ``x``, the time it spent in each domain of the
+    cycle (``durations``, in order; NaN for a domain it skipped) and where it ended, ``x_minus``
+    (``ReturnMap.step`` gives them): ``DP = S(x-) Phi_last ... S_1 Phi_1 DDelta(x)``, each
+    ``S_k`` the saltation of a ``CONTINUE`` transition."""
+    visited = [d for d, t in enumerate(durations) if t == t]
+    state = post_impact(problem, np.asarray(x, float))
+    J = impact_jacobian(problem, x)
+    for k, d in enumerate(visited):
+        state, Phi = flow_jacobian(problem, state, durations[d], rtol=rtol, domain=d)
+        last = k == len(visited) - 1
+        J = saltation(problem, x_minus if last else state, d, None if last else visited[k + 1]) @ Phi @ J
+    return J

@@ -31,7 +31,7 @@ def add_scenario_arguments(p):
     p.add_argument("scenario", nargs="?", default=DEFAULT_SCENARIO,
                    help=f"a built-in scenario name (see 'hybridgait scenarios') or a TOML file; default {DEFAULT_SCENARIO}")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
-                   help="override a scenario key, e.g. --set plant.slope_deg=20 (repeatable)")
+                   help="override a scenario key, e.g. --set terrain.slope_deg=20 (repeatable)")
     p.add_argument("--limits", choices=PROFILES,
                    help="the floor and actuators: 'ideal' (the paper's model) or 'realistic' (friction 0.6, "
                         "the swing foot at most 1 mm into the floor, torque and rate limits scaled from "

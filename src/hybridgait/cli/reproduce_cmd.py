@@ -11,7 +11,7 @@ from ..sim.options import MAX_STEPS
 from ..sim.vector_field import KERNELS as VECTOR_FIELD_KERNELS
 from .common import add_command, compile_first, fail, first_error, out_of_range, unusable_folder
 
-MAX_SLOPE_DEG = 60   # as plant.slope_deg
+MAX_SLOPE_DEG = 60   # as terrain.slope_deg
 MAX_JOBS = 64
 MAX_MONTE_CARLO = 100_000
 

@@ -14,7 +14,7 @@ def register(sub):
                     "what it asked of the floor and the motors. A walker that falls is an outcome (exit 0). "
                     "Long walks show a progress bar on a terminal; Ctrl-C stops them (exit 130).",
                     ["hybridgait simulate paper-fig2",
-                     "hybridgait simulate paper-fig4 --set plant.slope_deg=20 --steps 50 --out out",
+                     "hybridgait simulate paper-fig4 --set terrain.slope_deg=20 --steps 50 --out out",
                      "hybridgait simulate grizzle2001 --json"],
                     "columns of the step table:\n" + "\n".join(f"  {line}" for line in legend()))
     add_scenario_arguments(p)

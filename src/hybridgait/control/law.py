@@ -114,6 +114,10 @@ class Controller:
         """``(law, after_impact)`` as kernels (a user's ``@njit(LAW_SIGNATURE)`` law wrapped)."""
         return as_kernel(cls.law, LAW_SIGNATURE), as_kernel(cls.after_impact, AFTER_IMPACT_SIGNATURE)
 
+    def with_gains(self, **changes):
+        """This controller with some of its parameters changed (a domain's gain schedule)."""
+        return type(self)(self.nominal, self.outputs, **{**{k: getattr(self, k) for k in self.PARAMETERS}, **changes})
+
     def states_after_impact(self, z):
         z = np.array(z, dtype=float)
         self.kernels()[1](self.params, z)

@@ -56,8 +56,10 @@ ROBOT = Layout("Robot", """
     masses:K     kg
     hip:n        m, the hip's coefficient row
     foot:n       m, the swing foot's coefficient row
+    foot_b:n     m, its offset across the links: the foot is at sum_i foot_i e(q_i) + foot_b_i e'(q_i)
     B:n,m        the input matrix (M q'' + C q' = G + B u)
-    R:n,n        the relabelling at an impact, q+ = R q-
+    R:n,n        the relabelling at an impact, q+ = R q- + R_offset
+    R_offset:n   rad
     W_h:n,n      kg m^2, W about the hip (rows A - hip)
     w_h:n        kg m, w about the hip
 """)
@@ -128,6 +130,18 @@ def point_advance(a, s):
     for j in range(s.size):
         x += a[j] * s[j]
     return x
+
+
+@njit(cache=True, _nrt=False)
+def foot_position(P, s, c):
+    """``(x, y)`` of the swing foot, ``sum_i a_i (sin q_i, cos q_i) + b_i (cos q_i, -sin q_i)``:
+    a point off its links' axes (``b``, a rimless wheel's next spoke) as well as on them."""
+    a, b = ROBOT.foot(P), ROBOT.foot_b(P)
+    x, y = 0.0, 0.0
+    for j in range(s.size):
+        x += a[j] * s[j] + b[j] * c[j]
+        y += a[j] * c[j] - b[j] * s[j]
+    return x, y
 
 
 @njit(cache=True, _nrt=False)
@@ -269,6 +283,7 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
     and the old stance foot's velocity just after the impact (``old_stance_v``, surface frame).
     Scratch: ``K`` ``(n + 4, n + 4)``, ``work`` ``impact_work_size(n)`` floats, ``piv`` ``n + 4``."""
     W_h, w_h, J, hip, foot, R = ROBOT.W_h(P), ROBOT.w_h(P), ROBOT.J(P), ROBOT.hip(P), ROBOT.foot(P), ROBOT.R(P)
+    foot_b = ROBOT.foot_b(P)
     n = q.size
     N = n + 4
     rhs, s, c, dqe, v = work[:N], work[N:N + n], work[N + n:N + 2 * n], work[N + 2 * n:N + 3 * n + 2], \
@@ -283,9 +298,9 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
             K[i, j] = W_h[i, j] * (c[i] * c[j] + s[i] * s[j]) + J[i, j]
         K[i, n], K[i, n + 1] = w_h[i] * c[i], -w_h[i] * s[i]
         K[n, i], K[n + 1, i] = K[i, n], K[i, n + 1]
-        a = foot[i] - hip[i]
-        K[n + 2, i], K[n + 3, i] = a * c[i], -a * s[i]
-        K[i, n + 2], K[i, n + 3] = -a * c[i], a * s[i]
+        a, b = foot[i] - hip[i], foot_b[i]
+        K[n + 2, i], K[n + 3, i] = a * c[i] - b * s[i], -a * s[i] - b * c[i]
+        K[i, n + 2], K[i, n + 3] = -K[n + 2, i], -K[n + 3, i]
     K[n, n] = K[n + 1, n + 1] = ROBOT.total_mass(P)
     K[n + 2, n], K[n + 3, n + 1] = 1.0, 1.0
     K[n, n + 2], K[n + 1, n + 3] = -1.0, -1.0
@@ -302,12 +317,13 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
     lu_solve(K, piv, rhs)
     point_velocity_into(hip, s, c, rhs[:n], v)
     old_stance_v[0], old_stance_v[1] = rhs[n] - v[0], rhs[n + 1] - v[1]
+    offset = ROBOT.R_offset(P)
     for i in range(n):
         a, b = 0.0, 0.0
         for j in range(n):
             a += R[i, j] * q[j]
             b += R[i, j] * rhs[j]
-        q_plus[i], dq_plus[i] = a, b
+        q_plus[i], dq_plus[i] = a + offset[i], b
     impulse[0], impulse[1] = rhs[n + 2], rhs[n + 3]
 
 

@@ -59,6 +59,7 @@ class PlanarBiped:
         self.coordinates, self.inputs, self.links = tree.coordinates, tree.inputs, tree.links
         self.coefficients, self.masses, self.J = tree.coefficients, tree.masses, tree.inertia
         self.hip, self.swing_foot, self.B, self.relabel = tree.hip, tree.swing_foot, tree.B, tree.relabel
+        self.swing_foot_across, self.relabel_offset = tree.swing_foot_across, tree.relabel_offset
         A, m = self.coefficients, self.masses
         with np.errstate(over="ignore", invalid="ignore"):
             self.W = A.T @ (m[:, None] * A)
@@ -72,7 +73,8 @@ class PlanarBiped:
         self.row = kernels.ROBOT.pack(
             g=self.g, slope=self.slope, cos_slope=math.cos(self.slope), sin_slope=math.sin(self.slope),
             total_mass=total, W=self.W, w=self.w, J=self.J, A=A, masses=m, hip=self.hip,
-            foot=self.swing_foot, B=self.B, R=self.relabel, W_h=W_h, w_h=w_h)
+            foot=self.swing_foot, foot_b=self.swing_foot_across, B=self.B, R=self.relabel,
+            R_offset=self.relabel_offset, W_h=W_h, w_h=w_h)
         rng = np.random.default_rng(0)
         for q in [np.zeros(self.n)] + [rng.uniform(-math.pi, math.pi, self.n) for _ in range(4)]:
             M = self.mass_matrix(q)
@@ -146,15 +148,21 @@ class PlanarBiped:
         return self.kinetic_energy(q, dq) + self.potential_energy(q)
 
     # -- kinematics (surface frame, stance foot at the origin) ---------------------------
-    def positions(self, rows, q):
-        """``(K, 2)`` positions of the points with coefficient rows ``rows`` (K, n)."""
-        return kernels.point_positions(np.ascontiguousarray(np.atleast_2d(rows), dtype=float), _vec(q))
+    def positions(self, rows, q, across=None):
+        """``(K, 2)`` positions of the points with coefficient rows ``rows`` (K, n) and, where
+        given, offsets ``across`` their links (``kernels.foot_position``)."""
+        q = _vec(q)
+        p = kernels.point_positions(np.ascontiguousarray(np.atleast_2d(rows), dtype=float), q)
+        if across is not None:
+            b = kernels.point_positions(np.ascontiguousarray(np.atleast_2d(across), dtype=float), q)
+            p += np.stack((b[:, 1], -b[:, 0]), axis=1)       # sum b_i (cos q_i, -sin q_i)
+        return p
 
     def hip_position(self, q):
         return self.positions(self.hip, q)[0]
 
     def swing_foot_position(self, q):
-        return self.positions(self.swing_foot, q)[0]
+        return self.positions(self.swing_foot, q, self.swing_foot_across)[0]
 
     def mass_positions(self, q):
         """(K, 2) positions of the point masses (centres of mass)."""
@@ -167,7 +175,9 @@ class PlanarBiped:
         return kernels.point_velocity(self.hip, _vec(q), _vec(dq))
 
     def swing_foot_velocity(self, q, dq):
-        return kernels.point_velocity(self.swing_foot, _vec(q), _vec(dq))
+        v = kernels.point_velocity(self.swing_foot, _vec(q), _vec(dq))
+        b = kernels.point_velocity(self.swing_foot_across, _vec(q), _vec(dq))
+        return v + np.array([b[1], -b[0]])              # d/dt sum b_i (cos q_i, -sin q_i)
 
     def impact(self, q, dq):
         """Rigid impact of the swing foot, then relabelling: ``(q+, dq+, (F_t, F_n))``."""

@@ -36,6 +36,14 @@ A robot file (the built-in ones are in ``robots/`` beside this module)::
     H0 = [[0, 0, 1], [1, 1, 0]]
     phase = [1, 0, 0]
 
+A rimless wheel is one rigid body instead of legs (``tree.build_wheel``)::
+
+    [wheel]
+    spokes = 8
+    length = "L"                   # m, each spoke
+    hub_mass = "M"                 # kg, all of it at the hub
+    inertia = 0.0                  # kg m^2 about the hub (optional)
+
 The coordinates, their order and the geometry are those of ``tree``.
 """
 
@@ -47,7 +55,8 @@ from .tree import InvalidParameter
 
 ROBOTS = resources.files(__package__).joinpath("robots")
 
-TOP_KEYS = ("name", "description", "reference", "g", "parameters", "hip", "leg", "body", "actuator", "outputs")
+TOP_KEYS = ("name", "description", "reference", "g", "parameters", "hip", "leg", "body", "actuator", "outputs", "wheel")
+WHEEL_KEYS = ("spokes", "length", "hub_mass", "inertia")
 LINK_KEYS = ("name", "length", "mass", "com", "inertia")
 BODY_KEYS = LINK_KEYS + ("parent",)
 ACTUATOR_KEYS = ("name", "between", "gear_ratio", "rotor_inertia")
@@ -87,6 +96,13 @@ def validate_robot(data, source):
     for key, value in params.items():
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise InvalidParameter(f"{source} [parameters] {key}: expected a finite number, got {value!r}")
+    if "wheel" in data:
+        _check_keys(data["wheel"], WHEEL_KEYS, f"{source} [wheel]")
+        others = [k for k in ("hip", "leg", "body", "actuator") if k in data]
+        if others:
+            raise InvalidParameter(f"{source}: a [wheel] is one rigid body; it takes no {others[0]!r}")
+        _check_outputs(data, 1, source)
+        return _check_g(data, source)
     legs = data.get("leg")
     if not isinstance(legs, list) or not legs:
         raise InvalidParameter(f"{source}: a robot needs at least one [[leg]] segment")
@@ -109,7 +125,11 @@ def validate_robot(data, source):
             raise InvalidParameter(f"{where}.between: expected two link names of {sorted(links)}, got {between!r}")
         if between[0] == between[1]:
             raise InvalidParameter(f"{where}.between: a joint needs two different links, got {between!r}")
-    n = 2 * len(legs) + len(data.get("body", []))
+    _check_outputs(data, 2 * len(legs) + len(data.get("body", [])), source)
+    return _check_g(data, source)
+
+
+def _check_outputs(data, n, source):
     outputs = data.get("outputs", {})
     _check_keys(outputs, OUTPUT_KEYS, f"{source} [outputs]")
     if "phase" in outputs and (not isinstance(outputs["phase"], list) or len(outputs["phase"]) != n):
@@ -117,6 +137,9 @@ def validate_robot(data, source):
     if "H0" in outputs and (not isinstance(outputs["H0"], list)
                             or any(not isinstance(r, list) or len(r) != n for r in outputs["H0"])):
         raise InvalidParameter(f"{source} [outputs] H0: expected rows of {n} numbers (one per coordinate)")
+
+
+def _check_g(data, source):
     g = data.get("g", 9.81)
     if isinstance(g, bool) or not isinstance(g, (int, float)) or not g > 0:
         raise InvalidParameter(f"{source}: g must be a positive number, got {g!r}")

@@ -50,9 +50,10 @@ class Link:
     """One link of the tree for drawing and reporting: end rows (``p = a e(q)``) and its group."""
 
     name: str              # e.g. "stance thigh", "torso"
-    group: str             # "stance", "swing" or "body"
+    group: str             # "stance", "swing", "body" or "spoke"
     lower: np.ndarray      # coefficient row of the end nearer the stance foot along the tree
     upper: np.ndarray      # row of the other end
+    upper_across: np.ndarray = None   # that end's offset across the links (``kernels.foot_position``), if any
 
 
 @dataclass(frozen=True)
@@ -69,7 +70,9 @@ class Tree:
     swing_foot: np.ndarray # (n,)
     B: np.ndarray          # (n, m)
     relabel: np.ndarray    # (n, n)
-    links: tuple           # Link, one per coordinate
+    links: tuple           # Link, one per coordinate (a wheel: one per spoke)
+    swing_foot_across: np.ndarray   # (n,) the swing foot's offset across the links (``kernels.foot_position``)
+    relabel_offset: np.ndarray      # (n,) q+ = relabel q- + relabel_offset
 
 
 def _number(value, parameters, where):
@@ -95,6 +98,8 @@ def _field(item, key, parameters, where, default=None, minimum=None, positive=Fa
 
 def build_tree(description, parameters, reflected_inertia=False):
     """The ``Tree`` of a validated robot description with these parameter values."""
+    if "wheel" in description:
+        return build_wheel(description["wheel"], parameters)
     legs, bodies = description["leg"], description.get("body", [])
     ns, nb = len(legs), len(bodies)
     n = 2 * ns + nb
@@ -198,4 +203,29 @@ def build_tree(description, parameters, reflected_inertia=False):
                 coefficients=np.array([rows[k] for k in keep]).reshape(-1, n),
                 masses=np.array([masses[k] for k in keep]), mass_names=tuple(names[k] for k in keep),
                 inertia=inertia, hip=hip, swing_foot=swing_foot,
-                B=np.array(columns).T.reshape(n, len(columns)), relabel=relabel, links=tuple(links))
+                B=np.array(columns).T.reshape(n, len(columns)), relabel=relabel, links=tuple(links),
+                swing_foot_across=np.zeros(n), relabel_offset=np.zeros(n))
+
+
+def build_wheel(wheel, parameters):
+    """The ``Tree`` of a rimless wheel: one rigid body of ``spokes`` spokes of ``length``, its mass
+    ``hub_mass`` at the hub (and ``inertia`` about it). One coordinate, the stance spoke's angle
+    ``theta`` from the surface normal (the direction from its tip to the hub). With
+    ``alpha = pi / spokes``, spoke ``k`` points from the hub at ``theta + pi - 2 alpha k``:
+    its tip is at ``L (1 - cos 2 alpha k) e(theta) + L sin(2 alpha k) e'(theta)``; spoke 1, ahead,
+    is the swing foot, and at its impact the wheel is relabelled ``theta+ = theta- - 2 alpha``."""
+    where = "wheel"
+    count = wheel.get("spokes")
+    if isinstance(count, bool) or not isinstance(count, int) or count < 3:
+        raise InvalidParameter(f"wheel.spokes = {count!r}: a rimless wheel needs a whole number of spokes, at least 3")
+    L = _field(wheel, "length", parameters, where, positive=True)
+    mass = _field(wheel, "hub_mass", parameters, where, positive=True)
+    J = _field(wheel, "inertia", parameters, where, default=0.0, minimum=0.0)
+    alpha = np.pi / count
+    hub = np.array([L])
+    links = tuple(Link(f"spoke {k}", "spoke", hub, np.array([L * (1.0 - np.cos(2 * alpha * k))]),
+                       np.array([L * np.sin(2 * alpha * k)])) for k in range(count))
+    return Tree(coordinates=("stance spoke",), inputs=(), coefficients=hub.reshape(1, 1), masses=np.array([mass]),
+                mass_names=("hub",), inertia=np.array([[J]]), hip=hub, swing_foot=links[1].upper,
+                B=np.zeros((1, 0)), relabel=np.eye(1), links=links, swing_foot_across=links[1].upper_across,
+                relabel_offset=np.array([-2.0 * alpha]))

@@ -9,6 +9,9 @@ HELP = {
         "name": "the scenario's name (required), shown in tables and reports",
         "description": "one line on what the scenario is",
         "reading": "how it reads its source (parameters, the paper's ambiguities): shown in reports",
+        "domain": "[[domain]] tables: the step's domains in order, each with its name, its exit (\"phase\": "
+                  "the phase reaching exit_deg, no jump; the last's \"step_end\": the step's guard and impact) and "
+                  "the controller parameters that differ in it (gains = { K_p = ... }); default: one domain",
     },
     "robot": {
         "name": "a built-in robot (hybridgait robots) or a robot file, relative to the scenario's folder",
@@ -16,13 +19,32 @@ HELP = {
         "reflected_inertia": "rotor inertia reflected through the gears, I_r N^2 on each actuated joint's "
                              "relative rate, where the robot file gives one",
     },
-    "plant": {
-        "slope_deg": "the true slope of the walking surface, positive uphill",
-    },
+    "plant": {},
     "plant.scale": {},          # its keys are the robot's parameters
     "controller": {
         "kind": "the law on the outputs: each kind's parameters are the keys below it",
         "slope_deg": "the slope the controller's nominal model believes in (it does not know the true one)",
+    },
+    "terrain": {
+        "kind": '"slope": a plane; "profile": heights over it through the points x_m, height_m; "random": '
+                'from each footfall a ray whose slope or height offset (vary) is drawn i.i.d.',
+        "slope_deg": "the true slope of the ground's base plane, positive uphill (it tilts gravity in the "
+                     "walker's frame; profiles and random rays are heights over it)",
+        "x_m": "profile: the points along the base plane, strictly increasing (a riser is a steep segment), m",
+        "height_m": "profile: the heights over the base plane at x_m, m; level beyond the ends",
+        "vary": 'random: "slope": the ray from each footfall has a drawn slope; "height": it is level at a '
+                'drawn offset from the footfall',
+        "distribution": 'random: "normal" (mean: slope_deg, or no offset), "uniform" (low to high), '
+                        '"list" (one of values, each equally likely)',
+        "sigma_deg": "random slopes, normal: the standard deviation, deg",
+        "sigma_m": "random heights, normal: the standard deviation, m",
+        "low_deg": "random slopes, uniform: the lowest slope, deg",
+        "high_deg": "random slopes, uniform: the highest slope, deg",
+        "low_m": "random heights, uniform: the lowest offset, m",
+        "high_m": "random heights, uniform: the highest offset, m",
+        "values_deg": "random slopes, list: the slopes drawn from, deg",
+        "values_m": "random heights, list: the offsets drawn from, m",
+        "seed": "random: the seed; the ground of footfall k is a function of (seed, k) alone",
     },
     "outputs": {
         "kind": "the desired outputs h_d(theta) of the virtual constraints y = H0 q - h_d(theta)",

@@ -2,7 +2,8 @@
 
 The controller's model (the nominal robot of ``[robot]`` on the slope it assumes,
 ``controller.slope_deg``) and the plant (the same robot with ``[plant.scale]`` multipliers on
-its parameters, on the true slope ``plant.slope_deg``) are two instances of one model type.
+its parameters, on the true slope ``terrain.slope_deg``) are two instances of one model type;
+the ground is its own object (``[terrain]``, ``hybridgait.terrain``).
 """
 
 import copy
@@ -19,12 +20,17 @@ import numpy as np
 from ..control import CONTROLLERS, VirtualConstraints, impact_invariant
 from ..model import ImpactChecks, InvalidParameter, PlanarBiped, load_robot_file
 from ..sim import ActuatorLimits, Contact, SimulationOptions, StepGuard, WalkProblem
+from ..sim.domains import Domain, Transition, check_cycle, one_domain
+from ..terrain import Terrain, TerrainError
 from ..toml_files import builtin_names as toml_names
 from ..toml_files import read_toml
 from .profiles import PROFILE_KEYS, profile_value
 from .schema import SCHEMA, ScenarioError, validate
 
 DEG = math.pi / 180.0
+#: the keys of ``[terrain]`` that belong to one kind of ground
+TERRAIN_KEYS = ("x_m", "height_m", "sigma_deg", "sigma_m", "low_deg", "high_deg", "low_m", "high_m", "values_deg",
+                "values_m")
 GROUND_TOLERANCE = 1e-9  # m: a foot this far below the surface counts as on it
 
 
@@ -107,7 +113,7 @@ class Scenario:
             whole, index = split_key(dotted)
             section, _, key = whole.rpartition(".")
             if section not in SCHEMA:
-                raise ScenarioError(f"unknown key {dotted!r}; keys are section.key, e.g. plant.slope_deg")
+                raise ScenarioError(f"unknown key {dotted!r}; keys are section.key, e.g. terrain.slope_deg")
             if index:
                 target = raw[section].get(key)
                 try:
@@ -165,7 +171,42 @@ class Scenario:
         return self._robot(self.data["controller"]["slope_deg"] * DEG, {})
 
     def plant_model(self):
-        return self._robot(self.data["plant"]["slope_deg"] * DEG, self.data["plant.scale"])
+        return self._robot(self.data["terrain"]["slope_deg"] * DEG, self.data["plant.scale"])
+
+    def terrain(self):
+        """The ground of ``[terrain]``: each kind's keys, and no key of another kind."""
+        t = self.data["terrain"]
+        kind, slope = t["kind"], t["slope_deg"] * DEG
+        unit = "deg" if t["vary"] == "slope" else "m"
+        wanted = {"slope": (), "profile": ("x_m", "height_m"),
+                  "random": {"normal": (f"sigma_{unit}",), "uniform": (f"low_{unit}", f"high_{unit}"),
+                             "list": (f"values_{unit}",)}[t["distribution"]]}[kind]
+        for key in TERRAIN_KEYS:
+            if key in t and key not in wanted:
+                raise ScenarioError(f"terrain.{key} does not apply to terrain.kind = {kind}"
+                                    + (f", vary = {t['vary']}, distribution = {t['distribution']}"
+                                       if kind == "random" else "") + (f"; it takes {', '.join(wanted)}"
+                                                                       if wanted else ""))
+        missing = [key for key in wanted if key not in t]
+        if missing:
+            raise ScenarioError(f"terrain.{missing[0]}: required for terrain.kind = {kind}")
+        try:
+            if kind == "slope":
+                return Terrain.plane(slope)
+            if kind == "profile":
+                return Terrain.profile(slope, t["x_m"], t["height_m"])
+            scale = DEG if unit == "deg" else 1.0
+            base = slope if unit == "deg" else 0.0
+            a, b, values = 0.0, 0.0, ()
+            if t["distribution"] == "normal":
+                b = t[f"sigma_{unit}"] * scale
+            elif t["distribution"] == "uniform":
+                a, b = t[f"low_{unit}"] * scale - base, t[f"high_{unit}"] * scale - base
+            else:
+                values = [v * scale - base for v in t[f"values_{unit}"]]
+            return Terrain.random(slope, t["vary"], t["distribution"], a, b, values, t["seed"])
+        except TerrainError as exc:
+            raise ScenarioError(f"terrain: {exc}") from None
 
     @staticmethod
     def _torso_output(robot, H0):
@@ -235,7 +276,7 @@ class Scenario:
     def guard(self, robot):
         g = self.data["gait"]
         if g["guard"] == "foot":
-            return StepGuard.foot_contact(g["min_step_m"], robot.n)
+            return StepGuard.foot_contact(g["min_step_m"], robot.n, self.phase(robot))
         if not 0 < g["switch_deg"]:
             raise ScenarioError(f"gait.switch_deg: must be positive, got {g['switch_deg']:g}")
         return StepGuard.switch(g["switch_deg"] * DEG, self.phase(robot), g["min_step_m"])
@@ -262,10 +303,40 @@ class Scenario:
         return Contact(friction=self.setting("contact.friction"), scuffing=self.setting("contact.scuffing"),
                        clearance=self.setting("contact.clearance_m"))
 
+    def domains(self, robot, controller):
+        """The step's cycle of domains: ``[[domain]]``'s, or the robot's one domain."""
+        tables = self.data[""].get("domain")
+        if not tables:
+            return one_domain(robot)
+        (single,) = one_domain(robot)
+        names = [t["name"] for t in tables]
+        cycle = []
+        for k, t in enumerate(tables):
+            last = k == len(tables) - 1
+            exit = Transition(single.exit.name if last else f"{t['name']}_to_{names[k + 1]}",
+                              t["exit"], "impact" if t["exit"] == "step_end" else "continue",
+                              names[0] if last else names[k + 1])
+            unknown = sorted(set(t["gains"]) - set(controller.PARAMETERS))
+            if unknown:
+                raise ScenarioError(f"domain[{k}].gains: the {controller.kind} controller has no parameter "
+                                    f"{unknown[0]!r}; its parameters: {', '.join(controller.PARAMETERS) or 'none'}")
+            try:
+                if t["gains"]:
+                    controller.with_gains(**t["gains"])
+            except (ValueError, InvalidParameter) as exc:
+                raise ScenarioError(f"domain[{k}].gains: {exc}") from None
+            cycle.append(Domain(t["name"], single.contacts, exit, t.get("exit_deg", 0.0) * DEG, t["gains"]))
+        try:
+            check_cycle(cycle)
+        except ValueError as exc:
+            raise ScenarioError(f"[[domain]]: {exc}") from None
+        return tuple(cycle)
+
     def problem(self, trajectory=True):
         plant = self.plant_model()
-        return WalkProblem(plant, self.controller(), self.guard(plant), self.options(trajectory), self.limits(),
-                           self.contact())
+        controller = self.controller()
+        return WalkProblem(plant, controller, self.guard(plant), self.options(trajectory), self.limits(),
+                           self.contact(), self.terrain(), self.domains(plant, controller))
 
     def initial_state(self, problem):
         """``(q0, dq0)`` of ``[initial]``: given, or on the zero-dynamics manifold at the step's
@@ -361,7 +432,7 @@ def load_scenario(name_or_path):
 
 
 def parse_override(text):
-    """``"plant.slope_deg=20"`` -> ``("plant.slope_deg", 20.0)``; values are TOML literals."""
+    """``"terrain.slope_deg=20"`` -> ``("terrain.slope_deg", 20.0)``; values are TOML literals."""
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
         raise ScenarioError(f"--set expects section.key=value, got {text!r}")

@@ -15,6 +15,8 @@ from ..control import CONTROLLER_KINDS, controller_parameters
 from ..control.outputs import KINDS as OUTPUT_KINDS
 from ..model.impact import ImpactChecks
 from ..sim.options import MAX_STEP_TIME, MAX_STEPS, METHODS, MIN_SAMPLE_DT, MIN_STEP, SCUFFING, SimulationOptions
+from ..terrain import DISTRIBUTIONS, VARY
+from ..terrain import KINDS as TERRAIN_KINDS
 from .profiles import PROFILE_KEYS, PROFILES
 
 
@@ -197,6 +199,39 @@ def _parameter_check(spec):
     return choice(spec.rule) if isinstance(spec.rule, tuple) else _RULES[spec.rule]
 
 
+DOMAIN_KEYS = ("name", "exit", "exit_deg", "gains")
+
+
+def domain_tables(key, value):
+    """``[[domain]]`` tables: each a name, its exit (``"phase"`` at ``exit_deg``, or the step's
+    guard, ``"step_end"``, for the last) and the controller parameters that differ in it
+    (``gains``, checked when the controller is built)."""
+    if not isinstance(value, list) or not value or not all(isinstance(d, dict) for d in value):
+        raise ScenarioError(f"{key}: expected [[domain]] tables, one per domain of the step")
+    out = []
+    for i, d in enumerate(value):
+        where = f"domain[{i}]"
+        unknown = [k for k in d if k not in DOMAIN_KEYS]
+        if unknown:
+            raise ScenarioError(f"{where}: unknown key {unknown[0]!r}; known keys: {', '.join(DOMAIN_KEYS)}")
+        for k in ("name", "exit"):
+            if k not in d:
+                raise ScenarioError(f"{where}: missing {k!r}")
+        text(f"{where}.name", d["name"])
+        choice(("phase", "step_end"))(f"{where}.exit", d["exit"])
+        if (d["exit"] == "phase") != ("exit_deg" in d):
+            raise ScenarioError(f"{where}.exit_deg: " + ("required for exit = \"phase\"" if d["exit"] == "phase"
+                                                         else "only for exit = \"phase\""))
+        gains = d.get("gains", {})
+        if not isinstance(gains, dict):
+            raise ScenarioError(f"{where}.gains: expected a table of the controller's parameters")
+        out.append({"name": d["name"], "exit": d["exit"], "gains": dict(gains),
+                    **({"exit_deg": angle_deg(180.0)(f"{where}.exit_deg", d["exit_deg"])} if "exit_deg" in d else {})})
+    return out
+
+
+domain_tables.rule = "[[domain]] tables (name, exit, exit_deg, gains)"
+
 CONTROLLER_PARAMETERS = controller_parameters()
 SIMULATION = {f.name: f.default for f in dataclasses.fields(SimulationOptions) if f.name != "impact_checks"}
 IMPACT = {f.name: f.default for f in dataclasses.fields(ImpactChecks)}
@@ -205,10 +240,15 @@ IMPACT = {f.name: f.default for f in dataclasses.fields(ImpactChecks)}
 ROBOT_PARAMETER_SECTIONS = ("robot", "plant.scale")
 
 SCHEMA = {
-    "": {"name": text, "description": text, "reading": text},
+    "": {"name": text, "description": text, "reading": text, "domain": domain_tables},
     "robot": {"name": text, "g": positive, "reflected_inertia": from_profile(boolean)},
-    "plant": {"slope_deg": angle_deg(60.0)},
+    "plant": {},
     "plant.scale": {},
+    "terrain": {"kind": choice(TERRAIN_KINDS), "slope_deg": angle_deg(60.0), "x_m": vector(number),
+                "height_m": vector(number), "vary": choice(VARY), "distribution": choice(DISTRIBUTIONS),
+                "sigma_deg": non_negative, "sigma_m": non_negative, "low_deg": angle_deg(60.0),
+                "high_deg": angle_deg(60.0), "low_m": number, "high_m": number,
+                "values_deg": vector(angle_deg(60.0)), "values_m": vector(number), "seed": integer(0, 2 ** 53 - 1)},
     "controller": {"kind": choice(CONTROLLER_KINDS), "slope_deg": angle_deg(60.0),
                    **{k: _parameter_check(spec) for k, spec in CONTROLLER_PARAMETERS.items()}},
     "outputs": {"kind": choice(tuple(OUTPUT_KINDS)), "H0": matrix(number), "phase": vector(number),
@@ -234,8 +274,9 @@ SCHEMA = {
 DEFAULTS = {
     "": {"description": "", "reading": ""},
     "robot": {"name": "three-link"},
-    "plant": {"slope_deg": 0.0},
+    "plant": {},
     "plant.scale": {},
+    "terrain": {"kind": "slope", "slope_deg": 0.0, "vary": "slope", "distribution": "normal", "seed": 0},
     "controller": {"kind": "geometric-pid", "slope_deg": 0.0,
                    **{k: spec.default for k, spec in CONTROLLER_PARAMETERS.items()}},
     "outputs": {"kind": "constant", "torso_ref_deg": None, "impact_invariant": False},
@@ -257,7 +298,8 @@ REQUIRED = {"": ("name",)}
 MOVED = {("controller", "torso_ref_deg"): "outputs.torso_ref_deg",
          ("controller", "torque_limit"): "actuator.torque_limit",
          ("controller", "saturate"): "actuator.saturate",
-         ("impact", "friction"): "contact.friction"}
+         ("impact", "friction"): "contact.friction",
+         ("plant", "slope_deg"): "terrain.slope_deg"}
 
 
 def flatten(data, prefix=""):

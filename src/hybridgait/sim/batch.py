@@ -24,6 +24,8 @@ from numba import njit, types
 
 from ..kernel import kernel
 from ..outcomes import Outcome
+from ..model.kernels import ROBOT
+from .domains import visits
 from .problem import WALKER, Walker
 from .result import RECORD, SUMMARY, StepTable, WalkResult
 from .swing import PROBLEM
@@ -32,32 +34,31 @@ from .walk import WALK_SIGNATURE, walk_kernel
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
 BATCH_SIGNATURE = types.void(types.FunctionType(WALK_SIGNATURE), WALKER, _m, _m, types.boolean[::1], _i, _i, _i,
-                             types.float64[:, :, ::1], types.boolean, _i[::1], _i[::1], types.boolean[::1], _m, _m)
+                             types.float64[:, :, ::1], types.boolean, _i[::1], _i[::1], types.boolean[::1], _m, _m, _v)
 #: walkers a thread takes at a time (a Ctrl-C waits for the chunks being walked)
 CHUNK = 4
 
 
 @njit(cache=True)
-def _walk_one(walk, walker, data, x0, pre_impact, steps, records, keep_all, final_state, summary):
-    """One walker of a batch: ``walker`` on ``data`` with scratch of its own."""
+def _walk_one(walk, walker, data, x0, pre_impact, steps, records, keep_all, final_state, summary, first_stance):
+    """One walker of a batch: ``walker`` on ``data`` with scratch of its own, from ``first_stance``."""
     template = walker.system
     system = System(data, template.work.copy(), template.ints.copy(), template.law)
-    own = Walker(system, walker.hooks, walker.integrate, walker.method, walker.after_impact, walker.directions,
-                 walker.ball)
-    o, k, f, _ = walk(own, x0, pre_impact, steps, np.zeros(3), records, keep_all, final_state, summary,
-                      np.empty((0, 1)))
+    own = Walker(system, walker.hooks, walker.integrate, walker.method, walker.after_impact, walker.ball)
+    start = first_stance.copy()
+    o, k, f, _ = walk(own, x0, pre_impact, steps, start, records, keep_all, final_state, summary, np.empty((0, 1)))
     return o, k, f
 
 
 @kernel(BATCH_SIGNATURE, nrt=True, nogil=True, description="batches")
 def batch_kernel(walk, walker, data, x0, pre_impact, first, last, steps, records, keep_all, outcome, steps_done,
-                 has_final, final_state, summary):
+                 has_final, final_state, summary, first_stance):
     """Walk walkers ``first`` to ``last - 1`` by ``walk`` on ``walker``'s hooks and methods, walker
     ``i`` on its own ``data[i]`` (or ``data[0]`` for all) with scratch of its own."""
     for i in range(first, last):
         o, k, f = _walk_one(walk, walker, data[i if data.shape[0] > 1 else 0], x0[i],
                             pre_impact[i if pre_impact.size > 1 else 0], steps, records[i], keep_all, final_state[i],
-                            summary[i])
+                            summary[i], first_stance)
         outcome[i], steps_done[i], has_final[i] = o, k, f
 
 
@@ -86,6 +87,8 @@ class BatchResult:
     min_swing_foot_height: np.ndarray
     end_time: np.ndarray
     sizes: tuple                       # (n, n_states, p, m)
+    slopes: np.ndarray                 # rad, each walker's base plane (its plant's slope)
+    cycle: tuple                       # the domains a step visits (``domains.visits``)
     records: np.ndarray | None = None
 
     @property
@@ -102,7 +105,8 @@ class BatchResult:
         done = int(self.steps_completed[i])
         final = None if np.isnan(self.final_state[i]).all() else self.final_state[i].copy()
         return WalkResult(scenario=name, outcome=Outcome(self.outcome[i]).label,
-                          steps=StepTable(self.records[i, :done], self.sizes), final_state=final,
+                          steps=StepTable(self.records[i, :done], self.sizes, 0, float(self.slopes[i]), self.cycle),
+                          final_state=final,
                           end_time=float(self.end_time[i]))
 
 
@@ -148,16 +152,18 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
             if per_walker else problem.data[None, :].copy())
     pre = np.array(np.broadcast_to(np.asarray(pre_impact, bool), (N,)) if np.ndim(pre_impact)
                    else [bool(pre_impact)], dtype=np.bool_)
-    width = RECORD.size(nx=x0.shape[1], p=p, m=m)
+    nd = len(problem.domains)
+    width = RECORD.size(nx=x0.shape[1], p=p, m=m, nd=nd)
     recs = np.empty((N, steps if records else 1, width))
     outcome, done = np.empty(N, np.int64), np.empty(N, np.int64)
     has_final, final_state = np.empty(N, np.bool_), np.empty((N, x0.shape[1]))
     summary = np.empty((N, SUMMARY.size(m=m)))
     walker = problem.walker(1, ball)
+    start = problem.start()
 
     def run(first):
         batch_kernel(walk_kernel, walker, data, x0, pre, first, min(first + CHUNK, N), int(steps), recs,
-                     bool(records), outcome, done, has_final, final_state, summary)
+                     bool(records), outcome, done, has_final, final_state, summary, start)
 
     run(0)                       # the first chunk here: what the threads call is compiled (or loaded) once
     pool = ThreadPoolExecutor(max(1, min(int(workers or os.cpu_count() or 1), -(-N // CHUNK))))
@@ -170,7 +176,7 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
             f.cancel()
         pool.shutdown(wait=True)
     last = recs[np.arange(N), np.maximum(done - 1, 0) if records else 0]
-    columns = RECORD.columns(last, nx=x0.shape[1], p=p, m=m)
+    columns = RECORD.columns(last, nx=x0.shape[1], p=p, m=m, nd=nd)
     none = done == 0
     final_state[~has_final] = np.nan
     step_time = columns.step_time[:, 0].copy()
@@ -184,7 +190,9 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
                        peak_torque=totals.peak_torque, max_friction_ratio=totals.max_friction_ratio[:, 0],
                        min_normal_force=totals.min_normal_force[:, 0],
                        min_swing_foot_height=totals.min_swing_foot_height[:, 0], end_time=end_time,
-                       sizes=(n, n_z, p, m), records=recs if records else None)
+                       sizes=(n, n_z, p, m), records=recs if records else None,
+                       slopes=np.broadcast_to([ROBOT.read(r).slope for r in np.atleast_2d(rows["plant"])], (N,)),
+                       cycle=visits(problem.domains))
 
 
 def walk_batch(walkers, steps, records=False, workers=None, ball=None):
@@ -206,6 +214,8 @@ def walk_batch(walkers, steps, records=False, workers=None, ball=None):
             raise ValueError(f"phase must be 'swing' or 'pre-impact', got {phase!r}")
         if type(problem.controller) is not type(first.controller) or problem.options != first.options:
             raise ValueError("the walkers of a batch share the controller kind and the simulation options")
+        if not np.array_equal(problem.rows["terrain"], first.rows["terrain"]):
+            raise ValueError("the walkers of a batch share the terrain (over their own slopes)")
         for k in ROW_NAMES:
             rows[k].append(problem.rows[k])
         x0.append(problem.initial_state(q0, dq0, w[4] if len(w) > 4 else None))

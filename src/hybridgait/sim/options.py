@@ -164,8 +164,10 @@ class StepGuard:
         return cls("switch", np.asarray(phase, float), float(value), float(min_step))
 
     @classmethod
-    def foot_contact(cls, min_step, n):
-        return cls("foot", np.zeros(n), 0.0, float(min_step))
+    def foot_contact(cls, min_step, n, phase=None):
+        """The foot's touchdown; ``phase`` (default ``q1``) is the gait's phase, for domains that
+        end at a phase value (``domains``)."""
+        return cls("foot", np.eye(n)[0] if phase is None else np.asarray(phase, float), 0.0, float(min_step))
 
     def pack(self):
         """The ``GUARD`` row."""
@@ -183,4 +185,4 @@ class StepGuard:
         """``d(guard)/dq`` at a point of the surface (the foot's height where it touches down)."""
         if self.kind == "switch":
             return self.phase.copy()
-        return -robot.swing_foot * np.sin(q)
+        return -robot.swing_foot * np.sin(q) - robot.swing_foot_across * np.cos(q)

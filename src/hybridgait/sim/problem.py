@@ -15,10 +15,13 @@ import numpy as np
 from numba import types
 
 from ..control.law import AFTER_IMPACT
+from ..terrain import Terrain
 from .bdf import BDF, MAX_ORDER, integrate_bdf
+from . import domains as cycles
 from .options import ActuatorLimits, Contact, SimulationOptions, limits_row
+from .result import StepTable
 from .runge_kutta import integrate_rk
-from .swing import PROBLEM, directions, scratch, swing_guard, swing_on_step, swing_rhs, swing_start
+from .swing import GUARD_NAMES, PROBLEM, directions, scratch, swing_guard, swing_on_step, swing_rhs, swing_start
 from .system import HOOKS, INTEGRATE, SYSTEM, Hooks, System
 from .tableau import DOPRI5
 
@@ -26,9 +29,9 @@ from .tableau import DOPRI5
 METHODS = {"dopri5": (integrate_rk, DOPRI5.method()), "bdf": (integrate_bdf, BDF.pack(max_order=MAX_ORDER))}
 SWING_HOOKS = Hooks(swing_rhs, swing_guard, swing_on_step, swing_start)
 
-Walker = namedtuple("Walker", "system hooks integrate method after_impact directions ball")
+Walker = namedtuple("Walker", "system hooks integrate method after_impact ball")
 _v = types.float64[::1]
-WALKER = types.NamedTuple((SYSTEM, HOOKS, INTEGRATE, _v, AFTER_IMPACT, _v, _v), Walker)
+WALKER = types.NamedTuple((SYSTEM, HOOKS, INTEGRATE, _v, AFTER_IMPACT, _v), Walker)
 NO_BALL = np.zeros(1)   # a walker's ball row for none
 
 
@@ -46,8 +49,10 @@ def ball_row(ball, nx):
 class WalkProblem:
     """Everything a walk needs but its initial state: the plant (the true robot and slope), the
     controller (with its own nominal model and outputs), where a step ends, the simulation
-    options, the actuators' limits and the floor. ``rows`` and ``data`` are its compiled form,
-    packed once."""
+    options, the actuators' limits, the floor's friction, the ground (``terrain``: by default
+    the plane of the plant's slope; its base plane must be the plant's) and the cycle of domains
+    of a step (``domains``: by default the plant's one domain, ``domains.one_domain``). ``rows``
+    and ``data`` are its compiled form, packed once."""
 
     plant: object
     controller: object
@@ -55,21 +60,38 @@ class WalkProblem:
     options: SimulationOptions = field(default_factory=SimulationOptions)
     limits: ActuatorLimits = field(default_factory=ActuatorLimits)
     contact: Contact = field(default_factory=Contact)
+    terrain: Terrain = None
+    domains: tuple = None
 
     def __post_init__(self):
+        if self.domains is None:
+            object.__setattr__(self, "domains", cycles.one_domain(self.plant))
+        if self.terrain is None:
+            object.__setattr__(self, "terrain", Terrain.plane(self.plant.slope))
+        if self.terrain.slope != self.plant.slope:
+            raise ValueError(f"the terrain's base plane is at {self.terrain.slope!r} rad, the plant's slope "
+                             f"{self.plant.slope!r} rad: the plant walks on the terrain's plane")
         c = self.controller
         if c.nominal.n != self.plant.n or c.nominal.m != self.plant.m:
             raise ValueError(f"the controller's model has {c.nominal.n} coordinates and {c.nominal.m} inputs, "
                              f"the plant {self.plant.n} and {self.plant.m}")
         limits = limits_row(self.limits, self.contact)
+        gains = {}
+
+        def params_of(domain):
+            key = tuple(sorted(domain.gains.items()))
+            if key not in gains:
+                gains[key] = c.with_gains(**domain.gains).params if domain.gains else c.params
+            return gains[key]
+
         rows = dict(plant=self.plant.row, nominal=c.nominal.row, outputs=c.outputs.row, params=c.params,
                     guard=self.guard.pack(), limits=limits, options=self.options.pack(),
-                    settings=self.options.settings())
+                    settings=self.options.settings(), terrain=self.terrain.row(),
+                    domains=cycles.pack(self.domains, GUARD_NAMES, directions(self.guard, limits), params_of))
         law, after_impact = c.kernels()
         integrate, method = METHODS[self.options.integration[0]]
         object.__setattr__(self, "rows", rows)
         object.__setattr__(self, "data", PROBLEM.pack(**rows))
-        object.__setattr__(self, "directions", directions(self.guard, limits))
         object.__setattr__(self, "law", law)
         object.__setattr__(self, "after_impact", after_impact)
         object.__setattr__(self, "integrate", integrate)
@@ -78,6 +100,10 @@ class WalkProblem:
     @property
     def n(self):
         return self.plant.n
+
+    def step_table(self, rows, first=0):
+        """A ``result.StepTable`` of this problem's record rows."""
+        return StepTable(rows, self.sizes, first, self.plant.slope, cycles.visits(self.domains))
 
     @property
     def n_states(self):
@@ -93,7 +119,15 @@ class WalkProblem:
         return self.n, self.n_states, self.controller.outputs.p, self.plant.m
 
     def replace(self, **changes):
+        if "plant" in changes and "terrain" not in changes and self.terrain.is_plane:
+            changes["terrain"] = None          # the plane follows the plant's slope
+        if "plant" in changes and "domains" not in changes and self.domains == cycles.one_domain(self.plant):
+            changes["domains"] = None
         return replace(self, **changes)
+
+    def start(self):
+        """Where a walk starts (``walk.walk_core``'s ``start``): at the origin, on the ground."""
+        return self.terrain.first_stance()
 
     def initial_state(self, q0, dq0, z0=None):
         z = self.controller.initial_states() if z0 is None else np.asarray(z0, float)
@@ -104,7 +138,7 @@ class WalkProblem:
         templates = self.__dict__.setdefault("_scratch", {})
         if sample_rows not in templates:
             n, nz, p, m = self.sizes
-            templates[sample_rows] = scratch(n, m, p, nz, self.controller.work_size, sample_rows)
+            templates[sample_rows] = scratch(n, m, p, nz, self.controller.work_size, sample_rows, len(self.domains))
         work, ints = templates[sample_rows]
         return work.copy(), ints.copy()
 
@@ -116,7 +150,7 @@ class WalkProblem:
     def walker(self, sample_rows=1, ball=None, data=None):
         """The problem as the compiled walk takes it (``walk.Walker``)."""
         return Walker(self.system(sample_rows, data), SWING_HOOKS, self.integrate, self.method, self.after_impact,
-                      self.directions, ball_row(ball, self.nx))
+                      ball_row(ball, self.nx))
 
     def kernels(self):
         """The kernels a walk of this problem runs (to compile before it, or to name)."""

@@ -20,16 +20,19 @@ RECORD = Layout("Record", """
     t_impact:1                s from the walk's start, the impact's time
     pre:nx                    the state (q, q', z) just before the impact
     post:nx                   the state just after it, relabelled, after the controller's after_impact
-    impulse:2                 N s, (tangential, normal) impulse on the new stance foot
+    impulse:2                 N s, (tangential, normal) impulse on the new stance foot, along and across the ground
     output_error:p            rad, y at the pre-impact state
     output_error_rate:p       rad/s, y' there
     peak_torque:m             N m, the largest |u_i| over the swing
     min_swing_foot_height:1   m, the swing foot's lowest height (negative: below the surface)
-    step_length:1             m, the swing foot's advance along the surface at the impact
+    step_length:1             m, the swing foot's advance along the base plane at the impact
+    footfall:2                m, where it lands: (x along the base plane from the walk's start, y over it)
+    ground:1                  rad, the ground's inclination there, relative to the base plane
+    durations:nd              s, the time spent in each domain of the cycle (NaN: skipped)
     stance_force:3            over the swing: (least F_n N, most F_n N, largest |F_t| / F_n; inf where F_n <= 0)
     peak_power:m              W, the largest |u_i (B^T q')_i|
     peak_speed:m              rad/s, the largest |(B^T q')_i|
-""", extern=("nx", "p", "m"))
+""", extern=("nx", "p", "m", "nd"))
 #: a walk's summary: over its completed steps, and where it ended (``end_time``, s from its start)
 SUMMARY = Layout("Summary", """
     max_output_error:1        the largest sqrt(|y|^2 + |y'|^2) at an impact
@@ -64,7 +67,11 @@ class StepRecord:
     output_error_rate: np.ndarray  # q_e' at the pre-impact state, rad/s
     peak_torque: np.ndarray        # max |u_i| over the swing, N m
     min_swing_foot_height: float   # lowest swing-foot height during the swing, m (negative: scuffing)
-    step_length: float             # swing-foot advance along the surface at impact, m
+    step_length: float             # swing-foot advance along the base plane at impact, m
+    footfall: np.ndarray           # where it lands (x along the base plane from the walk's start, y over it), m
+    ground_slope: float            # the ground's slope there (the base plane's and its own inclination), rad
+    durations: np.ndarray          # s, the time spent in each domain of the cycle (NaN: skipped)
+    domains: tuple                 # the domains visited: (name, duration s, transition taken), in order
     stance_force: np.ndarray       # over the swing: (min F_n, max F_n, max |F_t| / F_n), N, N, 1 (inf: F_n <= 0)
     peak_power: np.ndarray         # max |u_i (B^T q')_i| over the swing, W
     peak_speed: np.ndarray         # max |(B^T q')_i| over the swing, rad/s
@@ -98,6 +105,10 @@ class StepRecord:
             "peak_speed": self.peak_speed.tolist(),
             "min_swing_foot_height": self.min_swing_foot_height,
             "step_length": self.step_length,
+            "domains": [{"name": name, "duration": duration, "transition": transition}
+                        for name, duration, transition in self.domains],
+            "terrain": {"footfall_x": float(self.footfall[0]), "footfall_height": float(self.footfall[1]),
+                        "slope_deg": math.degrees(self.ground_slope)},
             "integral_state": {"pre_impact": self.pre_z.tolist(), "post_impact": self.post_z.tolist()},
         }
 
@@ -110,10 +121,11 @@ class StepTable:
     ``post_q``, ``post_dq``, ``post_z``, ``impulse``, ``output_error``, ``output_error_rate``,
     ``peak_torque``, ``stance_force``, ``peak_power``, ``peak_speed``: ``(steps, size)``)."""
 
-    def __init__(self, rows, sizes, first=0):
+    def __init__(self, rows, sizes, first=0, slope=0.0, cycle=()):
         self.rows, self.sizes, self.first = rows, tuple(int(v) for v in sizes), first
+        self.slope, self.cycle = slope, cycle
         n, n_z, p, m = self.sizes
-        self._columns = RECORD.columns(rows, nx=2 * n + n_z, p=p, m=m)
+        self._columns = RECORD.columns(rows, nx=2 * n + n_z, p=p, m=m, nd=len(cycle))
 
     def __len__(self):
         return self.rows.shape[0]
@@ -134,7 +146,17 @@ class StepTable:
             impulse=c.impulse[k].copy(), output_error=c.output_error[k].copy(),
             output_error_rate=c.output_error_rate[k].copy(), peak_torque=c.peak_torque[k].copy(),
             min_swing_foot_height=float(c.min_swing_foot_height[k, 0]), step_length=float(c.step_length[k, 0]),
-            stance_force=c.stance_force[k].copy(), peak_power=c.peak_power[k].copy(), peak_speed=c.peak_speed[k].copy())
+            stance_force=c.stance_force[k].copy(), peak_power=c.peak_power[k].copy(), peak_speed=c.peak_speed[k].copy(),
+            footfall=c.footfall[k].copy(), ground_slope=self.slope + float(c.ground[k, 0]),
+            durations=c.durations[k].copy(), domains=self._visits(c.durations[k]))
+
+    def _visits(self, durations):
+        """``(domain, duration, transition)`` of the domains a step visited (a duration, not NaN);
+        the last left by the step's impact (the cycle's last transition)."""
+        visited = [(name, float(t), exit) for (name, exit), t in zip(self.cycle, durations) if t == t]
+        if visited:
+            visited[-1] = (*visited[-1][:2], self.cycle[-1][1])
+        return tuple(visited)
 
     def __iter__(self):
         return (self[k] for k in range(len(self)))
@@ -159,7 +181,8 @@ class Trajectory:
 
     ``t`` (s, from the start of the walk), ``x`` rows ``(q, dq, z)``, ``u`` torques, ``force``
     the stance foot's ``(F_t, F_n)`` (N), ``step`` the index of the swing phase each sample
-    belongs to, ``stance_x`` the position of that phase's stance foot along the surface (m).
+    belongs to, ``stance_x``, ``stance_y`` the position of that phase's stance foot (m, along the
+    base plane and over it).
     """
 
     t: np.ndarray
@@ -168,6 +191,7 @@ class Trajectory:
     force: np.ndarray
     step: np.ndarray
     stance_x: np.ndarray
+    stance_y: np.ndarray
     n: int
 
     @property

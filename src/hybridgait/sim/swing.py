@@ -17,7 +17,7 @@ statistics at a state the integrator has just evaluated cost no second evaluatio
 direction 0, never evaluated):
 
 0. ``step_end``, the end of the step: the phase ``c q`` reaching the switching value upward (the paper's
-   ``q1 = q1_ref``), or the swing foot reaching the surface moving down more than
+   ``q1 = q1_ref``), or the swing foot reaching the ground moving down more than
    ``min_step`` ahead of the stance foot: ``max(y_foot, min_step - x_foot)`` crossing zero
    downward (the second term keeps the start of the step and a dip below the surface behind
    ``min_step`` from counting);
@@ -30,7 +30,13 @@ direction 0, never evaluated):
    the swing foot below ``-clearance`` more than ``min_step`` past where it lifted off
    (``x_lift``, at the step's start) and behind the step's end region (``min_step`` ahead of the
    stance foot, where a foot that touches the surface ends the step, or, by a switching guard,
-   touches down early: the paper's Assumption 1, not checked).
+   touches down early: the paper's Assumption 1, not checked);
+7. ``phase``, in a domain that ends at a phase value (``domains``): ``c q - exit_phase`` upward.
+
+Heights are over the ground (``terrain``): ``y_foot = y_stance + y - H_k(x_stance + x)`` for the
+swing foot at ``(x, y)`` from the stance foot, which stands at ``(x_stance, y_stance)``
+(``tail``); forces are along and across the ground under the stance foot. The base plane's
+slope tilts gravity (the plant's row); on it ``H = 0`` and the stance foot stays at ``y = 0``.
 
 Each accepted step folds, at its end point, the peak ``|u_i|``, the peak joint rate
 ``|(B^T q')_i|`` and mechanical power ``|u_i (B^T q')_i|``, the range of the stance force's
@@ -49,17 +55,19 @@ from ..control.regularization import regularize_into
 from ..kernel import kernel
 from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
-from ..model.kernels import (ROBOT, differences_into, drift_into, impact_work_size, mass_matrix_into, point_advance,
+from ..model.kernels import (ROBOT, differences_into, drift_into, foot_position, impact_work_size, mass_matrix_into,
                              point_height, stance_force_into, trig_into)
+from ..terrain.kernels import ground_height, to_ground_frame
 from ..views import vector_view
 from .integrator import poly_into
+from .domains import DOMAINS
 from .options import GUARD, LIMITS, OPTIONS, SWITCH
 from .system import GUARD_SIGNATURE, ON_STEP_SIGNATURE, RHS_SIGNATURE, START_SIGNATURE
 
-GUARD_NAMES = ("step_end", "fall", "torque_limit", "speed_limit", "stance_lifts", "stance_slips", "scuffs")
-STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS = range(len(GUARD_NAMES))
-#: the sample buffer's row: ``(t, x, u, F_t, F_n, step, stance_x)``: four columns past ``u``
-SAMPLE_EXTRA = 4
+GUARD_NAMES = ("step_end", "fall", "torque_limit", "speed_limit", "stance_lifts", "stance_slips", "scuffs", "phase")
+STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS, PHASE = range(len(GUARD_NAMES))
+#: the sample buffer's row: ``(t, x, u, F_t, F_n, step, stance_x, stance_y)``: five columns past ``u``
+SAMPLE_EXTRA = 5
 
 PROBLEM = Layout("Problem", """
     plant_size:int
@@ -70,14 +78,18 @@ PROBLEM = Layout("Problem", """
     limits_size:int
     options_size:int
     settings_size:int
+    terrain_size:int
+    domains_size:int
     plant:plant_size          the true robot on the true slope (model.kernels.ROBOT)
     nominal:nominal_size      the controller's model: the robot and slope it assumes (ROBOT)
     outputs:outputs_size      the virtual constraints (control.outputs.OUTPUTS)
-    params:params_size        the controller's parameters (its own layout)
+    params:params_size        the controller's parameters (its own layout), in the cycle's first domain
     guard:guard_size          where a step ends (options.GUARD)
     limits:limits_size        the actuators' limits and the floor (options.LIMITS)
     options:options_size      the walk's options (options.OPTIONS)
     settings:settings_size    the integrator's (integrator.SETTINGS)
+    terrain:terrain_size      the ground (terrain.kernels.TERRAIN)
+    domains:domains_size      the cycle of domains (domains.DOMAINS)
 """)
 
 SWING = Layout("Swing", """
@@ -86,6 +98,7 @@ SWING = Layout("Swing", """
     p:int          outputs
     nz:int         the controller's states
     nx:int         2 n + nz, the state x = (q, q', z)
+    nd:int         the domains of a step (domains.DOMAINS.count)
     ws:int         the law's scratch
     rows:int       the sample buffer's rows
     cols:int       1 + nx + m + SAMPLE_EXTRA
@@ -113,7 +126,7 @@ SWING = Layout("Swing", """
     acc:n          rad/s^2, q'' there
     at:nx          the state last evaluated (NaN: none yet)
     f:nx           the right-hand side's value where a guard evaluates it
-    F:2            N, the stance foot's force (F_t, F_n)
+    F:2            N, the stance foot's force (F_t, F_n), in the frame of the ground under it
     sg:n           sin q of a guard's state
     cg:n           cos q of a guard's state
     xtmp:nx        a state on a step's dense output
@@ -121,17 +134,19 @@ SWING = Layout("Swing", """
     speed:m        rad/s, its largest |(B^T q')_i|
     power:m        W, its largest |u_i (B^T q')_i|
     force:3        (least F_n N, most F_n N, largest |F_t| / F_n) over the step
-    lowest:1       m, the swing foot's lowest height over the step
+    lowest:1       m, the swing foot's lowest height over the ground over the step
     lift:1         m, the swing foot's advance where the step started
-    tail:3         (s, 1, m) the step's start time, index and stance foot position, for samples
-    samples:rows,cols  the sampled motion (t, x, u, F_t, F_n, step, stance_x)
+    tail:6         (s, 1, m, m, rad, 1) the step's start time and index, its stance foot's position (x, y), the ground's inclination under it, the domain
+    samples:rows,cols  the sampled motion (t, x, u, F_t, F_n, step, stance_x, stance_y)
     x:nx           the walk's state
     x_minus:nx     a swing phase's end state
     x_plus:nx      the state after an impact
     q_plus:n       rad, the configuration after an impact, relabelled
     dq_plus:n      rad/s, its rates
-    impulse:2      N s, the impact's (tangential, normal) impulse on the new stance foot
-    v_old:2        m/s, the old stance foot's velocity just after the impact
+    durations:nd   s, the time the step spends in each domain (NaN: none)
+    footfall:2     m, where the swing foot lands: (x along the base plane, y over it)
+    impulse:2      N s, the impact's (tangential, normal) impulse on the new stance foot, in the frame of the ground under it
+    v_old:2        m/s, the old stance foot's velocity just after the impact, in the frame of the ground under it
     K:nk,nk        the impact's system
     impact_work:kw the impact's scratch
 """)
@@ -150,10 +165,11 @@ def pivots(ints, n, p):
     return vector_view(ints, COUNTS, n), vector_view(ints, COUNTS + n, p), vector_view(ints, COUNTS + n + p, n + 4)
 
 
-def scratch(n, m, p, nz, ws, sample_rows):
-    """A ``SWING`` row for a walker of these sizes, its last state none, and its ``ints``."""
+def scratch(n, m, p, nz, ws, sample_rows, v=1):
+    """A ``SWING`` row for a walker of these sizes (``v`` domains a step), its last state none,
+    and its ``ints``."""
     nx = 2 * n + nz
-    work = SWING.empty(n=n, m=m, p=p, nz=nz, nx=nx, ws=max(ws, 1), rows=max(sample_rows, 1),
+    work = SWING.empty(n=n, m=m, p=p, nz=nz, nx=nx, nd=v, ws=max(ws, 1), rows=max(sample_rows, 1),
                        cols=1 + nx + m + SAMPLE_EXTRA, nk=n + 4, kw=impact_work_size(n))
     SWING.read(work).at[:] = np.nan
     return work, np.zeros(ints_size(n, p), np.int64)
@@ -162,6 +178,13 @@ def scratch(n, m, p, nz, ws, sample_rows):
 @njit(cache=True, _nrt=False, inline="always")
 def _counts(ints):
     return vector_view(ints, 0, COUNTS)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def domain_params(data, domain):
+    """The controller's parameters in ``domain`` of the cycle: the problem's in the first, the
+    cycle's own in the others (``domains.DOMAINS.params``)."""
+    return PROBLEM.params(data) if domain == 0 else DOMAINS.params(PROBLEM.domains(data))[domain]
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -179,7 +202,8 @@ def _torques(system, x):
         return
     y, dy, Jy, bias, v = SWING.y(W), SWING.dy(W), SWING.Jy(W), SWING.bias(W), SWING.v(W)
     outputs_into(PROBLEM.outputs(data), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)
-    system.law(PROBLEM.params(data), q, dq, s, c, y, dy, x[2 * n:], v, SWING.dz(W), SWING.law_work(W))
+    system.law(domain_params(data, int(SWING.tail(W)[5])), q, dq, s, c, y, dy, x[2 * n:], v, SWING.dz(W),
+               SWING.law_work(W))
     piv, piv_out, _ = pivots(ints, n, p)
     regularize_into(PROBLEM.nominal(data), s, c, cd, sd, dq, Jy, bias, v, u, SWING.M(W), piv, SWING.drift(W),
                     SWING.XB(W), SWING.A(W), piv_out)
@@ -234,11 +258,28 @@ def current(system, rhs, x):
 
 @njit(cache=True, _nrt=False)
 def stance_force_at(system, rhs, x):
-    """``F = (F_t, F_n)`` on the stance foot at ``x`` (see ``kernels.stance_force_into``)."""
+    """``F = (F_t, F_n)`` on the stance foot at ``x`` (see ``kernels.stance_force_into``), along
+    and across the ground under it."""
     current(system, rhs, x)
     W = system.work
     n = SWING.n(W)
-    stance_force_into(PROBLEM.plant(system.data), SWING.s(W), SWING.c(W), x[n:2 * n], SWING.acc(W), SWING.F(W))
+    F = SWING.F(W)
+    stance_force_into(PROBLEM.plant(system.data), SWING.s(W), SWING.c(W), x[n:2 * n], SWING.acc(W), F)
+    to_ground_frame(F, SWING.tail(W)[4])
+
+
+@njit(cache=True, _nrt=False)
+def swing_foot(system, q):
+    """``(advance, height)`` of the swing foot at ``q``: ahead of the stance foot along the base
+    plane, and over the ground there (the terrain of this step); leaves ``sin q``, ``cos q`` in
+    ``sg``, ``cg``."""
+    W, data = system.work, system.data
+    sg, cg, tail = SWING.sg(W), SWING.cg(W), SWING.tail(W)
+    for j in range(q.size):
+        sg[j], cg[j] = np.sin(q[j]), np.cos(q[j])
+    x, y = foot_position(PROBLEM.plant(data), sg, cg)
+    x_s, y_s = tail[2], tail[3]
+    return x, (y_s + y) - ground_height(PROBLEM.terrain(data), int(tail[1]), x_s, y_s, x_s + x)
 
 
 @njit(cache=True, _nrt=False)
@@ -271,7 +312,6 @@ def swing_guard(system, rhs, k, t, y):
     x, W, data = y, system.work, system.data
     P, L, G = PROBLEM.plant(data), PROBLEM.limits(data), PROBLEM.guard(data)
     n = SWING.n(W)
-    sg, cg = SWING.sg(W), SWING.cg(W)
     if k == STEP_END:
         if GUARD.kind(G) == SWITCH:
             c = GUARD.c(G)
@@ -279,12 +319,16 @@ def swing_guard(system, rhs, k, t, y):
             for j in range(n):
                 theta += c[j] * x[j]
             return theta - GUARD.value(G)
+        advance, height = swing_foot(system, x[:n])
+        return max(height, GUARD.min_step(G) - advance)
+    if k == PHASE:
+        c = GUARD.c(G)
+        theta = 0.0
         for j in range(n):
-            sg[j], cg[j] = np.sin(x[j]), np.cos(x[j])
-        foot = ROBOT.foot(P)
-        return max(point_height(foot, cg), GUARD.min_step(G) - point_advance(foot, sg))
+            theta += c[j] * x[j]
+        return theta - DOMAINS.exit_phase(PROBLEM.domains(data))[int(SWING.tail(W)[5])]
     if k == FALL:
-        return ground_clearance(P, x[:n], cg, OPTIONS.fall_hip_height(PROBLEM.options(data)))
+        return ground_clearance(P, x[:n], SWING.cg(W), OPTIONS.fall_hip_height(PROBLEM.options(data)))
     if k == TORQUE_LIMIT:
         current(system, rhs, x)
         u = SWING.u(W)
@@ -302,12 +346,9 @@ def swing_guard(system, rhs, k, t, y):
         stance_force_at(system, rhs, x)
         F = SWING.F(W)
         return F[1] if k == STANCE_LIFTS else LIMITS.friction(L) * F[1] - abs(F[0])
-    for j in range(n):
-        sg[j], cg[j] = np.sin(x[j]), np.cos(x[j])
-    foot = ROBOT.foot(P)
-    advance, min_step = point_advance(foot, sg), GUARD.min_step(G)
-    return max(point_height(foot, cg) + LIMITS.clearance(L), min_step - (advance - SWING.lift(W)[0]),
-               advance - min_step)
+    advance, height = swing_foot(system, x[:n])
+    min_step = GUARD.min_step(G)
+    return max(height + LIMITS.clearance(L), min_step - (advance - SWING.lift(W)[0]), advance - min_step)
 
 
 def directions(guard, limits):
@@ -326,6 +367,7 @@ def directions(guard, limits):
         d[STANCE_LIFTS], d[STANCE_SLIPS] = 0.0, 0.0
     if L.scuff == 0:
         d[SCUFFS] = 0.0
+    d[PHASE] = 0.0                      # on in the domains that end at a phase value (domains.pack)
     return d
 
 
@@ -353,10 +395,7 @@ def swing_start(system, rhs, t, y):
     foot lifts off."""
     W = system.work
     n = SWING.n(W)
-    sg = SWING.sg(W)
-    for j in range(n):
-        sg[j] = np.sin(y[j])
-    SWING.lift(W)[0] = point_advance(ROBOT.foot(PROBLEM.plant(system.data)), sg)
+    SWING.lift(W)[0] = swing_foot(system, y[:n])[0]
     peak, speed, power, force = SWING.peak(W), SWING.speed(W), SWING.power(W), SWING.force(W)
     for i in range(peak.size):
         peak[i], speed[i], power[i] = 0.0, 0.0, 0.0
@@ -369,7 +408,7 @@ def swing_start(system, rhs, t, y):
 
 @njit(cache=True, _nrt=False)
 def append_sample(system, rhs, t, x):
-    """Row ``(t, x, u(x), F(x), step, stance_x)`` of the sample buffer (dropped when it is full)."""
+    """Row ``(t, x, u(x), F(x), step, stance_x, stance_y)`` of the sample buffer (dropped when it is full)."""
     W = system.work
     counts, samples = _counts(system.ints), SWING.samples(W)
     k = counts[0]
@@ -384,7 +423,7 @@ def append_sample(system, rhs, t, x):
     for j in range(m):
         row[1 + nx + j] = u[j]
     row[1 + nx + m], row[2 + nx + m] = F[0], F[1]
-    row[3 + nx + m], row[4 + nx + m] = tail[1], tail[2]
+    row[3 + nx + m], row[4 + nx + m], row[5 + nx + m] = tail[1], tail[2], tail[3]
     counts[0] = k + 1
 
 
@@ -395,15 +434,11 @@ def swing_on_step(system, rhs, t, h, coef, t_end, y_end):
     W = system.work
     n = SWING.n(W)
     fold_stats(system, rhs, y_end)
-    xtmp, cg, foot = SWING.xtmp(W), SWING.cg(W), ROBOT.foot(PROBLEM.plant(system.data))
+    xtmp = SWING.xtmp(W)
     poly_into(coef, (0.5 * (t + t_end) - t) / h, xtmp)
-    for j in range(n):
-        cg[j] = np.cos(xtmp[j])
     lowest = SWING.lowest(W)
-    low = min(lowest[0], point_height(foot, cg))
-    for j in range(n):
-        cg[j] = np.cos(y_end[j])
-    lowest[0] = min(low, point_height(foot, cg))
+    low = min(lowest[0], swing_foot(system, xtmp[:n])[1])
+    lowest[0] = min(low, swing_foot(system, y_end[:n])[1])
     dt = OPTIONS.sample_dt(PROBLEM.options(system.data))
     if dt > 0:
         counts = _counts(system.ints)

@@ -77,19 +77,27 @@ def _states(problem, X):
     return X
 
 
-def vector_field(problem, X):
-    """``(F, U)``: ``f(x)`` and the torques at each row ``x = (q, q', z)`` of ``X``."""
-    X = _states(problem, X)
+def _system(problem, domain):
+    """A system of ``problem`` in ``domain`` of its cycle (whose gains the law then uses)."""
     system = problem.system()
+    SWING.read(system.work).tail[5] = domain
+    return system
+
+
+def vector_field(problem, X, domain=0):
+    """``(F, U)``: ``f(x)`` and the torques at each row ``x = (q, q', z)`` of ``X`` (in
+    ``domain`` of the problem's cycle)."""
+    X = _states(problem, X)
+    system = _system(problem, domain)
     F, U = np.empty_like(X), np.empty((X.shape[0], problem.plant.m))
     field_kernel(system, SWING_HOOKS.rhs, X, F, U)
     return F, U
 
 
-def vector_field_jacobian(problem, x, h=JACOBIAN_STEP):
-    """``(f(x), Df(x))`` at one state ``x`` (see the module notes)."""
+def vector_field_jacobian(problem, x, h=JACOBIAN_STEP, domain=0):
+    """``(f(x), Df(x))`` at one state ``x`` (in ``domain``; see the module notes)."""
     x = _states(problem, x)[0]
     nx = x.size
     f, J = np.empty(nx), np.empty((nx, nx))
-    jacobian_kernel(problem.system(), SWING_HOOKS.rhs, x, float(h), f, J, np.empty(nx), np.empty(nx))
+    jacobian_kernel(_system(problem, domain), SWING_HOOKS.rhs, x, float(h), f, J, np.empty(nx), np.empty(nx))
     return f, J

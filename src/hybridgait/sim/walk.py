@@ -26,12 +26,14 @@ from ..control.outputs import outputs_into
 from ..kernel import kernel
 from ..linalg import copy_into, fill
 from ..model.impact import impact_violation
-from ..model.kernels import ROBOT, impact_into, point_advance
+from ..model.kernels import foot_position, impact_into
+from ..terrain.kernels import ground_height, ground_incline, to_ground_frame
 from ..outcomes import Outcome
 from .integrator import NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, all_finite
 from .options import LIMITS, OPTIONS
+from .domains import CONTINUE, DOMAINS, ENDS_WALK, IMPACT
 from .problem import WALKER, WalkProblem  # noqa: F401  (WalkProblem: sim.walk's API)
-from .result import RECORD, SUMMARY, StepTable, Trajectory, WalkResult
+from .result import RECORD, SUMMARY, Trajectory, WalkResult
 from .swing import (FALL, GUARD_NAMES, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS,
                     STEP_END, SWING, TORQUE_LIMIT, append_sample, pivots)
 
@@ -95,50 +97,98 @@ def violated_at_start(system, hooks, directions, x):
 
 
 @njit(cache=True, _nrt=False)
-def _record_step(walker, R, t_walk, t_step, x_minus, x_plus, impulse, Sm):
-    """Step ``R``'s record (``RECORD``) and the walk's summary folded with it; returns the step
-    length. ``x_plus`` is the post-impact state before the controller's ``after_impact``."""
+def _record_step(walker, R, t_walk, t_step, x_minus, x_plus, impulse, Sm, step_length, footfall, ground):
+    """Step ``R``'s record (``RECORD``) and the walk's summary folded with it. ``x_plus`` is the
+    post-impact state before the controller's ``after_impact``; ``footfall`` the new stance
+    foot's position and ``ground`` the ground's inclination there."""
     system = walker.system
     data, W = system.data, system.work
-    P = PROBLEM.plant(data)
     n, m, p = SWING.n(W), SWING.m(W), SWING.p(W)
-    nx = x_minus.size
-    RECORD.step_time(R, nx, p, m)[0] = t_step
-    RECORD.t_impact(R, nx, p, m)[0] = t_walk + t_step
-    copy_into(RECORD.pre(R, nx, p, m), x_minus)
-    post = RECORD.post(R, nx, p, m)
+    nx, nd = x_minus.size, DOMAINS.count(PROBLEM.domains(data))
+    RECORD.step_time(R, nx, p, m, nd)[0] = t_step
+    RECORD.t_impact(R, nx, p, m, nd)[0] = t_walk + t_step
+    copy_into(RECORD.pre(R, nx, p, m, nd), x_minus)
+    post = RECORD.post(R, nx, p, m, nd)
     copy_into(post, x_plus)
     walker.after_impact(PROBLEM.params(data), post[2 * n:])
-    copy_into(RECORD.impulse(R, nx, p, m), impulse)
+    copy_into(RECORD.impulse(R, nx, p, m, nd), impulse)
     y, dy = SWING.y(W), SWING.dy(W)
     outputs_into(PROBLEM.outputs(data), x_minus[:n], x_minus[n:2 * n], SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy,
                  SWING.Jy(W), SWING.bias(W))
-    error, rate = RECORD.output_error(R, nx, p, m), RECORD.output_error_rate(R, nx, p, m)
+    error, rate = RECORD.output_error(R, nx, p, m, nd), RECORD.output_error_rate(R, nx, p, m, nd)
     norm2 = 0.0
     for i in range(p):
         error[i], rate[i] = y[i], dy[i]
         norm2 += y[i] * y[i] + dy[i] * dy[i]
     max_error = SUMMARY.max_output_error(Sm, m)
     max_error[0] = max(max_error[0], np.sqrt(norm2))
-    peak = RECORD.peak_torque(R, nx, p, m)
+    peak = RECORD.peak_torque(R, nx, p, m, nd)
     copy_into(peak, SWING.peak(W))
-    copy_into(RECORD.peak_power(R, nx, p, m), SWING.power(W))
-    copy_into(RECORD.peak_speed(R, nx, p, m), SWING.speed(W))
-    force = RECORD.stance_force(R, nx, p, m)
+    copy_into(RECORD.peak_power(R, nx, p, m, nd), SWING.power(W))
+    copy_into(RECORD.peak_speed(R, nx, p, m, nd), SWING.speed(W))
+    force = RECORD.stance_force(R, nx, p, m, nd)
     copy_into(force, SWING.force(W))
-    s = SWING.sg(W)
-    for j in range(n):
-        s[j] = np.sin(x_minus[j])
-    step_length = point_advance(ROBOT.foot(P), s)
     lowest = SWING.lowest(W)[0]
-    RECORD.min_swing_foot_height(R, nx, p, m)[0], RECORD.step_length(R, nx, p, m)[0] = lowest, step_length
+    RECORD.min_swing_foot_height(R, nx, p, m, nd)[0] = lowest
+    RECORD.step_length(R, nx, p, m, nd)[0] = step_length
+    copy_into(RECORD.footfall(R, nx, p, m, nd), footfall)
+    RECORD.ground(R, nx, p, m, nd)[0] = ground
+    copy_into(RECORD.durations(R, nx, p, m, nd), SWING.durations(W))
     peaks = SUMMARY.peak_torque(Sm, m)
     for i in range(m):
         peaks[i] = max(peaks[i], peak[i])
     SUMMARY.max_friction_ratio(Sm, m)[0] = max(SUMMARY.max_friction_ratio(Sm, m)[0], force[2])
     SUMMARY.min_normal_force(Sm, m)[0] = min(SUMMARY.min_normal_force(Sm, m)[0], force[0])
     SUMMARY.min_swing_foot_height(Sm, m)[0] = min(SUMMARY.min_swing_foot_height(Sm, m)[0], lowest)
-    return step_length
+
+
+@njit(cache=True, _nrt=False)
+def _footfall(system, k, x_minus, footfall):
+    """Where the swing foot lands at the end of step ``k`` (``footfall``: x along the base plane,
+    y over it: on the ground at its x, the paper's Assumption 1, as on the plane); returns its
+    advance from the stance foot and the ground's inclination there."""
+    W, T = system.work, PROBLEM.terrain(system.data)
+    n, tail = SWING.n(W), SWING.tail(W)
+    s, c = SWING.sg(W), SWING.cg(W)
+    for j in range(n):
+        s[j], c[j] = np.sin(x_minus[j]), np.cos(x_minus[j])
+    advance = foot_position(PROBLEM.plant(system.data), s, c)[0]
+    x = tail[2] + advance
+    footfall[0], footfall[1] = x, ground_height(T, k, tail[2], tail[3], x)
+    return advance, ground_incline(T, k, x)
+
+
+@njit(cache=True, _nrt=False)
+def _domains_of_step(walker, x, x_minus, max_step_time, settings, sampling):
+    """One step from ``x``: its domains in turn (from ``tail[5]``), each integrated until a guard
+    fires; a ``CONTINUE`` transition enters the next domain at that state, with no jump. Writes
+    each domain's duration (``SWING.durations``) and the step's end state to ``x_minus``, leaves
+    ``tail[5]`` at the last domain; returns ``(status, its reset, the step's time)``: the reset is
+    ``IMPACT`` where the step ends, ``ENDS_WALK`` where the walk does (``status`` says why)."""
+    system, hooks = walker.system, walker.hooks
+    W, D = system.work, PROBLEM.domains(system.data)
+    tail, durations = SWING.tail(W), SWING.durations(W)
+    fill(durations, np.nan)
+    t_step = 0.0
+    while True:
+        d = int(tail[5])
+        directions = DOMAINS.directions(D)[d]
+        t_begin = t_step
+        status = violated_at_start(system, hooks, directions, x)
+        if status >= 0:
+            copy_into(x_minus, x)
+        else:
+            status, t_step = walker.integrate(walker.method, system, hooks, directions, x, t_step, max_step_time,
+                                              settings, x_minus)
+        durations[d] = t_step - t_begin
+        reset = DOMAINS.reset(D)[d, status] if status >= 0 else ENDS_WALK
+        if reset != CONTINUE:
+            if sampling:
+                append_sample(system, hooks.rhs, t_step, x_minus)
+            return status, reset, t_step
+        tail[5] = DOMAINS.next(D)[d, status]
+        copy_into(x, x_minus)
+        fill(SWING.at(W), np.nan)       # the law's gains may differ in the next domain
 
 
 def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_state, summary, samples):
@@ -146,11 +196,11 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
 
     The walker's ``ball``: a contraction ball of a stable gait (``inside_ball``): a walk whose
     pre-impact state enters it ends there with ``Outcome.REACHED_ORBIT`` (it would walk on to the
-    gait). ``start = (t, step index, stance foot position)`` where this chunk of a walk begins;
-    it is advanced past every completed step (where the next chunk begins). Step ``k``'s record
+    gait).     ``start = (t, step index, stance foot x, y, the ground's inclination under it, domain)``
+    where this chunk of a walk begins; it is advanced past every completed step (where the next chunk begins). Step ``k``'s record
     goes to ``records[k]`` (``keep_all``) or always to ``records[0]``; ``summary`` is a
     ``SUMMARY`` row; the sampled motion goes to ``samples``, rows ``(t, x, u, F_t, F_n, step,
-    stance_x)``, as many as fit. Returns ``(outcome, steps completed, final state written?,
+    stance_x, stance_y)``, as many as fit. Returns ``(outcome, steps completed, final state written?,
     samples written)``. A guard violated where a step starts ends the walk there
     (``violated_at_start``). Allocates nothing: its scratch is the walker's.
     """
@@ -177,6 +227,8 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
     outcome, done, has_final = Outcome.COMPLETED, steps, True
     if pre_impact:
         impact_into(P, x[:n], x[n:2 * n], q_plus, dq_plus, impulse, v_old, K, impact_work, impact_piv)
+        to_ground_frame(impulse, start[4])
+        to_ground_frame(v_old, start[4])
         outcome = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
         if outcome != Outcome.COMPLETED:
             steps, done = 0, 0
@@ -184,37 +236,32 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
             copy_into(x, q_plus)
             copy_into(x, dq_plus, n)
             walker.after_impact(params, x[2 * n:])
-    tail = SWING.tail(W)
+    tail, footfall = SWING.tail(W), SWING.footfall(W)
     for k in range(steps):
-        t_walk, stance_x = start[0], start[2]
-        tail[0], tail[1], tail[2] = t_walk, start[1], stance_x
+        t_walk = start[0]
+        copy_into(tail, start)
         hooks.start(system, hooks.rhs, 0.0, x)
-        status = violated_at_start(system, hooks, walker.directions, x)
-        t_step = 0.0
-        if status >= 0:
-            copy_into(x_minus, x)
-            if sample_dt > 0:
-                append_sample(system, hooks.rhs, 0.0, x)
-        else:
-            status, t_step = walker.integrate(walker.method, system, hooks, walker.directions, x, 0.0, max_step_time,
-                                              settings, x_minus)
-            if sample_dt > 0:
-                append_sample(system, hooks.rhs, t_step, x_minus)
+        status, reset, t_step = _domains_of_step(walker, x, x_minus, max_step_time, settings, sample_dt > 0)
         if sample_dt > 0:
             n_samples = _append_samples(samples, n_samples, system)
         SUMMARY.end_time(summary, m)[0] = t_walk + t_step
-        if status != STEP_END:
+        if reset != IMPACT:
             outcome, done = _status_outcome(status), k
             copy_into(x, x_minus)
             break
         impact_into(P, x_minus[:n], x_minus[n:2 * n], q_plus, dq_plus, impulse, v_old, K, impact_work, impact_piv)
+        step_length, ground = _footfall(system, int(start[1]), x_minus, footfall)
+        to_ground_frame(impulse, ground)
+        to_ground_frame(v_old, tail[4])
         copy_into(x_plus, q_plus)
         copy_into(x_plus, dq_plus, n)
         copy_into(x_plus, x_minus[2 * n:], 2 * n)
         R = records[k] if keep_all else records[0]
-        step_length = _record_step(walker, R, t_walk, t_step, x_minus, x_plus, impulse, summary)
-        start[0], start[1], start[2] = t_walk + t_step, start[1] + 1, stance_x + step_length
-        copy_into(x, RECORD.post(R, x.size, SWING.p(W), m))
+        _record_step(walker, R, t_walk, t_step, x_minus, x_plus, impulse, summary, step_length, footfall, ground)
+        start[0], start[1], start[2], start[3], start[4] = t_walk + t_step, start[1] + 1, footfall[0], footfall[1], \
+            ground
+        start[5] = DOMAINS.next(PROBLEM.domains(data))[int(tail[5]), STEP_END]
+        copy_into(x, RECORD.post(R, x.size, SWING.p(W), m, DOMAINS.count(PROBLEM.domains(data))))
         outcome = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
         if outcome != Outcome.COMPLETED:
             done = k + 1
@@ -288,10 +335,10 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     if x.size != problem.nx:
         raise ValueError(f"the initial state has {x.size} entries, the walker needs {problem.nx}")
     walker = problem.walker(problem.options.samples_per_step or 1, ball)
-    width = RECORD.size(nx=x.size, p=p, m=m)
+    width = RECORD.size(nx=x.size, p=p, m=m, nd=len(problem.domains))
     table = np.empty((max(steps, 1), width))     # pages are touched (resident) only as steps are written
-    result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label, steps=StepTable(table[:0], problem.sizes))
-    start = np.zeros(3)
+    result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label, steps=problem.step_table(table[:0]))
+    start = problem.start()
     per_step = problem.options.samples_per_step
     pieces = []
     done, pre = 0, phase == "pre-impact"
@@ -314,7 +361,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
                 if count:
                     pieces.append(samples[:count].copy())
                 done += k
-                result.steps = StepTable(table[:done], problem.sizes)
+                result.steps = problem.step_table(table[:done])
                 result.outcome = Outcome(outcome).label
                 result.final_state = final.copy() if has_final else None
                 if held():
@@ -332,6 +379,6 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
                 S = np.concatenate(pieces)
                 nx = x.size
                 result.trajectory = Trajectory(t=S[:, 0], x=S[:, 1:1 + nx], u=S[:, 1 + nx:1 + nx + m],
-                                               force=S[:, 1 + nx + m:3 + nx + m], step=S[:, -2].astype(int),
-                                               stance_x=S[:, -1], n=n)
+                                               force=S[:, 1 + nx + m:3 + nx + m], step=S[:, -3].astype(int),
+                                               stance_x=S[:, -2], stance_y=S[:, -1], n=n)
     return result

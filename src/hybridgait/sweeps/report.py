@@ -39,7 +39,7 @@ def summarize(spec, out):
                "spec_hash": spec.spec_hash, "status": status, "outcome": count_by(out, "outcome")}
     x, y, panel = spec.map_axes()
     keys = [k for k in (x, y, panel) if k is not None]
-    if x == "plant.slope_deg" and y and y.startswith("plant.scale.") and rows:
+    if x == "terrain.slope_deg" and y and y.startswith("plant.scale.") and rows:
         columns, cells = _cell_table(out, keys)
         around = spec.fixed.get("controller.slope_deg", spec.scenario["controller.slope_deg"])
         ys = sorted({r[1] for r in cells})

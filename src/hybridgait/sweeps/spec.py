@@ -14,7 +14,7 @@ A sweep file is TOML::
     key = "controller.kind"
     values = ["geometric-pid", "geometric-pd", "finite-time"]
     [[axis]]
-    key = "plant.slope_deg"
+    key = "terrain.slope_deg"
     start = 0.0
     stop = 45.0
     step = 0.5                         # or num = 91 (both ends included)
@@ -32,7 +32,7 @@ A sweep file is TOML::
     window = 3
 
     [maps]                             # optional: the pictures' axes (default: controller.kind
-    x = "plant.slope_deg"              # panels, the first two other grid axes as x and y)
+    x = "terrain.slope_deg"              # panels, the first two other grid axes as x and y)
     y = "plant.scale.M_T"
     panel = "controller.kind"
 
@@ -40,7 +40,7 @@ A sweep file is TOML::
     center = "gait"
     settle_steps = 40
 
-Keys are any scenario key (``plant.slope_deg``, ``plant.scale.M_T``, ``controller.kind``,
+Keys are any scenario key (``terrain.slope_deg``, ``plant.scale.M_T``, ``controller.kind``,
 ``controller.kp``, ``controller.torso_ref_deg``, ...) plus the initial-state offsets of
 ``OFFSET_KEYS``, which are added to the base scenario's ``initial.q_deg`` / ``initial.dq``
 (the sweep layer applies them; the scenario schema is unchanged).
@@ -380,7 +380,7 @@ def _check_keys(fixed, keys, basin, parameters, source):
         if not is_known_key(key, parameters):
             robot = f"robot.<p> or plant.scale.<p> for a parameter p of the robot ({', '.join(parameters) or 'none'}), "
             raise SweepError(f"{source}: unknown sweep key {key!r}; use a scenario key (section.key, "
-                             f"e.g. plant.slope_deg), {robot}or an initial-state offset (initial.offset.q1_deg, "
+                             f"e.g. terrain.slope_deg), {robot}or an initial-state offset (initial.offset.q1_deg, "
                              f"initial.offset.dq1, ..., initial.offset.q_deg, initial.offset.dq)")
         if key in SWEEP_OWNED:
             raise SweepError(f"{source}: {key} would have no effect in a sweep: {SWEEP_OWNED[key]}")

@@ -7,7 +7,7 @@ them. A table's keys are ``KEYS[table]``; ``""`` is the file's top level.
 TABLES = {
     "": "the tuning run itself",
     "set": "fixed overrides of every walker: any scenario key = a value",
-    "objective": "what a candidate is judged by: the range of unknown true slopes (plant.slope_deg) it walks",
+    "objective": "what a candidate is judged by: the range of unknown true slopes (terrain.slope_deg) it walks",
     "parameter": "the keys to tune ([[parameter]], repeatable)",
     "cma": "CMA-ES (Hansen's pycma), in the parameters scaled to [0, 1]",
 }

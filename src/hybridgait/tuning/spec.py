@@ -11,7 +11,7 @@ A tuning file is TOML::
     "controller.kind" = "geometric-pid"
     "limits.profile" = "realistic"
 
-    [objective]                       # the range of unknown true slopes walked (plant.slope_deg)
+    [objective]                       # the range of unknown true slopes walked (terrain.slope_deg)
     kind = "slope_range"
     start = -10.0
     stop = 10.0
@@ -232,7 +232,7 @@ def _check(spec):
         if not p.low <= baseline[p.key] <= p.high:
             raise TuneError(f"the base scenario's {p.key} = {baseline[p.key]:g} lies outside [{p.low:g}, {p.high:g}]: "
                             "the search starts there")
-        ends = [spec.apply(base, {**baseline, p.key: value}).with_overrides({"plant.slope_deg": spec.slopes[0]})
+        ends = [spec.apply(base, {**baseline, p.key: value}).with_overrides({"terrain.slope_deg": spec.slopes[0]})
                 .build(trajectory=False) for value in (p.low, p.high)]
         if np.array_equal(ends[0].problem.data, ends[1].problem.data) and \
                 np.array_equal(np.concatenate((ends[0].q0, ends[0].dq0)), np.concatenate((ends[1].q0, ends[1].dq0))):

@@ -53,7 +53,7 @@ class Judgement:
 def judge(spec, params):
     """The ``Judgement`` of the candidate ``params`` ({key: value})."""
     base = spec.apply(spec.base(), params)
-    scenarios = [base.with_overrides({"plant.slope_deg": s}) for s in spec.slopes]
+    scenarios = [base.with_overrides({"terrain.slope_deg": s}) for s in spec.slopes]
     result = simulate_batch(scenarios, steps=spec.steps)
     held = result.outcome == Outcome.COMPLETED
     slopes = np.array(spec.slopes)

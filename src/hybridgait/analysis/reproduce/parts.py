@@ -145,7 +145,7 @@ def _brief(w):
 
 def scan_task(kind, slope, steps=30, base="paper-fig5", profile="ideal"):
     return {"scenario": base, "steps": steps,
-            "overrides": {"controller.kind": kind, "plant.slope_deg": float(slope), **profile_overrides(profile)}}
+            "overrides": {"controller.kind": kind, "terrain.slope_deg": float(slope), **profile_overrides(profile)}}
 
 
 def part_slopes(ctx, kind, base="paper-fig5", profile="ideal"):
@@ -162,7 +162,7 @@ def part_slopes(ctx, kind, base="paper-fig5", profile="ideal"):
 def part_downhill(ctx):
     ctx.progress("downhill: paper-fig6 on true slopes -5 ... -25 deg")
     slopes = [-5, -10, -15, -20, -25]
-    tasks = [{"scenario": "paper-fig6", "steps": ctx.steps, "overrides": {"plant.slope_deg": float(s)}} for s in slopes]
+    tasks = [{"scenario": "paper-fig6", "steps": ctx.steps, "overrides": {"terrain.slope_deg": float(s)}} for s in slopes]
     tasks.append({"scenario": "paper-fig6", "steps": ctx.steps, "sample_dt": 0.005})
     walks = ctx.map(tasks)
     return {"family": {str(s): _brief(w) for s, w in zip(slopes, walks)}, "fig6": walks[-1]}

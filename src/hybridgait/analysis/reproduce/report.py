@@ -174,14 +174,14 @@ def claims(data):
                  "`hybridgait reproduce` (part robust-random)", "partly" if n_ok < rr["n"] else "reproduced"))
     pid = data["slopes-geometric-pid"]
     rows.append(("Uphill on inclinations the controller does not know (assumes 25 deg, M_T x1.5)", "walks",
-                 f"true slopes {_range(pid)}", "`hybridgait simulate paper-fig5 --set plant.slope_deg=S`",
+                 f"true slopes {_range(pid)}", "`hybridgait simulate paper-fig5 --set terrain.slope_deg=S`",
                  "reproduced" if _around(pid) and _around(pid)[0] < 25 - 2 else "not reproduced"))
     dh = data["downhill"]
     fam = ", ".join(f"{s}: {'walks' if _walked(w) else w['outcome']}" for s, w in dh["family"].items())
     rows.append(("Downhill on 15 deg slopes (assumes -15 deg, M_T x1.5)", "walks",
                  f"paper-fig6: {dh['fig6']['outcome']}, steady step {dh['fig6']['step_times'][-1]:.4f} s; true slopes {fam}"
                  if dh["fig6"]["step_times"] else f"paper-fig6: {dh['fig6']['outcome']}",
-                 "`hybridgait simulate paper-fig6 --set plant.slope_deg=S`",
+                 "`hybridgait simulate paper-fig6 --set terrain.slope_deg=S`",
                  "reproduced" if _walked(dh["fig6"]) else "not reproduced"))
     pd, ft = data["slopes-geometric-pd"], data["slopes-finite-time"]
     npid, npd, nft = (data.get(f"slopes-nominal-{k}", {}) for k in ("geometric-pid", "geometric-pd", "finite-time"))
@@ -194,7 +194,7 @@ def claims(data):
                  f"true M_T x1.5: PID {_range(pid)}, PD {_range(pd)}, finite-time {_range(ft)} (at 25 deg: {at25(ft)}); "
                  f"nominal robot: PID {_range(npid)}, PD {_range(npd)}, finite-time {_range(nft)} (at 25 deg: {at25(nft)}). "
                  "every slope of a 1 deg grid, 30 steps; each interval walked",
-                 "`hybridgait simulate paper-fig5 --set controller.kind=K --set plant.slope_deg=S` (paper-fig3: nominal)",
+                 "`hybridgait simulate paper-fig5 --set controller.kind=K --set terrain.slope_deg=S` (paper-fig3: nominal)",
                  "reproduced" if _width(pid) > _width(ft) + 2 and _width(npid) > _width(nft) + 2 else
                  ("partly" if _width(pid) > _width(ft) + 2 else "not reproduced")))
 
