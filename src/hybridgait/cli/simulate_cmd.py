@@ -36,7 +36,8 @@ def run(args):
             sys.stdout.write(chunk)
         sys.stdout.write("\n")
     else:
-        print(f"{scenario.name}: {result.headline()} (limits: {result.limits})")
+        ground = "" if result.terrain.is_plane else f"; terrain: {result.terrain.describe()}"
+        print(f"{scenario.name}: {result.headline()} (limits: {result.limits}{ground})")
         for line in text_table_lines(result):
             print(line)
     if args.out is not None:

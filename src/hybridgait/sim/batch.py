@@ -89,6 +89,7 @@ class BatchResult:
     sizes: tuple                       # (n, n_states, p, m)
     slopes: np.ndarray                 # rad, each walker's base plane (its plant's slope)
     cycle: tuple                       # the domains a step visits (``domains.visits``)
+    terrain: object                    # the ground every walker walked on
     records: np.ndarray | None = None
 
     @property
@@ -106,7 +107,7 @@ class BatchResult:
         final = None if np.isnan(self.final_state[i]).all() else self.final_state[i].copy()
         return WalkResult(scenario=name, outcome=Outcome(self.outcome[i]).label,
                           steps=StepTable(self.records[i, :done], self.sizes, 0, float(self.slopes[i]), self.cycle),
-                          final_state=final,
+                          final_state=final, terrain=self.terrain,
                           end_time=float(self.end_time[i]))
 
 
@@ -192,7 +193,7 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
                        min_swing_foot_height=totals.min_swing_foot_height[:, 0], end_time=end_time,
                        sizes=(n, n_z, p, m), records=recs if records else None,
                        slopes=np.broadcast_to([ROBOT.read(r).slope for r in np.atleast_2d(rows["plant"])], (N,)),
-                       cycle=visits(problem.domains))
+                       cycle=visits(problem.domains), terrain=problem.terrain)
 
 
 def walk_batch(walkers, steps, records=False, workers=None, ball=None):

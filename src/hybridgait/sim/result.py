@@ -214,6 +214,7 @@ class WalkResult:
     evaluations: int = 0          # right-hand-side evaluations of the closed loop
     end_time: float = 0.0         # s from the start, where the walk ended (an event's time when it failed)
     limits: str = ""              # the limits profile it walked under (a scenario's ``limits_label``)
+    terrain: object = None        # the ground it walked on (``hybridgait.terrain.Terrain``)
 
     @property
     def steps_completed(self):
@@ -238,6 +239,7 @@ class WalkResult:
             "scenario": self.scenario,
             "outcome": self.outcome,
             "limits": self.limits,
+            "terrain": None if self.terrain is None else self.terrain.describe(),
             "steps_completed": self.steps_completed,
             "end_time": self.end_time,
             "final_state": None if self.final_state is None else self.final_state.tolist(),

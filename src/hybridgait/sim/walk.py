@@ -337,7 +337,8 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     walker = problem.walker(problem.options.samples_per_step or 1, ball)
     width = RECORD.size(nx=x.size, p=p, m=m, nd=len(problem.domains))
     table = np.empty((max(steps, 1), width))     # pages are touched (resident) only as steps are written
-    result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label, steps=problem.step_table(table[:0]))
+    result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label, steps=problem.step_table(table[:0]),
+                        terrain=problem.terrain)
     start = problem.start()
     per_step = problem.options.samples_per_step
     pieces = []

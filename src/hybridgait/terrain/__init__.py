@@ -146,6 +146,24 @@ class Terrain:
             start[3], start[4] = height[0], incline[0]
         return start
 
+    def outline(self, x_from, x_to, footfalls=()):
+        """``(N, 2)`` vertices of the ground from ``x_from`` to ``x_to`` (m along the base plane,
+        heights over it), for drawing: a profile's own points; for random ground the walk's
+        ``footfalls`` (``(x, y)`` of each, in order: the ground between two is straight), the
+        base plane before the first and the next ray after the last."""
+        if self.kind == "slope":
+            return np.array([[x_from, 0.0], [x_to, 0.0]])
+        if self.kind == "profile":
+            xs = np.unique(np.clip(np.concatenate(([x_from, x_to], self.x)), x_from, x_to))
+            return np.stack((xs, self.heights(xs)[0]), axis=1)
+        feet = np.concatenate((np.zeros((1, 2)), np.asarray(footfalls, float).reshape(-1, 2)))
+
+        def at(x):      # on the ray from the last footfall at or before x (the base plane before the first)
+            k = int(np.searchsorted(feet[:, 0], x, side="right")) - 1
+            return [x, 0.0] if k < 0 else [x, self.heights(x, k, feet[k])[0][0]]
+        inside = feet[(feet[:, 0] > x_from) & (feet[:, 0] < x_to)]
+        return np.vstack(([at(x_from)], inside, [at(x_to)]))
+
     def draws(self, count):
         """The random ground's first ``count`` values ``delta_k`` (rad or m, relative to the base plane)."""
         if self.kind != "random":

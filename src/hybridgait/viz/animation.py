@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from . import style
-from .pose import (ending, footprints, ground_line, labelled_masses, mass_marker_sizes, sample_at, surface_to_world,
+from .pose import (ending, footprints, ground_outline, labelled_masses, mass_marker_sizes, sample_at, surface_to_world,
                    swing_phases, trajectory_poses)
 from .walk_figures import _pyplot
 
@@ -24,15 +24,15 @@ IMPACT_FLASH = 0.25  # s: how long the impact marker stays after an impact
 MAX_FRAMES = 3000    # frames of one animation (the GIF's frames are held in memory, about 0.25 MB each)
 
 
-def draw_ground(ax, model, x_from, x_to, depth=4.0):
-    """The walking surface from ``x_from`` to ``x_to`` (m along it), hatched below."""
+def draw_ground(ax, model, result, x_from, x_to, depth=4.0):
+    """The ground of ``result``'s walk from ``x_from`` to ``x_to`` (m along its base plane),
+    hatched below."""
     from matplotlib.patches import Polygon
 
-    corners = surface_to_world(np.array([[x_from, 0.0], [x_to, 0.0], [x_to, -depth], [x_from, -depth]]),
-                               0.0, model.slope)
-    ax.add_patch(Polygon(corners, closed=True, facecolor=style.GROUND_FACE, edgecolor=style.GROUND_EDGE,
-                         hatch="////", lw=0.0, zorder=1))
-    line = ground_line(model, x_from, x_to)
+    line = ground_outline(model, result, x_from, x_to)
+    below = surface_to_world(np.array([[x_to, -depth], [x_from, -depth]]), 0.0, model.slope)
+    ax.add_patch(Polygon(np.vstack((line, below)), closed=True, facecolor=style.GROUND_FACE,
+                         edgecolor=style.GROUND_EDGE, hatch="////", lw=0.0, zorder=1))
     ax.plot(line[:, 0], line[:, 1], color=style.SURFACE_COLOR, lw=2.0, zorder=2, solid_capstyle="butt")
 
 
@@ -71,7 +71,7 @@ class WalkScene:
         self.view_height = self.view_width * size[1] / size[0]
         along = np.concatenate((result.trajectory.stance_x, [self._surface_x(self.feet[-1])]))
         w = self.view_width
-        draw_ground(ax, model, along.min() - 2 * w, along.max() + 2 * w)
+        draw_ground(ax, model, result, along.min() - 2 * w, along.max() + 2 * w)
         self.hip_trace, = ax.plot([], [], color=style.HIP_TRACE_COLOR, lw=1.0, ls="--", zorder=3)
         self.footprints = ax.scatter(np.zeros(0), np.zeros(0), marker="^", s=46, zorder=4, linewidths=0.6,
                                      edgecolors="k")

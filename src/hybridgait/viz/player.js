@@ -50,13 +50,15 @@
   }
   function stepAt(time) { return D.step[sampleAt(time)] + 1; }
 
-  function surfacePoint(s, h) { return [s * cs - h * sn, s * sn + h * cs]; }
 
   function drawGround(view) {
-    // the surface as a band along the slope, well beyond the view, hatched in world coordinates
+    // the ground's outline under the walk (D.ground, world points), as a band 4 m deep along the
+    // base plane's normal, hatched in world coordinates
     var cx = view.cx, cy = view.cy;
-    var s0 = cx * cs + cy * sn - 2 * VIEW_WIDTH, s1 = s0 + 4 * VIEW_WIDTH;
-    var poly = [surfacePoint(s0, 0), surfacePoint(s1, 0), surfacePoint(s1, -4), surfacePoint(s0, -4)];
+    var top = [];
+    for (var k = 0; k + 1 < D.ground.length; k += 2) { top.push([D.ground[k], D.ground[k + 1]]); }
+    var a = top[0], z = top[top.length - 1];
+    var poly = top.concat([[z[0] + 4 * sn, z[1] - 4 * cs], [a[0] + 4 * sn, a[1] - 4 * cs]]);
     ctx.save();
     ctx.beginPath();
     poly.forEach(function (p, j) { var q = view.px(p); if (j) { ctx.lineTo(q[0], q[1]); } else { ctx.moveTo(q[0], q[1]); } });
@@ -75,9 +77,10 @@
     }
     ctx.stroke();
     ctx.restore();
-    var p0 = view.px(poly[0]), p1 = view.px(poly[1]);
     ctx.strokeStyle = C.surface; ctx.lineWidth = 2.5;
-    ctx.beginPath(); ctx.moveTo(p0[0], p0[1]); ctx.lineTo(p1[0], p1[1]); ctx.stroke();
+    ctx.beginPath();
+    top.forEach(function (p, j) { var q = view.px(p); if (j) { ctx.lineTo(q[0], q[1]); } else { ctx.moveTo(q[0], q[1]); } });
+    ctx.stroke();
   }
 
   function line(view, a, b, color, width) {

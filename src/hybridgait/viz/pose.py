@@ -2,13 +2,14 @@
 geometry, for any tree of links. The GIF/MP4 animation, the snapshot strip and the HTML
 player (as exported data) all draw what this module computes.
 
-The model works in the surface frame: x along the walking surface in the walking direction,
+The model works in the frame of the ground's base plane: x along it in the walking direction,
 y along its normal, the current stance foot at the origin. Here a point ``p`` of the swing
-phase whose stance foot sits at ``stance_x`` along the surface goes to the world frame as
+phase whose stance foot sits at ``(stance_x, stance_y)`` (over the base plane: on a profile or
+random ground) goes to the world frame as
 
-    P = R(slope) (p + (stance_x, 0)),    R(a) = [[cos a, -sin a], [sin a, cos a]],
+    P = R(slope) (p + (stance_x, stance_y)),    R(a) = [[cos a, -sin a], [sin a, cos a]],
 
-so the surface is drawn at its true inclination (uphill positive: the surface rises in the
+so the base plane is drawn at its true inclination (uphill positive: the surface rises in the
 walking direction) and gravity points straight down (-y). The origin of the world frame is
 the first stance foot.
 
@@ -28,19 +29,22 @@ def rotation(angle):
     return np.array([[c, -s], [s, c]])
 
 
-def surface_to_world(points, stance_x, slope):
-    """Surface-frame points ``(..., 2)`` of phases with stance foot at ``stance_x`` (broadcast
-    over the leading axes) to the world frame."""
+def surface_to_world(points, stance_x, slope, stance_y=0.0):
+    """Base-plane points ``(..., 2)`` of phases with stance foot at ``(stance_x, stance_y)``
+    (broadcast over the leading axes) to the world frame."""
     p = np.array(points, dtype=float, copy=True)
     p[..., 0] += np.asarray(stance_x, dtype=float)
+    p[..., 1] += np.asarray(stance_y, dtype=float)
     return p @ rotation(slope).T
 
 
-def _positions(coefficients, q):
-    """``sum_i a_i (sin q_i, cos q_i)`` for rows ``a`` of ``coefficients`` (k, n) and samples
-    ``q`` (N, n): shape (N, k, 2). The vectorised form of ``PlanarBiped.positions``."""
+def _positions(coefficients, q, across=None):
+    """``sum_i a_i (sin q_i, cos q_i) + b_i (cos q_i, -sin q_i)`` for rows ``a`` of
+    ``coefficients`` and ``b`` of ``across`` (k, n) and samples ``q`` (N, n): shape (N, k, 2).
+    The vectorised form of ``PlanarBiped.positions``."""
     s, c = np.sin(q), np.cos(q)
-    return np.stack((s @ coefficients.T, c @ coefficients.T), axis=-1)
+    b = np.zeros_like(coefficients) if across is None else across
+    return np.stack((s @ coefficients.T + c @ b.T, c @ coefficients.T - s @ b.T), axis=-1)
 
 
 @dataclass
@@ -80,30 +84,36 @@ class Poses:
         return self.masses[i, self.mass_names.index(name)]
 
 
-def walker_poses(model, q, stance_x, t=None, step=None):
+def walker_poses(model, q, stance_x, t=None, step=None, stance_y=0.0):
     """World-frame poses of ``model`` (a ``PlanarBiped``) at configurations ``q`` (N, n)
-    with stance feet at ``stance_x`` (N,) along the surface."""
+    with stance feet at ``(stance_x, stance_y)`` (N,) over the base plane."""
     q = np.atleast_2d(np.asarray(q, dtype=float))
     N = q.shape[0]
     stance_x = np.broadcast_to(np.asarray(stance_x, dtype=float), (N,))
+    stance_y = np.broadcast_to(np.asarray(stance_y, dtype=float), (N,))
     slope = model.slope
     L = len(model.links)
+    zero = np.zeros(model.n)
     ends = np.vstack([np.vstack((link.lower, link.upper)) for link in model.links])
+    across = np.vstack([np.vstack((zero, zero if link.upper_across is None else link.upper_across))
+                        for link in model.links])
     rows = np.vstack((model.hip, model.swing_foot, model.coefficients, ends))
-    world = surface_to_world(_positions(rows, q), stance_x[:, None], slope)
+    offsets = np.vstack((zero, model.swing_foot_across, np.zeros_like(model.coefficients), across))
+    world = surface_to_world(_positions(rows, q, offsets), stance_x[:, None], slope, stance_y[:, None])
     K = model.coefficients.shape[0]
     step = np.zeros(N, dtype=int) if step is None else np.asarray(step, dtype=int)
     t = np.arange(N, dtype=float) if t is None else np.asarray(t, dtype=float)
     return Poses(t=t, step=step, links=world[:, 2 + K:].reshape(N, L, 2, 2),
                  groups=tuple(link.group for link in model.links), masses=world[:, 2:2 + K],
                  mass_values=np.asarray(model.masses, float), mass_names=tuple(model.tree.mass_names),
-                 stance_foot=surface_to_world(np.zeros((N, 2)), stance_x, slope), hip=world[:, 0],
+                 stance_foot=surface_to_world(np.zeros((N, 2)), stance_x, slope, stance_y), hip=world[:, 0],
                  swing_foot=world[:, 1], stance_leg=step % 2)
 
 
 def trajectory_poses(model, trajectory):
     """Poses at every sample of a ``Trajectory``."""
-    return walker_poses(model, trajectory.q, trajectory.stance_x, t=trajectory.t, step=trajectory.step)
+    return walker_poses(model, trajectory.q, trajectory.stance_x, t=trajectory.t, step=trajectory.step,
+                        stance_y=trajectory.stance_y)
 
 
 def sample_at(times, t):
@@ -112,13 +122,20 @@ def sample_at(times, t):
     return np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 1)
 
 
+def _footfalls(result):
+    """Base-plane positions of the first stance foot and each impact point (steps + 1, 2)."""
+    if result.trajectory is not None and len(result.trajectory.stance_x):
+        first = [result.trajectory.stance_x[0], result.trajectory.stance_y[0]]
+    else:
+        first = result.terrain.first_stance()[2:4] if result.terrain is not None else [0.0, 0.0]
+    feet = np.array([s.footfall for s in result.steps]).reshape(-1, 2)
+    return np.vstack(([first], feet))
+
+
 def footprints(model, result):
     """World positions of the feet that touched the ground: the first stance foot and each
     impact point, in order (len = steps + 1)."""
-    xs = np.concatenate(([0.0], np.cumsum([s.step_length for s in result.steps])))
-    if result.trajectory is not None and len(result.trajectory.stance_x):
-        xs = xs + result.trajectory.stance_x[0]
-    return surface_to_world(np.stack((xs, np.zeros_like(xs)), axis=-1), 0.0, model.slope)
+    return surface_to_world(_footfalls(result), 0.0, model.slope)
 
 
 def swing_phases(result):
@@ -135,9 +152,14 @@ def ending(result):
     return f"{result.outcome.replace('_', ' ')} in step {swing_phases(result)}"
 
 
-def ground_line(model, x_from, x_to):
-    """World end points of the walking surface from ``x_from`` to ``x_to`` along it (m)."""
-    return surface_to_world(np.array([[x_from, 0.0], [x_to, 0.0]]), 0.0, model.slope)
+def ground_outline(model, result, x_from, x_to):
+    """World vertices of the ground the walk walked on, from ``x_from`` to ``x_to`` along the
+    base plane (m): a plane's two ends, a profile's points, random ground's footfalls
+    (``terrain.Terrain.outline``)."""
+    terrain = result.terrain
+    outline = (np.array([[x_from, 0.0], [x_to, 0.0]]) if terrain is None
+               else terrain.outline(x_from, x_to, _footfalls(result)[1:]))
+    return surface_to_world(outline, 0.0, model.slope)
 
 
 def mass_marker_sizes(values, largest=17.0, smallest=5.0):

@@ -19,12 +19,19 @@ from importlib import resources
 import numpy as np
 
 from . import style
-from .pose import ending, footprints, labelled_masses, mass_marker_sizes, swing_phases, trajectory_poses
-from .step_columns import STEP_COLUMNS, legend, step_cells
+from .pose import (ending, footprints, ground_outline, labelled_masses, mass_marker_sizes, swing_phases,
+                   trajectory_poses)
+from .step_columns import legend, step_cells, step_columns
 
 DEG = 180.0 / np.pi
 def _flat(a, digits=4):
     return [round(float(v), digits) for v in np.asarray(a).ravel()]
+
+
+def _ground(model, result, trajectory, margin=10.0):
+    """The ground's world outline under the whole walk, ``margin`` metres beyond each end."""
+    return ground_outline(model, result, float(trajectory.stance_x.min()) - margin,
+                          float(trajectory.stance_x.max()) + margin)
 
 
 def player_data(result, model, controller, friction=None):
@@ -65,22 +72,26 @@ def player_data(result, model, controller, friction=None):
         "steps": swing_phases(result),
         "ending": ending(result),
         "slopeDeg": round(float(model.slope * DEG), 4),
+        "ground": _flat(_ground(model, result, tr)),
         "colors": style.as_dict(),
     }
 
 
 def _step_table(result):
+    columns = step_columns(result)
     heads = [("step", "the step's number, from 1"), ("impact t (s)", "the time of the step's impact")] + [
-        (f"{h} ({u})", meaning) for h, u, _, _, meaning in STEP_COLUMNS]
+        (f"{h} ({u})", meaning) for h, u, _, _, meaning in columns]
     head = "".join(f'<th title="{html.escape(m)}">{html.escape(h)}</th>' for h, m in heads)
     rows = "\n".join(f'<tr data-step="{s.index + 1}">'
-                     + "".join(f"<td>{html.escape(v)}</td>" for v in [str(s.index + 1), f"{s.t_impact:.3f}", *step_cells(s)])
+                     + "".join(f"<td>{html.escape(v)}</td>"
+                               for v in [str(s.index + 1), f"{s.t_impact:.3f}", *step_cells(s, columns)])
                      + "</tr>" for s in result.steps)
     return f'<table id="step-table"><thead><tr>{head}</tr></thead><tbody>\n{rows}\n</tbody></table>'
 
 
-def _step_legend():
-    return '<ul class="legend" id="step-legend">' + "".join(f"<li>{html.escape(line)}</li>" for line in legend()) + "</ul>"
+def _step_legend(result):
+    lines = legend(step_columns(result))
+    return '<ul class="legend" id="step-legend">' + "".join(f"<li>{html.escape(line)}</li>" for line in lines) + "</ul>"
 
 
 def _scenario_table(scenario):
@@ -159,7 +170,7 @@ def report_html(result, scenario, title=None):
         "SUMMARY": summary,
         "SCENARIO_TABLE": _scenario_table(scenario),
         "STEP_TABLE": _step_table(result),
-        "STEP_LEGEND": _step_legend(),
+        "STEP_LEGEND": _step_legend(result),
         "FIGURES": _figures(result, scenario, model),
         "PLAYER_DISPLAY": "" if has_player else "hidden",
     }

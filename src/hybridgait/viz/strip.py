@@ -41,7 +41,7 @@ def strip_figure(result, model, first_step=1, last_step=2, per_step=4, title="")
     ax.set_aspect("equal")
     c, s = np.cos(model.slope), np.sin(model.slope)
     along = np.array([f[0] * c + f[1] * s for f in feet])
-    draw_ground(ax, model, along.min() - 3.0, along.max() + 3.0)
+    draw_ground(ax, model, result, along.min() - 3.0, along.max() + 3.0)
     ax.scatter(feet[:, 0], feet[:, 1], marker="^", s=40, zorder=4, edgecolors="k", linewidths=0.6,
                c=[style.LEG_COLORS[j % 2] for j in range(first_step - 1, first_step - 1 + len(feet))])
     alphas = np.linspace(0.3, 1.0, len(idx))
