@@ -134,6 +134,8 @@ def _model(name, reflected):
         Te += rotor_terms(description, parameters, dq)
     De = sp.hessian(Te, rates)
     E = ffoot.jacobian(coords)
+    J = foot.jacobian(q)
+    Jdot_dq = (J * dq).jacobian(q) * dq
     constants = [*parameters.values(), g, slope]
     args, fargs = list(q) + list(dq) + constants, list(q) + constants
     return {"M": sp.lambdify(args, M, "numpy"), "bias": sp.lambdify(args, bias, "numpy"),
@@ -141,7 +143,8 @@ def _model(name, reflected):
             "De": sp.lambdify(fargs, De.subs({base[0]: 0, base[1]: 0}), "numpy"),
             "E": sp.lambdify(fargs, E, "numpy"), "hip": sp.lambdify(fargs, hip, "numpy"),
             "hip_jacobian": sp.lambdify(fargs, hip.jacobian(q), "numpy"),
-            "foot": sp.lambdify(fargs, foot, "numpy"), "n": n}
+            "foot": sp.lambdify(fargs, foot, "numpy"), "foot_jacobian": sp.lambdify(fargs, J, "numpy"),
+            "foot_bias": sp.lambdify(args, Jdot_dq, "numpy"), "n": n}
 
 
 def model(robot):
@@ -155,7 +158,8 @@ def model(robot):
 
 def evaluate_at(robot, name, q, dq=None):
     m, constants = model(robot)
-    args = list(q) + ([] if name in ("De", "E", "hip", "foot") else list(dq if dq is not None else np.zeros(len(q))))
+    args = list(q) + ([] if name in ("De", "E", "hip", "foot", "foot_jacobian", "hip_jacobian")
+                      else list(dq if dq is not None else np.zeros(len(q))))
     return np.asarray(m[name](*args, *constants), dtype=float).squeeze()
 
 
@@ -169,3 +173,31 @@ def impact(robot, q, dq):
     K = np.block([[De, -E.T], [E, np.zeros((2, 2))]])
     sol = np.linalg.solve(K, np.concatenate((De @ dqe, np.zeros(2))))
     return sol[:n], sol[n:n + 2], sol[n + 2:]
+
+
+def held_impact(robot, q, dq):
+    """The rigid impact into double support from the symbolic floating-base model: the struck
+    foot and the stance foot both at rest after it (the stance foot is ``p_h - hip(q)``, so its
+    rows of ``E`` are ``(-d hip / dq, I)``): ``(dq+, impulse on the struck foot, on the stance
+    foot)``."""
+    n = len(q)
+    m, constants = model(robot)
+    De, E = np.asarray(m["De"](*q, *constants), float), np.asarray(m["E"](*q, *constants), float)
+    Jh = np.asarray(m["hip_jacobian"](*q, *constants), float)
+    E_all = np.vstack((E, np.hstack((-Jh, np.eye(2)))))
+    dqe = np.concatenate((dq, Jh @ dq))
+    K = np.block([[De, -E_all.T], [E_all, np.zeros((4, 4))]])
+    sol = np.linalg.solve(K, np.concatenate((De @ dqe, np.zeros(4))))
+    return sol[:n], sol[n + 2:n + 4], sol[n + 4:]
+
+
+def held_dynamics(robot, q, dq, u):
+    """``(q'', lambda)`` with the swing foot held, from the symbolic Lagrangian:
+    ``M q'' + C dq = G + B u + J^T lambda``, ``J q'' + J' dq = 0``."""
+    n = len(q)
+    M = evaluate_at(robot, "M", q, dq).reshape(n, n)
+    rhs = evaluate_at(robot, "G", q, dq).reshape(n) - evaluate_at(robot, "bias", q, dq).reshape(n) + robot.B @ u
+    J = evaluate_at(robot, "foot_jacobian", q).reshape(2, n)
+    K = np.block([[M, -J.T], [J, np.zeros((2, 2))]])
+    sol = np.linalg.solve(K, np.concatenate((rhs, -evaluate_at(robot, "foot_bias", q, dq).reshape(2))))
+    return sol[:n], sol[n:]

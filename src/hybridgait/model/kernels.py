@@ -145,6 +145,41 @@ def foot_position(P, s, c):
 
 
 @njit(cache=True, _nrt=False)
+def foot_jacobian_into(P, s, c, dq, J, bias):
+    """``J = d p_foot / dq`` (2 x n) and ``bias = J' q'`` (the foot's acceleration at ``q'' = 0``):
+    ``d/dq_j [a_j e(q_j) + b_j e'(q_j)] = a_j e'(q_j) - b_j e(q_j)``, ``e' = (cos, -sin)``."""
+    a, b = ROBOT.foot(P), ROBOT.foot_b(P)
+    bx, by = 0.0, 0.0
+    for j in range(s.size):
+        J[0, j], J[1, j] = a[j] * c[j] - b[j] * s[j], -a[j] * s[j] - b[j] * c[j]
+        w2 = dq[j] * dq[j]
+        bx -= (a[j] * s[j] + b[j] * c[j]) * w2
+        by -= (a[j] * c[j] - b[j] * s[j]) * w2
+    bias[0], bias[1] = bx, by
+
+
+@njit(cache=True, _nrt=False)
+def held_solve_into(M, J, top, bottom, K, piv, x, lam):
+    """Solve ``M x = top + J^T lam``, ``J x = bottom`` (the dynamics or the impact of a tree whose
+    swing foot is held on the ground, in the coordinates that pin its stance foot: ``lam`` the
+    ground's force, or impulse, on the held foot). ``M`` is left as it is; ``K`` (n + 2)^2 scratch."""
+    n = M.shape[0]
+    for i in range(n + 2):
+        for j in range(n + 2):
+            K[i, j] = 0.0
+    for i in range(n):
+        for j in range(n):
+            K[i, j] = M[i, j]
+        for r in range(2):
+            K[i, n + r], K[n + r, i] = -J[r, i], J[r, i]
+        x[i] = top[i]
+    x[n], x[n + 1] = bottom[0], bottom[1]
+    lu_factor(K, piv)
+    lu_solve(K, piv, x)
+    lam[0], lam[1] = x[n], x[n + 1]
+
+
+@njit(cache=True, _nrt=False)
 def point_velocity_into(a, s, c, dq, v):
     """``v = (d/dt) sum_i a_i (sin q_i, cos q_i)``."""
     vx, vy = 0.0, 0.0
@@ -282,7 +317,7 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
     """Post-impact, relabelled ``(q+, dq+)``, the impulse ``(F_t, F_n)`` on the new stance foot
     and the old stance foot's velocity just after the impact (``old_stance_v``, surface frame).
     Scratch: ``K`` ``(n + 4, n + 4)``, ``work`` ``impact_work_size(n)`` floats, ``piv`` ``n + 4``."""
-    W_h, w_h, J, hip, foot, R = ROBOT.W_h(P), ROBOT.w_h(P), ROBOT.J(P), ROBOT.hip(P), ROBOT.foot(P), ROBOT.R(P)
+    W_h, w_h, J, hip, foot = ROBOT.W_h(P), ROBOT.w_h(P), ROBOT.J(P), ROBOT.hip(P), ROBOT.foot(P)
     foot_b = ROBOT.foot_b(P)
     n = q.size
     N = n + 4
@@ -317,20 +352,89 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
     lu_solve(K, piv, rhs)
     point_velocity_into(hip, s, c, rhs[:n], v)
     old_stance_v[0], old_stance_v[1] = rhs[n] - v[0], rhs[n + 1] - v[1]
-    offset = ROBOT.R_offset(P)
-    for i in range(n):
-        a, b = 0.0, 0.0
-        for j in range(n):
-            a += R[i, j] * q[j]
-            b += R[i, j] * rhs[j]
-        q_plus[i], dq_plus[i] = a + offset[i], b
+    relabel_into(P, q, rhs[:n], q_plus, dq_plus)
     impulse[0], impulse[1] = rhs[n + 2], rhs[n + 3]
+
+
+@njit(cache=True, _nrt=False)
+def relabel_into(P, q, dq, q_plus, dq_plus):
+    """The legs' (or spokes') new roles: ``q+ = R q + R_offset``, ``dq+ = R dq``."""
+    R, offset = ROBOT.R(P), ROBOT.R_offset(P)
+    for i in range(q.size):
+        a, b = 0.0, 0.0
+        for j in range(q.size):
+            a += R[i, j] * q[j]
+            b += R[i, j] * dq[j]
+        q_plus[i], dq_plus[i] = a + offset[i], b
+
+
+@njit(cache=True, _nrt=False)
+def held_impact_into(P, q, dq, dq_plus, impulse, old_impulse, M, J, K, x, work, piv):
+    """The rigid impact of the swing foot that stays on the ground, the stance foot held as well
+    (into double support): in the coordinates that pin the stance foot, ``M (dq+ - dq-) = J^T
+    F``, ``J dq+ = 0`` (``J`` the swing foot's Jacobian), no relabelling. ``impulse`` is ``F``,
+    the ground's impulse on the struck foot, ``old_impulse`` the stance foot's, from the walker's
+    change of linear momentum ``sum_j w_j (cos q_j, -sin q_j) (dq+_j - dq-_j) = F + F_old``
+    (surface frame). Scratch: ``M`` n x n, ``J`` 2 x n, ``K`` (n + 2)^2, ``x`` n + 2, ``work``
+    ``4 n + 8``, ``piv`` n + 2."""
+    n = q.size
+    s, c, top, zero = work[:n], work[n:2 * n], work[2 * n:3 * n], work[3 * n:3 * n + 2]
+    trig_into(q, s, c)
+    W, Jq = ROBOT.W(P), ROBOT.J(P)
+    for i in range(n):
+        for j in range(n):
+            M[i, j] = W[i, j] * (c[i] * c[j] + s[i] * s[j]) + Jq[i, j]
+    for i in range(n):
+        a = 0.0
+        for j in range(n):
+            a += M[i, j] * dq[j]
+        top[i] = a
+    foot_jacobian_into(P, s, c, dq, J, zero)
+    zero[0], zero[1] = 0.0, 0.0
+    held_solve_into(M, J, top, zero, K, piv, x, impulse)
+    w = ROBOT.w(P)
+    px, py = 0.0, 0.0
+    for j in range(n):
+        dq_plus[j] = x[j]
+        d = x[j] - dq[j]
+        px += w[j] * c[j] * d
+        py -= w[j] * s[j] * d
+    old_impulse[0], old_impulse[1] = px - impulse[0], py - impulse[1]
 
 
 def impact_work_size(n):
     """``impact_into``'s float scratch: the right-hand side, sines, cosines and extended rates."""
     return 4 * n + 8
 
+
+
+@kernel(types.UniTuple(_v, 2)(_v, _v, _v, _v), nrt=True, description="the accelerations in double support")
+def held_acceleration(row, q, dq, u):
+    """``(q'', lambda)`` with the swing foot held on the ground (``held_solve_into``) under torques ``u``."""
+    n = q.size
+    s, c, cd, sd = _trig(q)
+    M, top, piv = np.empty((n, n)), np.empty(n), np.empty(n + 2, np.int64)
+    J, bias, x, lam = np.empty((2, n)), np.empty(2), np.empty(n + 2), np.empty(2)
+    mass_matrix_into(row, cd, M)
+    drift_into(row, s, c, sd, dq, top)
+    B = ROBOT.B(row)
+    for i in range(n):
+        for k in range(u.size):
+            top[i] += B[i, k] * u[k]
+    foot_jacobian_into(row, s, c, dq, J, bias)
+    bias[0], bias[1] = -bias[0], -bias[1]
+    held_solve_into(M, J, top, bias, np.empty((n + 2, n + 2)), piv, x, lam)
+    return x[:n].copy(), lam
+
+
+@kernel(types.UniTuple(_v, 3)(_v, _v, _v), nrt=True, description="the impact into double support")
+def held_impact(row, q, dq):
+    """``(dq+, impulse on the struck foot, impulse on the stance foot)`` of ``held_impact_into``."""
+    n = q.size
+    dq_plus, impulse, old = np.empty(n), np.empty(2), np.empty(2)
+    held_impact_into(row, q, dq, dq_plus, impulse, old, np.empty((n, n)), np.empty((2, n)), np.empty((n + 2, n + 2)),
+                     np.empty(n + 2), np.empty(4 * n + 8), np.empty(n + 2, np.int64))
+    return dq_plus, impulse, old
 
 
 @kernel(types.UniTuple(_v, 4)(_v, _v, _v), nrt=True, description="the impact map")

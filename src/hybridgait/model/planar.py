@@ -131,6 +131,16 @@ class PlanarBiped:
         """``q''`` of the swing phase under torques ``u``."""
         return kernels.acceleration(self.row, _vec(q), _vec(dq), _vec(u))
 
+    def held_acceleration(self, q, dq, u):
+        """``(q'', lambda)`` in double support: the swing foot held on the ground too, ``lambda``
+        the ground's force on it (N, surface frame), under torques ``u``."""
+        return kernels.held_acceleration(self.row, _vec(q), _vec(dq), _vec(u))
+
+    def held_impact(self, q, dq):
+        """The rigid impact of the swing foot into double support (the stance foot stays, no
+        relabelling): ``(dq+, impulse on the struck foot, impulse on the stance foot)``."""
+        return kernels.held_impact(self.row, _vec(q), _vec(dq))
+
     def stance_force(self, q, dq, u):
         """``(F_t, F_n)``: the ground's force on the stance foot (N, surface frame) that keeps
         it pinned while the swing moves under torques ``u``."""

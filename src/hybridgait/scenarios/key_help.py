@@ -10,8 +10,10 @@ HELP = {
         "description": "one line on what the scenario is",
         "reading": "how it reads its source (parameters, the paper's ambiguities): shown in reports",
         "domain": "[[domain]] tables: the step's domains in order, each with its name, its exit (\"phase\": "
-                  "the phase reaching exit_deg, no jump; the last's \"step_end\": the step's guard and impact) and "
-                  "the controller parameters that differ in it (gains = { K_p = ... }); default: one domain",
+                  "the phase reaching exit_deg, no jump; \"stance_lifts\" or \"held_lifts\": a foot's normal force "
+                  "reaching zero in double support; the last's \"step_end\": the step's guard and impact), the "
+                  "contacts it holds besides the stance foot (holds = [\"swing foot\"]: double support) and the "
+                  "controller parameters that differ in it (gains = { kd = ... }); default: one domain",
     },
     "robot": {
         "name": "a built-in robot (hybridgait robots) or a robot file, relative to the scenario's folder",

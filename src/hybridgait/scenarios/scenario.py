@@ -20,7 +20,7 @@ import numpy as np
 from ..control import CONTROLLERS, VirtualConstraints, impact_invariant
 from ..model import ImpactChecks, InvalidParameter, PlanarBiped, load_robot_file
 from ..sim import ActuatorLimits, Contact, SimulationOptions, StepGuard, WalkProblem
-from ..sim.domains import Domain, Transition, check_cycle, one_domain
+from ..sim.domains import Domain, Transition, check_cycle, one_domain, reset_of
 from ..terrain import Terrain, TerrainError
 from ..toml_files import builtin_names as toml_names
 from ..toml_files import read_toml
@@ -313,9 +313,9 @@ class Scenario:
         cycle = []
         for k, t in enumerate(tables):
             last = k == len(tables) - 1
-            exit = Transition(single.exit.name if last else f"{t['name']}_to_{names[k + 1]}",
-                              t["exit"], "impact" if t["exit"] == "step_end" else "continue",
-                              names[0] if last else names[k + 1])
+            following = tables[0] if last else tables[k + 1]
+            exit = Transition(single.exit.name if last else f"{t['name']}_to_{following['name']}", t["exit"],
+                              reset_of(t["exit"], t["holds"], following["holds"]), following["name"])
             unknown = sorted(set(t["gains"]) - set(controller.PARAMETERS))
             if unknown:
                 raise ScenarioError(f"domain[{k}].gains: the {controller.kind} controller has no parameter "
@@ -325,7 +325,8 @@ class Scenario:
                     controller.with_gains(**t["gains"])
             except (ValueError, InvalidParameter) as exc:
                 raise ScenarioError(f"domain[{k}].gains: {exc}") from None
-            cycle.append(Domain(t["name"], single.contacts, exit, t.get("exit_deg", 0.0) * DEG, t["gains"]))
+            cycle.append(Domain(t["name"], single.contacts + tuple(t["holds"]), exit, t.get("exit_deg", 0.0) * DEG,
+                                t["gains"]))
         try:
             check_cycle(cycle)
         except ValueError as exc:

@@ -14,6 +14,8 @@ import math
 from ..control import CONTROLLER_KINDS, controller_parameters
 from ..control.outputs import KINDS as OUTPUT_KINDS
 from ..model.impact import ImpactChecks
+from ..sim.domains import EXITS as DOMAIN_EXITS
+from ..sim.domains import HOLDABLE
 from ..sim.options import MAX_STEP_TIME, MAX_STEPS, METHODS, MIN_SAMPLE_DT, MIN_STEP, SCUFFING, SimulationOptions
 from ..terrain import DISTRIBUTIONS, VARY
 from ..terrain import KINDS as TERRAIN_KINDS
@@ -199,13 +201,14 @@ def _parameter_check(spec):
     return choice(spec.rule) if isinstance(spec.rule, tuple) else _RULES[spec.rule]
 
 
-DOMAIN_KEYS = ("name", "exit", "exit_deg", "gains")
+DOMAIN_KEYS = ("name", "exit", "exit_deg", "holds", "gains")
 
 
 def domain_tables(key, value):
-    """``[[domain]]`` tables: each a name, its exit (``"phase"`` at ``exit_deg``, or the step's
-    guard, ``"step_end"``, for the last) and the controller parameters that differ in it
-    (``gains``, checked when the controller is built)."""
+    """``[[domain]]`` tables: each a name, its exit (``"phase"`` at ``exit_deg``; ``"stance_lifts"``
+    or ``"held_lifts"`` in a domain that ``holds`` the swing foot; the step's guard,
+    ``"step_end"``, for the last), the contacts it holds besides the stance foot and the
+    controller parameters that differ in it (``gains``, checked when the controller is built)."""
     if not isinstance(value, list) or not value or not all(isinstance(d, dict) for d in value):
         raise ScenarioError(f"{key}: expected [[domain]] tables, one per domain of the step")
     out = []
@@ -218,19 +221,20 @@ def domain_tables(key, value):
             if k not in d:
                 raise ScenarioError(f"{where}: missing {k!r}")
         text(f"{where}.name", d["name"])
-        choice(("phase", "step_end"))(f"{where}.exit", d["exit"])
+        choice(DOMAIN_EXITS)(f"{where}.exit", d["exit"])
+        holds = vector(choice(HOLDABLE))(f"{where}.holds", d.get("holds", []))
         if (d["exit"] == "phase") != ("exit_deg" in d):
             raise ScenarioError(f"{where}.exit_deg: " + ("required for exit = \"phase\"" if d["exit"] == "phase"
                                                          else "only for exit = \"phase\""))
         gains = d.get("gains", {})
         if not isinstance(gains, dict):
             raise ScenarioError(f"{where}.gains: expected a table of the controller's parameters")
-        out.append({"name": d["name"], "exit": d["exit"], "gains": dict(gains),
+        out.append({"name": d["name"], "exit": d["exit"], "gains": dict(gains), "holds": holds,
                     **({"exit_deg": angle_deg(180.0)(f"{where}.exit_deg", d["exit_deg"])} if "exit_deg" in d else {})})
     return out
 
 
-domain_tables.rule = "[[domain]] tables (name, exit, exit_deg, gains)"
+domain_tables.rule = "[[domain]] tables (name, exit, exit_deg, holds, gains)"
 
 CONTROLLER_PARAMETERS = controller_parameters()
 SIMULATION = {f.name: f.default for f in dataclasses.fields(SimulationOptions) if f.name != "impact_checks"}

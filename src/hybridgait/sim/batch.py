@@ -160,7 +160,7 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     has_final, final_state = np.empty(N, np.bool_), np.empty((N, x0.shape[1]))
     summary = np.empty((N, SUMMARY.size(m=m)))
     walker = problem.walker(1, ball)
-    start = problem.start()
+    start = problem.start("swing")     # (a walker that starts with an impact enters the domain it leads to)
 
     def run(first):
         batch_kernel(walk_kernel, walker, data, x0, pre, first, min(first + CHUNK, N), int(steps), recs,

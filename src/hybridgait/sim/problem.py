@@ -66,6 +66,8 @@ class WalkProblem:
     def __post_init__(self):
         if self.domains is None:
             object.__setattr__(self, "domains", cycles.one_domain(self.plant))
+        if self.plant.n < 2 and any(d.holds for d in self.domains):
+            raise ValueError(f"robot {self.plant.name!r} has one coordinate: no domain can hold a second contact")
         if self.terrain is None:
             object.__setattr__(self, "terrain", Terrain.plane(self.plant.slope))
         if self.terrain.slope != self.plant.slope:
@@ -125,9 +127,27 @@ class WalkProblem:
             changes["domains"] = None
         return replace(self, **changes)
 
-    def start(self):
-        """Where a walk starts (``walk.walk_core``'s ``start``): at the origin, on the ground."""
-        return self.terrain.first_stance()
+    def start(self, phase="pre-impact", domain=None, x0=None):
+        """Where a walk starts (``walk.walk_core``'s ``start``): at the origin, on the ground; a
+        pre-impact state's impact enters the cycle's first domain, a swing's first state starts
+        in ``domain`` (a name) or the first domain that holds only the stance foot."""
+        start = self.terrain.first_stance()
+        if phase == "pre-impact" and domain is None:
+            return start
+        names = [d.name for d in self.domains]
+        if domain is None:
+            k = next((k for k, d in enumerate(self.domains) if not d.holds), 0)
+        elif domain in names:
+            k = names.index(domain)
+        else:
+            raise ValueError(f"no domain {domain!r}; the cycle's domains: {', '.join(names)}")
+        start[5] = k
+        if self.domains[k].holds:
+            foot = self.plant.swing_foot_position(x0[:self.n])
+            x = start[2] + foot[0]
+            height, incline = self.terrain.heights(x, 0, start[2:4])
+            start[6], start[7], start[8] = x, start[3] + foot[1], incline[0]
+        return start
 
     def initial_state(self, q0, dq0, z0=None):
         z = self.controller.initial_states() if z0 is None else np.asarray(z0, float)

@@ -31,7 +31,15 @@ direction 0, never evaluated):
    (``x_lift``, at the step's start) and behind the step's end region (``min_step`` ahead of the
    stance foot, where a foot that touches the surface ends the step, or, by a switching guard,
    touches down early: the paper's Assumption 1, not checked);
-7. ``phase``, in a domain that ends at a phase value (``domains``): ``c q - exit_phase`` upward.
+7. ``phase``, in a domain that ends at a phase value (``domains``): ``c q - exit_phase`` upward;
+8. ``held_lifts``, in a domain that holds the swing foot on the ground: its normal force.
+
+In a domain that holds the swing foot (double support) the dynamics are constrained, ``M q'' =
+G - C q' + B u + J^T lambda`` with ``J q'' + J' q' = 0`` (``J`` the swing foot's Jacobian,
+``lambda`` the ground's force on it: ``kernels.held_solve_into``); the controller's torques are
+those of its law, regularized on the unconstrained model (a domain's own regularization through
+the constraint is not done). The stance foot's force is then Newton's total less ``lambda``; the
+step's guard and scuffing are off there (the swing foot is on the ground).
 
 Heights are over the ground (``terrain``): ``y_foot = y_stance + y - H_k(x_stance + x)`` for the
 swing foot at ``(x, y)`` from the stance foot, which stands at ``(x_stance, y_stance)``
@@ -55,8 +63,8 @@ from ..control.regularization import regularize_into
 from ..kernel import kernel
 from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
-from ..model.kernels import (ROBOT, differences_into, drift_into, foot_position, impact_work_size, mass_matrix_into,
-                             point_height, stance_force_into, trig_into)
+from ..model.kernels import (ROBOT, differences_into, drift_into, foot_jacobian_into, foot_position, held_solve_into,
+                             impact_work_size, mass_matrix_into, point_height, stance_force_into, trig_into)
 from ..terrain.kernels import ground_height, to_ground_frame
 from ..views import vector_view
 from .integrator import poly_into
@@ -64,8 +72,10 @@ from .domains import DOMAINS
 from .options import GUARD, LIMITS, OPTIONS, SWITCH
 from .system import GUARD_SIGNATURE, ON_STEP_SIGNATURE, RHS_SIGNATURE, START_SIGNATURE
 
-GUARD_NAMES = ("step_end", "fall", "torque_limit", "speed_limit", "stance_lifts", "stance_slips", "scuffs", "phase")
-STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS, PHASE = range(len(GUARD_NAMES))
+GUARD_NAMES = ("step_end", "fall", "torque_limit", "speed_limit", "stance_lifts", "stance_slips", "scuffs", "phase",
+               "held_lifts")
+STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS, PHASE, HELD_LIFTS = \
+    range(len(GUARD_NAMES))
 #: the sample buffer's row: ``(t, x, u, F_t, F_n, step, stance_x, stance_y)``: five columns past ``u``
 SAMPLE_EXTRA = 5
 
@@ -103,6 +113,7 @@ SWING = Layout("Swing", """
     rows:int       the sample buffer's rows
     cols:int       1 + nx + m + SAMPLE_EXTRA
     nk:int         n + 4, the impact's system
+    nh:int         n + 2, the held swing foot's system
     kw:int         the impact's scratch (model.kernels.impact_work_size)
     s:n            sin q at the state last evaluated (at)
     c:n            cos q there
@@ -149,6 +160,15 @@ SWING = Layout("Swing", """
     v_old:2        m/s, the old stance foot's velocity just after the impact, in the frame of the ground under it
     K:nk,nk        the impact's system
     impact_work:kw the impact's scratch
+    Jh:2,n         m, the swing foot's Jacobian, where it is held
+    Kh:nh,nh       the held foot's system (kernels.held_solve_into)
+    xh:nh          its solution
+    Mh:n,n         kg m^2, the mass matrix at an impact into double support
+    jbias:2        m/s^2, J' q' of the held foot
+    lam:2          N, the ground's force on the held foot (base frame) at the state last evaluated
+    Fh:2           N, a guard's (F_t, F_n) on the held foot
+    hold:3         (m, m, rad) where the held foot is, and the ground's inclination there
+    held_impulse:2 N s, an impact into double support's impulse on the stance foot, in the frame of the ground under it
 """)
 #: ints: (samples written, index of the next sample time, right-hand-side evaluations), then the
 #: pivots of the mass matrix (n), the decoupling matrix (p) and the impact's system (n + 4): ``pivots``
@@ -156,21 +176,23 @@ COUNTS = 3
 
 
 def ints_size(n, p):
-    return COUNTS + 2 * n + p + 4
+    return COUNTS + 3 * n + p + 6
 
 
 @njit(cache=True, _nrt=False, inline="always")
 def pivots(ints, n, p):
-    """The pivots of a walker's ``ints``: of the mass matrix, the decoupling matrix, the impact's system."""
-    return vector_view(ints, COUNTS, n), vector_view(ints, COUNTS + n, p), vector_view(ints, COUNTS + n + p, n + 4)
+    """The pivots of a walker's ``ints``: of the mass matrix, the decoupling matrix, the impact's
+    system, the held foot's system."""
+    return (vector_view(ints, COUNTS, n), vector_view(ints, COUNTS + n, p), vector_view(ints, COUNTS + n + p, n + 4),
+            vector_view(ints, COUNTS + 2 * n + p + 4, n + 2))
 
 
-def scratch(n, m, p, nz, ws, sample_rows, v=1):
-    """A ``SWING`` row for a walker of these sizes (``v`` domains a step), its last state none,
+def scratch(n, m, p, nz, ws, sample_rows, nd=1):
+    """A ``SWING`` row for a walker of these sizes (``nd`` domains a step), its last state none,
     and its ``ints``."""
     nx = 2 * n + nz
-    work = SWING.empty(n=n, m=m, p=p, nz=nz, nx=nx, nd=v, ws=max(ws, 1), rows=max(sample_rows, 1),
-                       cols=1 + nx + m + SAMPLE_EXTRA, nk=n + 4, kw=impact_work_size(n))
+    work = SWING.empty(n=n, m=m, p=p, nz=nz, nx=nx, nd=nd, ws=max(ws, 1), rows=max(sample_rows, 1),
+                       cols=1 + nx + m + SAMPLE_EXTRA, nk=n + 4, nh=n + 2, kw=impact_work_size(n))
     SWING.read(work).at[:] = np.nan
     return work, np.zeros(ints_size(n, p), np.int64)
 
@@ -178,6 +200,12 @@ def scratch(n, m, p, nz, ws, sample_rows, v=1):
 @njit(cache=True, _nrt=False, inline="always")
 def _counts(ints):
     return vector_view(ints, 0, COUNTS)
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def holds_swing_foot(system):
+    """Whether the walker's current domain holds its swing foot on the ground."""
+    return DOMAINS.holds(PROBLEM.domains(system.data))[int(SWING.tail(system.work)[5])] != 0
 
 
 @njit(cache=True, _nrt=False, inline="always")
@@ -204,7 +232,7 @@ def _torques(system, x):
     outputs_into(PROBLEM.outputs(data), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)
     system.law(domain_params(data, int(SWING.tail(W)[5])), q, dq, s, c, y, dy, x[2 * n:], v, SWING.dz(W),
                SWING.law_work(W))
-    piv, piv_out, _ = pivots(ints, n, p)
+    piv, piv_out, _, _ = pivots(ints, n, p)
     regularize_into(PROBLEM.nominal(data), s, c, cd, sd, dq, Jy, bias, v, u, SWING.M(W), piv, SWING.drift(W),
                     SWING.XB(W), SWING.A(W), piv_out)
     L = PROBLEM.limits(data)
@@ -226,9 +254,9 @@ def swing_rhs(system, t, y, dydt):
     for i in range(x.size - 2 * n):
         out[2 * n + i] = dz[i]
     acc = out[n:2 * n]
-    M, piv = SWING.M(W), pivots(system.ints, n, SWING.p(W))[0]
+    M = SWING.M(W)
+    piv, _, _, piv_held = pivots(system.ints, n, SWING.p(W))
     mass_matrix_into(P, SWING.cd(W), M)
-    lu_factor(M, piv)
     drift_into(P, SWING.s(W), SWING.c(W), SWING.sd(W), dq, acc)
     B = ROBOT.B(P)
     for i in range(n):
@@ -236,7 +264,16 @@ def swing_rhs(system, t, y, dydt):
         for k in range(m):
             bu += B[i, k] * u[k]
         acc[i] += bu
-    lu_solve(M, piv, acc)
+    if holds_swing_foot(system):
+        J, jbias, xh = SWING.Jh(W), SWING.jbias(W), SWING.xh(W)
+        foot_jacobian_into(P, SWING.s(W), SWING.c(W), dq, J, jbias)
+        jbias[0], jbias[1] = -jbias[0], -jbias[1]
+        held_solve_into(M, J, acc, jbias, SWING.Kh(W), piv_held, xh, SWING.lam(W))
+        for i in range(n):
+            acc[i] = xh[i]
+    else:
+        lu_factor(M, piv)
+        lu_solve(M, piv, acc)
     for i in range(n):
         out[i] = dq[i]
         acc_at[i] = acc[i]
@@ -265,7 +302,20 @@ def stance_force_at(system, rhs, x):
     n = SWING.n(W)
     F = SWING.F(W)
     stance_force_into(PROBLEM.plant(system.data), SWING.s(W), SWING.c(W), x[n:2 * n], SWING.acc(W), F)
+    if holds_swing_foot(system):
+        lam = SWING.lam(W)
+        F[0], F[1] = F[0] - lam[0], F[1] - lam[1]
     to_ground_frame(F, SWING.tail(W)[4])
+
+
+@njit(cache=True, _nrt=False)
+def held_force(system, rhs, x, F):
+    """``F = (F_t, F_n)``: the ground's force on the held swing foot at ``x``, along and across the
+    ground under it."""
+    current(system, rhs, x)
+    lam = SWING.lam(system.work)
+    F[0], F[1] = lam[0], lam[1]
+    to_ground_frame(F, SWING.hold(system.work)[2])
 
 
 @njit(cache=True, _nrt=False)
@@ -306,6 +356,16 @@ def joint_rate(B, dq, k):
     return w
 
 
+@njit(cache=True, _nrt=False)
+def phase(G, x, n):
+    """The gait's phase ``c q`` at ``x`` (``G`` a ``GUARD`` row)."""
+    c = GUARD.c(G)
+    theta = 0.0
+    for j in range(n):
+        theta += c[j] * x[j]
+    return theta
+
+
 @kernel(GUARD_SIGNATURE, description="its guards")
 def swing_guard(system, rhs, k, t, y):
     """The value of guard ``k`` (``GUARD_NAMES``) at ``y``."""
@@ -314,19 +374,15 @@ def swing_guard(system, rhs, k, t, y):
     n = SWING.n(W)
     if k == STEP_END:
         if GUARD.kind(G) == SWITCH:
-            c = GUARD.c(G)
-            theta = 0.0
-            for j in range(n):
-                theta += c[j] * x[j]
-            return theta - GUARD.value(G)
+            return phase(G, x, n) - GUARD.value(G)
         advance, height = swing_foot(system, x[:n])
         return max(height, GUARD.min_step(G) - advance)
     if k == PHASE:
-        c = GUARD.c(G)
-        theta = 0.0
-        for j in range(n):
-            theta += c[j] * x[j]
-        return theta - DOMAINS.exit_phase(PROBLEM.domains(data))[int(SWING.tail(W)[5])]
+        return phase(G, x, n) - DOMAINS.exit_phase(PROBLEM.domains(data))[int(SWING.tail(W)[5])]
+    if k == HELD_LIFTS:
+        F = SWING.Fh(W)
+        held_force(system, rhs, x, F)
+        return F[1]
     if k == FALL:
         return ground_clearance(P, x[:n], SWING.cg(W), OPTIONS.fall_hip_height(PROBLEM.options(data)))
     if k == TORQUE_LIMIT:
@@ -367,7 +423,7 @@ def directions(guard, limits):
         d[STANCE_LIFTS], d[STANCE_SLIPS] = 0.0, 0.0
     if L.scuff == 0:
         d[SCUFFS] = 0.0
-    d[PHASE] = 0.0                      # on in the domains that end at a phase value (domains.pack)
+    d[PHASE] = d[HELD_LIFTS] = 0.0      # on in the domains that end by them (domains.pack)
     return d
 
 

@@ -1,10 +1,14 @@
-"""The hybrid walk: swing phase until the step's guard, impact, relabelling, repeat.
+"""The hybrid walk: each step's domains in turn until the step's guard, impact, relabelling, repeat.
 
 ``walk_kernel`` (compiled) runs the whole N-step loop without returning to the interpreter, on
 a ``Walker`` (``problem.WalkProblem.walker``): the swing phase as a system (``swing``), its
 hooks, the integration method and the controller's ``after_impact``, every one a kernel it
-calls through a pointer, so it is compiled once, for every robot, controller and method. The
-impact map is applied where the step's guard fires whether or not the swing foot touches the
+calls through a pointer, so it is compiled once, for every robot, controller and method. A step
+is a cycle of domains (``domains``): each is integrated until a guard fires, and the guard's
+transition says what follows: the next domain with no jump, the impact that ends the step, or
+the end of the walk (a fall, a limit). The ground is the terrain's (``terrain``): footfalls land
+on it, and the impulses and forces are split along and across it. The impact map is applied
+where the step's guard fires whether or not the swing foot touches the
 ground there (for the paper's ``q1 = q1_ref``: its Assumption 1); the swing foot's lowest height
 is recorded so that scuffing stays visible. A walk ends with an ``Outcome``, never an
 exception: a walker that falls is a result.
@@ -26,16 +30,16 @@ from ..control.outputs import outputs_into
 from ..kernel import kernel
 from ..linalg import copy_into, fill
 from ..model.impact import impact_violation
-from ..model.kernels import foot_position, impact_into
-from ..terrain.kernels import ground_height, ground_incline, to_ground_frame
+from ..model.kernels import foot_position, held_impact_into, impact_into, relabel_into
 from ..outcomes import Outcome
+from ..terrain.kernels import ground_height, ground_incline, to_ground_frame
+from .domains import CONTINUE, DOMAINS, ENDS_WALK, IMPACT, IMPACT_HOLD, RELABEL
 from .integrator import NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, all_finite
 from .options import LIMITS, OPTIONS
-from .domains import CONTINUE, DOMAINS, ENDS_WALK, IMPACT
 from .problem import WALKER, WalkProblem  # noqa: F401  (WalkProblem: sim.walk's API)
 from .result import RECORD, SUMMARY, Trajectory, WalkResult
 from .swing import (FALL, GUARD_NAMES, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS,
-                    STEP_END, SWING, TORQUE_LIMIT, append_sample, pivots)
+                    STEP_END, SWING, TORQUE_LIMIT, append_sample, pivots, swing_foot)
 
 #: the outcome where a swing's guard fires (``swing.FALL`` ...), and where the integrator stops
 #: otherwise (its statuses ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT``: -1 .. -4)
@@ -159,12 +163,58 @@ def _footfall(system, k, x_minus, footfall):
 
 
 @njit(cache=True, _nrt=False)
+def _impact(system, reset, x_minus, ground, stance_ground):
+    """The step's impact at ``x_minus`` by its ``reset``, into ``SWING.q_plus``, ``dq_plus``:
+    ``IMPACT`` (``kernels.impact_into``: the stance foot leaves, the legs are relabelled) or
+    ``IMPACT_HOLD`` (``kernels.held_impact_into``: the stance foot stays, no relabelling); the
+    impulses along and across the ground where the struck foot lands (inclination ``ground``) and
+    under the stance foot (``stance_ground``). Returns the outcome of the impact's checks."""
+    data, W = system.data, system.work
+    P, L, Opt = PROBLEM.plant(data), PROBLEM.limits(data), PROBLEM.options(data)
+    n = SWING.n(W)
+    q, dq = x_minus[:n], x_minus[n:2 * n]
+    q_plus, dq_plus, impulse = SWING.q_plus(W), SWING.dq_plus(W), SWING.impulse(W)
+    check_normal, friction = OPTIONS.check_normal_impulse(Opt) != 0, LIMITS.friction(L)
+    _, _, piv, piv_held = pivots(system.ints, n, SWING.p(W))
+    if reset == IMPACT:
+        v_old = SWING.v_old(W)
+        impact_into(P, q, dq, q_plus, dq_plus, impulse, v_old, SWING.K(W), SWING.impact_work(W), piv)
+        to_ground_frame(impulse, ground)
+        to_ground_frame(v_old, stance_ground)
+        return impact_violation(check_normal, friction, OPTIONS.check_stance_foot_lifts(Opt) != 0, impulse, v_old[1])
+    old = SWING.held_impulse(W)
+    held_impact_into(P, q, dq, dq_plus, impulse, old, SWING.Mh(W), SWING.Jh(W), SWING.Kh(W), SWING.xh(W),
+                     SWING.impact_work(W), piv_held)
+    copy_into(q_plus, q)
+    to_ground_frame(impulse, ground)
+    to_ground_frame(old, stance_ground)
+    outcome = impact_violation(check_normal, friction, False, impulse, 0.0)
+    return outcome if outcome != Outcome.COMPLETED else impact_violation(check_normal, friction, False, old, 0.0)
+
+
+@njit(cache=True, _nrt=False)
+def _relabel(system, x):
+    """The stance foot lifts off and the walker pivots on its held foot: relabel ``x`` in place
+    (no jump in the velocities) and move the stance foot to where the held foot is."""
+    W, P = system.work, PROBLEM.plant(system.data)
+    n = SWING.n(W)
+    q_plus, dq_plus, tail, hold = SWING.q_plus(W), SWING.dq_plus(W), SWING.tail(W), SWING.hold(W)
+    relabel_into(P, x[:n], x[n:2 * n], q_plus, dq_plus)
+    copy_into(x, q_plus)
+    copy_into(x, dq_plus, n)
+    tail[2], tail[3], tail[4] = hold[0], hold[1], hold[2]
+    SWING.lift(W)[0] = swing_foot(system, x[:n])[0]
+
+
+@njit(cache=True, _nrt=False)
 def _domains_of_step(walker, x, x_minus, max_step_time, settings, sampling):
     """One step from ``x``: its domains in turn (from ``tail[5]``), each integrated until a guard
     fires; a ``CONTINUE`` transition enters the next domain at that state, with no jump. Writes
     each domain's duration (``SWING.durations``) and the step's end state to ``x_minus``, leaves
     ``tail[5]`` at the last domain; returns ``(status, its reset, the step's time)``: the reset is
-    ``IMPACT`` where the step ends, ``ENDS_WALK`` where the walk does (``status`` says why)."""
+    ``IMPACT`` or ``IMPACT_HOLD`` where the step ends, ``ENDS_WALK`` where the walk does
+    (``status`` says why). A ``RELABEL`` transition (the stance foot lifting off in double
+    support) relabels the state and moves the stance foot to the held one (``_relabel``)."""
     system, hooks = walker.system, walker.hooks
     W, D = system.work, PROBLEM.domains(system.data)
     tail, durations = SWING.tail(W), SWING.durations(W)
@@ -182,13 +232,15 @@ def _domains_of_step(walker, x, x_minus, max_step_time, settings, sampling):
                                               settings, x_minus)
         durations[d] = t_step - t_begin
         reset = DOMAINS.reset(D)[d, status] if status >= 0 else ENDS_WALK
-        if reset != CONTINUE:
+        if reset != CONTINUE and reset != RELABEL:
             if sampling:
                 append_sample(system, hooks.rhs, t_step, x_minus)
             return status, reset, t_step
         tail[5] = DOMAINS.next(D)[d, status]
         copy_into(x, x_minus)
-        fill(SWING.at(W), np.nan)       # the law's gains may differ in the next domain
+        if reset == RELABEL:
+            _relabel(system, x)
+        fill(SWING.at(W), np.nan)       # the law's gains, the contacts may differ in the next domain
 
 
 def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_state, summary, samples):
@@ -196,8 +248,9 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
 
     The walker's ``ball``: a contraction ball of a stable gait (``inside_ball``): a walk whose
     pre-impact state enters it ends there with ``Outcome.REACHED_ORBIT`` (it would walk on to the
-    gait).     ``start = (t, step index, stance foot x, y, the ground's inclination under it, domain)``
-    where this chunk of a walk begins; it is advanced past every completed step (where the next chunk begins). Step ``k``'s record
+    gait). ``start = (t, step index, stance foot x, y, the ground's inclination under it,
+    domain, held foot x, y, inclination)`` where this chunk of a walk begins; it is advanced past every completed step (where
+    the next chunk begins). Step ``k``'s record
     goes to ``records[k]`` (``keep_all``) or always to ``records[0]``; ``summary`` is a
     ``SUMMARY`` row; the sampled motion goes to ``samples``, rows ``(t, x, u, F_t, F_n, step,
     stance_x, stance_y)``, as many as fit. Returns ``(outcome, steps completed, final state written?,
@@ -206,14 +259,11 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
     """
     system, hooks = walker.system, walker.hooks
     data, W = system.data, system.work
-    P, L, Opt = PROBLEM.plant(data), PROBLEM.limits(data), PROBLEM.options(data)
-    settings, params = PROBLEM.settings(data), PROBLEM.params(data)
+    Opt, settings, params = PROBLEM.options(data), PROBLEM.settings(data), PROBLEM.params(data)
     n, m = SWING.n(W), SWING.m(W)
     x, x_minus, x_plus = SWING.x(W), SWING.x_minus(W), SWING.x_plus(W)
-    q_plus, dq_plus, impulse, v_old = SWING.q_plus(W), SWING.dq_plus(W), SWING.impulse(W), SWING.v_old(W)
-    K, impact_work = SWING.K(W), SWING.impact_work(W)
+    q_plus, dq_plus, impulse = SWING.q_plus(W), SWING.dq_plus(W), SWING.impulse(W)
     counts = system.ints
-    impact_piv = pivots(counts, n, SWING.p(W))[2]
     copy_into(x, x0)
     counts[2] = 0
     fill(SWING.at(W), np.nan)          # nothing evaluated yet
@@ -222,47 +272,53 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
     SUMMARY.end_time(summary, m)[0] = start[0]
     n_samples = 0
     sample_dt, max_step_time = OPTIONS.sample_dt(Opt), OPTIONS.max_step_time(Opt)
-    check_normal, check_lift = OPTIONS.check_normal_impulse(Opt) != 0, OPTIONS.check_stance_foot_lifts(Opt) != 0
-    friction = LIMITS.friction(L)
     outcome, done, has_final = Outcome.COMPLETED, steps, True
-    if pre_impact:
-        impact_into(P, x[:n], x[n:2 * n], q_plus, dq_plus, impulse, v_old, K, impact_work, impact_piv)
-        to_ground_frame(impulse, start[4])
-        to_ground_frame(v_old, start[4])
-        outcome = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
+    tail, footfall, D = SWING.tail(W), SWING.footfall(W), PROBLEM.domains(data)
+    nd = DOMAINS.count(D)
+    copy_into(tail, start[:6])
+    copy_into(SWING.hold(W), start[6:])
+    if pre_impact:                      # the last domain's impact, the walk's origin the stance foot
+        reset = DOMAINS.reset(D)[nd - 1, STEP_END]
+        start[5] = DOMAINS.next(D)[nd - 1, STEP_END]
+        ground = start[4]
+        if reset == IMPACT_HOLD:
+            ground = _footfall(system, 0, x, footfall)[1]
+            start[6], start[7], start[8] = footfall[0], footfall[1], ground
+            copy_into(SWING.hold(W), start[6:])
+        outcome = _impact(system, reset, x, ground, start[4])
         if outcome != Outcome.COMPLETED:
             steps, done = 0, 0
         else:
             copy_into(x, q_plus)
             copy_into(x, dq_plus, n)
             walker.after_impact(params, x[2 * n:])
-    tail, footfall = SWING.tail(W), SWING.footfall(W)
     for k in range(steps):
         t_walk = start[0]
-        copy_into(tail, start)
+        copy_into(tail, start[:6])
+        copy_into(SWING.hold(W), start[6:])
         hooks.start(system, hooks.rhs, 0.0, x)
         status, reset, t_step = _domains_of_step(walker, x, x_minus, max_step_time, settings, sample_dt > 0)
         if sample_dt > 0:
             n_samples = _append_samples(samples, n_samples, system)
         SUMMARY.end_time(summary, m)[0] = t_walk + t_step
-        if reset != IMPACT:
+        if reset != IMPACT and reset != IMPACT_HOLD:
             outcome, done = _status_outcome(status), k
             copy_into(x, x_minus)
             break
-        impact_into(P, x_minus[:n], x_minus[n:2 * n], q_plus, dq_plus, impulse, v_old, K, impact_work, impact_piv)
-        step_length, ground = _footfall(system, int(start[1]), x_minus, footfall)
-        to_ground_frame(impulse, ground)
-        to_ground_frame(v_old, tail[4])
+        step_length, ground = _footfall(system, int(tail[1]), x_minus, footfall)
+        outcome = _impact(system, reset, x_minus, ground, tail[4])
         copy_into(x_plus, q_plus)
         copy_into(x_plus, dq_plus, n)
         copy_into(x_plus, x_minus[2 * n:], 2 * n)
         R = records[k] if keep_all else records[0]
         _record_step(walker, R, t_walk, t_step, x_minus, x_plus, impulse, summary, step_length, footfall, ground)
-        start[0], start[1], start[2], start[3], start[4] = t_walk + t_step, start[1] + 1, footfall[0], footfall[1], \
-            ground
-        start[5] = DOMAINS.next(PROBLEM.domains(data))[int(tail[5]), STEP_END]
-        copy_into(x, RECORD.post(R, x.size, SWING.p(W), m, DOMAINS.count(PROBLEM.domains(data))))
-        outcome = impact_violation(check_normal, friction, check_lift, impulse, v_old[1])
+        start[0], start[1], start[5] = t_walk + t_step, start[1] + 1, DOMAINS.next(D)[int(tail[5]), STEP_END]
+        if reset == IMPACT:             # the struck foot is the stance foot
+            start[2], start[3], start[4] = footfall[0], footfall[1], ground
+        else:                           # the stance foot stays; the struck foot is held where it landed
+            start[2], start[3], start[4] = tail[2], tail[3], tail[4]
+            start[6], start[7], start[8] = footfall[0], footfall[1], ground
+        copy_into(x, RECORD.post(R, x.size, SWING.p(W), m, nd))
         if outcome != Outcome.COMPLETED:
             done = k + 1
             copy_into(x, x_minus)
@@ -314,10 +370,12 @@ def _interrupts_between_chunks():
 
 
 def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None, chunk_steps=CHUNK_STEPS,
-         chunk_seconds=None, ball=None):
+         chunk_seconds=None, ball=None, domain=None):
     """Simulate ``steps`` steps from ``(q0, dq0)`` (and the controller's states ``z0``).
 
-    ``phase="swing"``: the state at ``t = 0`` of a swing phase (a post-impact state is one);
+    ``phase="swing"``: the state at ``t = 0`` of a swing phase (a post-impact state is one), in
+    the cycle's first domain that holds only the stance foot, or in ``domain`` (a name: a
+    domain that holds the swing foot too holds it where ``q0`` puts it);
     ``phase="pre-impact"``: a state on the step's guard, impacted at ``t = 0`` first.
     The compiled walk runs ``chunk_steps`` steps at a time; after each chunk ``progress(steps
     done)`` is called, and a Ctrl-C (held until the chunk returns) raises
@@ -339,7 +397,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     table = np.empty((max(steps, 1), width))     # pages are touched (resident) only as steps are written
     result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label, steps=problem.step_table(table[:0]),
                         terrain=problem.terrain)
-    start = problem.start()
+    start = problem.start(phase, domain, x)
     per_step = problem.options.samples_per_step
     pieces = []
     done, pre = 0, phase == "pre-impact"

@@ -137,10 +137,10 @@ class Terrain:
 
     def first_stance(self):
         """Where a walk starts (``sim.walk.walk_core``'s ``start``: ``(t, step, stance foot x, y,
-        the ground's inclination under it, domain)``): at the origin, on the ground there (a
-        profile's height; the base plane for the other kinds, whose first ray starts at the first
-        footfall), in the cycle's first domain."""
-        start = np.zeros(6)
+        the ground's inclination under it, domain, held foot x, y, inclination)``): at the origin,
+        on the ground there (a profile's height; the base plane for the other kinds, whose first
+        ray starts at the first footfall), in the cycle's first domain."""
+        start = np.zeros(9)
         if self.kind == "profile":
             height, incline = self.heights(0.0)
             start[3], start[4] = height[0], incline[0]
