@@ -35,11 +35,11 @@ def test_a_swing_split_in_two_domains_walks_as_one():
     # the walk starts past q1 = 0 (at 11.25 deg): its first step ends in the first domain, whose
     # step guard fires there (the impact), and skips the second
     assert durations[0, 0] == two.steps.step_time[0] and np.isnan(durations[0, 1])
-    assert [name for name, _, _ in two.steps[0].domains] == ["early_swing"]
+    assert [name for name, *_ in two.steps[0].domains] == ["early_swing"]
     assert np.all(durations[1:] > 0.05)
     np.testing.assert_allclose(durations[1:].sum(axis=1), two.steps.step_time[1:], atol=1e-12)
     visited = two.steps[3].domains
-    assert [(name, exit) for name, _, exit in visited] == [("early_swing", "early_swing_to_late_swing"),
+    assert [(name, exit) for name, _, exit, *_ in visited] == [("early_swing", "early_swing_to_late_swing"),
                                                          ("late_swing", "touchdown")]
 
 
@@ -52,6 +52,9 @@ def test_the_json_lists_the_domains_of_each_step(capsys, tmp_path):
     steps = json.loads(capsys.readouterr().out)["steps"]
     assert [d["name"] for d in steps[1]["domains"]] == ["early_swing", "late_swing"]
     assert abs(sum(d["duration"] for d in steps[1]["domains"]) - steps[1]["step_time"]) < 1e-12
+    least = [d["min_normal_force"] for d in steps[1]["domains"]]
+    assert min(f["stance"] for f in least) == steps[1]["stance_force"]["min_normal"]     # the step's least
+    assert all(f["held"] is None for f in least)                                         # no foot held
 
 
 def test_an_orbit_across_two_domains_has_the_one_domain_multipliers():

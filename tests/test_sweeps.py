@@ -82,7 +82,8 @@ def _record(k, t, dq1):
                       peak_torque=np.array([3.0, 4.0]), min_swing_foot_height=-0.001 * k, step_length=0.5,
                       stance_force=np.array([10.0 + k, 50.0, 0.3 + 0.1 * k]), peak_power=np.array([1.0, 2.0]),
                       peak_speed=np.array([1.0, 1.0]), footfall=np.array([0.5 * (k + 1), 0.0]), ground_slope=0.0,
-                      durations=np.array([t]), domains=(("single_support", t, "touchdown"),))
+                      durations=np.array([t]), domain_force=np.array([[10.0 + k, np.inf]]),
+                      domains=(("single_support", t, "touchdown", 10.0 + k, np.inf),))
 
 
 def test_converged_means_the_last_steps_repeat_within_the_tolerance():

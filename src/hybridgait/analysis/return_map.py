@@ -80,11 +80,14 @@ class ReturnMap:
         return self.step(x).step_time
 
     def smooth_at(self, x):
-        """Whether ``P`` is smooth near ``x``, so that ``jacobian`` applies: the controller's law
-        is (``Controller.smooth``) and no torque saturates during the step from ``x``."""
+        """Whether ``P`` is smooth near ``x`` and ``jacobian`` applies: the controller's law is
+        (``Controller.smooth``), no torque saturates during the step from ``x``, and every
+        transition of the cycle is one the variational Jacobian runs through (phase exits and the
+        impact that leaves only the new stance foot down; not double support's)."""
         limits = self.problem.limits
         saturating = limits.saturate and limits.torque_limit is not None
-        return self.problem.controller.smooth and not (
+        supported = all(not d.holds and d.exit.guard in ("phase", "step_end") for d in self.problem.domains)
+        return supported and self.problem.controller.smooth and not (
             saturating and np.max(self.step(x).peak_torque, initial=0.0) >= limits.torque_limit)
 
     def jacobian(self, x, rtol=variational.RTOL):

@@ -147,12 +147,14 @@ def pack(domains, guard_names, base_directions, params_of):
     reset = np.full((count, G), float(ENDS_WALK))
     nxt = np.zeros((count, G))
     index = {d.name: k for k, d in enumerate(domains)}
-    g = {name: guard_names.index(name) for name in ("step_end", "phase", "stance_lifts", "held_lifts", "scuffs")}
+    g = {name: guard_names.index(name)
+         for name in ("step_end", "phase", "stance_lifts", "held_lifts", "held_slips", "scuffs")}
     last = domains[-1]
     for k, d in enumerate(domains):
         if d.holds:                     # the swing foot is on the ground: no touchdown, no scuffing
             directions[k, g["step_end"]] = directions[k, g["scuffs"]] = 0.0
         else:                           # an early touchdown ends the step with the last domain's impact
+            directions[k, g["held_slips"]] = 0.0
             reset[k, g["step_end"]], nxt[k, g["step_end"]] = RESETS[last.exit.reset], 0
         exit = g[d.exit.guard]
         if d.exit.guard != "step_end":  # (the step's guard keeps its own direction)

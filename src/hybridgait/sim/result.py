@@ -29,6 +29,7 @@ RECORD = Layout("Record", """
     footfall:2                m, where it lands: (x along the base plane from the walk's start, y over it)
     ground:1                  rad, the ground's inclination there, relative to the base plane
     durations:nd              s, the time spent in each domain of the cycle (NaN: skipped)
+    domain_force:nd,2         N, the least normal force of the stance foot and of the held foot in each domain (inf: none)
     stance_force:3            over the swing: (least F_n N, most F_n N, largest |F_t| / F_n; inf where F_n <= 0)
     peak_power:m              W, the largest |u_i (B^T q')_i|
     peak_speed:m              rad/s, the largest |(B^T q')_i|
@@ -71,7 +72,8 @@ class StepRecord:
     footfall: np.ndarray           # where it lands (x along the base plane from the walk's start, y over it), m
     ground_slope: float            # the ground's slope there (the base plane's and its own inclination), rad
     durations: np.ndarray          # s, the time spent in each domain of the cycle (NaN: skipped)
-    domains: tuple                 # the domains visited: (name, duration s, transition taken), in order
+    domain_force: np.ndarray       # N, (least F_n of the stance foot, of the held foot) in each domain (inf: none)
+    domains: tuple                 # the domains visited: (name, duration s, transition taken, least F_n stance, held)
     stance_force: np.ndarray       # over the swing: (min F_n, max F_n, max |F_t| / F_n), N, N, 1 (inf: F_n <= 0)
     peak_power: np.ndarray         # max |u_i (B^T q')_i| over the swing, W
     peak_speed: np.ndarray         # max |(B^T q')_i| over the swing, rad/s
@@ -105,8 +107,9 @@ class StepRecord:
             "peak_speed": self.peak_speed.tolist(),
             "min_swing_foot_height": self.min_swing_foot_height,
             "step_length": self.step_length,
-            "domains": [{"name": name, "duration": duration, "transition": transition}
-                        for name, duration, transition in self.domains],
+            "domains": [{"name": name, "duration": duration, "transition": transition,
+                         "min_normal_force": {"stance": _finite_or_none(stance), "held": _finite_or_none(held)}}
+                        for name, duration, transition, stance, held in self.domains],
             "terrain": {"footfall_x": float(self.footfall[0]), "footfall_height": float(self.footfall[1]),
                         "slope_deg": math.degrees(self.ground_slope)},
             "integral_state": {"pre_impact": self.pre_z.tolist(), "post_impact": self.post_z.tolist()},
@@ -148,14 +151,16 @@ class StepTable:
             min_swing_foot_height=float(c.min_swing_foot_height[k, 0]), step_length=float(c.step_length[k, 0]),
             stance_force=c.stance_force[k].copy(), peak_power=c.peak_power[k].copy(), peak_speed=c.peak_speed[k].copy(),
             footfall=c.footfall[k].copy(), ground_slope=self.slope + float(c.ground[k, 0]),
-            durations=c.durations[k].copy(), domains=self._visits(c.durations[k]))
+            durations=c.durations[k].copy(), domain_force=c.domain_force[k].reshape(-1, 2).copy(),
+            domains=self._visits(c.durations[k], c.domain_force[k].reshape(-1, 2)))
 
-    def _visits(self, durations):
-        """``(domain, duration, transition)`` of the domains a step visited (a duration, not NaN);
-        the last left by the step's impact (the cycle's last transition)."""
-        visited = [(name, float(t), exit) for (name, exit), t in zip(self.cycle, durations) if t == t]
+    def _visits(self, durations, least):
+        """``(domain, duration, transition, least normal forces)`` of the domains a step visited
+        (a duration, not NaN); the last left by the step's impact (the cycle's last transition)."""
+        visited = [(name, float(t), exit, float(least[k, 0]), float(least[k, 1]))
+                   for k, ((name, exit), t) in enumerate(zip(self.cycle, durations)) if t == t]
         if visited:
-            visited[-1] = (*visited[-1][:2], self.cycle[-1][1])
+            visited[-1] = (visited[-1][0], visited[-1][1], self.cycle[-1][1], *visited[-1][3:])
         return tuple(visited)
 
     def __iter__(self):

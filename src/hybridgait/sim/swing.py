@@ -32,7 +32,8 @@ direction 0, never evaluated):
    stance foot, where a foot that touches the surface ends the step, or, by a switching guard,
    touches down early: the paper's Assumption 1, not checked);
 7. ``phase``, in a domain that ends at a phase value (``domains``): ``c q - exit_phase`` upward;
-8. ``held_lifts``, in a domain that holds the swing foot on the ground: its normal force.
+8. ``held_lifts``, in a domain that holds the swing foot on the ground: its normal force;
+9. ``held_slips``, there, with a friction coefficient: ``mu F_n - |F_t|`` of the held foot.
 
 In a domain that holds the swing foot (double support) the dynamics are constrained, ``M q'' =
 G - C q' + B u + J^T lambda`` with ``J q'' + J' q' = 0`` (``J`` the swing foot's Jacobian,
@@ -73,8 +74,8 @@ from .options import GUARD, LIMITS, OPTIONS, SWITCH
 from .system import GUARD_SIGNATURE, ON_STEP_SIGNATURE, RHS_SIGNATURE, START_SIGNATURE
 
 GUARD_NAMES = ("step_end", "fall", "torque_limit", "speed_limit", "stance_lifts", "stance_slips", "scuffs", "phase",
-               "held_lifts")
-STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS, PHASE, HELD_LIFTS = \
+               "held_lifts", "held_slips")
+STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS, PHASE, HELD_LIFTS, HELD_SLIPS = \
     range(len(GUARD_NAMES))
 #: the sample buffer's row: ``(t, x, u, F_t, F_n, step, stance_x, stance_y)``: five columns past ``u``
 SAMPLE_EXTRA = 5
@@ -155,6 +156,7 @@ SWING = Layout("Swing", """
     q_plus:n       rad, the configuration after an impact, relabelled
     dq_plus:n      rad/s, its rates
     durations:nd   s, the time the step spends in each domain (NaN: none)
+    domain_force:nd,2  N, the least normal force of the stance foot and of the held foot in each domain (inf: none)
     footfall:2     m, where the swing foot lands: (x along the base plane, y over it)
     impulse:2      N s, the impact's (tangential, normal) impulse on the new stance foot, in the frame of the ground under it
     v_old:2        m/s, the old stance foot's velocity just after the impact, in the frame of the ground under it
@@ -379,10 +381,10 @@ def swing_guard(system, rhs, k, t, y):
         return max(height, GUARD.min_step(G) - advance)
     if k == PHASE:
         return phase(G, x, n) - DOMAINS.exit_phase(PROBLEM.domains(data))[int(SWING.tail(W)[5])]
-    if k == HELD_LIFTS:
+    if k == HELD_LIFTS or k == HELD_SLIPS:
         F = SWING.Fh(W)
         held_force(system, rhs, x, F)
-        return F[1]
+        return F[1] if k == HELD_LIFTS else LIMITS.friction(L) * F[1] - abs(F[0])
     if k == FALL:
         return ground_clearance(P, x[:n], SWING.cg(W), OPTIONS.fall_hip_height(PROBLEM.options(data)))
     if k == TORQUE_LIMIT:
@@ -420,7 +422,7 @@ def directions(guard, limits):
     if not L.speed_limit < inf:
         d[SPEED_LIMIT] = 0.0
     if L.friction != L.friction:
-        d[STANCE_LIFTS], d[STANCE_SLIPS] = 0.0, 0.0
+        d[STANCE_LIFTS], d[STANCE_SLIPS], d[HELD_SLIPS] = 0.0, 0.0, 0.0
     if L.scuff == 0:
         d[SCUFFS] = 0.0
     d[PHASE] = d[HELD_LIFTS] = 0.0      # on in the domains that end by them (domains.pack)
@@ -443,6 +445,12 @@ def fold_stats(system, rhs, x):
     ft, fn = F[0], F[1]
     force[0], force[1] = min(force[0], fn), max(force[1], fn)
     force[2] = max(force[2], abs(ft) / fn if fn > 0 else inf)
+    least = SWING.domain_force(W)[int(SWING.tail(W)[5])]
+    least[0] = min(least[0], fn)
+    if holds_swing_foot(system):
+        Fh = SWING.Fh(W)
+        held_force(system, rhs, x, Fh)
+        least[1] = min(least[1], Fh[1])
 
 
 @kernel(START_SIGNATURE, description="its start")
@@ -456,6 +464,9 @@ def swing_start(system, rhs, t, y):
     for i in range(peak.size):
         peak[i], speed[i], power[i] = 0.0, 0.0, 0.0
     force[0], force[1], force[2] = inf, -inf, 0.0
+    least = SWING.domain_force(W)
+    for d in range(least.shape[0]):
+        least[d, 0], least[d, 1] = inf, inf
     SWING.lowest(W)[0] = inf
     counts = _counts(system.ints)
     counts[0], counts[1] = 0, 0

@@ -38,7 +38,7 @@ from .integrator import NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, all_finite
 from .options import LIMITS, OPTIONS
 from .problem import WALKER, WalkProblem  # noqa: F401  (WalkProblem: sim.walk's API)
 from .result import RECORD, SUMMARY, Trajectory, WalkResult
-from .swing import (FALL, GUARD_NAMES, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS,
+from .swing import (FALL, GUARD_NAMES, HELD_LIFTS, HELD_SLIPS, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS,
                     STEP_END, SWING, TORQUE_LIMIT, append_sample, pivots, swing_foot)
 
 #: the outcome where a swing's guard fires (``swing.FALL`` ...), and where the integrator stops
@@ -46,13 +46,15 @@ from .swing import (FALL, GUARD_NAMES, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMI
 GUARD_OUTCOMES = np.zeros(len(GUARD_NAMES), np.int64)
 for _guard, _outcome in ((FALL, Outcome.FELL), (TORQUE_LIMIT, Outcome.TORQUE_LIMIT_EXCEEDED),
                          (SPEED_LIMIT, Outcome.SPEED_LIMIT_EXCEEDED), (STANCE_LIFTS, Outcome.STANCE_FOOT_LIFTS),
-                         (STANCE_SLIPS, Outcome.STANCE_FOOT_SLIPS), (SCUFFS, Outcome.SWING_FOOT_SCUFFS)):
+                         (STANCE_SLIPS, Outcome.STANCE_FOOT_SLIPS), (SCUFFS, Outcome.SWING_FOOT_SCUFFS),
+                         (HELD_SLIPS, Outcome.STANCE_FOOT_SLIPS)):
     GUARD_OUTCOMES[_guard] = _outcome
 STATUS_OUTCOMES = np.array([Outcome.NO_IMPACT, Outcome.NON_FINITE_STATE, Outcome.STEP_SIZE_UNDERFLOW,
                             Outcome.STEP_LIMIT_EXCEEDED], np.int64)
 assert (T_MAX, NON_FINITE, UNDERFLOW, STEP_LIMIT) == (-1, -2, -3, -4)
-#: the guards that may be violated where a step starts (they would then never cross zero)
-STARTING_GUARDS = np.array([TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS], np.int64)
+#: the guards that may be violated where a domain starts (they would then never cross zero): a
+#: release's fires at once (a foot pulled on at an impact into double support is let go)
+STARTING_GUARDS = np.array([TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, HELD_LIFTS, HELD_SLIPS], np.int64)
 
 
 @njit(cache=True, _nrt=False)
@@ -91,8 +93,8 @@ def inside_ball(ball, x):
 
 @njit(cache=True, _nrt=False)
 def violated_at_start(system, hooks, directions, x):
-    """The first of the torque, speed and stance-force guards that is on and already violated
-    (negative) at ``x``, where a step starts, or -1: a guard negative from the start never
+    """The first of the torque, speed and contact-force guards that is on and already violated
+    (negative) at ``x``, where a domain starts, or -1: a guard negative from the start never
     crosses zero."""
     for k in STARTING_GUARDS:
         if directions[k] != 0 and hooks.guard(system, hooks.rhs, k, 0.0, x) < 0:
@@ -138,6 +140,10 @@ def _record_step(walker, R, t_walk, t_step, x_minus, x_plus, impulse, Sm, step_l
     copy_into(RECORD.footfall(R, nx, p, m, nd), footfall)
     RECORD.ground(R, nx, p, m, nd)[0] = ground
     copy_into(RECORD.durations(R, nx, p, m, nd), SWING.durations(W))
+    least = RECORD.domain_force(R, nx, p, m, nd)
+    forces = SWING.domain_force(W)
+    for d in range(nd):
+        least[d, 0], least[d, 1] = forces[d, 0], forces[d, 1]
     peaks = SUMMARY.peak_torque(Sm, m)
     for i in range(m):
         peaks[i] = max(peaks[i], peak[i])
