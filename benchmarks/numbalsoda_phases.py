@@ -32,7 +32,7 @@ def closed_loop(problem):
     closed loop, the buffer to pass it as ``data``, a function reading the evaluations counted
     so far, and the cfunc's compiled body ``evaluate(t, y, dy, data)``. (The law and the right-hand
     side are compiled into the cfunc as addresses: it is compiled anew in each process.)"""
-    law = problem.law
+    law, ground = problem.law, problem.system().ground
     work, ints = problem.scratch()
     nd, nw, ni = problem.data.size, work.size, ints.size
     nx = problem.nx
@@ -41,7 +41,7 @@ def closed_loop(problem):
     @njit(_nrt=False)
     def evaluate(t, y, dy, D):
         system = System(vector_view(D, 0, nd), vector_view(D, nd, nw), vector_view(D, nd + nw, ni).view(np.int64),
-                        law)
+                        law, ground)
         RHS(system, t, y, dy)
 
     @cfunc(lsoda_sig)

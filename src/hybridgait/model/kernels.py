@@ -159,24 +159,29 @@ def foot_jacobian_into(P, s, c, dq, J, bias):
 
 
 @njit(cache=True, _nrt=False)
-def held_solve_into(M, J, top, bottom, K, piv, x, lam):
-    """Solve ``M x = top + J^T lam``, ``J x = bottom`` (the dynamics or the impact of a tree whose
-    swing foot is held on the ground, in the coordinates that pin its stance foot: ``lam`` the
-    ground's force, or impulse, on the held foot). ``M`` is left as it is; ``K`` (n + 2)^2 scratch."""
-    n = M.shape[0]
-    for i in range(n + 2):
-        for j in range(n + 2):
-            K[i, j] = 0.0
+def constrain_into(LU, piv, J, a, bottom, Y, lam):
+    """Hold the swing foot: correct ``a = M^{-1} f`` (the unconstrained solution; ``LU``, ``piv``:
+    ``M``'s factors) to ``x = M^{-1} (f + J^T lam)`` with ``J x = bottom``, in place; ``lam`` the
+    ground's force (or impulse) on the held foot. By the Schur complement: ``Y = M^{-1} J^T``
+    (``Y``: 2 x n scratch, rows), ``(J Y) lam = bottom - J a`` (2 x 2, by Cramer's rule)."""
+    n = a.size
+    for r in range(2):
+        y = Y[r]
+        for i in range(n):
+            y[i] = J[r, i]
+        lu_solve(LU, piv, y)
+    s00, s01, s10, s11, r0, r1 = 0.0, 0.0, 0.0, 0.0, bottom[0], bottom[1]
     for i in range(n):
-        for j in range(n):
-            K[i, j] = M[i, j]
-        for r in range(2):
-            K[i, n + r], K[n + r, i] = -J[r, i], J[r, i]
-        x[i] = top[i]
-    x[n], x[n + 1] = bottom[0], bottom[1]
-    lu_factor(K, piv)
-    lu_solve(K, piv, x)
-    lam[0], lam[1] = x[n], x[n + 1]
+        s00 += J[0, i] * Y[0, i]
+        s01 += J[0, i] * Y[1, i]
+        s10 += J[1, i] * Y[0, i]
+        s11 += J[1, i] * Y[1, i]
+        r0 -= J[0, i] * a[i]
+        r1 -= J[1, i] * a[i]
+    det = s00 * s11 - s01 * s10
+    lam[0], lam[1] = (r0 * s11 - s01 * r1) / det, (s00 * r1 - s10 * r0) / det
+    for i in range(n):
+        a[i] += Y[0, i] * lam[0] + Y[1, i] * lam[1]
 
 
 @njit(cache=True, _nrt=False)
@@ -369,34 +374,29 @@ def relabel_into(P, q, dq, q_plus, dq_plus):
 
 
 @njit(cache=True, _nrt=False)
-def held_impact_into(P, q, dq, dq_plus, impulse, old_impulse, M, J, K, x, work, piv):
+def held_impact_into(P, q, dq, dq_plus, impulse, old_impulse, M, J, Y, work, piv):
     """The rigid impact of the swing foot that stays on the ground, the stance foot held as well
     (into double support): in the coordinates that pin the stance foot, ``M (dq+ - dq-) = J^T
     F``, ``J dq+ = 0`` (``J`` the swing foot's Jacobian), no relabelling. ``impulse`` is ``F``,
     the ground's impulse on the struck foot, ``old_impulse`` the stance foot's, from the walker's
     change of linear momentum ``sum_j w_j (cos q_j, -sin q_j) (dq+_j - dq-_j) = F + F_old``
-    (surface frame). Scratch: ``M`` n x n, ``J`` 2 x n, ``K`` (n + 2)^2, ``x`` n + 2, ``work``
-    ``4 n + 8``, ``piv`` n + 2."""
+    (surface frame). Scratch: ``M`` n x n, ``J``, ``Y`` 2 x n, ``work`` ``4 n + 8``, ``piv`` n."""
     n = q.size
-    s, c, top, zero = work[:n], work[n:2 * n], work[2 * n:3 * n], work[3 * n:3 * n + 2]
+    s, c, zero = work[:n], work[n:2 * n], work[2 * n:2 * n + 2]
     trig_into(q, s, c)
     W, Jq = ROBOT.W(P), ROBOT.J(P)
     for i in range(n):
         for j in range(n):
             M[i, j] = W[i, j] * (c[i] * c[j] + s[i] * s[j]) + Jq[i, j]
-    for i in range(n):
-        a = 0.0
-        for j in range(n):
-            a += M[i, j] * dq[j]
-        top[i] = a
+        dq_plus[i] = dq[i]
+    lu_factor(M, piv)
     foot_jacobian_into(P, s, c, dq, J, zero)
     zero[0], zero[1] = 0.0, 0.0
-    held_solve_into(M, J, top, zero, K, piv, x, impulse)
+    constrain_into(M, piv, J, dq_plus, zero, Y, impulse)
     w = ROBOT.w(P)
     px, py = 0.0, 0.0
     for j in range(n):
-        dq_plus[j] = x[j]
-        d = x[j] - dq[j]
+        d = dq_plus[j] - dq[j]
         px += w[j] * c[j] * d
         py -= w[j] * s[j] * d
     old_impulse[0], old_impulse[1] = px - impulse[0], py - impulse[1]
@@ -413,18 +413,20 @@ def held_acceleration(row, q, dq, u):
     """``(q'', lambda)`` with the swing foot held on the ground (``held_solve_into``) under torques ``u``."""
     n = q.size
     s, c, cd, sd = _trig(q)
-    M, top, piv = np.empty((n, n)), np.empty(n), np.empty(n + 2, np.int64)
-    J, bias, x, lam = np.empty((2, n)), np.empty(2), np.empty(n + 2), np.empty(2)
+    M, ddq, piv = np.empty((n, n)), np.empty(n), np.empty(n, np.int64)
+    J, bias, lam = np.empty((2, n)), np.empty(2), np.empty(2)
     mass_matrix_into(row, cd, M)
-    drift_into(row, s, c, sd, dq, top)
+    drift_into(row, s, c, sd, dq, ddq)
     B = ROBOT.B(row)
     for i in range(n):
         for k in range(u.size):
-            top[i] += B[i, k] * u[k]
+            ddq[i] += B[i, k] * u[k]
+    lu_factor(M, piv)
+    lu_solve(M, piv, ddq)
     foot_jacobian_into(row, s, c, dq, J, bias)
     bias[0], bias[1] = -bias[0], -bias[1]
-    held_solve_into(M, J, top, bias, np.empty((n + 2, n + 2)), piv, x, lam)
-    return x[:n].copy(), lam
+    constrain_into(M, piv, J, ddq, bias, np.empty((2, n)), lam)
+    return ddq, lam
 
 
 @kernel(types.UniTuple(_v, 3)(_v, _v, _v), nrt=True, description="the impact into double support")
@@ -432,8 +434,8 @@ def held_impact(row, q, dq):
     """``(dq+, impulse on the struck foot, impulse on the stance foot)`` of ``held_impact_into``."""
     n = q.size
     dq_plus, impulse, old = np.empty(n), np.empty(2), np.empty(2)
-    held_impact_into(row, q, dq, dq_plus, impulse, old, np.empty((n, n)), np.empty((2, n)), np.empty((n + 2, n + 2)),
-                     np.empty(n + 2), np.empty(4 * n + 8), np.empty(n + 2, np.int64))
+    held_impact_into(row, q, dq, dq_plus, impulse, old, np.empty((n, n)), np.empty((2, n)), np.empty((2, n)),
+                     np.empty(4 * n + 8), np.empty(n, np.int64))
     return dq_plus, impulse, old
 
 

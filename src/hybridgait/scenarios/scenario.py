@@ -309,7 +309,6 @@ class Scenario:
         if not tables:
             return one_domain(robot)
         (single,) = one_domain(robot)
-        names = [t["name"] for t in tables]
         cycle = []
         for k, t in enumerate(tables):
             last = k == len(tables) - 1

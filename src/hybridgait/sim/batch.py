@@ -43,8 +43,9 @@ CHUNK = 4
 def _walk_one(walk, walker, data, x0, pre_impact, steps, records, keep_all, final_state, summary, first_stance):
     """One walker of a batch: ``walker`` on ``data`` with scratch of its own, from ``first_stance``."""
     template = walker.system
-    system = System(data, template.work.copy(), template.ints.copy(), template.law)
-    own = Walker(system, walker.hooks, walker.integrate, walker.method, walker.after_impact, walker.ball)
+    system = System(data, template.work.copy(), template.ints.copy(), template.law, template.ground)
+    own = Walker(system, walker.hooks, walker.integrate, walker.method, walker.after_impact, walker.impact,
+                 walker.ball)
     start = first_stance.copy()
     o, k, f, _ = walk(own, x0, pre_impact, steps, start, records, keep_all, final_state, summary, np.empty((0, 1)))
     return o, k, f

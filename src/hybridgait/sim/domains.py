@@ -51,7 +51,7 @@ DOMAINS = Layout("Domains", """
     guards:int              guards (swing.GUARD_NAMES)
     params_size:int         the controller's parameters
     directions:count,guards each domain's guard directions (+1 up, -1 down, 0 off)
-    reset:count,guards      the reset of each guard's transition: -1 none (its outcome ends the walk), 0 impact, 1 continue, 2 impact holding the stance foot, 3 relabel
+    reset:count,guards      each guard's reset: -1 none (its outcome ends the walk), or IMPACT ... RELABEL
     next:count,guards       the domain each guard's transition enters
     exit_phase:count        rad, the value of the phase c q that leaves each domain by its phase guard
     holds:count             1: the domain holds the swing foot on the ground (double support)

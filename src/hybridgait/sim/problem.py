@@ -16,22 +16,27 @@ from numba import types
 
 from ..control.law import AFTER_IMPACT
 from ..terrain import Terrain
+from ..terrain.kernels import ground_at
 from .bdf import BDF, MAX_ORDER, integrate_bdf
+from .impacts import IMPACT_KERNEL, for_cycle
 from . import domains as cycles
 from .options import ActuatorLimits, Contact, SimulationOptions, limits_row
 from .result import StepTable
 from .runge_kutta import integrate_rk
-from .swing import GUARD_NAMES, PROBLEM, directions, scratch, swing_guard, swing_on_step, swing_rhs, swing_start
+from .swing import (GUARD_NAMES, PROBLEM, directions, held_guard, held_rhs, scratch, swing_guard, swing_on_step,
+                    swing_rhs, swing_start)
 from .system import HOOKS, INTEGRATE, SYSTEM, Hooks, System
 from .tableau import DOPRI5
 
 #: the integration methods by name: ``(kernel, its row)``
 METHODS = {"dopri5": (integrate_rk, DOPRI5.method()), "bdf": (integrate_bdf, BDF.pack(max_order=MAX_ORDER))}
 SWING_HOOKS = Hooks(swing_rhs, swing_guard, swing_on_step, swing_start)
+#: a cycle with double support's: the closed loop and guards with the held foot's code
+HELD_HOOKS = Hooks(held_rhs, held_guard, swing_on_step, swing_start)
 
-Walker = namedtuple("Walker", "system hooks integrate method after_impact ball")
+Walker = namedtuple("Walker", "system hooks integrate method after_impact impact ball")
 _v = types.float64[::1]
-WALKER = types.NamedTuple((SYSTEM, HOOKS, INTEGRATE, _v, AFTER_IMPACT, _v), Walker)
+WALKER = types.NamedTuple((SYSTEM, HOOKS, INTEGRATE, _v, AFTER_IMPACT, IMPACT_KERNEL, _v), Walker)
 NO_BALL = np.zeros(1)   # a walker's ball row for none
 
 
@@ -103,6 +108,11 @@ class WalkProblem:
     def n(self):
         return self.plant.n
 
+    @property
+    def hooks(self):
+        """The swing phase's hooks: with double support's code only for a cycle that has it."""
+        return HELD_HOOKS if any(d.holds for d in self.domains) else SWING_HOOKS
+
     def step_table(self, rows, first=0):
         """A ``result.StepTable`` of this problem's record rows."""
         return StepTable(rows, self.sizes, first, self.plant.slope, cycles.visits(self.domains))
@@ -165,15 +175,16 @@ class WalkProblem:
     def system(self, sample_rows=1, data=None):
         """The swing phase as a ``system.System`` on this problem's data (or ``data``)."""
         work, ints = self.scratch(sample_rows)
-        return System(self.data if data is None else data, work, ints, self.law)
+        return System(self.data if data is None else data, work, ints, self.law, ground_at)
 
     def walker(self, sample_rows=1, ball=None, data=None):
         """The problem as the compiled walk takes it (``walk.Walker``)."""
-        return Walker(self.system(sample_rows, data), SWING_HOOKS, self.integrate, self.method, self.after_impact,
-                      ball_row(ball, self.nx))
+        return Walker(self.system(sample_rows, data), self.hooks, self.integrate, self.method, self.after_impact,
+                      for_cycle(self.domains), ball_row(ball, self.nx))
 
     def kernels(self):
         """The kernels a walk of this problem runs (to compile before it, or to name)."""
         from .walk import walk_kernel
 
-        return [self.law, self.after_impact, *SWING_HOOKS, self.integrate, walk_kernel]
+        return [self.law, self.after_impact, ground_at, *self.hooks, for_cycle(self.domains), self.integrate,
+                walk_kernel]

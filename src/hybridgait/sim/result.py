@@ -29,7 +29,7 @@ RECORD = Layout("Record", """
     footfall:2                m, where it lands: (x along the base plane from the walk's start, y over it)
     ground:1                  rad, the ground's inclination there, relative to the base plane
     durations:nd              s, the time spent in each domain of the cycle (NaN: skipped)
-    domain_force:nd,2         N, the least normal force of the stance foot and of the held foot in each domain (inf: none)
+    domain_force:nd,2         N, each domain's least normal force of the stance foot, of the held foot (inf: none)
     stance_force:3            over the swing: (least F_n N, most F_n N, largest |F_t| / F_n; inf where F_n <= 0)
     peak_power:m              W, the largest |u_i (B^T q')_i|
     peak_speed:m              rad/s, the largest |(B^T q')_i|

@@ -37,7 +37,7 @@ direction 0, never evaluated):
 
 In a domain that holds the swing foot (double support) the dynamics are constrained, ``M q'' =
 G - C q' + B u + J^T lambda`` with ``J q'' + J' q' = 0`` (``J`` the swing foot's Jacobian,
-``lambda`` the ground's force on it: ``kernels.held_solve_into``); the controller's torques are
+``lambda`` the ground's force on it: ``kernels.constrain_into``); the controller's torques are
 those of its law, regularized on the unconstrained model (a domain's own regularization through
 the constraint is not done). The stance foot's force is then Newton's total less ``lambda``; the
 step's guard and scuffing are off there (the swing foot is on the ground).
@@ -64,9 +64,9 @@ from ..control.regularization import regularize_into
 from ..kernel import kernel
 from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
-from ..model.kernels import (ROBOT, differences_into, drift_into, foot_jacobian_into, foot_position, held_solve_into,
+from ..model.kernels import (ROBOT, constrain_into, differences_into, drift_into, foot_jacobian_into, foot_position,
                              impact_work_size, mass_matrix_into, point_height, stance_force_into, trig_into)
-from ..terrain.kernels import ground_height, to_ground_frame
+from ..terrain.kernels import to_ground_frame
 from ..views import vector_view
 from .integrator import poly_into
 from .domains import DOMAINS
@@ -114,7 +114,6 @@ SWING = Layout("Swing", """
     rows:int       the sample buffer's rows
     cols:int       1 + nx + m + SAMPLE_EXTRA
     nk:int         n + 4, the impact's system
-    nh:int         n + 2, the held swing foot's system
     kw:int         the impact's scratch (model.kernels.impact_work_size)
     s:n            sin q at the state last evaluated (at)
     c:n            cos q there
@@ -148,7 +147,7 @@ SWING = Layout("Swing", """
     force:3        (least F_n N, most F_n N, largest |F_t| / F_n) over the step
     lowest:1       m, the swing foot's lowest height over the ground over the step
     lift:1         m, the swing foot's advance where the step started
-    tail:6         (s, 1, m, m, rad, 1) the step's start time and index, its stance foot's position (x, y), the ground's inclination under it, the domain
+    tail:6         (s, 1, m, m, rad, 1) the step's start and index, its stance foot (x, y, ground's incline), domain
     samples:rows,cols  the sampled motion (t, x, u, F_t, F_n, step, stance_x, stance_y)
     x:nx           the walk's state
     x_minus:nx     a swing phase's end state
@@ -158,13 +157,12 @@ SWING = Layout("Swing", """
     durations:nd   s, the time the step spends in each domain (NaN: none)
     domain_force:nd,2  N, the least normal force of the stance foot and of the held foot in each domain (inf: none)
     footfall:2     m, where the swing foot lands: (x along the base plane, y over it)
-    impulse:2      N s, the impact's (tangential, normal) impulse on the new stance foot, in the frame of the ground under it
+    impulse:2      N s, the impact's (tangential, normal) impulse on the struck foot, along and across the ground
     v_old:2        m/s, the old stance foot's velocity just after the impact, in the frame of the ground under it
     K:nk,nk        the impact's system
     impact_work:kw the impact's scratch
     Jh:2,n         m, the swing foot's Jacobian, where it is held
-    Kh:nh,nh       the held foot's system (kernels.held_solve_into)
-    xh:nh          its solution
+    Yh:2,n         M^-1 J^T, by rows (kernels.constrain_into)
     Mh:n,n         kg m^2, the mass matrix at an impact into double support
     jbias:2        m/s^2, J' q' of the held foot
     lam:2          N, the ground's force on the held foot (base frame) at the state last evaluated
@@ -178,15 +176,13 @@ COUNTS = 3
 
 
 def ints_size(n, p):
-    return COUNTS + 3 * n + p + 6
+    return COUNTS + 2 * n + p + 4
 
 
 @njit(cache=True, _nrt=False, inline="always")
 def pivots(ints, n, p):
-    """The pivots of a walker's ``ints``: of the mass matrix, the decoupling matrix, the impact's
-    system, the held foot's system."""
-    return (vector_view(ints, COUNTS, n), vector_view(ints, COUNTS + n, p), vector_view(ints, COUNTS + n + p, n + 4),
-            vector_view(ints, COUNTS + 2 * n + p + 4, n + 2))
+    """The pivots of a walker's ``ints``: of the mass matrix, the decoupling matrix, the impact's system."""
+    return vector_view(ints, COUNTS, n), vector_view(ints, COUNTS + n, p), vector_view(ints, COUNTS + n + p, n + 4)
 
 
 def scratch(n, m, p, nz, ws, sample_rows, nd=1):
@@ -194,7 +190,7 @@ def scratch(n, m, p, nz, ws, sample_rows, nd=1):
     and its ``ints``."""
     nx = 2 * n + nz
     work = SWING.empty(n=n, m=m, p=p, nz=nz, nx=nx, nd=nd, ws=max(ws, 1), rows=max(sample_rows, 1),
-                       cols=1 + nx + m + SAMPLE_EXTRA, nk=n + 4, nh=n + 2, kw=impact_work_size(n))
+                       cols=1 + nx + m + SAMPLE_EXTRA, nk=n + 4, kw=impact_work_size(n))
     SWING.read(work).at[:] = np.nan
     return work, np.zeros(ints_size(n, p), np.int64)
 
@@ -234,7 +230,7 @@ def _torques(system, x):
     outputs_into(PROBLEM.outputs(data), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)
     system.law(domain_params(data, int(SWING.tail(W)[5])), q, dq, s, c, y, dy, x[2 * n:], v, SWING.dz(W),
                SWING.law_work(W))
-    piv, piv_out, _, _ = pivots(ints, n, p)
+    piv, piv_out, _ = pivots(ints, n, p)
     regularize_into(PROBLEM.nominal(data), s, c, cd, sd, dq, Jy, bias, v, u, SWING.M(W), piv, SWING.drift(W),
                     SWING.XB(W), SWING.A(W), piv_out)
     L = PROBLEM.limits(data)
@@ -244,9 +240,10 @@ def _torques(system, x):
             u[k] = min(max(u[k], -limit), limit)
 
 
-@kernel(RHS_SIGNATURE, description="the closed loop")
-def swing_rhs(system, t, y, dydt):
-    """The closed loop's ``x' = f(x)``: the plant driven by the controller's torques."""
+@njit(cache=True, _nrt=False, inline="always")
+def _closed_loop(system, y, dydt, holding):
+    """The closed loop's ``x' = f(x)``: the plant driven by the controller's torques; with
+    ``holding`` (a constant of the kernel), constrained where the domain holds the swing foot."""
     x, out, W = y, dydt, system.work
     P = PROBLEM.plant(system.data)
     n, m = SWING.n(W), SWING.m(W)
@@ -256,8 +253,7 @@ def swing_rhs(system, t, y, dydt):
     for i in range(x.size - 2 * n):
         out[2 * n + i] = dz[i]
     acc = out[n:2 * n]
-    M = SWING.M(W)
-    piv, _, _, piv_held = pivots(system.ints, n, SWING.p(W))
+    M, piv = SWING.M(W), pivots(system.ints, n, SWING.p(W))[0]
     mass_matrix_into(P, SWING.cd(W), M)
     drift_into(P, SWING.s(W), SWING.c(W), SWING.sd(W), dq, acc)
     B = ROBOT.B(P)
@@ -266,22 +262,31 @@ def swing_rhs(system, t, y, dydt):
         for k in range(m):
             bu += B[i, k] * u[k]
         acc[i] += bu
-    if holds_swing_foot(system):
-        J, jbias, xh = SWING.Jh(W), SWING.jbias(W), SWING.xh(W)
+    lu_factor(M, piv)
+    lu_solve(M, piv, acc)
+    if holding and holds_swing_foot(system):
+        J, jbias = SWING.Jh(W), SWING.jbias(W)
         foot_jacobian_into(P, SWING.s(W), SWING.c(W), dq, J, jbias)
         jbias[0], jbias[1] = -jbias[0], -jbias[1]
-        held_solve_into(M, J, acc, jbias, SWING.Kh(W), piv_held, xh, SWING.lam(W))
-        for i in range(n):
-            acc[i] = xh[i]
-    else:
-        lu_factor(M, piv)
-        lu_solve(M, piv, acc)
+        constrain_into(M, piv, J, acc, jbias, SWING.Yh(W), SWING.lam(W))
     for i in range(n):
         out[i] = dq[i]
         acc_at[i] = acc[i]
     for j in range(x.size):
         at[j] = x[j]
     _counts(system.ints)[2] += 1
+
+
+@kernel(RHS_SIGNATURE, description="the closed loop")
+def swing_rhs(system, t, y, dydt):
+    """The closed loop's ``x' = f(x)`` of a cycle whose domains hold one contact each."""
+    _closed_loop(system, y, dydt, False)
+
+
+@kernel(RHS_SIGNATURE, description="the closed loop in double support")
+def held_rhs(system, t, y, dydt):
+    """The closed loop's ``x' = f(x)`` of a cycle with double support (``swing``'s notes)."""
+    _closed_loop(system, y, dydt, True)
 
 
 @njit(cache=True, _nrt=False)
@@ -331,7 +336,7 @@ def swing_foot(system, q):
         sg[j], cg[j] = np.sin(q[j]), np.cos(q[j])
     x, y = foot_position(PROBLEM.plant(data), sg, cg)
     x_s, y_s = tail[2], tail[3]
-    return x, (y_s + y) - ground_height(PROBLEM.terrain(data), int(tail[1]), x_s, y_s, x_s + x)
+    return x, (y_s + y) - system.ground(PROBLEM.terrain(data), int(tail[1]), x_s, y_s, x_s + x)[0]
 
 
 @njit(cache=True, _nrt=False)
@@ -368,9 +373,10 @@ def phase(G, x, n):
     return theta
 
 
-@kernel(GUARD_SIGNATURE, description="its guards")
-def swing_guard(system, rhs, k, t, y):
-    """The value of guard ``k`` (``GUARD_NAMES``) at ``y``."""
+@njit(cache=True, _nrt=False, inline="always")
+def _guard(system, rhs, k, y, holding):
+    """The value of guard ``k`` (``GUARD_NAMES``) at ``y``; the held foot's guards with
+    ``holding`` (a constant of the kernel) only."""
     x, W, data = y, system.work, system.data
     P, L, G = PROBLEM.plant(data), PROBLEM.limits(data), PROBLEM.guard(data)
     n = SWING.n(W)
@@ -381,7 +387,7 @@ def swing_guard(system, rhs, k, t, y):
         return max(height, GUARD.min_step(G) - advance)
     if k == PHASE:
         return phase(G, x, n) - DOMAINS.exit_phase(PROBLEM.domains(data))[int(SWING.tail(W)[5])]
-    if k == HELD_LIFTS or k == HELD_SLIPS:
+    if holding and (k == HELD_LIFTS or k == HELD_SLIPS):
         F = SWING.Fh(W)
         held_force(system, rhs, x, F)
         return F[1] if k == HELD_LIFTS else LIMITS.friction(L) * F[1] - abs(F[0])
@@ -407,6 +413,18 @@ def swing_guard(system, rhs, k, t, y):
     advance, height = swing_foot(system, x[:n])
     min_step = GUARD.min_step(G)
     return max(height + LIMITS.clearance(L), min_step - (advance - SWING.lift(W)[0]), advance - min_step)
+
+
+@kernel(GUARD_SIGNATURE, description="its guards")
+def swing_guard(system, rhs, k, t, y):
+    """The value of guard ``k`` at ``y`` in a cycle whose domains hold one contact each."""
+    return _guard(system, rhs, k, y, False)
+
+
+@kernel(GUARD_SIGNATURE, description="its guards in double support")
+def held_guard(system, rhs, k, t, y):
+    """The value of guard ``k`` at ``y`` in a cycle with double support."""
+    return _guard(system, rhs, k, y, True)
 
 
 def directions(guard, limits):

@@ -7,7 +7,8 @@ once for all of them (``System``):
 * ``work``: its floating-point scratch, statistics and samples;
 * ``ints``: its integer scratch and counters;
 * ``law``: a function value it calls (a walker's controller law, ``control.law.LAW_SIGNATURE``;
-  a system with none passes any law).
+  a system with none passes any law);
+* ``ground``: the terrain's kernel (``terrain.kernels.ground_at``), likewise.
 
 Its *hooks* are kernels (``hybridgait.kernel``) passed beside it (``Hooks``):
 
@@ -33,12 +34,13 @@ from numba import typeof, types
 from numba.extending import typeof_impl
 
 from ..control.law import LAW
+from ..terrain.kernels import GROUND
 
-System = namedtuple("System", "data work ints law")
+System = namedtuple("System", "data work ints law ground")
 Hooks = namedtuple("Hooks", "rhs guard on_step start")
 
 _f, _i, _v, _m, _iv = types.float64, types.int64, types.float64[::1], types.float64[:, ::1], types.int64[::1]
-SYSTEM = types.NamedTuple((_v, _v, _iv, LAW), System)
+SYSTEM = types.NamedTuple((_v, _v, _iv, LAW, GROUND), System)
 RHS_SIGNATURE = types.void(SYSTEM, _f, _v, _v)
 RHS = types.FunctionType(RHS_SIGNATURE)
 GUARD_SIGNATURE = _f(SYSTEM, RHS, _i, _f, _v)
@@ -52,13 +54,15 @@ HOOKS = types.NamedTuple((RHS, types.FunctionType(GUARD_SIGNATURE), types.Functi
 def _typeof_system(value, context):
     """``SYSTEM``, checked by its arrays' flags: numba's own typeof of a tuple takes each field's
     type through Python (about 0.5 ms a call of a kernel from Python, measured), the same type every time."""
-    data, work, ints, law = value
+    data, work, ints, law, ground = value
     for a, dtype in ((data, np.float64), (work, np.float64), (ints, np.int64)):
         if not (isinstance(a, np.ndarray) and a.dtype == dtype and a.ndim == 1 and a.flags.c_contiguous):
             raise TypeError(f"a System's arrays are 1-D C-contiguous {np.dtype(np.float64)} "
                             f"(ints: int64) arrays, got {getattr(a, 'dtype', type(a).__name__)}")
     if typeof(law) != LAW:
         raise TypeError(f"a System's law is a kernel of LAW_SIGNATURE, got {law!r}")
+    if typeof(ground) != GROUND:
+        raise TypeError(f"a System's ground is a kernel of GROUND_SIGNATURE, got {ground!r}")
     return SYSTEM
 
 

@@ -26,7 +26,6 @@ import numpy as np
 from numba import types
 
 from ..kernel import kernel
-from .problem import SWING_HOOKS
 from .swing import SWING
 from .system import RHS, SYSTEM
 
@@ -90,7 +89,7 @@ def vector_field(problem, X, domain=0):
     X = _states(problem, X)
     system = _system(problem, domain)
     F, U = np.empty_like(X), np.empty((X.shape[0], problem.plant.m))
-    field_kernel(system, SWING_HOOKS.rhs, X, F, U)
+    field_kernel(system, problem.hooks.rhs, X, F, U)
     return F, U
 
 
@@ -99,5 +98,5 @@ def vector_field_jacobian(problem, x, h=JACOBIAN_STEP, domain=0):
     x = _states(problem, x)[0]
     nx = x.size
     f, J = np.empty(nx), np.empty((nx, nx))
-    jacobian_kernel(_system(problem, domain), SWING_HOOKS.rhs, x, float(h), f, J, np.empty(nx), np.empty(nx))
+    jacobian_kernel(_system(problem, domain), problem.hooks.rhs, x, float(h), f, J, np.empty(nx), np.empty(nx))
     return f, J

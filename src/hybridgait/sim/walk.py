@@ -26,20 +26,17 @@ from contextlib import contextmanager
 import numpy as np
 from numba import njit, types
 
-from ..control.outputs import outputs_into
 from ..kernel import kernel
 from ..linalg import copy_into, fill
-from ..model.impact import impact_violation
-from ..model.kernels import foot_position, held_impact_into, impact_into, relabel_into
+from ..model.kernels import foot_position, relabel_into
 from ..outcomes import Outcome
-from ..terrain.kernels import ground_height, ground_incline, to_ground_frame
 from .domains import CONTINUE, DOMAINS, ENDS_WALK, IMPACT, IMPACT_HOLD, RELABEL
 from .integrator import NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, all_finite
-from .options import LIMITS, OPTIONS
+from .options import OPTIONS
 from .problem import WALKER, WalkProblem  # noqa: F401  (WalkProblem: sim.walk's API)
 from .result import RECORD, SUMMARY, Trajectory, WalkResult
-from .swing import (FALL, GUARD_NAMES, HELD_LIFTS, HELD_SLIPS, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS,
-                    STEP_END, SWING, TORQUE_LIMIT, append_sample, pivots, swing_foot)
+from .swing import (FALL, GUARD_NAMES, HELD_LIFTS, HELD_SLIPS, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT,
+                    STANCE_LIFTS, STANCE_SLIPS, STEP_END, SWING, TORQUE_LIMIT, append_sample, current, swing_foot)
 
 #: the outcome where a swing's guard fires (``swing.FALL`` ...), and where the integrator stops
 #: otherwise (its statuses ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT``: -1 .. -4)
@@ -118,9 +115,8 @@ def _record_step(walker, R, t_walk, t_step, x_minus, x_plus, impulse, Sm, step_l
     copy_into(post, x_plus)
     walker.after_impact(PROBLEM.params(data), post[2 * n:])
     copy_into(RECORD.impulse(R, nx, p, m, nd), impulse)
+    current(system, walker.hooks.rhs, x_minus)      # its outputs: the closed loop's, evaluated at the step's end
     y, dy = SWING.y(W), SWING.dy(W)
-    outputs_into(PROBLEM.outputs(data), x_minus[:n], x_minus[n:2 * n], SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy,
-                 SWING.Jy(W), SWING.bias(W))
     error, rate = RECORD.output_error(R, nx, p, m, nd), RECORD.output_error_rate(R, nx, p, m, nd)
     norm2 = 0.0
     for i in range(p):
@@ -164,38 +160,9 @@ def _footfall(system, k, x_minus, footfall):
         s[j], c[j] = np.sin(x_minus[j]), np.cos(x_minus[j])
     advance = foot_position(PROBLEM.plant(system.data), s, c)[0]
     x = tail[2] + advance
-    footfall[0], footfall[1] = x, ground_height(T, k, tail[2], tail[3], x)
-    return advance, ground_incline(T, k, x)
-
-
-@njit(cache=True, _nrt=False)
-def _impact(system, reset, x_minus, ground, stance_ground):
-    """The step's impact at ``x_minus`` by its ``reset``, into ``SWING.q_plus``, ``dq_plus``:
-    ``IMPACT`` (``kernels.impact_into``: the stance foot leaves, the legs are relabelled) or
-    ``IMPACT_HOLD`` (``kernels.held_impact_into``: the stance foot stays, no relabelling); the
-    impulses along and across the ground where the struck foot lands (inclination ``ground``) and
-    under the stance foot (``stance_ground``). Returns the outcome of the impact's checks."""
-    data, W = system.data, system.work
-    P, L, Opt = PROBLEM.plant(data), PROBLEM.limits(data), PROBLEM.options(data)
-    n = SWING.n(W)
-    q, dq = x_minus[:n], x_minus[n:2 * n]
-    q_plus, dq_plus, impulse = SWING.q_plus(W), SWING.dq_plus(W), SWING.impulse(W)
-    check_normal, friction = OPTIONS.check_normal_impulse(Opt) != 0, LIMITS.friction(L)
-    _, _, piv, piv_held = pivots(system.ints, n, SWING.p(W))
-    if reset == IMPACT:
-        v_old = SWING.v_old(W)
-        impact_into(P, q, dq, q_plus, dq_plus, impulse, v_old, SWING.K(W), SWING.impact_work(W), piv)
-        to_ground_frame(impulse, ground)
-        to_ground_frame(v_old, stance_ground)
-        return impact_violation(check_normal, friction, OPTIONS.check_stance_foot_lifts(Opt) != 0, impulse, v_old[1])
-    old = SWING.held_impulse(W)
-    held_impact_into(P, q, dq, dq_plus, impulse, old, SWING.Mh(W), SWING.Jh(W), SWING.Kh(W), SWING.xh(W),
-                     SWING.impact_work(W), piv_held)
-    copy_into(q_plus, q)
-    to_ground_frame(impulse, ground)
-    to_ground_frame(old, stance_ground)
-    outcome = impact_violation(check_normal, friction, False, impulse, 0.0)
-    return outcome if outcome != Outcome.COMPLETED else impact_violation(check_normal, friction, False, old, 0.0)
+    height, incline = system.ground(T, k, tail[2], tail[3], x)
+    footfall[0], footfall[1] = x, height
+    return advance, incline
 
 
 @njit(cache=True, _nrt=False)
@@ -218,9 +185,10 @@ def _domains_of_step(walker, x, x_minus, max_step_time, settings, sampling):
     fires; a ``CONTINUE`` transition enters the next domain at that state, with no jump. Writes
     each domain's duration (``SWING.durations``) and the step's end state to ``x_minus``, leaves
     ``tail[5]`` at the last domain; returns ``(status, its reset, the step's time)``: the reset is
-    ``IMPACT`` or ``IMPACT_HOLD`` where the step ends, ``ENDS_WALK`` where the walk does
-    (``status`` says why). A ``RELABEL`` transition (the stance foot lifting off in double
-    support) relabels the state and moves the stance foot to the held one (``_relabel``)."""
+    ``IMPACT`` or ``IMPACT_HOLD`` where the step ends (``walker.impact``: ``impacts``),
+    ``ENDS_WALK`` where the walk does (``status`` says why). A ``RELABEL`` transition (the stance
+    foot lifting off in double support) relabels the state and moves the stance foot to the held
+    one (``_relabel``)."""
     system, hooks = walker.system, walker.hooks
     W, D = system.work, PROBLEM.domains(system.data)
     tail, durations = SWING.tail(W), SWING.durations(W)
@@ -255,9 +223,9 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
     The walker's ``ball``: a contraction ball of a stable gait (``inside_ball``): a walk whose
     pre-impact state enters it ends there with ``Outcome.REACHED_ORBIT`` (it would walk on to the
     gait). ``start = (t, step index, stance foot x, y, the ground's inclination under it,
-    domain, held foot x, y, inclination)`` where this chunk of a walk begins; it is advanced past every completed step (where
-    the next chunk begins). Step ``k``'s record
-    goes to ``records[k]`` (``keep_all``) or always to ``records[0]``; ``summary`` is a
+    domain, held foot x, y, inclination)`` where this chunk of a walk begins; it is advanced
+    past every completed step (where the next chunk begins). Step ``k``'s record goes to
+    ``records[k]`` (``keep_all``) or always to ``records[0]``; ``summary`` is a
     ``SUMMARY`` row; the sampled motion goes to ``samples``, rows ``(t, x, u, F_t, F_n, step,
     stance_x, stance_y)``, as many as fit. Returns ``(outcome, steps completed, final state written?,
     samples written)``. A guard violated where a step starts ends the walk there
@@ -291,7 +259,7 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
             ground = _footfall(system, 0, x, footfall)[1]
             start[6], start[7], start[8] = footfall[0], footfall[1], ground
             copy_into(SWING.hold(W), start[6:])
-        outcome = _impact(system, reset, x, ground, start[4])
+        outcome = walker.impact(system, int(reset), x, ground, start[4])
         if outcome != Outcome.COMPLETED:
             steps, done = 0, 0
         else:
@@ -312,7 +280,7 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
             copy_into(x, x_minus)
             break
         step_length, ground = _footfall(system, int(tail[1]), x_minus, footfall)
-        outcome = _impact(system, reset, x_minus, ground, tail[4])
+        outcome = walker.impact(system, int(reset), x_minus, ground, tail[4])
         copy_into(x_plus, q_plus)
         copy_into(x_plus, dq_plus, n)
         copy_into(x_plus, x_minus[2 * n:], 2 * n)

@@ -28,8 +28,9 @@ Inclinations are relative to the base plane (radians, positive where the ground 
 from math import atan, cos, log, pi, sin, sqrt, tan
 
 import numpy as np
-from numba import njit
+from numba import njit, types
 
+from ..kernel import kernel
 from ..layout import Layout
 
 SLOPE, PROFILE, RANDOM = 0, 1, 2
@@ -140,6 +141,19 @@ def ground_incline(T, k, x):
     if k < 0 or TERRAIN.vary(T) == HEIGHT_DRAWS:
         return 0.0
     return draw(T, k)
+
+
+#: ``ground(T, k, foot_x, foot_y, x) -> (H_k(x), its inclination)``: what the walk calls
+GROUND_SIGNATURE = types.UniTuple(types.float64, 2)(types.float64[::1], types.int64, types.float64, types.float64,
+                                                    types.float64)
+GROUND = types.FunctionType(GROUND_SIGNATURE)
+
+
+@kernel(GROUND_SIGNATURE, description="the ground")
+def ground_at(T, k, foot_x, foot_y, x):
+    """``(ground_height, ground_incline)`` at ``x`` in step ``k``: the walk calls the terrain through
+    this kernel (a pointer), so that its code is compiled once, not into every guard."""
+    return ground_height(T, k, foot_x, foot_y, x), ground_incline(T, k, x)
 
 
 @njit(cache=True, _nrt=False)
