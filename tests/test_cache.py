@@ -39,14 +39,14 @@ def test_an_edit_of_a_controller_that_the_walk_does_not_run_leaves_its_cache_val
 
 
 def test_an_edit_of_a_callee_invalidates_its_callers_and_only_them():
-    """The stale-cache guard: the robot's equations are compiled into the swing phase's kernels and
-    the walk; the integrator calls them through a pointer, and the controller's law never."""
+    """The stale-cache guard: the robot's equations are compiled into the swing phase's kernels, the
+    impact and the walk; the integrator calls them through a pointer, and the controller's law never."""
     equations = PACKAGE / "model" / "kernels.py"
     changed = {k.label for k in _walk_kernels()
                if _cache.stamp(_module_file(k), _edited(equations)) != _cache.stamp(_module_file(k))}
     assert changed == {"hybridgait.sim.swing.swing_rhs", "hybridgait.sim.swing.swing_guard",
                        "hybridgait.sim.swing.swing_on_step", "hybridgait.sim.swing.swing_start",
-                       "hybridgait.sim.walk.walk_core"}
+                       "hybridgait.sim.impacts.foot_strike", "hybridgait.sim.walk.walk_core"}
 
 
 def test_the_closure_follows_imports_of_modules_not_packages():

@@ -254,17 +254,25 @@ def gravity(row, q):
 def acceleration(row, q, dq, u):
     """``q'' = M^{-1} (G - C q' + B u)``."""
     n = q.size
+    ddq = np.empty(n)
+    _free_acceleration(row, q, dq, u, np.empty((n, n)), np.empty(n, np.int64), ddq)
+    return ddq
+
+
+@njit(cache=True)
+def _free_acceleration(row, q, dq, u, M, piv, ddq):
+    """``ddq = M^{-1} (G - C q' + B u)``, leaving ``M``'s LU factors in ``M``, ``piv``; returns
+    ``(sin q, cos q)``."""
     s, c, cd, sd = _trig(q)
-    M, rhs, piv = np.empty((n, n)), np.empty(n), np.empty(n, np.int64)
     mass_matrix_into(row, cd, M)
-    drift_into(row, s, c, sd, dq, rhs)
+    drift_into(row, s, c, sd, dq, ddq)
     B = ROBOT.B(row)
-    for i in range(n):
+    for i in range(q.size):
         for k in range(u.size):
-            rhs[i] += B[i, k] * u[k]
+            ddq[i] += B[i, k] * u[k]
     lu_factor(M, piv)
-    lu_solve(M, piv, rhs)
-    return rhs
+    lu_solve(M, piv, ddq)
+    return s, c
 
 
 @kernel(_v(_v, _v, _v, _v), nrt=True, description="the stance force")
@@ -410,19 +418,11 @@ def impact_work_size(n):
 
 @kernel(types.UniTuple(_v, 2)(_v, _v, _v, _v), nrt=True, description="the accelerations in double support")
 def held_acceleration(row, q, dq, u):
-    """``(q'', lambda)`` with the swing foot held on the ground (``held_solve_into``) under torques ``u``."""
+    """``(q'', lambda)`` with the swing foot held on the ground (``constrain_into``) under torques ``u``."""
     n = q.size
-    s, c, cd, sd = _trig(q)
     M, ddq, piv = np.empty((n, n)), np.empty(n), np.empty(n, np.int64)
     J, bias, lam = np.empty((2, n)), np.empty(2), np.empty(2)
-    mass_matrix_into(row, cd, M)
-    drift_into(row, s, c, sd, dq, ddq)
-    B = ROBOT.B(row)
-    for i in range(n):
-        for k in range(u.size):
-            ddq[i] += B[i, k] * u[k]
-    lu_factor(M, piv)
-    lu_solve(M, piv, ddq)
+    s, c = _free_acceleration(row, q, dq, u, M, piv, ddq)
     foot_jacobian_into(row, s, c, dq, J, bias)
     bias[0], bias[1] = -bias[0], -bias[1]
     constrain_into(M, piv, J, ddq, bias, np.empty((2, n)), lam)

@@ -17,7 +17,7 @@ from numba import types
 
 from ..kernel import kernel
 from .kernels import (HEIGHT_DRAWS, LIST, NORMAL, PROFILE, RANDOM, SLOPE, SLOPE_DRAWS, TERRAIN, UNIFORM, draw,
-                      ground_height, ground_incline)
+                      ground)
 
 KINDS = ("slope", "profile", "random")
 VARY = ("slope", "height")
@@ -37,7 +37,7 @@ _v = types.float64[::1]
 def _heights(T, k, foot_x, foot_y, xs):
     h, a = np.empty(xs.size), np.empty(xs.size)
     for i in range(xs.size):
-        h[i], a[i] = ground_height(T, k, foot_x, foot_y, xs[i]), ground_incline(T, k, xs[i])
+        h[i], a[i] = ground(T, k, foot_x, foot_y, xs[i])
     return h, a
 
 

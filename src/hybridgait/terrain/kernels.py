@@ -101,46 +101,32 @@ def _segment(xs, x):
 
 
 @njit(cache=True, _nrt=False)
-def ground_height(T, k, foot_x, foot_y, x):
-    """``H_k(x)``, m: the ground's height over the base plane at ``x`` in step ``k`` whose stance
-    foot is at ``(foot_x, foot_y)``."""
+def ground(T, k, foot_x, foot_y, x):
+    """``(H_k(x), its inclination)``: the ground's height over the base plane (m) and its
+    inclination relative to it (rad) at ``x`` in step ``k``, whose stance foot is at ``(foot_x,
+    foot_y)`` (random ground behind the stance foot: ray ``k - 1``, the base plane for ``k = 0``)."""
     kind = TERRAIN.kind(T)
     if kind == SLOPE:
-        return 0.0
+        return 0.0, 0.0
     if kind == PROFILE:
         xs, ys = TERRAIN.x(T), TERRAIN.y(T)
         i = _segment(xs, x)
         if i < 0:
-            return ys[0]
+            return ys[0], 0.0
         if i >= xs.size - 1:
-            return ys[xs.size - 1]
-        return ys[i] + (ys[i + 1] - ys[i]) * (x - xs[i]) / (xs[i + 1] - xs[i])
+            return ys[xs.size - 1], 0.0
+        rise, run = ys[i + 1] - ys[i], xs[i + 1] - xs[i]
+        return ys[i] + rise * (x - xs[i]) / run, atan(rise / run)
+    heights = TERRAIN.vary(T) == HEIGHT_DRAWS
     if x < foot_x:                      # behind the stance foot: ray k - 1, through it
-        if k <= 0 or TERRAIN.vary(T) == HEIGHT_DRAWS:
-            return foot_y
-        return foot_y + (x - foot_x) * tan(draw(T, k - 1))
+        if k <= 0 or heights:
+            return foot_y, 0.0
+        delta = draw(T, k - 1)
+        return foot_y + (x - foot_x) * tan(delta), delta
     delta = draw(T, k)
-    if TERRAIN.vary(T) == SLOPE_DRAWS:
-        return foot_y + (x - foot_x) * tan(delta)
-    return foot_y + delta
-
-
-@njit(cache=True, _nrt=False)
-def ground_incline(T, k, x):
-    """The ground's inclination over the base plane (rad) at ``x`` in step ``k`` (random ground:
-    ahead of the stance foot; ``k - 1`` is the ray under it, ``-1`` the base plane)."""
-    kind = TERRAIN.kind(T)
-    if kind == SLOPE:
-        return 0.0
-    if kind == PROFILE:
-        xs, ys = TERRAIN.x(T), TERRAIN.y(T)
-        i = _segment(xs, x)
-        if i < 0 or i >= xs.size - 1:
-            return 0.0
-        return atan((ys[i + 1] - ys[i]) / (xs[i + 1] - xs[i]))
-    if k < 0 or TERRAIN.vary(T) == HEIGHT_DRAWS:
-        return 0.0
-    return draw(T, k)
+    if heights:
+        return foot_y + delta, 0.0
+    return foot_y + (x - foot_x) * tan(delta), delta
 
 
 #: ``ground(T, k, foot_x, foot_y, x) -> (H_k(x), its inclination)``: what the walk calls
@@ -151,9 +137,9 @@ GROUND = types.FunctionType(GROUND_SIGNATURE)
 
 @kernel(GROUND_SIGNATURE, description="the ground")
 def ground_at(T, k, foot_x, foot_y, x):
-    """``(ground_height, ground_incline)`` at ``x`` in step ``k``: the walk calls the terrain through
-    this kernel (a pointer), so that its code is compiled once, not into every guard."""
-    return ground_height(T, k, foot_x, foot_y, x), ground_incline(T, k, x)
+    """``ground`` as a kernel: the walk calls the terrain through it (a pointer), so that its code
+    is compiled once, not into every guard."""
+    return ground(T, k, foot_x, foot_y, x)
 
 
 @njit(cache=True, _nrt=False)
