@@ -102,3 +102,16 @@ def test_editing_one_module_recompiles_only_what_depends_on_it(tmp_path):
     times, again = run()
     assert times == first_times
     assert again == {"hybridgait.sim.walk.walk_core"}
+
+
+def test_a_first_compilation_is_shared_out_by_the_shipped_compile_times(monkeypatch):
+    """On a machine that has measured nothing, the shares follow ``compile-estimates.json``: the
+    paper's walk's kernels split into two shares whose times differ by less than the smallest
+    kernel of over a second (longest first, each to the lighter share), not into shares of equal
+    count (which put the walk, the closed loop and the impact in one: 9.4 s against 15.4 s)."""
+    monkeypatch.setattr(kernel, "_times", lambda: {})
+    pending = _walk_kernels()
+    shipped = kernel._shipped()
+    assert all(k.label in shipped for k in pending), "the shipped estimates name the default walk's kernels"
+    loads = [sum(shipped[k.label] for k in g) for g in kernel._shares(pending, 2)]
+    assert abs(loads[0] - loads[1]) < min(t for k in pending if (t := shipped[k.label]) > 1.0)

@@ -42,6 +42,10 @@ from numba.extending import typeof_impl
 
 _LISTENERS = []
 _TIMES_FILE = Path(config.CACHE_DIR or Path(__file__).resolve().parent / "__pycache__") / "compile-seconds.json"
+#: compile times measured on the machine that wrote it (a 2-core AMD EPYC: a copy of its
+#: ``compile-seconds.json`` after a cold first walk), for sharing out a first compilation where
+#: this machine has measured nothing yet; never shown as this machine's
+_SHIPPED_FILE = Path(__file__).resolve().parent / "compile-estimates.json"
 
 
 # -- compile times, and who hears of them -------------------------------------------------------
@@ -49,6 +53,14 @@ _TIMES_FILE = Path(config.CACHE_DIR or Path(__file__).resolve().parent / "__pyca
 def _times():
     try:
         return json.loads(_TIMES_FILE.read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+@functools.lru_cache(maxsize=1)
+def _shipped():
+    try:
+        return json.loads(_SHIPPED_FILE.read_text())
     except (OSError, ValueError):
         return {}
 
@@ -74,6 +86,12 @@ class Compilation:
     def estimate(self):
         """Seconds its last compilation took on this machine, or None."""
         return _times().get(self.label)
+
+    def share_estimate(self):
+        """``estimate()``, else the shipped one (``compile-estimates.json``), else 10 s: what
+        ``compile_all`` balances its processes' shares by."""
+        here = self.estimate()
+        return here if here is not None else _shipped().get(self.label, 10.0)
 
 
 def listen(callback):
@@ -283,10 +301,10 @@ def _shares(kernels, workers):
     """``kernels`` in ``workers`` groups of about equal estimated compile time (longest first)."""
     groups = [[] for _ in range(max(1, workers))]
     loads = [0.0] * len(groups)
-    for k in sorted(kernels, key=lambda k: -(k.estimate() or 10.0)):
+    for k in sorted(kernels, key=lambda k: -k.compilation.share_estimate()):
         i = loads.index(min(loads))
         groups[i].append(k)
-        loads[i] += k.estimate() or 10.0
+        loads[i] += k.compilation.share_estimate()
     return [g for g in groups if g]
 
 
