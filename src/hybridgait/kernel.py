@@ -297,14 +297,15 @@ def package_kernels():
     return list(found.values())
 
 
-def _shares(kernels, workers):
-    """``kernels`` in ``workers`` groups of about equal estimated compile time (longest first)."""
+def _shares(kernels, workers, cost=lambda k: k.compilation.share_estimate()):
+    """``kernels`` in ``workers`` groups of about equal ``cost`` (estimated compile time: by
+    default this machine's or the shipped one), longest first, each to the lightest group."""
     groups = [[] for _ in range(max(1, workers))]
     loads = [0.0] * len(groups)
-    for k in sorted(kernels, key=lambda k: -k.compilation.share_estimate()):
+    for k in sorted(kernels, key=lambda k: -cost(k)):
         i = loads.index(min(loads))
         groups[i].append(k)
-        loads[i] += k.compilation.share_estimate()
+        loads[i] += cost(k)
     return [g for g in groups if g]
 
 
@@ -313,7 +314,8 @@ def group_estimate(kernels, workers=None):
     compilations here, or None where one was never compiled here."""
     if any(k.estimate() is None for k in kernels):
         return None
-    return max(sum(k.estimate() for k in g) for g in _shares(kernels, workers or os.cpu_count() or 1))
+    return max(sum(k.estimate() for k in g)
+               for g in _shares(kernels, workers or os.cpu_count() or 1, cost=lambda k: k.estimate()))
 
 
 def _importable(k):

@@ -30,7 +30,7 @@ from .problem import WALKER, Walker
 from .result import RECORD, SUMMARY, StepTable, WalkResult
 from .swing import PROBLEM
 from .system import System
-from .walk import WALK_SIGNATURE, walk_kernel
+from .walk import WALK_SIGNATURE, walk_kernel_of
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
 BATCH_SIGNATURE = types.void(types.FunctionType(WALK_SIGNATURE), WALKER, _m, _m, types.boolean[::1], _i, _i, _i,
@@ -163,8 +163,10 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     walker = problem.walker(1, ball)
     start = problem.start("swing")     # (a walker that starts with an impact enters the domain it leads to)
 
+    walk = walk_kernel_of(problem)
+
     def run(first):
-        batch_kernel(walk_kernel, walker, data, x0, pre, first, min(first + CHUNK, N), int(steps), recs,
+        batch_kernel(walk, walker, data, x0, pre, first, min(first + CHUNK, N), int(steps), recs,
                      bool(records), outcome, done, has_final, final_state, summary, start)
 
     run(0)                       # the first chunk here: what the threads call is compiled (or loaded) once

@@ -184,7 +184,7 @@ class WalkProblem:
 
     def kernels(self):
         """The kernels a walk of this problem runs (to compile before it, or to name)."""
-        from .walk import walk_kernel
+        from .walk import walk_kernel_of
 
         return [self.law, self.after_impact, ground_at, *self.hooks, for_cycle(self.domains), self.integrate,
-                walk_kernel]
+                walk_kernel_of(self)]

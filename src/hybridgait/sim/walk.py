@@ -179,16 +179,16 @@ def _relabel(system, x):
     SWING.lift(W)[0] = swing_foot(system, x[:n])[0]
 
 
-@njit(cache=True, _nrt=False)
-def _domains_of_step(walker, x, x_minus, max_step_time, settings, sampling):
+@njit(cache=True, _nrt=False, inline="always")
+def _domains_of_step(walker, x, x_minus, max_step_time, settings, sampling, holding):
     """One step from ``x``: its domains in turn (from ``tail[5]``), each integrated until a guard
     fires; a ``CONTINUE`` transition enters the next domain at that state, with no jump. Writes
     each domain's duration (``SWING.durations``) and the step's end state to ``x_minus``, leaves
     ``tail[5]`` at the last domain; returns ``(status, its reset, the step's time)``: the reset is
     ``IMPACT`` or ``IMPACT_HOLD`` where the step ends (``walker.impact``: ``impacts``),
     ``ENDS_WALK`` where the walk does (``status`` says why). A ``RELABEL`` transition (the stance
-    foot lifting off in double support) relabels the state and moves the stance foot to the held
-    one (``_relabel``)."""
+    foot lifting off in double support, with ``holding``, a constant of the kernel) relabels the
+    state and moves the stance foot to the held one (``_relabel``)."""
     system, hooks = walker.system, walker.hooks
     W, D = system.work, PROBLEM.domains(system.data)
     tail, durations = SWING.tail(W), SWING.durations(W)
@@ -212,13 +212,15 @@ def _domains_of_step(walker, x, x_minus, max_step_time, settings, sampling):
             return status, reset, t_step
         tail[5] = DOMAINS.next(D)[d, status]
         copy_into(x, x_minus)
-        if reset == RELABEL:
+        if holding and reset == RELABEL:
             _relabel(system, x)
         fill(SWING.at(W), np.nan)       # the law's gains, the contacts may differ in the next domain
 
 
-def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_state, summary, samples):
-    """Walk ``steps`` steps from ``x0 = (q, dq, z)``; see the module notes.
+@njit(cache=True, _nrt=False, inline="always")
+def _walk(walker, x0, pre_impact, steps, start, records, keep_all, final_state, summary, samples, holding):
+    """Walk ``steps`` steps from ``x0 = (q, dq, z)``; see the module notes. ``holding`` (a
+    constant of the kernel: ``walk_core``, ``held_walk_core``) compiles double support's paths.
 
     The walker's ``ball``: a contraction ball of a stable gait (``inside_ball``): a walk whose
     pre-impact state enters it ends there with ``Outcome.REACHED_ORBIT`` (it would walk on to the
@@ -255,7 +257,7 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
         reset = DOMAINS.reset(D)[nd - 1, STEP_END]
         start[5] = DOMAINS.next(D)[nd - 1, STEP_END]
         ground = start[4]
-        if reset == IMPACT_HOLD:
+        if holding and reset == IMPACT_HOLD:
             ground = _footfall(system, 0, x, footfall)[1]
             start[6], start[7], start[8] = footfall[0], footfall[1], ground
             copy_into(SWING.hold(W), start[6:])
@@ -271,7 +273,7 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
         copy_into(tail, start[:6])
         copy_into(SWING.hold(W), start[6:])
         hooks.start(system, hooks.rhs, 0.0, x)
-        status, reset, t_step = _domains_of_step(walker, x, x_minus, max_step_time, settings, sample_dt > 0)
+        status, reset, t_step = _domains_of_step(walker, x, x_minus, max_step_time, settings, sample_dt > 0, holding)
         if sample_dt > 0:
             n_samples = _append_samples(samples, n_samples, system)
         SUMMARY.end_time(summary, m)[0] = t_walk + t_step
@@ -287,7 +289,7 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
         R = records[k] if keep_all else records[0]
         _record_step(walker, R, t_walk, t_step, x_minus, x_plus, impulse, summary, step_length, footfall, ground)
         start[0], start[1], start[5] = t_walk + t_step, start[1] + 1, DOMAINS.next(D)[int(tail[5]), STEP_END]
-        if reset == IMPACT:             # the struck foot is the stance foot
+        if not holding or reset == IMPACT:      # the struck foot is the stance foot
             start[2], start[3], start[4] = footfall[0], footfall[1], ground
         else:                           # the stance foot stays; the struck foot is held where it landed
             start[2], start[3], start[4] = tail[2], tail[3], tail[4]
@@ -309,10 +311,27 @@ def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_sta
     return outcome, done, has_final, n_samples
 
 
+def walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_state, summary, samples):
+    """The walk (``_walk``) of a cycle whose domains hold one contact each."""
+    return _walk(walker, x0, pre_impact, steps, start, records, keep_all, final_state, summary, samples, False)
+
+
+def held_walk_core(walker, x0, pre_impact, steps, start, records, keep_all, final_state, summary, samples):
+    """The walk (``_walk``) of a cycle with double support."""
+    return _walk(walker, x0, pre_impact, steps, start, records, keep_all, final_state, summary, samples, True)
+
+
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
 WALK_SIGNATURE = types.Tuple((_i, _i, types.boolean, _i))(WALKER, _v, types.boolean, _i, _v, _m, types.boolean, _v,
                                                           _v, _m)
 walk_kernel = kernel(WALK_SIGNATURE, description="the walk")(walk_core)
+held_walk_kernel = kernel(WALK_SIGNATURE, description="the walk with double support")(held_walk_core)
+
+
+def walk_kernel_of(problem):
+    """The walk kernel of ``problem``'s cycle: with double support's paths only where a domain
+    holds a foot."""
+    return held_walk_kernel if any(d.holds for d in problem.domains) else walk_kernel
 
 
 CHUNK_STEPS = 500
@@ -367,6 +386,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
     if x.size != problem.nx:
         raise ValueError(f"the initial state has {x.size} entries, the walker needs {problem.nx}")
     walker = problem.walker(problem.options.samples_per_step or 1, ball)
+    run = walk_kernel_of(problem)
     width = RECORD.size(nx=x.size, p=p, m=m, nd=len(problem.domains))
     table = np.empty((max(steps, 1), width))     # pages are touched (resident) only as steps are written
     result = WalkResult(scenario=name, outcome=Outcome.COMPLETED.label, steps=problem.step_table(table[:0]),
@@ -384,7 +404,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
                 chunk = min(size, steps - done)
                 samples = np.empty((chunk * per_step, 1 + x.size + m + SAMPLE_EXTRA))   # resident as written
                 began = time.perf_counter()
-                outcome, k, has_final, count = walk_kernel(walker, x, pre, chunk, start, table[done:done + max(chunk, 1)],
+                outcome, k, has_final, count = run(walker, x, pre, chunk, start, table[done:done + max(chunk, 1)],
                                                            True, final, summary, samples)
                 if chunk_seconds is not None:
                     size = _next_chunk(chunk, time.perf_counter() - began, chunk_seconds, chunk_steps)
