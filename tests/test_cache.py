@@ -49,6 +49,16 @@ def test_an_edit_of_a_callee_invalidates_its_callers_and_only_them():
                        "hybridgait.sim.impacts.foot_strike", "hybridgait.sim.walk.walk_core"}
 
 
+def test_an_edit_of_the_terrain_recompiles_what_calls_the_ground_not_the_integrator():
+    """The integrator only hands the ground on (its type is ``terrain/signature.py``'s)."""
+    terrain = PACKAGE / "terrain" / "kernels.py"
+    changed = {k.label for k in _walk_kernels()
+               if _cache.stamp(_module_file(k), _edited(terrain)) != _cache.stamp(_module_file(k))}
+    assert "hybridgait.terrain.kernels.ground_at" in changed and "hybridgait.sim.swing.swing_guard" in changed
+    assert "hybridgait.sim.runge_kutta.integrate_rk" not in changed
+    assert not any(label.startswith("hybridgait.control.") for label in changed)
+
+
 def test_the_closure_follows_imports_of_modules_not_packages():
     walk = str(PACKAGE / "sim" / "walk.py")
     files = {Path(p).relative_to(PACKAGE).as_posix() for p in _cache.closure(walk)}

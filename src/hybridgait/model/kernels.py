@@ -382,20 +382,20 @@ def relabel_into(P, q, dq, q_plus, dq_plus):
 
 
 @njit(cache=True, _nrt=False)
-def held_impact_into(P, q, dq, dq_plus, impulse, old_impulse, M, J, Y, work, piv):
+def held_impact_into(P, q, dq, dq_plus, impulse, old_impulse, M, cd, sd, J, Y, work, piv):
     """The rigid impact of the swing foot that stays on the ground, the stance foot held as well
     (into double support): in the coordinates that pin the stance foot, ``M (dq+ - dq-) = J^T
     F``, ``J dq+ = 0`` (``J`` the swing foot's Jacobian), no relabelling. ``impulse`` is ``F``,
     the ground's impulse on the struck foot, ``old_impulse`` the stance foot's, from the walker's
     change of linear momentum ``sum_j w_j (cos q_j, -sin q_j) (dq+_j - dq-_j) = F + F_old``
-    (surface frame). Scratch: ``M`` n x n, ``J``, ``Y`` 2 x n, ``work`` ``4 n + 8``, ``piv`` n."""
+    (surface frame). Scratch: ``M``, ``cd``, ``sd`` n x n, ``J``, ``Y`` 2 x n, ``work`` ``4 n + 8``,
+    ``piv`` n."""
     n = q.size
     s, c, zero = work[:n], work[n:2 * n], work[2 * n:2 * n + 2]
     trig_into(q, s, c)
-    W, Jq = ROBOT.W(P), ROBOT.J(P)
+    differences_into(s, c, cd, sd)
+    mass_matrix_into(P, cd, M)
     for i in range(n):
-        for j in range(n):
-            M[i, j] = W[i, j] * (c[i] * c[j] + s[i] * s[j]) + Jq[i, j]
         dq_plus[i] = dq[i]
     lu_factor(M, piv)
     foot_jacobian_into(P, s, c, dq, J, zero)
@@ -434,8 +434,8 @@ def held_impact(row, q, dq):
     """``(dq+, impulse on the struck foot, impulse on the stance foot)`` of ``held_impact_into``."""
     n = q.size
     dq_plus, impulse, old = np.empty(n), np.empty(2), np.empty(2)
-    held_impact_into(row, q, dq, dq_plus, impulse, old, np.empty((n, n)), np.empty((2, n)), np.empty((2, n)),
-                     np.empty(4 * n + 8), np.empty(n, np.int64))
+    held_impact_into(row, q, dq, dq_plus, impulse, old, np.empty((n, n)), np.empty((n, n)), np.empty((n, n)),
+                     np.empty((2, n)), np.empty((2, n)), np.empty(4 * n + 8), np.empty(n, np.int64))
     return dq_plus, impulse, old
 
 

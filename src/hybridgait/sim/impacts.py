@@ -52,8 +52,8 @@ def held_strike(system, reset, x_minus, ground, stance_ground):
     n = SWING.n(W)
     q, dq = x_minus[:n], x_minus[n:2 * n]
     impulse, old = SWING.impulse(W), SWING.held_impulse(W)
-    held_impact_into(P, q, dq, SWING.dq_plus(W), impulse, old, SWING.Mh(W), SWING.Jh(W), SWING.Yh(W),
-                     SWING.impact_work(W), pivots(system.ints, n, SWING.p(W))[2])
+    held_impact_into(P, q, dq, SWING.dq_plus(W), impulse, old, SWING.Mh(W), SWING.cd(W), SWING.sd(W), SWING.Jh(W),
+                     SWING.Yh(W), SWING.impact_work(W), pivots(system.ints, n, SWING.p(W))[2])
     copy_into(SWING.q_plus(W), q)
     to_ground_frame(impulse, ground)
     to_ground_frame(old, stance_ground)

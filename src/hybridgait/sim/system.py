@@ -34,7 +34,7 @@ from numba import typeof, types
 from numba.extending import typeof_impl
 
 from ..control.law import LAW
-from ..terrain.kernels import GROUND
+from ..terrain.signature import GROUND
 
 System = namedtuple("System", "data work ints law ground")
 Hooks = namedtuple("Hooks", "rhs guard on_step start")

@@ -94,7 +94,7 @@ class Terrain:
                 raise TerrainError(f"the normal's standard deviation must not be negative, got {self.b:g}")
             if self.distribution == "uniform" and not self.b >= self.a:
                 raise TerrainError(f"the uniform's high end ({self.b:g}) lies below its low end ({self.a:g})")
-            drawn = self.values if self.distribution == "list" else (self.a, self.b)
+            drawn = {"list": self.values, "uniform": (self.a, self.b), "normal": (self.a,)}[self.distribution]
             if self.vary == "slope" and any(abs(self.slope + v) >= math.pi / 2 for v in drawn):
                 raise TerrainError("a drawn ground slope must lie within (-90, 90) deg")
 
@@ -177,11 +177,14 @@ class Terrain:
             return f"plane at {deg:g} deg"
         if self.kind == "profile":
             return f"profile of {len(self.x)} points over a plane at {deg:g} deg"
-        unit, scale = ("deg", math.degrees) if self.vary == "slope" else ("m", float)
+        if self.vary == "slope":        # slopes shown whole (the base plane's plus the draw), in degrees
+            unit, at, width = "deg", lambda v: math.degrees(self.slope + v), math.degrees
+        else:                           # heights as offsets from the footfall
+            unit, at, width = "m", float, float
         if self.distribution == "normal":
-            law = f"normal, mean {scale(self.a):g} {unit}, sd {scale(self.b):g} {unit}"
+            law = f"normal, mean {at(self.a):g} {unit}, sd {width(self.b):g} {unit}"
         elif self.distribution == "uniform":
-            law = f"uniform on [{scale(self.a):g}, {scale(self.b):g}] {unit}"
+            law = f"uniform on [{at(self.a):g}, {at(self.b):g}] {unit}"
         else:
             law = f"one of {len(self.values)} values"
         return f"random {self.vary} from each footfall ({law}, seed {self.seed}) over a plane at {deg:g} deg"

@@ -28,10 +28,11 @@ Inclinations are relative to the base plane (radians, positive where the ground 
 from math import atan, cos, log, pi, sin, sqrt, tan
 
 import numpy as np
-from numba import njit, types
+from numba import njit
 
 from ..kernel import kernel
 from ..layout import Layout
+from .signature import GROUND_SIGNATURE
 
 SLOPE, PROFILE, RANDOM = 0, 1, 2
 SLOPE_DRAWS, HEIGHT_DRAWS = 0, 1
@@ -127,12 +128,6 @@ def ground(T, k, foot_x, foot_y, x):
     if heights:
         return foot_y + delta, 0.0
     return foot_y + (x - foot_x) * tan(delta), delta
-
-
-#: ``ground(T, k, foot_x, foot_y, x) -> (H_k(x), its inclination)``: what the walk calls
-GROUND_SIGNATURE = types.UniTuple(types.float64, 2)(types.float64[::1], types.int64, types.float64, types.float64,
-                                                    types.float64)
-GROUND = types.FunctionType(GROUND_SIGNATURE)
 
 
 @kernel(GROUND_SIGNATURE, description="the ground")
