@@ -133,31 +133,39 @@ def _model(name, reflected):
     if reflected:
         Te += rotor_terms(description, parameters, dq)
     De = sp.hessian(Te, rates)
-    E = ffoot.jacobian(coords)
-    J = foot.jacobian(q)
+    # a point of the swing foot's link: ``up`` m from the foot towards the link's other end,
+    # ``across`` m towards e'(q) = (cos q, -sin q) (the foot itself at (0, 0))
+    up, across = sp.symbols("up_ across_", real=True)
+    k = 0 if "wheel" in description else 2 * len(description["leg"]) - 1
+    offset = up * _e(q[k]) + across * sp.Matrix([sp.cos(q[k]), -sp.sin(q[k])])
+    E = (ffoot + offset).jacobian(coords)
+    J = (foot + offset).jacobian(q)
     Jdot_dq = (J * dq).jacobian(q) * dq
-    constants = [*parameters.values(), g, slope]
+    constants = [*parameters.values(), g, slope, up, across]
     args, fargs = list(q) + list(dq) + constants, list(q) + constants
     return {"M": sp.lambdify(args, M, "numpy"), "bias": sp.lambdify(args, bias, "numpy"),
             "G": sp.lambdify(args, G, "numpy"), "T": sp.lambdify(args, T, "numpy"), "V": sp.lambdify(args, V, "numpy"),
             "De": sp.lambdify(fargs, De.subs({base[0]: 0, base[1]: 0}), "numpy"),
             "E": sp.lambdify(fargs, E, "numpy"), "hip": sp.lambdify(fargs, hip, "numpy"),
             "hip_jacobian": sp.lambdify(fargs, hip.jacobian(q), "numpy"),
-            "foot": sp.lambdify(fargs, foot, "numpy"), "foot_jacobian": sp.lambdify(fargs, J, "numpy"),
+            "foot": sp.lambdify(fargs, foot + offset, "numpy"), "foot_jacobian": sp.lambdify(fargs, J, "numpy"),
             "foot_bias": sp.lambdify(args, Jdot_dq, "numpy"), "n": n}
 
 
-def model(robot):
+def model(robot, point=(0.0, 0.0)):
     """``(lambdified functions, the robot's constants)`` of a ``PlanarBiped``: ``M``, ``C dq``, ``G``,
-    ``T``, ``V``, ``D_e``, ``E``, hip and foot, each taking ``(q, [dq,] *constants)``."""
+    ``T``, ``V``, ``D_e``, ``E``, hip and foot, each taking ``(q, [dq,] *constants)``; ``E``,
+    ``foot`` and its Jacobian and bias those of the point ``point = (up, across)`` of the swing
+    foot's link (``up`` m from the foot along the link, ``across`` m across it)."""
     if robot.name not in builtin_robots():
         raise ValueError(f"the symbolic model reads the built-in robot files; {robot.name!r} is not one")
-    constants = [robot.parameters[k] for k in robot.description.get("parameters", {})] + [robot.g, robot.slope]
+    constants = [robot.parameters[k] for k in robot.description.get("parameters", {})] + [robot.g, robot.slope,
+                                                                                           *point]
     return _model(robot.name, bool(robot.reflected_inertia)), constants
 
 
-def evaluate_at(robot, name, q, dq=None):
-    m, constants = model(robot)
+def evaluate_at(robot, name, q, dq=None, point=(0.0, 0.0)):
+    m, constants = model(robot, point)
     args = list(q) + ([] if name in ("De", "E", "hip", "foot", "foot_jacobian", "hip_jacobian")
                       else list(dq if dq is not None else np.zeros(len(q))))
     return np.asarray(m[name](*args, *constants), dtype=float).squeeze()
@@ -175,13 +183,13 @@ def impact(robot, q, dq):
     return sol[:n], sol[n:n + 2], sol[n + 2:]
 
 
-def held_impact(robot, q, dq):
+def held_impact(robot, q, dq, point=(0.0, 0.0)):
     """The rigid impact into double support from the symbolic floating-base model: the struck
-    foot and the stance foot both at rest after it (the stance foot is ``p_h - hip(q)``, so its
-    rows of ``E`` are ``(-d hip / dq, I)``): ``(dq+, impulse on the struck foot, on the stance
-    foot)``."""
+    point (the swing foot, or ``point`` of its link: ``model``) and the stance foot both at rest
+    after it (the stance foot is ``p_h - hip(q)``, so its rows of ``E`` are ``(-d hip / dq, I)``):
+    ``(dq+, impulse on the struck point, on the stance foot)``."""
     n = len(q)
-    m, constants = model(robot)
+    m, constants = model(robot, point)
     De, E = np.asarray(m["De"](*q, *constants), float), np.asarray(m["E"](*q, *constants), float)
     Jh = np.asarray(m["hip_jacobian"](*q, *constants), float)
     E_all = np.vstack((E, np.hstack((-Jh, np.eye(2)))))
@@ -191,13 +199,14 @@ def held_impact(robot, q, dq):
     return sol[:n], sol[n + 2:n + 4], sol[n + 4:]
 
 
-def held_dynamics(robot, q, dq, u):
-    """``(q'', lambda)`` with the swing foot held, from the symbolic Lagrangian:
-    ``M q'' + C dq = G + B u + J^T lambda``, ``J q'' + J' dq = 0``."""
+def held_dynamics(robot, q, dq, u, point=(0.0, 0.0)):
+    """``(q'', lambda)`` with the swing foot (or ``point`` of its link: ``model``) held, from the
+    symbolic Lagrangian: ``M q'' + C dq = G + B u + J^T lambda``, ``J q'' + J' dq = 0``."""
     n = len(q)
     M = evaluate_at(robot, "M", q, dq).reshape(n, n)
     rhs = evaluate_at(robot, "G", q, dq).reshape(n) - evaluate_at(robot, "bias", q, dq).reshape(n) + robot.B @ u
-    J = evaluate_at(robot, "foot_jacobian", q).reshape(2, n)
+    J = evaluate_at(robot, "foot_jacobian", q, point=point).reshape(2, n)
     K = np.block([[M, -J.T], [J, np.zeros((2, 2))]])
-    sol = np.linalg.solve(K, np.concatenate((rhs, -evaluate_at(robot, "foot_bias", q, dq).reshape(2))))
+    bias = evaluate_at(robot, "foot_bias", q, dq, point).reshape(2)
+    sol = np.linalg.solve(K, np.concatenate((rhs, -bias)))
     return sol[:n], sol[n:]

@@ -133,10 +133,10 @@ def point_advance(a, s):
 
 
 @njit(cache=True, _nrt=False)
-def foot_position(P, s, c):
-    """``(x, y)`` of the swing foot, ``sum_i a_i (sin q_i, cos q_i) + b_i (cos q_i, -sin q_i)``:
-    a point off its links' axes (``b``, a rimless wheel's next spoke) as well as on them."""
-    a, b = ROBOT.foot(P), ROBOT.foot_b(P)
+def point_position(a, b, s, c):
+    """``(x, y)`` of the point ``sum_i a_i (sin q_i, cos q_i) + b_i (cos q_i, -sin q_i)``: a point
+    off its links' axes (``b``: a contact across its link, a rimless wheel's next spoke) as well
+    as on them (``tree``)."""
     x, y = 0.0, 0.0
     for j in range(s.size):
         x += a[j] * s[j] + b[j] * c[j]
@@ -145,10 +145,16 @@ def foot_position(P, s, c):
 
 
 @njit(cache=True, _nrt=False)
-def foot_jacobian_into(P, s, c, dq, J, bias):
-    """``J = d p_foot / dq`` (2 x n) and ``bias = J' q'`` (the foot's acceleration at ``q'' = 0``):
-    ``d/dq_j [a_j e(q_j) + b_j e'(q_j)] = a_j e'(q_j) - b_j e(q_j)``, ``e' = (cos, -sin)``."""
-    a, b = ROBOT.foot(P), ROBOT.foot_b(P)
+def foot_position(P, s, c):
+    """``(x, y)`` of the swing foot (``point_position``)."""
+    return point_position(ROBOT.foot(P), ROBOT.foot_b(P), s, c)
+
+
+@njit(cache=True, _nrt=False)
+def point_jacobian_into(a, b, s, c, dq, J, bias):
+    """``J = d p / dq`` (2 x n) of the point with rows ``a``, ``b`` (``point_position``) and
+    ``bias = J' q'`` (its acceleration at ``q'' = 0``): ``d/dq_j [a_j e(q_j) + b_j e'(q_j)] =
+    a_j e'(q_j) - b_j e(q_j)``, ``e' = (cos, -sin)``."""
     bx, by = 0.0, 0.0
     for j in range(s.size):
         J[0, j], J[1, j] = a[j] * c[j] - b[j] * s[j], -a[j] * s[j] - b[j] * c[j]
@@ -160,9 +166,9 @@ def foot_jacobian_into(P, s, c, dq, J, bias):
 
 @njit(cache=True, _nrt=False)
 def constrain_into(LU, piv, J, a, bottom, Y, lam):
-    """Hold the swing foot: correct ``a = M^{-1} f`` (the unconstrained solution; ``LU``, ``piv``:
+    """Hold a contact point: correct ``a = M^{-1} f`` (the unconstrained solution; ``LU``, ``piv``:
     ``M``'s factors) to ``x = M^{-1} (f + J^T lam)`` with ``J x = bottom``, in place; ``lam`` the
-    ground's force (or impulse) on the held foot. By the Schur complement: ``Y = M^{-1} J^T``
+    ground's force (or impulse) on the held point. By the Schur complement: ``Y = M^{-1} J^T``
     (``Y``: 2 x n scratch, rows), ``(J Y) lam = bottom - J a`` (2 x 2, by Cramer's rule)."""
     n = a.size
     for r in range(2):
@@ -382,13 +388,13 @@ def relabel_into(P, q, dq, q_plus, dq_plus):
 
 
 @njit(cache=True, _nrt=False)
-def held_impact_into(P, q, dq, dq_plus, impulse, old_impulse, M, cd, sd, J, Y, work, piv):
-    """The rigid impact of the swing foot that stays on the ground, the stance foot held as well
-    (into double support): in the coordinates that pin the stance foot, ``M (dq+ - dq-) = J^T
-    F``, ``J dq+ = 0`` (``J`` the swing foot's Jacobian), no relabelling. ``impulse`` is ``F``,
-    the ground's impulse on the struck foot, ``old_impulse`` the stance foot's, from the walker's
-    change of linear momentum ``sum_j w_j (cos q_j, -sin q_j) (dq+_j - dq-_j) = F + F_old``
-    (surface frame). Scratch: ``M``, ``cd``, ``sd`` n x n, ``J``, ``Y`` 2 x n, ``work`` ``4 n + 8``,
+def held_impact_into(P, a, b, q, dq, dq_plus, impulse, old_impulse, M, cd, sd, J, Y, work, piv):
+    """The rigid impact of the contact point with rows ``a``, ``b`` (``point_position``) that
+    stays on the ground, the stance foot held as well (into double support): in the coordinates
+    that pin the stance foot, ``M (dq+ - dq-) = J^T F``, ``J dq+ = 0`` (``J`` the point's
+    Jacobian), no relabelling. ``impulse`` is ``F``, the ground's impulse on the struck point,
+    ``old_impulse`` the stance foot's, from the walker's change of linear momentum ``sum_j w_j
+    (cos q_j, -sin q_j) (dq+_j - dq-_j) = F + F_old`` (surface frame). Scratch: ``M``, ``cd``, ``sd`` n x n, ``J``, ``Y`` 2 x n, ``work`` ``4 n + 8``,
     ``piv`` n."""
     n = q.size
     s, c, zero = work[:n], work[n:2 * n], work[2 * n:2 * n + 2]
@@ -398,7 +404,7 @@ def held_impact_into(P, q, dq, dq_plus, impulse, old_impulse, M, cd, sd, J, Y, w
     for i in range(n):
         dq_plus[i] = dq[i]
     lu_factor(M, piv)
-    foot_jacobian_into(P, s, c, dq, J, zero)
+    point_jacobian_into(a, b, s, c, dq, J, zero)
     zero[0], zero[1] = 0.0, 0.0
     constrain_into(M, piv, J, dq_plus, zero, Y, impulse)
     w = ROBOT.w(P)
@@ -416,25 +422,26 @@ def impact_work_size(n):
 
 
 
-@kernel(types.UniTuple(_v, 2)(_v, _v, _v, _v), nrt=True, description="the accelerations in double support")
-def held_acceleration(row, q, dq, u):
-    """``(q'', lambda)`` with the swing foot held on the ground (``constrain_into``) under torques ``u``."""
+@kernel(types.UniTuple(_v, 2)(_v, _v, _v, _v, _v, _v), nrt=True, description="the accelerations in double support")
+def held_acceleration(row, a, b, q, dq, u):
+    """``(q'', lambda)`` with the contact point of rows ``a``, ``b`` held on the ground
+    (``constrain_into``) under torques ``u``."""
     n = q.size
     M, ddq, piv = np.empty((n, n)), np.empty(n), np.empty(n, np.int64)
     J, bias, lam = np.empty((2, n)), np.empty(2), np.empty(2)
     s, c = _free_acceleration(row, q, dq, u, M, piv, ddq)
-    foot_jacobian_into(row, s, c, dq, J, bias)
+    point_jacobian_into(a, b, s, c, dq, J, bias)
     bias[0], bias[1] = -bias[0], -bias[1]
     constrain_into(M, piv, J, ddq, bias, np.empty((2, n)), lam)
     return ddq, lam
 
 
-@kernel(types.UniTuple(_v, 3)(_v, _v, _v), nrt=True, description="the impact into double support")
-def held_impact(row, q, dq):
-    """``(dq+, impulse on the struck foot, impulse on the stance foot)`` of ``held_impact_into``."""
+@kernel(types.UniTuple(_v, 3)(_v, _v, _v, _v, _v), nrt=True, description="the impact into double support")
+def held_impact(row, a, b, q, dq):
+    """``(dq+, impulse on the struck point, impulse on the stance foot)`` of ``held_impact_into``."""
     n = q.size
     dq_plus, impulse, old = np.empty(n), np.empty(2), np.empty(2)
-    held_impact_into(row, q, dq, dq_plus, impulse, old, np.empty((n, n)), np.empty((n, n)), np.empty((n, n)),
+    held_impact_into(row, a, b, q, dq, dq_plus, impulse, old, np.empty((n, n)), np.empty((n, n)), np.empty((n, n)),
                      np.empty((2, n)), np.empty((2, n)), np.empty(4 * n + 8), np.empty(n, np.int64))
     return dq_plus, impulse, old
 

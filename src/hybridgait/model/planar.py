@@ -60,6 +60,7 @@ class PlanarBiped:
         self.coefficients, self.masses, self.J = tree.coefficients, tree.masses, tree.inertia
         self.hip, self.swing_foot, self.B, self.relabel = tree.hip, tree.swing_foot, tree.B, tree.relabel
         self.swing_foot_across, self.relabel_offset = tree.swing_foot_across, tree.relabel_offset
+        self.contacts = {name: (a, b) for name, a, b in tree.contacts}
         A, m = self.coefficients, self.masses
         with np.errstate(over="ignore", invalid="ignore"):
             self.W = A.T @ (m[:, None] * A)
@@ -131,15 +132,34 @@ class PlanarBiped:
         """``q''`` of the swing phase under torques ``u``."""
         return kernels.acceleration(self.row, _vec(q), _vec(dq), _vec(u))
 
-    def held_acceleration(self, q, dq, u):
-        """``(q'', lambda)`` in double support: the swing foot held on the ground too, ``lambda``
-        the ground's force on it (N, surface frame), under torques ``u``."""
-        return kernels.held_acceleration(self.row, _vec(q), _vec(dq), _vec(u))
+    def contact(self, name):
+        """The rows ``(a, b)`` of a contact point (``tree``): ``p = sum_i a_i e(q_i) + b_i e'(q_i)``."""
+        if name not in self.contacts:
+            raise InvalidParameter(f"robot {self.name!r} has no contact {name!r}; its contacts: "
+                                   f"{', '.join(self.contacts)}")
+        return self.contacts[name]
 
-    def held_impact(self, q, dq):
-        """The rigid impact of the swing foot into double support (the stance foot stays, no
-        relabelling): ``(dq+, impulse on the struck foot, impulse on the stance foot)``."""
-        return kernels.held_impact(self.row, _vec(q), _vec(dq))
+    @property
+    def pinned_contact(self):
+        """The contact the coordinates pin at the origin (the stance foot, a wheel's ``spoke 0``)."""
+        return next(iter(self.contacts))
+
+    @property
+    def swing_contact(self):
+        """The contact whose touchdown ends a step, the stance one after the relabelling."""
+        return list(self.contacts)[1]
+
+    def held_acceleration(self, q, dq, u, contact=None):
+        """``(q'', lambda)`` in double support: ``contact`` (by default the swing foot) held on
+        the ground too, ``lambda`` the ground's force on it (N, surface frame), under torques ``u``."""
+        return kernels.held_acceleration(self.row, *self.contact(contact or self.swing_contact), _vec(q), _vec(dq),
+                                         _vec(u))
+
+    def held_impact(self, q, dq, contact=None):
+        """The rigid impact of ``contact`` (by default the swing foot) into double support (the
+        stance foot stays, no relabelling): ``(dq+, impulse on the struck point, impulse on the
+        stance foot)``."""
+        return kernels.held_impact(self.row, *self.contact(contact or self.swing_contact), _vec(q), _vec(dq))
 
     def stance_force(self, q, dq, u):
         """``(F_t, F_n)``: the ground's force on the stance foot (N, surface frame) that keeps
@@ -174,6 +194,10 @@ class PlanarBiped:
     def swing_foot_position(self, q):
         return self.positions(self.swing_foot, q, self.swing_foot_across)[0]
 
+    def contact_position(self, name, q):
+        a, b = self.contact(name)
+        return self.positions(a, q, b)[0]
+
     def mass_positions(self, q):
         """(K, 2) positions of the point masses (centres of mass)."""
         return self.positions(self.coefficients, q)
@@ -185,9 +209,13 @@ class PlanarBiped:
         return kernels.point_velocity(self.hip, _vec(q), _vec(dq))
 
     def swing_foot_velocity(self, q, dq):
-        v = kernels.point_velocity(self.swing_foot, _vec(q), _vec(dq))
-        b = kernels.point_velocity(self.swing_foot_across, _vec(q), _vec(dq))
-        return v + np.array([b[1], -b[0]])              # d/dt sum b_i (cos q_i, -sin q_i)
+        return self.contact_velocity(self.swing_contact, q, dq)
+
+    def contact_velocity(self, name, q, dq):
+        a, b = self.contact(name)
+        v = kernels.point_velocity(a, _vec(q), _vec(dq))
+        w = kernels.point_velocity(b, _vec(q), _vec(dq))
+        return v + np.array([w[1], -w[0]])              # d/dt sum b_i (cos q_i, -sin q_i)
 
     def impact(self, q, dq):
         """Rigid impact of the swing foot, then relabelling: ``(q+, dq+, (F_t, F_n))``."""

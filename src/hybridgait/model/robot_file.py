@@ -32,6 +32,12 @@ A robot file (the built-in ones are in ``robots/`` beside this module)::
     gear_ratio = 50                # optional: for the motor's reflected inertia
     rotor_inertia = 3.32e-4        # optional, kg m^2
 
+    [[contact]]                    # optional: a named point that a domain may hold on the ground
+    name = "heel"                  # on a leg segment, one per leg: "stance heel", "swing heel"
+    link = "leg"                   # a leg segment or a body
+    along = "r"                    # m from the link's joint (a segment's upper one, as com), along it
+    across = -0.05                 # m across it, positive forward (optional)
+
     [outputs]                      # optional defaults for a scenario's virtual constraints
     H0 = [[0, 0, 1], [1, 1, 0]]
     phase = [1, 0, 0]
@@ -44,7 +50,9 @@ A rimless wheel is one rigid body instead of legs (``tree.build_wheel``)::
     hub_mass = "M"                 # kg, all of it at the hub
     inertia = 0.0                  # kg m^2 about the hub (optional)
 
-The coordinates, their order and the geometry are those of ``tree``.
+Every robot has the contacts ``"stance foot"`` (pinned at the origin) and ``"swing foot"`` (a
+wheel: ``"spoke 0"`` .. ``"spoke N-1"``); ``[[contact]]`` names more. The coordinates, their
+order and the geometry are those of ``tree``.
 """
 
 import math
@@ -55,12 +63,16 @@ from .tree import InvalidParameter
 
 ROBOTS = resources.files(__package__).joinpath("robots")
 
-TOP_KEYS = ("name", "description", "reference", "g", "parameters", "hip", "leg", "body", "actuator", "outputs", "wheel")
+TOP_KEYS = ("name", "description", "reference", "g", "parameters", "hip", "leg", "body", "actuator", "contact",
+            "outputs", "wheel")
 WHEEL_KEYS = ("spokes", "length", "hub_mass", "inertia")
 LINK_KEYS = ("name", "length", "mass", "com", "inertia")
 BODY_KEYS = LINK_KEYS + ("parent",)
 ACTUATOR_KEYS = ("name", "between", "gear_ratio", "rotor_inertia")
+CONTACT_KEYS = ("name", "link", "along", "across")
 OUTPUT_KEYS = ("H0", "phase")
+#: the contacts every legged robot has
+FEET = ("stance foot", "swing foot")
 
 
 def builtin_robots():
@@ -98,7 +110,7 @@ def validate_robot(data, source):
             raise InvalidParameter(f"{source} [parameters] {key}: expected a finite number, got {value!r}")
     if "wheel" in data:
         _check_keys(data["wheel"], WHEEL_KEYS, f"{source} [wheel]")
-        others = [k for k in ("hip", "leg", "body", "actuator") if k in data]
+        others = [k for k in ("hip", "leg", "body", "actuator", "contact") if k in data]
         if others:
             raise InvalidParameter(f"{source}: a [wheel] is one rigid body; it takes no {others[0]!r}")
         _check_outputs(data, 1, source)
@@ -125,8 +137,33 @@ def validate_robot(data, source):
             raise InvalidParameter(f"{where}.between: expected two link names of {sorted(links)}, got {between!r}")
         if between[0] == between[1]:
             raise InvalidParameter(f"{where}.between: a joint needs two different links, got {between!r}")
+    _check_contacts(data, source)
     _check_outputs(data, 2 * len(legs) + len(data.get("body", [])), source)
     return _check_g(data, source)
+
+
+def _check_contacts(data, source):
+    """``[[contact]]``: each named, on a link of the robot, its names (one per leg on a segment)
+    none of another contact's."""
+    segments = [seg["name"] for seg in data["leg"]]
+    bodies = [b["name"] for b in data.get("body", [])]
+    taken = set(FEET)
+    for k, contact in enumerate(data.get("contact", [])):
+        where = f"{source} contact[{k}]"
+        _check_keys(contact, CONTACT_KEYS, where)
+        link = contact.get("link")
+        if link not in segments + bodies:
+            raise InvalidParameter(f"{where}.link: expected a link of {segments + bodies}, got {link!r}")
+        if "along" not in contact:
+            raise InvalidParameter(f"{where}: missing 'along'")
+        name = contact.get("name")
+        if not isinstance(name, str) or not name:
+            raise InvalidParameter(f"{where}: missing 'name'")
+        names = [f"{leg} {name}" for leg in ("stance", "swing")] if link in segments else [name]
+        clash = [x for x in names if x in taken]
+        if clash:
+            raise InvalidParameter(f"{where}: the contact name {clash[0]!r} is taken")
+        taken.update(names)
 
 
 def _check_outputs(data, n, source):

@@ -30,6 +30,12 @@ link ``a`` (generalized force ``u (e_b - e_a)`` in absolute angles, since the wo
 ``I_r N^2 (e_b - e_a)(e_b - e_a)^T`` to the (constant part of the) mass matrix when asked for
 (the rotor's own mass and gyroscopic terms are neglected).
 
+A contact (``[[contact]]``) is the point ``along`` metres from its link's joint (a segment's
+upper one, as ``com``; a body's parent joint) and ``across`` metres across it, towards
+``e'(q) = (cos q, -sin q)`` (forward when the link points up): ``p = a e(q) + b e'(q)`` with
+rows ``a``, ``b`` (``kernels.point_position``); on a leg segment it is two contacts, one per leg.
+The contacts begin with the pinned one (the stance foot, at the origin) and the swing foot.
+
 At impact the legs swap roles: ``R`` exchanges each stance segment's angle with the swing
 segment of the same physical segment; bodies keep theirs.
 """
@@ -73,6 +79,7 @@ class Tree:
     links: tuple           # Link, one per coordinate (a wheel: one per spoke)
     swing_foot_across: np.ndarray   # (n,) the swing foot's offset across the links (``kernels.foot_position``)
     relabel_offset: np.ndarray      # (n,) q+ = relabel q- + relabel_offset
+    contacts: tuple = ()   # (name, a, b) of each contact point: the pinned one, the swing foot, the file's
 
 
 def _number(value, parameters, where):
@@ -110,6 +117,7 @@ def build_tree(description, parameters, reflected_inertia=False):
     links = [None] * n
     inertia = np.zeros((n, n))
     seg = []
+    joints = {}                 # link -> (its joint's row, its coordinate, +-1: along it from the joint, length)
     for j, s in enumerate(legs):
         where = f"leg[{j}] ({s['name']})"
         L = _field(s, "length", parameters, where, positive=True)
@@ -126,6 +134,7 @@ def build_tree(description, parameters, reflected_inertia=False):
         i = stance[j]
         upper = lower + L * e[i]
         links[i] = Link(f"stance {name}", "stance", lower, upper)
+        joints[f"stance {name}"] = (upper, i, -1.0, L)
         rows.append(upper - com * e[i])
         masses.append(mass)
         names.append(f"stance {name}")
@@ -142,6 +151,7 @@ def build_tree(description, parameters, reflected_inertia=False):
         i = swing[j]
         lower = upper - L * e[i]
         links[i] = Link(f"swing {name}", "swing", lower, upper)
+        joints[f"swing {name}"] = (upper, i, -1.0, L)
         rows.append(upper - com * e[i])
         masses.append(mass)
         names.append(f"swing {name}")
@@ -165,6 +175,7 @@ def build_tree(description, parameters, reflected_inertia=False):
         i = 2 * ns + b
         start = far[parent]
         links[i] = Link(body["name"], "body", start, start + L * e[i])
+        joints[body["name"]] = (start, i, 1.0, L)
         far[body["name"]] = start + L * e[i]
         body_index[body["name"]] = i
         rows.append(start + com * e[i])
@@ -197,6 +208,7 @@ def build_tree(description, parameters, reflected_inertia=False):
         relabel[stance[j], swing[j]] = relabel[swing[j], stance[j]] = 1.0
     for b in range(nb):
         relabel[2 * ns + b, 2 * ns + b] = 1.0
+    contacts = _contacts(description.get("contact", []), parameters, joints, set(segment_index), swing_foot)
     keep = [k for k, mass in enumerate(masses) if mass > 0]
     coordinates = tuple(link.name for link in links)
     return Tree(coordinates=coordinates, inputs=tuple(inputs),
@@ -204,7 +216,27 @@ def build_tree(description, parameters, reflected_inertia=False):
                 masses=np.array([masses[k] for k in keep]), mass_names=tuple(names[k] for k in keep),
                 inertia=inertia, hip=hip, swing_foot=swing_foot,
                 B=np.array(columns).T.reshape(n, len(columns)), relabel=relabel, links=tuple(links),
-                swing_foot_across=np.zeros(n), relabel_offset=np.zeros(n))
+                swing_foot_across=np.zeros(n), relabel_offset=np.zeros(n), contacts=contacts)
+
+
+def _contacts(tables, parameters, joints, segments, swing_foot):
+    """The ``(name, a, b)`` of each contact: the stance foot, the swing foot, those of ``tables``
+    (``[[contact]]``; ``joints``: each link's joint row, coordinate, sense and length)."""
+    n = swing_foot.size
+    e = np.eye(n)
+    contacts = [("stance foot", np.zeros(n), np.zeros(n)), ("swing foot", swing_foot.copy(), np.zeros(n))]
+    for k, contact in enumerate(tables):
+        where = f"contact[{k}] ({contact['name']})"
+        along = _field(contact, "along", parameters, where)
+        across = _field(contact, "across", parameters, where, default=0.0)
+        leg = contact["link"] in segments
+        for side in ("stance", "swing") if leg else ("",):
+            row, i, sense, L = joints[f"{side} {contact['link']}" if leg else contact["link"]]
+            if not 0.0 <= along <= L:
+                raise InvalidParameter(f"{where}.along = {along:g} m lies beyond its link (length {L:g} m)")
+            contacts.append((f"{side} {contact['name']}" if leg else contact["name"], row + sense * along * e[i],
+                             across * e[i]))
+    return tuple(contacts)
 
 
 def build_wheel(wheel, parameters):
@@ -228,4 +260,5 @@ def build_wheel(wheel, parameters):
     return Tree(coordinates=("stance spoke",), inputs=(), coefficients=hub.reshape(1, 1), masses=np.array([mass]),
                 mass_names=("hub",), inertia=np.array([[J]]), hip=hub, swing_foot=links[1].upper,
                 B=np.zeros((1, 0)), relabel=np.eye(1), links=links, swing_foot_across=links[1].upper_across,
-                relabel_offset=np.array([-2.0 * alpha]))
+                relabel_offset=np.array([-2.0 * alpha]),
+                contacts=tuple((link.name, link.upper, link.upper_across) for link in links))

@@ -10,9 +10,10 @@ HELP = {
         "description": "one line on what the scenario is",
         "reading": "how it reads its source (parameters, the paper's ambiguities): shown in reports",
         "domain": "[[domain]] tables: the step's domains in order, each with its name, its exit (\"phase\": "
-                  "the phase reaching exit_deg, no jump; \"stance_lifts\" or \"held_lifts\": a foot's normal force "
-                  "reaching zero in double support; the last's \"step_end\": the step's guard and impact), the "
-                  "contacts it holds besides the stance foot (holds = [\"swing foot\"]: double support) and the "
+                  "the phase reaching exit_deg, no jump; \"touches\": the next domain's held contact reaching the "
+                  "ground, its impact; \"stance_lifts\" or \"held_lifts\": a contact's normal force reaching zero "
+                  "in double support; the last's \"step_end\": the step's guard and impact), the contact it holds "
+                  "besides the stance foot (holds = [\"swing foot\"] or a [[contact]] of the robot file) and the "
                   "controller parameters that differ in it (gains = { kd = ... }); default: one domain",
     },
     "robot": {

@@ -327,7 +327,7 @@ class Scenario:
             cycle.append(Domain(t["name"], single.contacts + tuple(t["holds"]), exit, t.get("exit_deg", 0.0) * DEG,
                                 t["gains"]))
         try:
-            check_cycle(cycle)
+            check_cycle(cycle, tuple(robot.contacts))
         except ValueError as exc:
             raise ScenarioError(f"[[domain]]: {exc}") from None
         return tuple(cycle)

@@ -15,7 +15,6 @@ from ..control import CONTROLLER_KINDS, controller_parameters
 from ..control.outputs import KINDS as OUTPUT_KINDS
 from ..model.impact import ImpactChecks
 from ..sim.domains import EXITS as DOMAIN_EXITS
-from ..sim.domains import HOLDABLE
 from ..sim.options import MAX_STEP_TIME, MAX_STEPS, METHODS, MIN_SAMPLE_DT, MIN_STEP, SCUFFING, SimulationOptions
 from ..terrain import DISTRIBUTIONS, VARY
 from ..terrain import KINDS as TERRAIN_KINDS
@@ -205,8 +204,9 @@ DOMAIN_KEYS = ("name", "exit", "exit_deg", "holds", "gains")
 
 
 def domain_tables(key, value):
-    """``[[domain]]`` tables: each a name, its exit (``"phase"`` at ``exit_deg``; ``"stance_lifts"``
-    or ``"held_lifts"`` in a domain that ``holds`` the swing foot; the step's guard,
+    """``[[domain]]`` tables: each a name, its exit (``"phase"`` at ``exit_deg``; ``"touches"``,
+    the next domain's held contact touching the ground; ``"held_lifts"`` in a domain that
+    ``holds`` a contact, ``"stance_lifts"`` in one that holds the swing foot; the step's guard,
     ``"step_end"``, for the last), the contacts it holds besides the stance foot and the
     controller parameters that differ in it (``gains``, checked when the controller is built)."""
     if not isinstance(value, list) or not value or not all(isinstance(d, dict) for d in value):
@@ -222,7 +222,7 @@ def domain_tables(key, value):
                 raise ScenarioError(f"{where}: missing {k!r}")
         text(f"{where}.name", d["name"])
         choice(DOMAIN_EXITS)(f"{where}.exit", d["exit"])
-        holds = vector(choice(HOLDABLE))(f"{where}.holds", d.get("holds", []))
+        holds = vector(text)(f"{where}.holds", d.get("holds", []))       # the robot's contacts: checked with it
         if (d["exit"] == "phase") != ("exit_deg" in d):
             raise ScenarioError(f"{where}.exit_deg: " + ("required for exit = \"phase\"" if d["exit"] == "phase"
                                                          else "only for exit = \"phase\""))

@@ -2,12 +2,13 @@
 paired with its reset and the next domain (FROST's directed graph of domains; Drake's witness
 function with its reset).
 
-A ``Domain`` is a continuous phase of the walker: its contacts on the ground (the stance contact
-pinned: the tree's coordinates keep it at the origin, ``model.kernels``; with ``holds = ("swing
-foot",)`` the swing foot held too: double support, constrained dynamics, ``swing``), the
-controller's parameters in it (a gain schedule: each domain may change the gains of the
-scenario's controller), and the ``Transition`` that leaves it: a guard (``swing.GUARD_NAMES``),
-its reset and the next domain. The exits:
+A ``Domain`` is a continuous phase of the walker: its contact points on the ground (by name, the
+robot's ``contacts``: the pinned one first, which the tree's coordinates keep at the origin,
+``model.kernels``; with ``holds = ("swing foot",)``, or any other contact of the robot, that point
+held too: double support, constrained dynamics, ``swing``), the controller's parameters in it
+(a gain schedule: each domain may change the gains of the scenario's controller), and the
+``Transition`` that leaves it: a guard (``swing.GUARD_NAMES``), its reset and the next domain.
+The exits:
 
 * ``"step_end"``, the step's guard (the last domain's, and only its): the rigid impact of the
   swing foot, its impulse checked for sign and friction, then the relabelling (``IMPACT``); into
@@ -15,23 +16,30 @@ its reset and the next domain. The exits:
   checks both impulses (``IMPACT_HOLD``, ``kernels.held_impact_into``): the step ends there;
 * ``"phase"``: the phase ``c q`` reaching the domain's ``exit_phase`` upward, no jump
   (``CONTINUE``);
-* in a domain that holds the swing foot, ``"stance_lifts"``: the stance foot's normal force
-  reaching zero releases it, the walker pivots on the held foot, whose role the relabelling gives
-  it (``RELABEL``, no jump in the velocities); ``"held_lifts"``: the held foot's normal force
-  reaching zero releases it (``CONTINUE``).
+* ``"touches"``, from a domain that holds the pinned contact only, into one that holds another
+  contact point (not the swing foot, whose touchdown is the step's guard): that point reaching
+  the ground, its rigid impact keeping the stance foot down, both impulses checked (``TOUCH``,
+  the step goes on);
+* in a domain that holds a contact, ``"held_lifts"``: its normal force reaching zero releases it
+  (``CONTINUE``); where it holds the swing foot, ``"stance_lifts"``: the stance foot's normal
+  force reaching zero releases it, the walker pivots on the held foot, whose role the
+  relabelling gives it (``RELABEL``, no jump in the velocities).
 
-The other guards (a fall, a limit, the stance foot's forces, scuffing) end the walk in every
-domain. A gait is a cycle of domains in order; a step visits them in order, each once, from the
+A domain holds at most one contact besides the pinned one. The other guards (a fall, a limit,
+the stance foot's forces, scuffing) end the walk in every domain.
+
+A gait is a cycle of domains in order; a step visits them in order, each once, from the
 first (entered at the impact) to the last, so a step's record holds each domain's duration
-(``result.RECORD.durations``). The step's guard is on in every domain that does not hold the
-swing foot: where it fires before the last domain (a foot that touches down early), the step
-ends there with the last domain's impact, and the domains it skipped have no duration (NaN).
-Today's walkers are one-domain cycles (``single_support``, or a rimless wheel's
-``spoke_support``) whose walks are exactly those of before there were domains.
+(``result.RECORD.durations``). The step's guard is on in every domain that holds no contact (in
+one that does, the swing foot's touchdown and scuffing are off): where it fires before the last
+domain (a foot that touches down early), the step ends there with the last domain's impact, and
+the domains it skipped have no duration (NaN). Today's walkers are one-domain cycles
+(``single_support``, or a rimless wheel's ``spoke_support``) whose walks are exactly those of
+before there were domains.
 
 ``DOMAINS`` is the cycle's compiled form: per domain, the guards' directions, each guard's reset
 (``ENDS_WALK``: the guard's outcome ends the walk) and next domain, the phase guard's value,
-whether it holds the swing foot and the controller's parameters.
+the held contact's rows and the controller's parameters.
 """
 
 from dataclasses import dataclass, field
@@ -40,21 +48,22 @@ import numpy as np
 
 from ..layout import Layout
 
-ENDS_WALK, IMPACT, CONTINUE, IMPACT_HOLD, RELABEL = -1, 0, 1, 2, 3
-RESETS = {"impact": IMPACT, "continue": CONTINUE, "impact_hold": IMPACT_HOLD, "relabel": RELABEL}
-EXITS = ("step_end", "phase", "stance_lifts", "held_lifts")
-#: the contacts a domain may hold besides the pinned stance contact
-HOLDABLE = ("swing foot",)
+ENDS_WALK, IMPACT, CONTINUE, IMPACT_HOLD, RELABEL, TOUCH = -1, 0, 1, 2, 3, 4
+RESETS = {"impact": IMPACT, "continue": CONTINUE, "impact_hold": IMPACT_HOLD, "relabel": RELABEL, "touch": TOUCH}
+EXITS = ("step_end", "phase", "touches", "stance_lifts", "held_lifts")
 
 DOMAINS = Layout("Domains", """
     count:int               domains in the cycle
     guards:int              guards (swing.GUARD_NAMES)
     params_size:int         the controller's parameters
+    n:int                   the robot's coordinates
     directions:count,guards each domain's guard directions (+1 up, -1 down, 0 off)
     reset:count,guards      each guard's reset: -1 none (its outcome ends the walk), or IMPACT ... RELABEL
     next:count,guards       the domain each guard's transition enters
     exit_phase:count        rad, the value of the phase c q that leaves each domain by its phase guard
-    holds:count             1: the domain holds the swing foot on the ground (double support)
+    holds:count             1: the domain holds a contact besides the pinned one (double support)
+    held:count,n            m, that contact's row a (model.kernels.point_position; 0: none)
+    held_b:count,n          m, its row b
     params:count,params_size  each domain's controller parameters
 """)
 
@@ -82,27 +91,24 @@ class Domain:
 
 
 def one_domain(robot):
-    """The one-domain cycle of ``robot`` (a ``model.PlanarBiped``): its stance contact pinned,
-    left by the swing contact's impact."""
-    if robot.links and robot.links[0].group == "spoke":
-        name, contact, strike = "spoke_support", "spoke 0", "spoke_strike"
-    else:
-        name, contact, strike = "single_support", "stance foot", "touchdown"
-    return (Domain(name, (contact,), Transition(strike, "step_end", "impact", name)),)
+    """The one-domain cycle of ``robot`` (a ``model.PlanarBiped``): its pinned contact, left by
+    the swing contact's impact."""
+    wheel = robot.links and robot.links[0].group == "spoke"
+    name, strike = ("spoke_support", "spoke_strike") if wheel else ("single_support", "touchdown")
+    return (Domain(name, (robot.pinned_contact,), Transition(strike, "step_end", "impact", name)),)
 
 
 def reset_of(exit, holds, next_holds):
     """The reset of an exit from a domain holding ``holds`` into one holding ``next_holds``."""
     if exit == "step_end":
         return "impact_hold" if next_holds else "impact"
-    if exit == "stance_lifts":
-        return "relabel"
-    return "continue"
+    return {"stance_lifts": "relabel", "touches": "touch"}.get(exit, "continue")
 
 
-def check_cycle(domains):
+def check_cycle(domains, contacts):
     """Refuse (``ValueError``) domains that are not a cycle in order whose last exit, and only it,
-    is the step's guard, each exit allowed where it is and its reset the one it implies."""
+    is the step's guard, each exit allowed where it is and its reset the one it implies.
+    ``contacts``: the robot's contact names, the pinned one and the swing foot first."""
     if not domains:
         raise ValueError("a gait needs at least one domain")
     names = [d.name for d in domains]
@@ -111,24 +117,30 @@ def check_cycle(domains):
     for k, d in enumerate(domains):
         last = k == len(domains) - 1
         following = domains[0] if last else domains[k + 1]
-        unknown = [c for c in d.holds if c not in HOLDABLE]
-        if unknown:
-            raise ValueError(f"domain {d.name!r}: it can hold only {', '.join(HOLDABLE)} besides its stance contact, "
-                             f"not {unknown[0]!r}")
+        _check_contacts(d, contacts)
         if d.exit.guard not in EXITS:
             raise ValueError(f"domain {d.name!r}: its exit must be one of {', '.join(EXITS)}, got {d.exit.guard!r}")
         if (d.exit.guard == "step_end") != last:
             raise ValueError(f"domain {d.name!r}: " + ("the last domain ends the step: its exit is step_end" if last
                                                          else "only the last domain ends by the step's guard"))
+        swing = contacts[1]
         if d.exit.guard in ("stance_lifts", "held_lifts") and not d.holds:
-            raise ValueError(f"domain {d.name!r}: {d.exit.guard} releases a foot of a domain that holds two")
+            raise ValueError(f"domain {d.name!r}: {d.exit.guard} releases a contact of a domain that holds two")
+        if d.exit.guard == "stance_lifts" and d.holds != (swing,):
+            raise ValueError(f"domain {d.name!r}: stance_lifts pivots on the {swing}, which it must hold")
         if d.exit.guard == "step_end" and d.holds:
-            raise ValueError(f"domain {d.name!r}: a domain that holds the swing foot cannot end by its touchdown")
+            raise ValueError(f"domain {d.name!r}: a domain that holds a contact cannot end by the {swing}'s touchdown")
+        if d.exit.guard == "step_end" and following.holds and following.holds != (swing,):
+            raise ValueError(f"domain {d.name!r}: the step's impact holds the {swing}, but {following.name!r} holds "
+                             f"{following.holds[0]!r}")
+        if d.exit.guard == "touches" and (d.holds or not following.holds or following.holds == (swing,)):
+            raise ValueError(f"domain {d.name!r}: touches leads from a domain that holds no contact into one that "
+                             f"holds another than the {swing} (whose touchdown is step_end)")
         released = d.exit.guard in ("stance_lifts", "held_lifts")
         if released and following.holds:
-            raise ValueError(f"domain {d.name!r}: after {d.exit.guard} one foot is on the ground, but "
+            raise ValueError(f"domain {d.name!r}: after {d.exit.guard} one contact is on the ground, but "
                              f"{following.name!r} holds two")
-        if not released and d.exit.guard == "phase" and tuple(following.holds) != tuple(d.holds):
+        if d.exit.guard == "phase" and tuple(following.holds) != tuple(d.holds):
             raise ValueError(f"domain {d.name!r}: a phase exit keeps the contacts; {following.name!r} holds others")
         want = reset_of(d.exit.guard, d.holds, following.holds)
         if d.exit.reset != want:
@@ -138,20 +150,33 @@ def check_cycle(domains):
                              f"{d.exit.next!r}")
 
 
-def pack(domains, guard_names, base_directions, params_of):
+def _check_contacts(domain, contacts):
+    if domain.contacts[0] != contacts[0]:
+        raise ValueError(f"domain {domain.name!r}: its first contact must be the pinned {contacts[0]!r}")
+    unknown = [c for c in domain.holds if c not in contacts[1:]]
+    if unknown:
+        raise ValueError(f"domain {domain.name!r}: no contact {unknown[0]!r} to hold; the robot's: "
+                         f"{', '.join(contacts[1:])}")
+    if len(domain.holds) > 1:
+        raise ValueError(f"domain {domain.name!r}: it holds {len(domain.holds)} contacts; a domain holds at most one "
+                         "besides the pinned one")
+
+
+def pack(domains, guard_names, base_directions, params_of, robot):
     """The ``DOMAINS`` row of a cycle: every domain has the walk's guards (``base_directions``,
-    failures ending the walk) plus its exit; ``params_of(domain)`` its controller's parameters."""
-    check_cycle(domains)
+    failures ending the walk) plus its exit; ``params_of(domain)`` its controller's parameters;
+    ``robot`` (a ``model.PlanarBiped``) the contacts' rows."""
+    check_cycle(domains, tuple(robot.contacts))
     count, G = len(domains), len(guard_names)
     directions = np.tile(np.asarray(base_directions, float), (count, 1))
     reset = np.full((count, G), float(ENDS_WALK))
     nxt = np.zeros((count, G))
     index = {d.name: k for k, d in enumerate(domains)}
     g = {name: guard_names.index(name)
-         for name in ("step_end", "phase", "stance_lifts", "held_lifts", "held_slips", "scuffs")}
+         for name in EXITS + ("held_slips", "scuffs")}
     last = domains[-1]
     for k, d in enumerate(domains):
-        if d.holds:                     # the swing foot is on the ground: no touchdown, no scuffing
+        if d.holds:                     # a contact held: no touchdown, no scuffing
             directions[k, g["step_end"]] = directions[k, g["scuffs"]] = 0.0
         else:                           # an early touchdown ends the step with the last domain's impact
             directions[k, g["held_slips"]] = 0.0
@@ -161,9 +186,14 @@ def pack(domains, guard_names, base_directions, params_of):
             directions[k, exit] = 1.0 if d.exit.guard == "phase" else -1.0
         reset[k, exit], nxt[k, exit] = RESETS[d.exit.reset], index[d.exit.next]
     params = np.array([params_of(d) for d in domains], float).reshape(count, -1)
-    return DOMAINS.pack(count=count, guards=G, params_size=params.shape[1], directions=directions, reset=reset,
-                        next=nxt, exit_phase=np.array([d.exit_phase for d in domains], float),
-                        holds=np.array([1.0 if d.holds else 0.0 for d in domains]), params=params)
+    held = np.zeros((2, count, robot.n))
+    for k, d in enumerate(domains):
+        if d.holds:
+            held[:, k] = robot.contact(d.holds[0])
+    return DOMAINS.pack(count=count, guards=G, params_size=params.shape[1], n=robot.n, directions=directions,
+                        reset=reset, next=nxt, exit_phase=np.array([d.exit_phase for d in domains], float),
+                        holds=np.array([1.0 if d.holds else 0.0 for d in domains]), held=held[0], held_b=held[1],
+                        params=params)
 
 
 def visits(domains):

@@ -1,11 +1,13 @@
-"""The step's impact, a kernel for the walk to call through a pointer (its code compiled once, on
-its own, and only where a walk needs it): the rigid impact that leaves the new stance foot alone
-on the ground (``kernels.impact_into``, then the relabelling: ``foot_strike``) or the one into
-double support that keeps the stance foot down too (``kernels.held_impact_into``:
-``held_strike``), each impulse split along and across the ground where it acts and checked
+"""The impacts, a kernel for the walk to call through a pointer (its code compiled once, on its
+own, and only where a walk needs it): the rigid impact that leaves the new stance foot alone on
+the ground (``kernels.impact_into``, then the relabelling: ``foot_strike``), and, for a cycle
+with double support (``strike``), also the one that keeps the stance foot down too
+(``kernels.held_impact_into``): of the swing foot at the step's end (``IMPACT_HOLD``) or of the
+contact point that touches the ground (``TOUCH``), the one the entered domain holds. Each impulse
+is split along and across the ground where it acts and checked
 (``model.impact.impact_violation``)."""
 
-from numba import types
+from numba import njit, types
 
 from ..kernel import kernel
 from ..linalg import copy_into
@@ -13,8 +15,9 @@ from ..model.impact import impact_violation
 from ..model.kernels import held_impact_into, impact_into
 from ..outcomes import Outcome
 from ..terrain.kernels import to_ground_frame
+from .domains import DOMAINS, IMPACT, IMPACT_HOLD
 from .options import LIMITS, OPTIONS
-from .swing import PROBLEM, SWING, pivots
+from .swing import PROBLEM, STEP_END, SWING, TOUCHES, pivots
 from .system import SYSTEM
 
 _f = types.float64
@@ -23,13 +26,8 @@ IMPACT_SIGNATURE = types.int64(SYSTEM, types.int64, types.float64[::1], _f, _f)
 IMPACT_KERNEL = types.FunctionType(IMPACT_SIGNATURE)
 
 
-@kernel(IMPACT_SIGNATURE, description="the impact")
-def foot_strike(system, reset, x_minus, ground, stance_ground):
-    """The impact at ``x_minus`` that leaves the struck foot alone on the ground
-    (``kernels.impact_into``, then the relabelling), into ``SWING.q_plus``, ``dq_plus``, its
-    impulse along and across the ground where the foot lands (inclination ``ground``) and the old
-    stance foot's velocity across the ground it leaves (``stance_ground``). Returns the outcome of
-    the impact's checks. (``reset`` is the cycle's, ``IMPACT``.)"""
+@njit(cache=True, _nrt=False, inline="always")
+def _foot_strike(system, x_minus, ground, stance_ground):
     data, W = system.data, system.work
     P, L, Opt = PROBLEM.plant(data), PROBLEM.limits(data), PROBLEM.options(data)
     n = SWING.n(W)
@@ -42,18 +40,17 @@ def foot_strike(system, reset, x_minus, ground, stance_ground):
                             OPTIONS.check_stance_foot_lifts(Opt) != 0, impulse, v_old[1])
 
 
-@kernel(IMPACT_SIGNATURE, description="the impact into double support")
-def held_strike(system, reset, x_minus, ground, stance_ground):
-    """The impact at ``x_minus`` into double support (``kernels.held_impact_into``: the stance
-    foot stays, no relabelling), as ``foot_strike``; both impulses are checked. (``reset`` is the
-    cycle's, ``IMPACT_HOLD``.)"""
+@njit(cache=True, _nrt=False, inline="always")
+def _held_strike(system, reset, x_minus, ground, stance_ground):
     data, W = system.data, system.work
-    P, L, Opt = PROBLEM.plant(data), PROBLEM.limits(data), PROBLEM.options(data)
+    P, L, Opt, D = PROBLEM.plant(data), PROBLEM.limits(data), PROBLEM.options(data), PROBLEM.domains(data)
     n = SWING.n(W)
     q, dq = x_minus[:n], x_minus[n:2 * n]
+    d = int(DOMAINS.next(D)[int(SWING.tail(W)[5]), STEP_END if reset == IMPACT_HOLD else TOUCHES])
     impulse, old = SWING.impulse(W), SWING.held_impulse(W)
-    held_impact_into(P, q, dq, SWING.dq_plus(W), impulse, old, SWING.Mh(W), SWING.cd(W), SWING.sd(W), SWING.Jh(W),
-                     SWING.Yh(W), SWING.impact_work(W), pivots(system.ints, n, SWING.p(W))[2])
+    held_impact_into(P, DOMAINS.held(D)[d], DOMAINS.held_b(D)[d], q, dq, SWING.dq_plus(W), impulse, old, SWING.Mh(W),
+                     SWING.cd(W), SWING.sd(W), SWING.Jh(W), SWING.Yh(W), SWING.impact_work(W),
+                     pivots(system.ints, n, SWING.p(W))[2])
     copy_into(SWING.q_plus(W), q)
     to_ground_frame(impulse, ground)
     to_ground_frame(old, stance_ground)
@@ -62,7 +59,28 @@ def held_strike(system, reset, x_minus, ground, stance_ground):
     return outcome if outcome != Outcome.COMPLETED else impact_violation(check_normal, friction, False, old, 0.0)
 
 
+@kernel(IMPACT_SIGNATURE, description="the impact")
+def foot_strike(system, reset, x_minus, ground, stance_ground):
+    """The impact at ``x_minus`` that leaves the struck foot alone on the ground
+    (``kernels.impact_into``, then the relabelling), into ``SWING.q_plus``, ``dq_plus``, its
+    impulse along and across the ground where the foot lands (inclination ``ground``) and the old
+    stance foot's velocity across the ground it leaves (``stance_ground``). Returns the outcome of
+    the impact's checks. (``reset`` is the cycle's, ``IMPACT``.)"""
+    return _foot_strike(system, x_minus, ground, stance_ground)
+
+
+@kernel(IMPACT_SIGNATURE, description="the impacts with double support")
+def strike(system, reset, x_minus, ground, stance_ground):
+    """The impact of ``reset`` at ``x_minus``: ``IMPACT`` as ``foot_strike``; ``IMPACT_HOLD`` and
+    ``TOUCH`` into double support (``kernels.held_impact_into`` with the contact the entered
+    domain holds: the stance foot stays, no relabelling), both impulses checked (the struck
+    point's along and across the ground where it lands, ``ground``; the stance foot's, under it)."""
+    if reset == IMPACT:
+        return _foot_strike(system, x_minus, ground, stance_ground)
+    return _held_strike(system, reset, x_minus, ground, stance_ground)
+
+
 def for_cycle(domains):
-    """The impact kernel of a cycle of domains: into double support where the first domain holds
-    the swing foot, else the plain one (each compiled only when a walk needs it)."""
-    return held_strike if domains[0].holds else foot_strike
+    """The impact kernel of a cycle of domains: ``strike`` where a domain holds a contact, else
+    ``foot_strike`` (each compiled only when a walk needs it)."""
+    return strike if any(d.holds for d in domains) else foot_strike

@@ -94,7 +94,8 @@ class WalkProblem:
         rows = dict(plant=self.plant.row, nominal=c.nominal.row, outputs=c.outputs.row, params=c.params,
                     guard=self.guard.pack(), limits=limits, options=self.options.pack(),
                     settings=self.options.settings(), terrain=self.terrain.row(),
-                    domains=cycles.pack(self.domains, GUARD_NAMES, directions(self.guard, limits), params_of))
+                    domains=cycles.pack(self.domains, GUARD_NAMES, directions(self.guard, limits), params_of,
+                                        self.plant))
         law, after_impact = c.kernels()
         integrate, method = METHODS[self.options.integration[0]]
         object.__setattr__(self, "rows", rows)
@@ -140,7 +141,7 @@ class WalkProblem:
     def start(self, phase="pre-impact", domain=None, x0=None):
         """Where a walk starts (``walk.walk_core``'s ``start``): at the origin, on the ground; a
         pre-impact state's impact enters the cycle's first domain, a swing's first state starts
-        in ``domain`` (a name) or the first domain that holds only the stance foot."""
+        in ``domain`` (a name) or the first domain that holds only the pinned contact."""
         start = self.terrain.first_stance()
         if phase == "pre-impact" and domain is None:
             return start
@@ -153,7 +154,7 @@ class WalkProblem:
             raise ValueError(f"no domain {domain!r}; the cycle's domains: {', '.join(names)}")
         start[5] = k
         if self.domains[k].holds:
-            foot = self.plant.swing_foot_position(x0[:self.n])
+            foot = self.plant.contact_position(self.domains[k].holds[0], x0[:self.n])
             x = start[2] + foot[0]
             height, incline = self.terrain.heights(x, 0, start[2:4])
             start[6], start[7], start[8] = x, start[3] + foot[1], incline[0]

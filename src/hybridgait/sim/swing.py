@@ -32,15 +32,18 @@ direction 0, never evaluated):
    stance foot, where a foot that touches the surface ends the step, or, by a switching guard,
    touches down early: the paper's Assumption 1, not checked);
 7. ``phase``, in a domain that ends at a phase value (``domains``): ``c q - exit_phase`` upward;
-8. ``held_lifts``, in a domain that holds the swing foot on the ground: its normal force;
-9. ``held_slips``, there, with a friction coefficient: ``mu F_n - |F_t|`` of the held foot.
+8. ``held_lifts``, in a domain that holds a contact on the ground besides the stance foot: its
+   normal force;
+9. ``held_slips``, there, with a friction coefficient: ``mu F_n - |F_t|`` of the held contact;
+10. ``touches``, in a domain that ends where a contact point touches the ground: that point's
+    height over the ground (the next domain's held contact, ``domains``).
 
-In a domain that holds the swing foot (double support) the dynamics are constrained, ``M q'' =
-G - C q' + B u + J^T lambda`` with ``J q'' + J' q' = 0`` (``J`` the swing foot's Jacobian,
+In a domain that holds a contact (double support) the dynamics are constrained, ``M q'' =
+G - C q' + B u + J^T lambda`` with ``J q'' + J' q' = 0`` (``J`` the held point's Jacobian,
 ``lambda`` the ground's force on it: ``kernels.constrain_into``); the controller's torques are
 those of its law, regularized on the unconstrained model (a domain's own regularization through
 the constraint is not done). The stance foot's force is then Newton's total less ``lambda``; the
-step's guard and scuffing are off there (the swing foot is on the ground).
+step's guard and scuffing are off there.
 
 Heights are over the ground (``terrain``): ``y_foot = y_stance + y - H_k(x_stance + x)`` for the
 swing foot at ``(x, y)`` from the stance foot, which stands at ``(x_stance, y_stance)``
@@ -64,8 +67,8 @@ from ..control.regularization import regularize_into
 from ..kernel import kernel
 from ..layout import Layout
 from ..linalg import lu_factor, lu_solve
-from ..model.kernels import (ROBOT, constrain_into, differences_into, drift_into, foot_jacobian_into, foot_position,
-                             impact_work_size, mass_matrix_into, point_height, stance_force_into, trig_into)
+from ..model.kernels import (ROBOT, constrain_into, differences_into, drift_into, impact_work_size, mass_matrix_into,
+                             point_height, point_jacobian_into, point_position, stance_force_into, trig_into)
 from ..terrain.kernels import to_ground_frame
 from ..views import vector_view
 from .integrator import poly_into
@@ -74,8 +77,8 @@ from .options import GUARD, LIMITS, OPTIONS, SWITCH
 from .system import GUARD_SIGNATURE, ON_STEP_SIGNATURE, RHS_SIGNATURE, START_SIGNATURE
 
 GUARD_NAMES = ("step_end", "fall", "torque_limit", "speed_limit", "stance_lifts", "stance_slips", "scuffs", "phase",
-               "held_lifts", "held_slips")
-STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS, PHASE, HELD_LIFTS, HELD_SLIPS = \
+               "held_lifts", "held_slips", "touches")
+STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS, PHASE, HELD_LIFTS, HELD_SLIPS, TOUCHES = \
     range(len(GUARD_NAMES))
 #: the sample buffer's row: ``(t, x, u, F_t, F_n, step, stance_x, stance_y)``: five columns past ``u``
 SAMPLE_EXTRA = 5
@@ -161,13 +164,13 @@ SWING = Layout("Swing", """
     v_old:2        m/s, the old stance foot's velocity just after the impact, in the frame of the ground under it
     K:nk,nk        the impact's system
     impact_work:kw the impact's scratch
-    Jh:2,n         m, the swing foot's Jacobian, where it is held
+    Jh:2,n         m, the held contact's Jacobian
     Yh:2,n         M^-1 J^T, by rows (kernels.constrain_into)
     Mh:n,n         kg m^2, the mass matrix at an impact into double support
     jbias:2        m/s^2, J' q' of the held foot
     lam:2          N, the ground's force on the held foot (base frame) at the state last evaluated
     Fh:2           N, a guard's (F_t, F_n) on the held foot
-    hold:3         (m, m, rad) where the held foot is, and the ground's inclination there
+    hold:3         (m, m, rad) where the held contact is, and the ground's inclination there
     held_impulse:2 N s, an impact into double support's impulse on the stance foot, in the frame of the ground under it
 """)
 #: ints: (samples written, index of the next sample time, right-hand-side evaluations), then the
@@ -201,8 +204,8 @@ def _counts(ints):
 
 
 @njit(cache=True, _nrt=False, inline="always")
-def holds_swing_foot(system):
-    """Whether the walker's current domain holds its swing foot on the ground."""
+def holds_contact(system):
+    """Whether the walker's current domain holds a contact besides the stance foot."""
     return DOMAINS.holds(PROBLEM.domains(system.data))[int(SWING.tail(system.work)[5])] != 0
 
 
@@ -243,7 +246,7 @@ def _torques(system, x):
 @njit(cache=True, _nrt=False, inline="always")
 def _closed_loop(system, y, dydt, holding):
     """The closed loop's ``x' = f(x)``: the plant driven by the controller's torques; with
-    ``holding`` (a constant of the kernel), constrained where the domain holds the swing foot."""
+    ``holding`` (a constant of the kernel), constrained where the domain holds a contact."""
     x, out, W = y, dydt, system.work
     P = PROBLEM.plant(system.data)
     n, m = SWING.n(W), SWING.m(W)
@@ -264,9 +267,9 @@ def _closed_loop(system, y, dydt, holding):
         acc[i] += bu
     lu_factor(M, piv)
     lu_solve(M, piv, acc)
-    if holding and holds_swing_foot(system):
-        J, jbias = SWING.Jh(W), SWING.jbias(W)
-        foot_jacobian_into(P, SWING.s(W), SWING.c(W), dq, J, jbias)
+    if holding and holds_contact(system):
+        J, jbias, D, d = SWING.Jh(W), SWING.jbias(W), PROBLEM.domains(system.data), int(SWING.tail(W)[5])
+        point_jacobian_into(DOMAINS.held(D)[d], DOMAINS.held_b(D)[d], SWING.s(W), SWING.c(W), dq, J, jbias)
         jbias[0], jbias[1] = -jbias[0], -jbias[1]
         constrain_into(M, piv, J, acc, jbias, SWING.Yh(W), SWING.lam(W))
     for i in range(n):
@@ -309,7 +312,7 @@ def stance_force_at(system, rhs, x):
     n = SWING.n(W)
     F = SWING.F(W)
     stance_force_into(PROBLEM.plant(system.data), SWING.s(W), SWING.c(W), x[n:2 * n], SWING.acc(W), F)
-    if holds_swing_foot(system):
+    if holds_contact(system):
         lam = SWING.lam(W)
         F[0], F[1] = F[0] - lam[0], F[1] - lam[1]
     to_ground_frame(F, SWING.tail(W)[4])
@@ -317,7 +320,7 @@ def stance_force_at(system, rhs, x):
 
 @njit(cache=True, _nrt=False)
 def held_force(system, rhs, x, F):
-    """``F = (F_t, F_n)``: the ground's force on the held swing foot at ``x``, along and across the
+    """``F = (F_t, F_n)``: the ground's force on the held contact at ``x``, along and across the
     ground under it."""
     current(system, rhs, x)
     lam = SWING.lam(system.work)
@@ -326,17 +329,24 @@ def held_force(system, rhs, x, F):
 
 
 @njit(cache=True, _nrt=False)
-def swing_foot(system, q):
-    """``(advance, height)`` of the swing foot at ``q``: ahead of the stance foot along the base
-    plane, and over the ground there (the terrain of this step); leaves ``sin q``, ``cos q`` in
-    ``sg``, ``cg``."""
+def point_over_ground(system, a, b, q):
+    """``(advance, height)`` of the point with rows ``a``, ``b`` (``kernels.point_position``) at
+    ``q``: ahead of the stance foot along the base plane, and over the ground there (the terrain
+    of this step); leaves ``sin q``, ``cos q`` in ``sg``, ``cg``."""
     W, data = system.work, system.data
     sg, cg, tail = SWING.sg(W), SWING.cg(W), SWING.tail(W)
     for j in range(q.size):
         sg[j], cg[j] = np.sin(q[j]), np.cos(q[j])
-    x, y = foot_position(PROBLEM.plant(data), sg, cg)
+    x, y = point_position(a, b, sg, cg)
     x_s, y_s = tail[2], tail[3]
     return x, (y_s + y) - system.ground(PROBLEM.terrain(data), int(tail[1]), x_s, y_s, x_s + x)[0]
+
+
+@njit(cache=True, _nrt=False)
+def swing_foot(system, q):
+    """``(advance, height)`` of the swing foot at ``q`` (``point_over_ground``)."""
+    P = PROBLEM.plant(system.data)
+    return point_over_ground(system, ROBOT.foot(P), ROBOT.foot_b(P), q)
 
 
 @njit(cache=True, _nrt=False)
@@ -387,6 +397,10 @@ def _guard(system, rhs, k, y, holding):
         return max(height, GUARD.min_step(G) - advance)
     if k == PHASE:
         return phase(G, x, n) - DOMAINS.exit_phase(PROBLEM.domains(data))[int(SWING.tail(W)[5])]
+    if holding and k == TOUCHES:             # the next domain's held contact
+        D = PROBLEM.domains(data)
+        d = int(DOMAINS.next(D)[int(SWING.tail(W)[5]), TOUCHES])
+        return point_over_ground(system, DOMAINS.held(D)[d], DOMAINS.held_b(D)[d], x[:n])[1]
     if holding and (k == HELD_LIFTS or k == HELD_SLIPS):
         F = SWING.Fh(W)
         held_force(system, rhs, x, F)
@@ -443,7 +457,7 @@ def directions(guard, limits):
         d[STANCE_LIFTS], d[STANCE_SLIPS], d[HELD_SLIPS] = 0.0, 0.0, 0.0
     if L.scuff == 0:
         d[SCUFFS] = 0.0
-    d[PHASE] = d[HELD_LIFTS] = 0.0      # on in the domains that end by them (domains.pack)
+    d[PHASE] = d[HELD_LIFTS] = d[TOUCHES] = 0.0      # on in the domains that end by them (domains.pack)
     return d
 
 
@@ -466,7 +480,7 @@ def fold_stats(system, rhs, x, holding):
     force[2] = max(force[2], abs(ft) / fn if fn > 0 else inf)
     least = SWING.domain_force(W)[int(SWING.tail(W)[5])]
     least[0] = min(least[0], fn)
-    if holding and holds_swing_foot(system):
+    if holding and holds_contact(system):
         Fh = SWING.Fh(W)
         held_force(system, rhs, x, Fh)
         least[1] = min(least[1], Fh[1])

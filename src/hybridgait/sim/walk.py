@@ -30,13 +30,14 @@ from ..kernel import kernel
 from ..linalg import copy_into, fill
 from ..model.kernels import foot_position, relabel_into
 from ..outcomes import Outcome
-from .domains import CONTINUE, DOMAINS, ENDS_WALK, IMPACT, IMPACT_HOLD, RELABEL
+from .domains import CONTINUE, DOMAINS, ENDS_WALK, IMPACT, IMPACT_HOLD, RELABEL, TOUCH
 from .integrator import NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, all_finite
 from .options import OPTIONS
 from .problem import WALKER, WalkProblem  # noqa: F401  (WalkProblem: sim.walk's API)
 from .result import RECORD, SUMMARY, Trajectory, WalkResult
 from .swing import (FALL, GUARD_NAMES, HELD_LIFTS, HELD_SLIPS, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT,
-                    STANCE_LIFTS, STANCE_SLIPS, STEP_END, SWING, TORQUE_LIMIT, append_sample, current, swing_foot)
+                    STANCE_LIFTS, STANCE_SLIPS, STEP_END, SWING, TORQUE_LIMIT, TOUCHES, append_sample, current,
+                    point_over_ground, swing_foot)
 
 #: the outcome where a swing's guard fires (``swing.FALL`` ...), and where the integrator stops
 #: otherwise (its statuses ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT``: -1 .. -4)
@@ -179,16 +180,37 @@ def _relabel(system, x):
     SWING.lift(W)[0] = swing_foot(system, x[:n])[0]
 
 
+@njit(cache=True, _nrt=False)
+def _touch(walker, x_minus):
+    """A contact point touches the ground at ``x_minus`` (the ``touches`` exit): it is held where
+    it lands (on the ground at its x, as a footfall), its impact into double support applied to
+    ``x_minus`` in place (``walker.impact``, ``TOUCH``) where it passes its checks; returns the
+    impact's outcome."""
+    system = walker.system
+    W, D = system.work, PROBLEM.domains(system.data)
+    n, tail, hold = SWING.n(W), SWING.tail(W), SWING.hold(W)
+    d = int(DOMAINS.next(D)[int(tail[5]), TOUCHES])
+    x = tail[2] + point_over_ground(system, DOMAINS.held(D)[d], DOMAINS.held_b(D)[d], x_minus[:n])[0]
+    hold[0] = x
+    hold[1], hold[2] = system.ground(PROBLEM.terrain(system.data), int(tail[1]), tail[2], tail[3], x)
+    outcome = walker.impact(system, TOUCH, x_minus, hold[2], tail[4])
+    if outcome == Outcome.COMPLETED:
+        copy_into(x_minus, SWING.dq_plus(W), n)
+    return outcome
+
+
 @njit(cache=True, _nrt=False, inline="always")
 def _domains_of_step(walker, x, x_minus, max_step_time, settings, sampling, holding):
     """One step from ``x``: its domains in turn (from ``tail[5]``), each integrated until a guard
     fires; a ``CONTINUE`` transition enters the next domain at that state, with no jump. Writes
     each domain's duration (``SWING.durations``) and the step's end state to ``x_minus``, leaves
-    ``tail[5]`` at the last domain; returns ``(status, its reset, the step's time)``: the reset is
-    ``IMPACT`` or ``IMPACT_HOLD`` where the step ends (``walker.impact``: ``impacts``),
-    ``ENDS_WALK`` where the walk does (``status`` says why). A ``RELABEL`` transition (the stance
-    foot lifting off in double support, with ``holding``, a constant of the kernel) relabels the
-    state and moves the stance foot to the held one (``_relabel``)."""
+    ``tail[5]`` at the last domain; returns ``(status, its reset, the step's time, outcome)``: the
+    reset is ``IMPACT`` or ``IMPACT_HOLD`` where the step ends (``walker.impact``: ``impacts``),
+    ``ENDS_WALK`` where the walk does (``status`` says why, or ``outcome``, where not
+    ``COMPLETED``: a touch's impact failed its checks). With ``holding`` (a constant of the
+    kernel), a ``RELABEL`` transition (the stance foot lifting off in double support) relabels the
+    state and moves the stance foot to the held one (``_relabel``), a ``TOUCH`` applies the
+    touching point's impact (``_touch``)."""
     system, hooks = walker.system, walker.hooks
     W, D = system.work, PROBLEM.domains(system.data)
     tail, durations = SWING.tail(W), SWING.durations(W)
@@ -206,10 +228,14 @@ def _domains_of_step(walker, x, x_minus, max_step_time, settings, sampling, hold
                                               settings, x_minus)
         durations[d] = t_step - t_begin
         reset = DOMAINS.reset(D)[d, status] if status >= 0 else ENDS_WALK
-        if reset != CONTINUE and reset != RELABEL:
+        if reset != CONTINUE and reset != RELABEL and not (holding and reset == TOUCH):
             if sampling:
                 append_sample(system, hooks.rhs, t_step, x_minus)
-            return status, reset, t_step
+            return status, reset, t_step, Outcome.COMPLETED
+        if holding and reset == TOUCH:
+            outcome = _touch(walker, x_minus)
+            if outcome != Outcome.COMPLETED:
+                return status, ENDS_WALK, t_step, outcome
         tail[5] = DOMAINS.next(D)[d, status]
         copy_into(x, x_minus)
         if holding and reset == RELABEL:
@@ -273,12 +299,13 @@ def _walk(walker, x0, pre_impact, steps, start, records, keep_all, final_state, 
         copy_into(tail, start[:6])
         copy_into(SWING.hold(W), start[6:])
         hooks.start(system, hooks.rhs, 0.0, x)
-        status, reset, t_step = _domains_of_step(walker, x, x_minus, max_step_time, settings, sample_dt > 0, holding)
+        status, reset, t_step, failed = _domains_of_step(walker, x, x_minus, max_step_time, settings, sample_dt > 0,
+                                                         holding)
         if sample_dt > 0:
             n_samples = _append_samples(samples, n_samples, system)
         SUMMARY.end_time(summary, m)[0] = t_walk + t_step
         if reset != IMPACT and reset != IMPACT_HOLD:
-            outcome, done = _status_outcome(status), k
+            outcome, done = failed if failed != Outcome.COMPLETED else _status_outcome(status), k
             copy_into(x, x_minus)
             break
         step_length, ground = _footfall(system, int(tail[1]), x_minus, footfall)
@@ -368,7 +395,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
 
     ``phase="swing"``: the state at ``t = 0`` of a swing phase (a post-impact state is one), in
     the cycle's first domain that holds only the stance foot, or in ``domain`` (a name: a
-    domain that holds the swing foot too holds it where ``q0`` puts it);
+    domain that holds a contact too holds it where ``q0`` puts it);
     ``phase="pre-impact"``: a state on the step's guard, impacted at ``t = 0`` first.
     The compiled walk runs ``chunk_steps`` steps at a time; after each chunk ``progress(steps
     done)`` is called, and a Ctrl-C (held until the chunk returns) raises
