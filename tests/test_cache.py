@@ -54,7 +54,7 @@ def test_an_edit_of_the_terrain_recompiles_what_calls_the_ground_not_the_integra
     terrain = PACKAGE / "terrain" / "kernels.py"
     changed = {k.label for k in _walk_kernels()
                if _cache.stamp(_module_file(k), _edited(terrain)) != _cache.stamp(_module_file(k))}
-    assert "hybridgait.terrain.kernels.ground_at" in changed and "hybridgait.sim.swing.swing_guard" in changed
+    assert "hybridgait.terrain.kernels.plane_ground" in changed and "hybridgait.sim.swing.swing_guard" in changed
     assert "hybridgait.sim.runge_kutta.integrate_rk" not in changed
     assert not any(label.startswith("hybridgait.control.") for label in changed)
 

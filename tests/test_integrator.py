@@ -14,7 +14,7 @@ from hybridgait.sim.bdf import BDF, integrate_bdf
 from hybridgait.sim.integrator import SETTINGS, poly_into
 from hybridgait.sim.runge_kutta import integrate_rk
 from hybridgait.sim.system import GUARD_SIGNATURE, ON_STEP_SIGNATURE, RHS_SIGNATURE, START_SIGNATURE, Hooks, System
-from hybridgait.terrain.kernels import ground_at
+from hybridgait.terrain.kernels import plane_ground
 from hybridgait.sim.tableau import DOPRI5
 
 
@@ -148,7 +148,7 @@ def run(kind, y0, t_end, rtol, atol, guards=(), directions=(), times=(), method=
     g = np.array(guards, dtype=float).reshape(-1, 2)
     data = ODE.pack(kind=kind, guards=g, times=np.array(times, float))
     work = ODE_WORK.empty(nt=len(times), ny=len(y0))
-    system = System(data, work, np.zeros(2, np.int64), Passive.kernels()[0], ground_at)
+    system = System(data, work, np.zeros(2, np.int64), Passive.kernels()[0], plane_ground)
     y_end = np.empty(len(y0))
     d = np.array(directions, dtype=float)
     y0 = np.array(y0, dtype=float)

@@ -132,7 +132,7 @@ def point_advance(a, s):
     return x
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def point_position(a, b, s, c):
     """``(x, y)`` of the point ``sum_i a_i (sin q_i, cos q_i) + b_i (cos q_i, -sin q_i)``: a point
     off its links' axes (``b``: a contact across its link, a rimless wheel's next spoke) as well
@@ -142,12 +142,6 @@ def point_position(a, b, s, c):
         x += a[j] * s[j] + b[j] * c[j]
         y += a[j] * c[j] - b[j] * s[j]
     return x, y
-
-
-@njit(cache=True, _nrt=False)
-def foot_position(P, s, c):
-    """``(x, y)`` of the swing foot (``point_position``)."""
-    return point_position(ROBOT.foot(P), ROBOT.foot_b(P), s, c)
 
 
 @njit(cache=True, _nrt=False)

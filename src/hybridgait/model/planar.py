@@ -180,7 +180,7 @@ class PlanarBiped:
     # -- kinematics (surface frame, stance foot at the origin) ---------------------------
     def positions(self, rows, q, across=None):
         """``(K, 2)`` positions of the points with coefficient rows ``rows`` (K, n) and, where
-        given, offsets ``across`` their links (``kernels.foot_position``)."""
+        given, offsets ``across`` their links (``kernels.point_position``)."""
         q = _vec(q)
         p = kernels.point_positions(np.ascontiguousarray(np.atleast_2d(rows), dtype=float), q)
         if across is not None:

@@ -59,7 +59,7 @@ class Link:
     group: str             # "stance", "swing", "body" or "spoke"
     lower: np.ndarray      # coefficient row of the end nearer the stance foot along the tree
     upper: np.ndarray      # row of the other end
-    upper_across: np.ndarray = None   # that end's offset across the links (``kernels.foot_position``), if any
+    upper_across: np.ndarray = None   # that end's offset across the links (``kernels.point_position``), if any
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,7 @@ class Tree:
     B: np.ndarray          # (n, m)
     relabel: np.ndarray    # (n, n)
     links: tuple           # Link, one per coordinate (a wheel: one per spoke)
-    swing_foot_across: np.ndarray   # (n,) the swing foot's offset across the links (``kernels.foot_position``)
+    swing_foot_across: np.ndarray   # (n,) the swing foot's offset across the links (``kernels.point_position``)
     relabel_offset: np.ndarray      # (n,) q+ = relabel q- + relabel_offset
     contacts: tuple = ()   # (name, a, b) of each contact point: the pinned one, the swing foot, the file's
 

@@ -16,15 +16,14 @@ from numba import types
 
 from ..control.law import AFTER_IMPACT
 from ..terrain import Terrain
-from ..terrain.kernels import ground_at
 from .bdf import BDF, MAX_ORDER, integrate_bdf
 from .impacts import IMPACT_KERNEL, for_cycle
 from . import domains as cycles
 from .options import ActuatorLimits, Contact, SimulationOptions, limits_row
 from .result import StepTable
 from .runge_kutta import integrate_rk
-from .swing import (GUARD_NAMES, PROBLEM, directions, held_guard, held_on_step, held_rhs, held_start, scratch,
-                    swing_guard, swing_on_step, swing_rhs, swing_start)
+from .swing import (GUARD_NAMES, PROBLEM, directions, held_guard, held_rhs, scratch, swing_guard, swing_on_step,
+                    swing_rhs, swing_start)
 from .system import HOOKS, INTEGRATE, SYSTEM, Hooks, System
 from .tableau import DOPRI5
 
@@ -32,7 +31,7 @@ from .tableau import DOPRI5
 METHODS = {"dopri5": (integrate_rk, DOPRI5.method()), "bdf": (integrate_bdf, BDF.pack(max_order=MAX_ORDER))}
 SWING_HOOKS = Hooks(swing_rhs, swing_guard, swing_on_step, swing_start)
 #: a cycle with double support's: the closed loop and guards with the held foot's code
-HELD_HOOKS = Hooks(held_rhs, held_guard, held_on_step, held_start)
+HELD_HOOKS = Hooks(held_rhs, held_guard, swing_on_step, swing_start)
 
 Walker = namedtuple("Walker", "system hooks integrate method after_impact impact ball")
 _v = types.float64[::1]
@@ -176,7 +175,7 @@ class WalkProblem:
     def system(self, sample_rows=1, data=None):
         """The swing phase as a ``system.System`` on this problem's data (or ``data``)."""
         work, ints = self.scratch(sample_rows)
-        return System(self.data if data is None else data, work, ints, self.law, ground_at)
+        return System(self.data if data is None else data, work, ints, self.law, self.terrain.kernel)
 
     def walker(self, sample_rows=1, ball=None, data=None):
         """The problem as the compiled walk takes it (``walk.Walker``)."""
@@ -187,5 +186,5 @@ class WalkProblem:
         """The kernels a walk of this problem runs (to compile before it, or to name)."""
         from .walk import walk_kernel_of
 
-        return [self.law, self.after_impact, ground_at, *self.hooks, for_cycle(self.domains), self.integrate,
+        return [self.law, self.after_impact, self.terrain.kernel, *self.hooks, for_cycle(self.domains), self.integrate,
                 walk_kernel_of(self)]

@@ -342,7 +342,7 @@ def point_over_ground(system, a, b, q):
     return x, (y_s + y) - system.ground(PROBLEM.terrain(data), int(tail[1]), x_s, y_s, x_s + x)[0]
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def swing_foot(system, q):
     """``(advance, height)`` of the swing foot at ``q`` (``point_over_ground``)."""
     P = PROBLEM.plant(system.data)
@@ -373,7 +373,7 @@ def joint_rate(B, dq, k):
     return w
 
 
-@njit(cache=True, _nrt=False)
+@njit(cache=True, _nrt=False, inline="always")
 def phase(G, x, n):
     """The gait's phase ``c q`` at ``x`` (``G`` a ``GUARD`` row)."""
     c = GUARD.c(G)
@@ -461,10 +461,10 @@ def directions(guard, limits):
     return d
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def fold_stats(system, rhs, x, holding):
+@njit(cache=True, _nrt=False)
+def fold_stats(system, rhs, x):
     """Fold the torques, joint rates, powers and stance force at ``x`` into the step's statistics
-    (and, with ``holding``, a constant of the kernel, the held foot's normal force)."""
+    (and, in a domain that holds a contact, its normal force)."""
     stance_force_at(system, rhs, x)
     W = system.work
     n = SWING.n(W)
@@ -480,16 +480,16 @@ def fold_stats(system, rhs, x, holding):
     force[2] = max(force[2], abs(ft) / fn if fn > 0 else inf)
     least = SWING.domain_force(W)[int(SWING.tail(W)[5])]
     least[0] = min(least[0], fn)
-    if holding and holds_contact(system):
+    if holds_contact(system):
         Fh = SWING.Fh(W)
         held_force(system, rhs, x, Fh)
         least[1] = min(least[1], Fh[1])
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def _start(system, rhs, y, holding):
-    """Reset the step's statistics and counts, fold in its initial state and note where the swing
-    foot lifts off."""
+@kernel(START_SIGNATURE, description="its start")
+def swing_start(system, rhs, t, y):
+    """A step's start: reset the step's statistics and counts, fold in its initial state and note
+    where the swing foot lifts off."""
     W = system.work
     n = SWING.n(W)
     SWING.lift(W)[0] = swing_foot(system, y[:n])[0]
@@ -503,19 +503,7 @@ def _start(system, rhs, y, holding):
     SWING.lowest(W)[0] = inf
     counts = _counts(system.ints)
     counts[0], counts[1] = 0, 0
-    fold_stats(system, rhs, y, holding)
-
-
-@kernel(START_SIGNATURE, description="its start")
-def swing_start(system, rhs, t, y):
-    """A step's start (``_start``) in a cycle whose domains hold one contact each."""
-    _start(system, rhs, y, False)
-
-
-@kernel(START_SIGNATURE, description="its start in double support")
-def held_start(system, rhs, t, y):
-    """A step's start (``_start``) in a cycle with double support."""
-    _start(system, rhs, y, True)
+    fold_stats(system, rhs, y)
 
 
 @njit(cache=True, _nrt=False)
@@ -539,13 +527,13 @@ def append_sample(system, rhs, t, x):
     counts[0] = k + 1
 
 
-@njit(cache=True, _nrt=False, inline="always")
-def _on_step(system, rhs, t, h, coef, t_end, y_end, holding):
-    """Fold an accepted step into the statistics (at its end and, for the swing foot, its
+@kernel(ON_STEP_SIGNATURE, description="its statistics")
+def swing_on_step(system, rhs, t, h, coef, t_end, y_end):
+    """An accepted step: fold it into the statistics (at its end and, for the swing foot, its
     midpoint) and sample it."""
     W = system.work
     n = SWING.n(W)
-    fold_stats(system, rhs, y_end, holding)
+    fold_stats(system, rhs, y_end)
     xtmp = SWING.xtmp(W)
     poly_into(coef, (0.5 * (t + t_end) - t) / h, xtmp)
     lowest = SWING.lowest(W)
@@ -560,15 +548,3 @@ def _on_step(system, rhs, t, h, coef, t_end, y_end, holding):
             append_sample(system, rhs, k * dt, xtmp)
             k += 1
         counts[1] = k
-
-
-@kernel(ON_STEP_SIGNATURE, description="its statistics")
-def swing_on_step(system, rhs, t, h, coef, t_end, y_end):
-    """An accepted step (``_on_step``) in a cycle whose domains hold one contact each."""
-    _on_step(system, rhs, t, h, coef, t_end, y_end, False)
-
-
-@kernel(ON_STEP_SIGNATURE, description="its statistics in double support")
-def held_on_step(system, rhs, t, h, coef, t_end, y_end):
-    """An accepted step (``_on_step``) in a cycle with double support."""
-    _on_step(system, rhs, t, h, coef, t_end, y_end, True)

@@ -8,7 +8,7 @@ once for all of them (``System``):
 * ``ints``: its integer scratch and counters;
 * ``law``: a function value it calls (a walker's controller law, ``control.law.LAW_SIGNATURE``;
   a system with none passes any law);
-* ``ground``: the terrain's kernel (``terrain.kernels.ground_at``), likewise.
+* ``ground``: the terrain's kernel (``terrain.kernels.GROUND_KERNELS``: that of its kind), likewise.
 
 Its *hooks* are kernels (``hybridgait.kernel``) passed beside it (``Hooks``):
 

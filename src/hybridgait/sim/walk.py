@@ -28,7 +28,7 @@ from numba import njit, types
 
 from ..kernel import kernel
 from ..linalg import copy_into, fill
-from ..model.kernels import foot_position, relabel_into
+from ..model.kernels import ROBOT, point_position, relabel_into
 from ..outcomes import Outcome
 from .domains import CONTINUE, DOMAINS, ENDS_WALK, IMPACT, IMPACT_HOLD, RELABEL, TOUCH
 from .integrator import NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, all_finite
@@ -159,7 +159,8 @@ def _footfall(system, k, x_minus, footfall):
     s, c = SWING.sg(W), SWING.cg(W)
     for j in range(n):
         s[j], c[j] = np.sin(x_minus[j]), np.cos(x_minus[j])
-    advance = foot_position(PROBLEM.plant(system.data), s, c)[0]
+    P = PROBLEM.plant(system.data)
+    advance = point_position(ROBOT.foot(P), ROBOT.foot_b(P), s, c)[0]
     x = tail[2] + advance
     height, incline = system.ground(T, k, tail[2], tail[3], x)
     footfall[0], footfall[1] = x, height

@@ -16,8 +16,8 @@ import numpy as np
 from numba import types
 
 from ..kernel import kernel
-from .kernels import (HEIGHT_DRAWS, LIST, NORMAL, PROFILE, RANDOM, SLOPE, SLOPE_DRAWS, TERRAIN, UNIFORM, draw,
-                      ground)
+from .kernels import (GROUND_KERNELS, HEIGHT_DRAWS, LIST, NORMAL, PROFILE, RANDOM, SLOPE, SLOPE_DRAWS, TERRAIN,
+                      UNIFORM, draw, ground)
 
 KINDS = ("slope", "profile", "random")
 VARY = ("slope", "height")
@@ -123,6 +123,11 @@ class Terrain:
                             law={"normal": NORMAL, "uniform": UNIFORM, "list": LIST}[self.distribution],
                             a=self.a, b=self.b, seed=self.seed, x=np.asarray(self.x, float),
                             y=np.asarray(self.y, float), list=np.asarray(self.values, float))
+
+    @property
+    def kernel(self):
+        """The ground's compiled kernel (``kernels.GROUND_KERNELS``), which the walk calls."""
+        return GROUND_KERNELS[{"slope": SLOPE, "profile": PROFILE, "random": RANDOM}[self.kind]]
 
     @property
     def is_plane(self):

@@ -102,22 +102,19 @@ def _segment(xs, x):
 
 
 @njit(cache=True, _nrt=False)
-def ground(T, k, foot_x, foot_y, x):
-    """``(H_k(x), its inclination)``: the ground's height over the base plane (m) and its
-    inclination relative to it (rad) at ``x`` in step ``k``, whose stance foot is at ``(foot_x,
-    foot_y)`` (random ground behind the stance foot: ray ``k - 1``, the base plane for ``k = 0``)."""
-    kind = TERRAIN.kind(T)
-    if kind == SLOPE:
-        return 0.0, 0.0
-    if kind == PROFILE:
-        xs, ys = TERRAIN.x(T), TERRAIN.y(T)
-        i = _segment(xs, x)
-        if i < 0:
-            return ys[0], 0.0
-        if i >= xs.size - 1:
-            return ys[xs.size - 1], 0.0
-        rise, run = ys[i + 1] - ys[i], xs[i + 1] - xs[i]
-        return ys[i] + rise * (x - xs[i]) / run, atan(rise / run)
+def _profile(T, x):
+    xs, ys = TERRAIN.x(T), TERRAIN.y(T)
+    i = _segment(xs, x)
+    if i < 0:
+        return ys[0], 0.0
+    if i >= xs.size - 1:
+        return ys[xs.size - 1], 0.0
+    rise, run = ys[i + 1] - ys[i], xs[i + 1] - xs[i]
+    return ys[i] + rise * (x - xs[i]) / run, atan(rise / run)
+
+
+@njit(cache=True, _nrt=False)
+def _random(T, k, foot_x, foot_y, x):
     heights = TERRAIN.vary(T) == HEIGHT_DRAWS
     if x < foot_x:                      # behind the stance foot: ray k - 1, through it
         if k <= 0 or heights:
@@ -130,14 +127,45 @@ def ground(T, k, foot_x, foot_y, x):
     return foot_y + (x - foot_x) * tan(delta), delta
 
 
-@kernel(GROUND_SIGNATURE, description="the ground")
-def ground_at(T, k, foot_x, foot_y, x):
-    """``ground`` as a kernel: the walk calls the terrain through it (a pointer), so that its code
-    is compiled once, not into every guard."""
-    return ground(T, k, foot_x, foot_y, x)
-
-
 @njit(cache=True, _nrt=False)
+def ground(T, k, foot_x, foot_y, x):
+    """``(H_k(x), its inclination)``: the ground's height over the base plane (m) and its
+    inclination relative to it (rad) at ``x`` in step ``k``, whose stance foot is at ``(foot_x,
+    foot_y)`` (random ground behind the stance foot: ray ``k - 1``, the base plane for ``k = 0``)."""
+    kind = TERRAIN.kind(T)
+    if kind == SLOPE:
+        return 0.0, 0.0
+    if kind == PROFILE:
+        return _profile(T, x)
+    return _random(T, k, foot_x, foot_y, x)
+
+
+# The walk calls the ground through a pointer (``System.ground``), one kernel per kind, so that
+# its code is compiled once, not into every guard, and only for the kinds walked on.
+
+@kernel(GROUND_SIGNATURE, description="the plane")
+def plane_ground(T, k, foot_x, foot_y, x):
+    """``ground`` on the base plane: 0 and 0."""
+    return 0.0, 0.0
+
+
+@kernel(GROUND_SIGNATURE, description="the profile")
+def profile_ground(T, k, foot_x, foot_y, x):
+    """``ground`` of a profile."""
+    return _profile(T, x)
+
+
+@kernel(GROUND_SIGNATURE, description="the random ground")
+def random_ground(T, k, foot_x, foot_y, x):
+    """``ground`` of random rays from each footfall."""
+    return _random(T, k, foot_x, foot_y, x)
+
+
+#: the ground's kernel of each kind (``SLOPE``, ``PROFILE``, ``RANDOM``)
+GROUND_KERNELS = (plane_ground, profile_ground, random_ground)
+
+
+@njit(cache=True, _nrt=False, inline="always")
 def to_ground_frame(F, incline):
     """Rotate ``F = (x, y)`` in place from the base plane's frame into the ground's (tangent,
     normal) at ``incline``; nothing to do on the base plane itself (exactly)."""
