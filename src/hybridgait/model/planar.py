@@ -192,7 +192,7 @@ class PlanarBiped:
         return self.positions(self.hip, q)[0]
 
     def swing_foot_position(self, q):
-        return self.positions(self.swing_foot, q, self.swing_foot_across)[0]
+        return self.contact_position(self.swing_contact, q)
 
     def contact_position(self, name, q):
         a, b = self.contact(name)

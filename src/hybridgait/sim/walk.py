@@ -37,7 +37,7 @@ from .problem import WALKER, WalkProblem  # noqa: F401  (WalkProblem: sim.walk's
 from .result import RECORD, SUMMARY, Trajectory, WalkResult
 from .swing import (FALL, GUARD_NAMES, HELD_LIFTS, HELD_SLIPS, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT,
                     STANCE_LIFTS, STANCE_SLIPS, STEP_END, SWING, TORQUE_LIMIT, TOUCHES, append_sample, current,
-                    point_over_ground, swing_foot)
+                    swing_foot)
 
 #: the outcome where a swing's guard fires (``swing.FALL`` ...), and where the integrator stops
 #: otherwise (its statuses ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT``: -1 .. -4)
@@ -150,21 +150,28 @@ def _record_step(walker, R, t_walk, t_step, x_minus, x_plus, impulse, Sm, step_l
 
 
 @njit(cache=True, _nrt=False)
-def _footfall(system, k, x_minus, footfall):
-    """Where the swing foot lands at the end of step ``k`` (``footfall``: x along the base plane,
-    y over it: on the ground at its x, the paper's Assumption 1, as on the plane); returns its
-    advance from the stance foot and the ground's inclination there."""
+def _landing(system, k, a, b, x_minus, at):
+    """Where the point with rows ``a``, ``b`` (``kernels.point_position``: the swing foot at the
+    end of step ``k``, a contact that touches) lands at ``x_minus`` (``at``: x along the base
+    plane, y over it: on the ground at its x, the paper's Assumption 1, as on the plane); returns
+    its advance from the stance foot and the ground's inclination there."""
     W, T = system.work, PROBLEM.terrain(system.data)
     n, tail = SWING.n(W), SWING.tail(W)
     s, c = SWING.sg(W), SWING.cg(W)
     for j in range(n):
         s[j], c[j] = np.sin(x_minus[j]), np.cos(x_minus[j])
-    P = PROBLEM.plant(system.data)
-    advance = point_position(ROBOT.foot(P), ROBOT.foot_b(P), s, c)[0]
+    advance = point_position(a, b, s, c)[0]
     x = tail[2] + advance
     height, incline = system.ground(T, k, tail[2], tail[3], x)
-    footfall[0], footfall[1] = x, height
+    at[0], at[1] = x, height
     return advance, incline
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def _footfall(system, k, x_minus, footfall):
+    """``_landing`` of the swing foot at the end of step ``k``."""
+    P = PROBLEM.plant(system.data)
+    return _landing(system, k, ROBOT.foot(P), ROBOT.foot_b(P), x_minus, footfall)
 
 
 @njit(cache=True, _nrt=False)
@@ -191,9 +198,7 @@ def _touch(walker, x_minus):
     W, D = system.work, PROBLEM.domains(system.data)
     n, tail, hold = SWING.n(W), SWING.tail(W), SWING.hold(W)
     d = int(DOMAINS.next(D)[int(tail[5]), TOUCHES])
-    x = tail[2] + point_over_ground(system, DOMAINS.held(D)[d], DOMAINS.held_b(D)[d], x_minus[:n])[0]
-    hold[0] = x
-    hold[1], hold[2] = system.ground(PROBLEM.terrain(system.data), int(tail[1]), tail[2], tail[3], x)
+    hold[2] = _landing(system, int(tail[1]), DOMAINS.held(D)[d], DOMAINS.held_b(D)[d], x_minus, hold)[1]
     outcome = walker.impact(system, TOUCH, x_minus, hold[2], tail[4])
     if outcome == Outcome.COMPLETED:
         copy_into(x_minus, SWING.dq_plus(W), n)
