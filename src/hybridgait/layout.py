@@ -19,7 +19,7 @@ fields as NumPy views and ``columns`` a table's fields as column blocks.
 **In compiled code** a layout is a module whose functions are its fields: ``ROBOT.W(row)`` is
 the view of ``W`` in ``row`` (numba resolves ``ROBOT.W`` when it compiles; each accessor is an
 intrinsic, a few loads in place, ``views.field_accessor``; without the JIT, the Python functions
-of ``Layout.source``). A
+of ``Layout.source``, which ``Layout.python`` holds in any case: ``traced`` calls them). A
 row begins with the offsets of its array fields, written by ``pack``, so that an accessor is two
 loads and no arithmetic over the sizes of the fields before it (that arithmetic, repeated in
 every evaluation of the closed loop, measured 500 ns of its 1300). The views are borrowed
@@ -37,7 +37,7 @@ from collections import namedtuple
 import numpy as np
 from numba.core import config
 
-from .views import field_accessor
+from .views import matrix_slice, vector_slice, field_accessor
 
 
 class LayoutError(ValueError):
@@ -47,7 +47,7 @@ class LayoutError(ValueError):
 _NAMES = set()
 #: attributes of a Layout that no field may be named
 _RESERVED = {"name", "extern", "fields", "names", "docs", "Fields", "offsets_stored", "source", "pack", "read",
-             "size", "empty", "columns", "dims", "header", "pack_rows"}
+             "size", "empty", "columns", "dims", "header", "pack_rows", "python"}
 
 
 def _parse(name, spec, extern):
@@ -93,7 +93,12 @@ class Layout(pytypes.ModuleType):
         self._position = {f: self.header + k for k, f in enumerate(self._scalars)}
         self._offsets_of = {}          # dims -> offsets, for rows packed again and again
         self.source = self._accessors_source()
-        exec(compile(self.source, f"<layout {name}>", "exec"), self.__dict__)
+        accessors = {}
+        exec(compile(self.source, f"<layout {name}>", "exec"), accessors)
+        accessors.update(vector_view=vector_slice, matrix_view=matrix_slice)
+        self.python = pytypes.SimpleNamespace(**{f: accessors[f] for f in self.names})
+        for field in self.names:
+            setattr(self, field, accessors[field])
         if not config.DISABLE_JIT:
             for field, recipe in self._recipes().items():
                 setattr(self, field, field_accessor(recipe, len(self.extern)))

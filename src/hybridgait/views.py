@@ -16,12 +16,12 @@ from numba.extending import intrinsic
 from numba.np.arrayobj import make_array
 
 
-def _vector_view(buffer, offset, size):
+def vector_slice(buffer, offset, size):
     """``buffer[offset:offset + size]``."""
     return buffer[offset:offset + size]
 
 
-def _matrix_view(buffer, offset, rows, cols):
+def matrix_slice(buffer, offset, rows, cols):
     """``buffer[offset:offset + rows cols]`` as a ``(rows, cols)`` array in C order."""
     return buffer[offset:offset + rows * cols].reshape((rows, cols))
 
@@ -59,8 +59,8 @@ def _matrix_intrinsic(typingctx, buffer, offset, rows, cols):
     return _signature(buffer, 2), _lower_view
 
 
-vector_view = _vector_view if config.DISABLE_JIT else _vector_intrinsic
-matrix_view = _matrix_view if config.DISABLE_JIT else _matrix_intrinsic
+vector_view = vector_slice if config.DISABLE_JIT else _vector_intrinsic
+matrix_view = matrix_slice if config.DISABLE_JIT else _matrix_intrinsic
 
 
 # -- a layout's field accessors, as intrinsics: LLVM instructions straight from the layout ----------

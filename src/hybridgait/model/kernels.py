@@ -326,20 +326,14 @@ def point_velocity(a, q, dq):
 # -- the impact ------------------------------------------------------------------------------------
 
 @njit(cache=True, _nrt=False)
-def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
-    """Post-impact, relabelled ``(q+, dq+)``, the impulse ``(F_t, F_n)`` on the new stance foot
-    and the old stance foot's velocity just after the impact (``old_stance_v``, surface frame).
-    Scratch: ``K`` ``(n + 4, n + 4)``, ``work`` ``impact_work_size(n)`` floats, ``piv`` ``n + 4``."""
+def impact_matrix_into(P, s, c, K):
+    """The impact's matrix ``[[D_e, -E^T], [E, 0]]`` (``(n + 4)`` square, the module's notes) at
+    ``s = sin q``, ``c = cos q``."""
     W_h, w_h, J, hip, foot = ROBOT.W_h(P), ROBOT.w_h(P), ROBOT.J(P), ROBOT.hip(P), ROBOT.foot(P)
     foot_b = ROBOT.foot_b(P)
-    n = q.size
-    N = n + 4
-    rhs, s, c, dqe, v = work[:N], work[N:N + n], work[N + n:N + 2 * n], work[N + 2 * n:N + 3 * n + 2], \
-        work[N + 3 * n + 2:N + 3 * n + 4]
-    trig_into(q, s, c)
-    for i in range(N):
-        rhs[i] = 0.0
-        for j in range(N):
+    n = s.size
+    for i in range(n + 4):
+        for j in range(n + 4):
             K[i, j] = 0.0
     for i in range(n):
         for j in range(n):
@@ -352,6 +346,20 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
     K[n, n] = K[n + 1, n + 1] = ROBOT.total_mass(P)
     K[n + 2, n], K[n + 3, n + 1] = 1.0, 1.0
     K[n, n + 2], K[n + 1, n + 3] = -1.0, -1.0
+
+
+@njit(cache=True, _nrt=False)
+def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
+    """Post-impact, relabelled ``(q+, dq+)``, the impulse ``(F_t, F_n)`` on the new stance foot
+    and the old stance foot's velocity just after the impact (``old_stance_v``, surface frame).
+    Scratch: ``K`` ``(n + 4, n + 4)``, ``work`` ``impact_work_size(n)`` floats, ``piv`` ``n + 4``."""
+    hip = ROBOT.hip(P)
+    n = q.size
+    N = n + 4
+    rhs, s, c, dqe, v = work[:N], work[N:N + n], work[N + n:N + 2 * n], work[N + 2 * n:N + 3 * n + 2], \
+        work[N + 3 * n + 2:N + 3 * n + 4]
+    trig_into(q, s, c)
+    impact_matrix_into(P, s, c, K)
     for j in range(n):
         dqe[j] = dq[j]
     point_velocity_into(hip, s, c, dq, v)
@@ -361,6 +369,7 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
         for j in range(n + 2):
             a += K[i, j] * dqe[j]
         rhs[i] = a
+    rhs[n + 2], rhs[n + 3] = 0.0, 0.0
     lu_factor(K, piv)
     lu_solve(K, piv, rhs)
     point_velocity_into(hip, s, c, rhs[:n], v)
