@@ -168,9 +168,13 @@ def test_a_bad_design_file_is_refused_with_one_line(tmp_path, capsys, change, me
 def test_every_builtin_design_loads():
     from hybridgait.design.spec import builtin_names
 
-    assert {"rabbit-walk", "paper-robot-walk"} <= set(builtin_names())
+    assert {"rabbit-walk", "paper-robot-walk", "compass-gait-passive"} <= set(builtin_names())
     for name in builtin_names():
-        design, x0 = load_design(name).problem()
+        spec = load_design(name)
+        if spec.passive():          # a passive gait: an initial state, by collocation (test_collocation)
+            assert spec.settings["method"] == "collocation"
+            continue
+        design, x0 = spec.problem()
         assert x0.size == design.size
 
 

@@ -15,31 +15,50 @@ def register(sub):
                     "Find impact-invariant Bezier virtual constraints whose hybrid zero dynamics walk periodically "
                     "at a target speed or step length, within the torque, joint-speed and friction limits of the "
                     "scenario's profile, with a swing-foot clearance at mid-step, minimizing the integral of "
-                    "squared torque (or the cost of transport) per metre; SLSQP from the first guess the file "
-                    "gives. Writes the designed scenario, its orbit and multipliers, figures and an animation. "
+                    "squared torque (or the cost of transport) per metre, from the first guess the file gives; "
+                    "or, for a walker without actuators, its passive gait. Two methods: SLSQP on the hybrid zero "
+                    "dynamics, or direct collocation of the full dynamics with IPOPT and exact derivatives. "
+                    "Writes the designed scenario, its orbit and multipliers, figures and an animation. "
                     "Exit 1 when no feasible gait is found, naming the constraint that binds.",
                     ["hybridgait design rabbit-walk --out rabbit",
+                     "hybridgait design rabbit-walk --method collocation",
+                     "hybridgait design compass-gait-passive --json",
                      "hybridgait design my-robot-design.toml --out out --json"])
     p.add_argument("spec", help="a built-in design (rabbit-walk, paper-robot-walk) or a design file: a scenario with "
                                 "a [design] section")
     p.add_argument("--out", type=Path, help="write the scenario, figures, animation and data into this folder")
+    p.add_argument("--method", metavar="{zero-dynamics,collocation}",
+                   help="collocation: Legendre-Gauss-Radau collocation of the full dynamics with IPOPT and exact "
+                        "derivatives; zero-dynamics: SLSQP over the Bezier outputs, the step integrated on the hybrid "
+                        "zero dynamics (default: the file's design.method, else collocation: on RABBIT from 20 "
+                        "perturbed guesses it reached the best gait from every one, in a median 2.5 s, where SLSQP "
+                        "reached it from 13 in a median 11 s; benchmarks/design.py)")
+    p.add_argument("--verbose", action="store_true", help="print the solver's own log (IPOPT's, for collocation)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     p.set_defaults(run=run)
 
 
 def summary(result, spec, orbit=None, walk=None):
-    g = result.gait
-    d = {"design": spec.name, "converged": result.converged, "message": result.message,
+    method = spec.settings["method"]
+    d = {"design": spec.name, "method": method, "converged": result.converged, "message": result.message,
          "iterations": result.iterations, "evaluations": result.evaluations, "seconds": result.seconds,
          "binding": {"constraint": result.binding[0], "violation": result.binding[1]}}
-    if g is None:
+    g = result.gait if result.gait is not None else result.collocation   # on Z, or the passive gait
+    if g is None or not result.converged:
         return d
     d.update(cost_kind=spec.settings["cost"], cost=result.cost, speed=g.speed, step_length=g.step_length,
-             step_time=g.step_time, peak_torque=float(abs(g.u).max()), peak_joint_rate=float(abs(g.joint_rate).max()),
+             step_time=g.step_time, peak_torque=float(abs(g.u).max(initial=0.0)),
+             peak_joint_rate=float(abs(g.joint_rate).max(initial=0.0)),
              max_friction_ratio=float(max(abs(g.force[:, 0]) / g.force[:, 1])),
-             min_normal_force=float(g.force[:, 1].min()), mid_step_clearance=float(g.foot[len(g.foot) // 2, 1]),
-             hzd_multiplier=g.multiplier, pre_impact_dtheta=g.dtheta_minus,
-             theta_plus=float(g.theta[0]), theta_minus=float(g.theta[-1]))
+             min_normal_force=float(g.force[:, 1].min()), mid_step_clearance=float(g.foot[len(g.foot) // 2, 1]))
+    if result.gait is not None:
+        d.update(hzd_multiplier=g.multiplier, pre_impact_dtheta=g.dtheta_minus, theta_plus=float(g.theta[0]),
+                 theta_minus=float(g.theta[-1]))
+    if result.collocation is not None:
+        c = result.collocation
+        d["collocation"] = {"scheme": spec.settings["scheme"], "intervals": spec.settings["intervals"],
+                            "points": len(c.t), "step_time": c.step_time,
+                            "pre_impact": {"q": c.x[-1, :c.n].tolist(), "dq": c.x[-1, c.n:].tolist()}}
     if orbit is not None:
         d["orbit"] = orbit.to_dict()
     if walk is not None:      # the designed scenario walked (a fall is shown as such)
@@ -57,8 +76,9 @@ def text(d):
                   f"stance foot    largest |F_t|/F_n {d['max_friction_ratio']:.3f}, smallest F_n "
                   f"{d['min_normal_force']:.1f} N",
                   f"clearance      {d['mid_step_clearance'] * 1000:.1f} mm at mid-step",
-                  f"cost           {d['cost']:.4g} ({d['cost_kind']})",
-                  f"HZD multiplier {d['hzd_multiplier']:.5f}"]
+                  f"cost           {d['cost']:.4g} ({d['cost_kind']})"]
+    if "hzd_multiplier" in d:
+        lines.append(f"HZD multiplier {d['hzd_multiplier']:.5f}")
     if "walk" in d:
         lines.append(f"walk           {d['walk']['headline']} (limits: {d['walk']['limits']})")
     if "orbit" in d:
@@ -84,20 +104,24 @@ def run(args):
 
 
 def _design(args):
+    from ..design.collocation.design import collocate
     from ..design.solve import DesignError, solve
     from ..design.spec import load_design
     from ..scenarios import ScenarioError
 
-    spec = load_design(args.spec)
-    design, x0 = spec.problem()
+    spec = load_design(args.spec, method=args.method)
 
     def progress(k, cost, binding):
-        if not args.json:
+        if not args.json and not args.verbose:
             print(f"iteration {k}: cost {cost:.6g}, most violated: {binding[0]} ({binding[1]:.2e})",
                   file=sys.stderr, flush=True)
 
     try:
-        result = solve(design, x0, spec.settings["max_iterations"], progress=progress)
+        if spec.settings["method"] == "collocation":
+            result = collocate(spec, progress=progress, verbose=args.verbose)
+        else:
+            design, x0 = spec.problem()
+            result = solve(design, x0, spec.settings["max_iterations"], progress=progress)
     except DesignError as exc:
         raise ScenarioError(f"design: {exc}") from None
     orbit = walk = None
@@ -135,7 +159,8 @@ def write_design(spec, result, out, quiet=False):
     orbit = find_orbit(scenario)
     walk = simulate(scenario, trajectory=True)
     paths = [path, *write_walk(walk, scenario, out)]
-    fig = designed_gait_figure(result.gait, scenario.limits(), scenario.controller().outputs)
+    gait = result.gait if result.gait is not None else result.collocation
+    fig = designed_gait_figure(gait, scenario.limits(), result.outputs)
     fig.savefig(out / "designed_gait.png", dpi=130)
     paths.append(out / "designed_gait.png")
     short = simulate(scenario, steps=ANIMATED_STEPS, trajectory=True)

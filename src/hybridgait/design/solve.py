@@ -35,6 +35,7 @@ class DesignResult:
     evaluations: int
     seconds: float
     binding: tuple             # (name, violation) of the most violated constraint
+    collocation: object = None  # the collocation's solution (``collocation.solve.CollocationResult``)
 
 
 def _stacked(design, x, equality):

@@ -3,7 +3,14 @@
 A design file is a scenario file (``scenarios.schema``) whose ``[outputs]`` are Bezier curves
 (``kind = "bezier"``, ``alpha_deg``, ``theta_minus_deg``; ``alpha_0``, ``alpha_1`` and ``theta+``
 are recomputed by impact invariance) and whose ``[initial]`` gives the phase rate at the
-impact (``zero_dynamics_dtheta``): that gait is the first guess. ``[design]``::
+impact (``zero_dynamics_dtheta``): that gait is the first guess. A walker without actuators
+(a passive gait, designed by collocation only) needs neither: its first guess is the first
+step it walks from the scenario's initial state. ``[design]``::
+
+    method = "collocation"    # the default (benchmarks/design.py), or "zero-dynamics"
+    scheme = "radau"          # collocation: or "hermite-simpson"
+    intervals = 20            # collocation: intervals of the step (even)
+    guess = "file"            # collocation: or "standing" (at rest, no periodic motion)
 
     speed_mps = 0.75          # target average speed (or step_length_m; or neither)
     clearance_m = 0.1         # swing foot height at mid-step (and above the floor throughout)
@@ -36,6 +43,7 @@ from ..scenarios import Scenario, ScenarioError
 from ..scenarios.schema import accepting, choice, integer, non_negative, open_unit_interval, positive
 from ..toml_files import builtin_names as toml_names
 from ..toml_files import read_toml
+from .collocation import SCHEME_NAMES
 from .problem import COSTS, GaitDesign, Targets
 
 DEG = math.pi / 180.0
@@ -50,10 +58,24 @@ def odd_integer(low, high):
     return accepting(f"an odd integer in [{low}, {high}]", check)
 
 
+def even_integer(low, high):
+    def check(key, value):
+        v = integer(low, high)(key, value)
+        if v % 2:
+            raise ScenarioError(f"{key}: must be even (the step's two halves meet at mid-step), got {v}")
+        return v
+    return accepting(f"an even integer in [{low}, {high}]", check)
+
+
+METHODS = ("zero-dynamics", "collocation")
 DESIGN_SCHEMA = {"speed_mps": positive, "step_length_m": positive, "clearance_m": non_negative,
                  "cost": choice(COSTS), "max_multiplier": open_unit_interval, "friction": positive,
-                 "nodes": odd_integer(5, 401), "max_iterations": integer(1, 100_000)}
-DESIGN_DEFAULTS = {"cost": "torque", "max_multiplier": 0.9, "nodes": 41, "max_iterations": 300}
+                 "nodes": odd_integer(5, 401), "max_iterations": integer(1, 100_000), "method": choice(METHODS),
+                 "scheme": choice(SCHEME_NAMES), "intervals": even_integer(2, 400),
+                 "guess": choice(("file", "standing"))}
+DESIGN_DEFAULTS = {"cost": "torque", "max_multiplier": 0.9, "nodes": 41, "max_iterations": 300,
+                   "method": "collocation", "scheme": SCHEME_NAMES[0], "intervals": 20,
+                   "guess": "file"}
 #: what each [design] key means (the design file's reference page is generated from this)
 DESIGN_HELP = {"speed_mps": "the target average speed, m/s (or step_length_m; or neither)",
                "step_length_m": "the target step length, m",
@@ -62,8 +84,15 @@ DESIGN_HELP = {"speed_mps": "the target average speed, m/s (or step_length_m; or
                "max_multiplier": "the bound on the hybrid zero dynamics' multiplier (its stability margin)",
                "friction": "the friction coefficient to design within (default: the floor's); less than the "
                            "floor's leaves a margin for what the design ignores",
-               "nodes": "phases sampled along the step (Chebyshev-Lobatto points; odd, so mid-step is one)",
-               "max_iterations": "SLSQP's iterations at most"}
+               "nodes": "zero-dynamics: phases sampled along the step (Chebyshev-Lobatto points; odd, so mid-step "
+                        "is one)",
+               "max_iterations": "the solver's iterations at most (SLSQP's or IPOPT's)",
+               "method": '"collocation" (the default): the full dynamics by direct collocation with IPOPT (also for '
+                         'passive walkers); "zero-dynamics": the Bezier outputs by SLSQP on the hybrid zero dynamics',
+               "scheme": 'collocation: "radau" (Legendre-Gauss-Radau, 4 points an interval) or "hermite-simpson"',
+               "intervals": "collocation: the step's intervals (even: its halves meet at mid-step)",
+               "guess": 'collocation: "file" (the outputs and phase rate above) or "standing" (their configuration '
+                        "at mid-step at rest, no periodic motion: solved with free torques first)"}
 
 
 def builtin_names():
@@ -80,25 +109,35 @@ class DesignSpec:
     def name(self):
         return self.scenario.name
 
-    def problem(self):
-        """``(GaitDesign, x0)``."""
+    def targets(self):
         s, sc = self.settings, self.scenario
-        model = sc.nominal_model()
-        outputs = sc.controller(model).outputs
-        targets = Targets(speed=s.get("speed_mps"), step_length=s.get("step_length_m"),
-                          clearance=s.get("clearance_m"), max_multiplier=s["max_multiplier"],
-                          min_step=sc.data["gait"]["min_step_m"], cost=s["cost"])
-        contact = sc.contact()
+        return Targets(speed=s.get("speed_mps"), step_length=s.get("step_length_m"), clearance=s.get("clearance_m"),
+                       max_multiplier=s["max_multiplier"], min_step=sc.data["gait"]["min_step_m"], cost=s["cost"])
+
+    def contact(self):
+        """The scenario's floor, with ``design.friction`` when given (checked against the floor's)."""
+        s, contact = self.settings, self.scenario.contact()
         if "friction" in s:
             floor = contact.friction if contact.friction is not None else math.inf
             if s["friction"] > floor:
                 raise ScenarioError(f"design.friction = {s['friction']:g} exceeds the floor's {floor:g}: "
                                     "a gait designed for it would slip")
             contact = dataclasses.replace(contact, friction=s["friction"])
-        design = GaitDesign(model, outputs.H0, outputs.phase, outputs.coefficients.shape[1] - 1, targets,
-                            sc.limits(), contact, s["nodes"])
+        return contact
+
+    def problem(self):
+        """``(GaitDesign, x0)``: the zero-dynamics program and its first guess."""
+        s, sc = self.settings, self.scenario
+        model = sc.nominal_model()
+        outputs = sc.controller(model).outputs
+        design = GaitDesign(model, outputs.H0, outputs.phase, outputs.coefficients.shape[1] - 1, self.targets(),
+                            sc.limits(), self.contact(), s["nodes"])
         return design, design.pack(outputs.coefficients, outputs.theta_minus,
                                    sc.data["initial"]["zero_dynamics_dtheta"])
+
+    def passive(self):
+        """Whether the walker has no actuators (its gait is an initial state, not outputs)."""
+        return self.scenario.nominal_model().m == 0
 
     def designed(self, result):
         """The scenario file's data for the designed gait of ``result`` (``solve.DesignResult``)."""
@@ -108,6 +147,15 @@ class DesignSpec:
             beside = Path(self.scenario.source).parent / robot       # a robot file named relative to the spec
             if beside.is_file():
                 data["robot"]["name"] = str(beside.resolve())
+        if result.outputs is None:               # a passive gait: its pre-impact state
+            c = result.collocation
+            n = self.scenario.nominal_model().n
+            data["initial"] = {"phase": "pre-impact", "q_deg": [math.degrees(v) for v in c.x[-1, :n]],
+                               "dq": [float(v) for v in c.x[-1, n:]]}
+            data["reading"] = (f"Written by `hybridgait design {self.name}` ({result.message}): a passive gait "
+                               f"found by collocation, {c.speed:.4f} m/s, step length {c.step_length:.4f} m, "
+                               f"step time {c.step_time:.6f} s. The walk starts at its impact.")
+            return data
         o = result.outputs
         data.setdefault("outputs", {}).update(
             alpha_deg=[[math.degrees(v) for v in row] for row in o.coefficients], impact_invariant=True,
@@ -125,8 +173,9 @@ class DesignSpec:
         return data
 
 
-def load_design(name_or_path):
-    """A built-in design (``builtin_names``) or a design file by path, checked."""
+def load_design(name_or_path, method=None):
+    """A built-in design (``builtin_names``) or a design file by path, checked; ``method``
+    (``METHODS``) for the file's ``design.method``."""
     data, source, _ = read_toml(name_or_path, resources.files(__package__), "design", ScenarioError)
     raw = {k: v for k, v in data.items() if k != "design"}
     given = data.get("design", {})
@@ -137,9 +186,17 @@ def load_design(name_or_path):
         if key not in DESIGN_SCHEMA:
             raise ScenarioError(f"unknown key 'design.{key}'; known keys: {', '.join(DESIGN_SCHEMA)}")
         settings[key] = DESIGN_SCHEMA[key](f"design.{key}", value)
+    if method is not None:
+        settings["method"] = DESIGN_SCHEMA["method"]("--method", method)
     if "speed_mps" in settings and "step_length_m" in settings:
         raise ScenarioError("design: give speed_mps or step_length_m, not both")
     scenario = Scenario(raw, source)
+    spec = DesignSpec(raw=raw, scenario=scenario, settings=settings)
+    if spec.passive():
+        if settings["method"] != "collocation":
+            raise ScenarioError("design: a walker without actuators has a passive gait only: method = "
+                                "\"collocation\" finds it (the zero dynamics need outputs to hold)")
+        return spec
     o, init = scenario.data["outputs"], scenario.data["initial"]
     if o["kind"] != "bezier" or "alpha_deg" not in o or "theta_minus_deg" not in o:
         raise ScenarioError("design: the first guess needs [outputs] kind = \"bezier\" with alpha_deg and "
@@ -149,4 +206,4 @@ def load_design(name_or_path):
     if np.asarray(o["alpha_deg"]).shape[1] < 4:
         raise ScenarioError("design: outputs.alpha_deg needs at least 4 control points per output (degree 3; two "
                             "are fixed by impact invariance)")
-    return DesignSpec(raw=raw, scenario=scenario, settings=settings)
+    return spec

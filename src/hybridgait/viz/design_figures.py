@@ -8,20 +8,27 @@ DEG = 180.0 / np.pi
 
 
 def designed_gait_figure(gait, limits, outputs, title="designed gait"):
-    """Three panels over one step on ``Z`` (``design.gait_on_z.GaitOnZ``): the outputs' desired
-    values ``h_d`` against the normalized phase with their Bezier control points, the torques
-    against time with the torque limit, and the swing foot's path with its mid-step height."""
+    """Three panels over one step (``design.gait_on_z.GaitOnZ``, or a passive gait's
+    ``design.collocation.solve.CollocationResult`` with ``outputs`` None): the outputs' desired
+    values ``h_d`` against the normalized phase with their Bezier control points (a passive gait:
+    its joint angles against time), the torques against time with the torque limit, and the
+    swing foot's path with its mid-step height."""
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), constrained_layout=True)
-    s = (gait.theta - gait.theta[0]) / (gait.theta[-1] - gait.theta[0])
-    names = outputs.labels()
-    for i, name in enumerate(names):
-        h = np.array([outputs.desired(th)[0][i] for th in gait.theta])
-        line, = axes[0].plot(s, h * DEG, lw=1.3, label=name)
-        a = outputs.coefficients[i]
-        axes[0].plot(np.linspace(0, 1, a.size), a * DEG, "o", ms=3, mfc="none", color=line.get_color())
-    axes[0].set_xlabel("normalized phase s")
-    axes[0].set_ylabel("h_d (deg); circles: control points")
+    if outputs is None:
+        for j in range(gait.n):
+            axes[0].plot(gait.t, gait.x[:, j] * DEG, lw=1.3, label=f"q{j + 1}")
+        axes[0].set_xlabel("t (s)")
+        axes[0].set_ylabel("q (deg)")
+    else:
+        s = (gait.theta - gait.theta[0]) / (gait.theta[-1] - gait.theta[0])
+        for i, name in enumerate(outputs.labels()):
+            h = np.array([outputs.desired(th)[0][i] for th in gait.theta])
+            line, = axes[0].plot(s, h * DEG, lw=1.3, label=name)
+            a = outputs.coefficients[i]
+            axes[0].plot(np.linspace(0, 1, a.size), a * DEG, "o", ms=3, mfc="none", color=line.get_color())
+        axes[0].set_xlabel("normalized phase s")
+        axes[0].set_ylabel("h_d (deg); circles: control points")
     axes[0].legend(fontsize=7)
     for k in range(gait.u.shape[1]):
         axes[1].plot(gait.t, gait.u[:, k], lw=1.2, label=f"u{k + 1}")
@@ -30,7 +37,8 @@ def designed_gait_figure(gait, limits, outputs, title="designed gait"):
             axes[1].axhline(sign * limits.torque_limit, color="k", ls="--", lw=0.8)
     axes[1].set_xlabel("t (s)")
     axes[1].set_ylabel("torque (N m); dashed: limit")
-    axes[1].legend(fontsize=7)
+    if gait.u.shape[1]:
+        axes[1].legend(fontsize=7)
     axes[2].plot(gait.foot[:, 0], gait.foot[:, 1], lw=1.3, color="#1f5fa8")
     mid = len(gait.foot) // 2
     axes[2].plot([gait.foot[mid, 0]], [gait.foot[mid, 1]], "o", color="#d62728",

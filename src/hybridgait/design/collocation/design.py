@@ -1,0 +1,129 @@
+"""A design file's gait by collocation: the program from the spec, its first guess, the result.
+
+An actuated walker designs its Bezier outputs with its gait, from the file's outputs (their
+curve walked at a steady pace, ``steady_guess``; or, ``guess = "standing"``, their configuration
+at mid-step at rest, through a first solve with free torques); the result is written as the
+zero-dynamics method's is: impact-invariant outputs (``alpha_0``, ``alpha_1``,
+``theta+`` from the designed ``alpha_M``, ``alpha_{M-1}``, ``theta-``, which the collocation
+meets to its own error) and the hybrid zero dynamics' periodic phase rate of those outputs
+(``analysis.hzd``), so the written scenario walks the zero dynamics' orbit exactly and the
+collocation's to its error. A walker without actuators (a passive gait) starts from the first
+step it walks from the scenario's initial state.
+"""
+
+import math
+from math import comb
+
+import numpy as np
+
+from ...analysis.hzd import HybridZeroDynamics
+from ...control import VirtualConstraints, impact_invariant
+from ..gait_on_z import gait_on_z
+from ..solve import DesignError, DesignResult
+from .schemes import SCHEMES, Radau
+from .solve import guess_from_walk, solve
+from .transcription import StepCollocation, StepGuess
+
+#: Legendre-Gauss-Radau points an interval: on RABBIT's design, 20 intervals of 4 points met the
+#: zero dynamics' orbit to 2e-8 s in step time, where Hermite-Simpson on as many points missed
+#: by 2.6e-5 s and needed 160 intervals (and 5x the time) for 1e-7 (``benchmarks/design.py``)
+RADAU_POINTS = 4
+
+
+def scheme_of(name):
+    return Radau(RADAU_POINTS) if name == "radau" else SCHEMES[name]()
+
+
+def collocate(spec, progress=None, verbose=False, x0=None):
+    """Design ``spec`` (a ``DesignSpec``) by collocation: a ``DesignResult`` whose
+    ``collocation`` is the program's solution (``solve.CollocationResult``); ``x0`` a first guess
+    for the zero-dynamics program (``problem.GaitDesign.pack``) instead of the file's."""
+    s, sc = spec.settings, spec.scenario
+    model = sc.nominal_model()
+    scheme = scheme_of(s["scheme"])
+    before = None                      # the free torques' solution that the standing guess goes through
+    longest = sc.data["simulation"]["max_step_time"]          # the walk's own bound on a step
+    if model.m:
+        design, x_file = spec.problem()
+        first = design.outputs(x_file if x0 is None else x0)
+        collocation = StepCollocation(model, design.targets, design.limits, design.contact, first.phase,
+                                      s["intervals"], outputs=(first.H0, design.degree), scheme=scheme,
+                                      max_step_time=longest)
+        if s["guess"] == "standing":
+            guess, before = _through_free_torques(spec, collocation, first, progress, verbose)
+        else:
+            guess = steady_guess(collocation, first)
+    else:
+        from ...simulate import simulate
+
+        collocation = StepCollocation(model, spec.targets(), sc.limits(), spec.contact(),
+                                      sc.controller(model).outputs.phase, s["intervals"], scheme=scheme,
+                                      max_step_time=longest)
+        guess = guess_from_walk(collocation, simulate(sc, steps=1))
+    r = solve(collocation, guess, s["max_iterations"], progress=progress, verbose=verbose)
+    outputs = gait = x = None
+    message, converged = r.message, r.converged
+    if r.alpha is not None and converged:
+        c, n = collocation.c, model.n
+        theta_minus = float(c @ r.x[-1, :n])
+        outputs = impact_invariant(VirtualConstraints(first.H0, c, "bezier", r.alpha, float(c @ r.x[0, :n]),
+                                                      theta_minus), model)
+        fixed = HybridZeroDynamics(model, outputs, theta_minus).fixed_point()
+        if fixed is None:
+            converged = False
+            message = f"{message}, but the designed outputs' zero dynamics have no periodic orbit"
+        else:
+            gait = gait_on_z(model, outputs, fixed.pre_impact_dtheta, s["nodes"])
+            x = design.pack(outputs.coefficients, theta_minus, fixed.pre_impact_dtheta)
+    iterations, evaluations, seconds = r.iterations, r.evaluations, r.seconds
+    if before is not None:
+        iterations, evaluations, seconds = (iterations + before.iterations, evaluations + before.evaluations,
+                                            seconds + before.seconds)
+        message = f"{message} (and {before.iterations} with free torques from the standing guess)"
+    return DesignResult(converged, message, x, outputs, gait, r.cost, iterations, evaluations, seconds, r.binding,
+                        collocation=r)
+
+
+def standing_guess(collocation, first):
+    """The file's outputs' configuration at mid-step, at rest for the whole step (no periodic
+    motion; the step's time a pendulum's of the hip's height, ``2 sqrt(h / g)``)."""
+    model, P = collocation.plant, collocation.points
+    q = first.zero_dynamics_curve(0.5 * (first.theta_plus + first.theta_minus))[0]
+    half = math.sqrt(float(model.hip @ np.cos(q)) / model.g)
+    return StepGuess(half, half, np.tile(np.append(q, np.zeros(model.n)), (P, 1)), np.zeros((P, model.m)))
+
+
+def steady_guess(collocation, first):
+    """The file's outputs' curve ``q(theta)`` from ``theta+`` to ``theta-``, walked at a steady
+    phase rate in a pendulum's step time (``standing_guess``'s). Not the step on the outputs' zero
+    dynamics: from 4 of 20 perturbed guesses that step stops short (its phase rate reaches zero)
+    and from others it is a poor guess (measured: 7 of 20 guesses failed from it, none from
+    this; ``benchmarks/design.py``)."""
+    rest = standing_guess(collocation, first)
+    T = rest.T1 + rest.T2
+    rate = (first.theta_minus - first.theta_plus) / T
+    x = np.array([np.concatenate(first.zero_dynamics_state(first.theta_plus + rate * t, rate))
+                  for t in collocation.times(rest.T1, rest.T2)])
+    return StepGuess(rest.T1, rest.T2, x, rest.u, first.coefficients)
+
+
+def _through_free_torques(spec, collocation, first, progress, verbose):
+    """The ``"standing"`` guess (``standing_guess``) solved first with the torques free (no outputs: a milder program), then its
+    Bezier fit (least squares in the phase) as the guess of the program with outputs. Measured on
+    RABBIT from the standing guess: straight into the program with outputs IPOPT fails
+    (restoration failed after 600 iterations); through the free torques it converges in 32 + 35
+    iterations to the file's guess's optimum (``benchmarks/design.py``)."""
+    model, guess = collocation.plant, standing_guess(collocation, first)
+    free = StepCollocation(model, collocation.targets, collocation.limits, collocation.contact, collocation.c,
+                           collocation.N, scheme=collocation.scheme, max_step_time=collocation.max_step_time)
+    r = solve(free, StepGuess(guess.T1, guess.T2, guess.x, guess.u), spec.settings["max_iterations"],
+              progress=progress, verbose=verbose)
+    if not r.converged:
+        raise DesignError(f"the gait with free torques: {r.message}")
+    theta = r.x[:, :model.n] @ collocation.c
+    s = (theta - theta[0]) / (theta[-1] - theta[0])
+    M = first.coefficients.shape[1] - 1
+    basis = np.array([[comb(M, k) * v ** k * (1 - v) ** (M - k) for k in range(M + 1)] for v in s])
+    alpha = np.linalg.lstsq(basis, r.x[:, :model.n] @ first.H0.T, rcond=None)[0].T
+    mid = collocation.N // 2 * collocation.scheme.d
+    return StepGuess(r.t[mid], r.step_time - r.t[mid], r.x, r.u, alpha), r

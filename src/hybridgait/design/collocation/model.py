@@ -1,0 +1,114 @@
+"""A robot's dynamics as CasADi expressions: the simulator's kernels traced on symbols.
+
+Each function below runs the numba kernels' own Python source (``hybridgait.traced``) on CasADi
+``SX`` symbols, so the collocation's mass matrix, drift, contact points, stance force and impact
+are the simulator's arithmetic, and CasADi differentiates them exactly (first and second
+derivatives for IPOPT). ``tests/test_collocation.py`` evaluates them against the compiled
+kernels at random states.
+
+The impact is written implicitly, as the kernel's linear system (``kernels.impact_matrix_into``,
+Grizzle, Abba & Plestan 2001) to hold between decision variables, not solved: tracing cannot
+pivot, and the implicit form keeps the program sparse.
+"""
+
+import casadi as ca
+import numpy as np
+
+from ...control.outputs import BEZIER, shape_into
+from ...model import kernels
+from ...traced import traced
+
+
+def _call(kernel, *args):
+    return traced(kernel, ca.sin, ca.cos)(*args)
+
+
+def _entries(v, n):
+    """The entries of a CasADi column as an object array (what the traced kernels index)."""
+    return np.array([v[i] for i in range(n)], dtype=object)
+
+
+def _column(a):
+    return ca.vertcat(*a.ravel().tolist())
+
+
+def _matrix(a):
+    return ca.vertcat(*[ca.horzcat(*row) for row in a])
+
+
+class SymbolicRobot:
+    """The expressions of one robot's row (``PlanarBiped.row``): see the methods."""
+
+    def __init__(self, robot):
+        self.robot, self.row = robot, robot.row
+        self.n, self.m = robot.n, robot.m
+
+    def _trig(self, q):
+        s = np.array([ca.sin(q[i]) for i in range(self.n)], dtype=object)
+        c = np.array([ca.cos(q[i]) for i in range(self.n)], dtype=object)
+        return s, c
+
+    def manipulator(self, q, dq, u):
+        """``(M(q), G(q) - C(q, q') q' + B u)``: the dynamics are ``M q'' = `` the second."""
+        n = self.n
+        s, c = self._trig(q)
+        cd, sd, M, f = (np.empty((n, n), object), np.empty((n, n), object), np.empty((n, n), object),
+                        np.empty(n, object))
+        _call(kernels.differences_into, s, c, cd, sd)
+        _call(kernels.mass_matrix_into, self.row, cd, M)
+        _call(kernels.drift_into, self.row, s, c, sd, _entries(dq, n), f)
+        rhs = _column(f)
+        if self.m:
+            rhs = rhs + ca.DM(self.robot.B) @ u
+        return _matrix(M), rhs
+
+    def point(self, a, b, q):
+        """The position ``(x, y)`` of the point with rows ``a``, ``b`` (``kernels.point_position``)."""
+        s, c = self._trig(q)
+        return _call(kernels.point_position, np.asarray(a), np.asarray(b), s, c)
+
+    def swing_foot(self, q):
+        return self.point(self.robot.swing_foot, self.robot.swing_foot_across, q)
+
+    def stance_force(self, q, dq, ddq):
+        """``(F_t, F_n)`` on the stance foot (``kernels.stance_force_into``)."""
+        s, c = self._trig(q)
+        F = np.empty(2, object)
+        _call(kernels.stance_force_into, self.row, s, c, _entries(dq, self.n), _entries(ddq, self.n), F)
+        return F[0], F[1]
+
+    def impact(self, q, dq, dq_e_plus, impulse):
+        """The impact's residual (zero at the impact of pre-impact ``(q, dq)`` into the extended
+        rates ``dq_e_plus`` (``n + 2``: the joints' and the hip's) with the swing foot's impulse
+        ``impulse`` (``F_t, F_n``)), the relabelled post-impact state ``(q+, dq+)`` and the old
+        stance foot's velocity just after (``kernels.impact_into`` solves the same system)."""
+        n, P = self.n, self.row
+        s, c = self._trig(q)
+        K, v = np.empty((n + 4, n + 4), object), np.empty(2, object)
+        _call(kernels.impact_matrix_into, P, s, c, K)
+        hip = kernels.ROBOT.python.hip(P)
+        _call(kernels.point_velocity_into, hip, s, c, _entries(dq, n), v)
+        K = _matrix(K)
+        dq_e_minus = ca.vertcat(dq, v[0], v[1])
+        residual = K @ ca.vertcat(dq_e_plus, impulse) - ca.vertcat(K[:n + 2, :n + 2] @ dq_e_minus, 0, 0)
+        _call(kernels.point_velocity_into, hip, s, c, _entries(dq_e_plus[:n], n), v)
+        old_stance = ca.vertcat(dq_e_plus[n] - v[0], dq_e_plus[n + 1] - v[1])
+        q_plus, dq_plus = np.empty(n, object), np.empty(n, object)
+        _call(kernels.relabel_into, P, _entries(q, n), _entries(dq_e_plus[:n], n), q_plus, dq_plus)
+        return residual, _column(q_plus), _column(dq_plus), old_stance
+
+
+def outputs(H0, c, a, theta_plus, theta_minus, q, dq, ddq):
+    """``(y, y', y'')`` of the Bezier outputs ``y = H0 q - h_d(c q)`` with control points
+    ``a`` (p x (M + 1), symbols) between the phases ``theta_plus``, ``theta_minus``
+    (``control.outputs.shape_into``, the controllers' own curve)."""
+    H0, c = ca.DM(np.atleast_2d(H0)), ca.DM(np.asarray(c, float)).T
+    p, d1 = a.shape
+    A = np.array([[a[i, k] for k in range(d1)] for i in range(p)], dtype=object)
+    h, dh, ddh = (np.empty(p, object) for _ in range(3))
+    theta, rate, accel = c @ q, c @ dq, c @ ddq
+    _call(shape_into, BEZIER, A, theta, theta_plus, theta_minus, h, dh, ddh)
+    y = H0 @ q - _column(h)
+    dy = H0 @ dq - _column(dh) * rate
+    ddy = H0 @ ddq - _column(ddh) * rate ** 2 - _column(dh) * accel
+    return y, dy, ddy

@@ -1,0 +1,175 @@
+"""Solve a step's collocation (``transcription.StepCollocation``) with IPOPT; its first guess.
+
+IPOPT (Waechter & Biegler 2006, the interior-point method FROST and C-FROST use) through CasADi,
+whose wheel bundles it with MUMPS; the exact Hessian of the Lagrangian is CasADi's. A design is
+converged when IPOPT says so and every constraint group holds to ``FEASIBLE``; otherwise the
+result names the group that binds most.
+"""
+
+import signal
+import threading
+import time
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from ..solve import FEASIBLE, DesignError
+from .transcription import StepGuess
+
+
+@dataclass
+class CollocationResult:
+    converged: bool
+    message: str
+    t: np.ndarray              # s, the points' times from the impact that begins the step
+    x: np.ndarray              # (points, 2 n) the states at the points
+    u: np.ndarray              # (points, m) the torques
+    joint_rate: np.ndarray     # (points, m) the actuated joints' rates B^T q', rad/s
+    force: np.ndarray          # (points, 2) the stance foot's (F_t, F_n), N
+    foot: np.ndarray           # (points, 2) the swing foot's position, m
+    impulse: np.ndarray        # (F_t, F_n) at the impact, N s
+    alpha: np.ndarray | None   # the outputs' Bezier control points, rad (with outputs)
+    cost: float                # the design's cost (unscaled; 0 for a passive walker)
+    iterations: int
+    evaluations: int           # IPOPT's evaluations of the constraints
+    seconds: float
+    binding: tuple             # (name, violation) of the most violated constraint group
+
+    @property
+    def n(self):
+        return self.x.shape[1] // 2
+
+    @property
+    def step_time(self):
+        return float(self.t[-1])
+
+    @property
+    def step_length(self):
+        return float(self.foot[-1, 0])
+
+    @property
+    def speed(self):
+        return self.step_length / self.step_time
+
+
+def guess_from_samples(collocation, t, x, u):
+    """A ``StepGuess`` from a step sampled at times ``t`` (from its impact, increasing) with
+    states ``x`` and torques ``u`` (a walk's first step): the samples
+    interpolated (cubic) at the points, the halves split where the phase is half way."""
+    from scipy.interpolate import CubicSpline
+
+    n, m = collocation.n, collocation.m
+    t = np.asarray(t, float)
+    x, u = np.asarray(x, float)[:, :2 * n], np.asarray(u, float).reshape(t.size, m)
+    t, keep = np.unique(t, return_index=True)
+    x, u, T = x[keep], u[keep], float(t[-1])
+    spline, fine = CubicSpline(t, x), np.linspace(0.0, T, 2001)
+    theta = spline(fine)[:, :n] @ collocation.c
+    half = np.abs(theta - (theta[0] + theta[-1]) / 2)
+    T1 = min(max(float(fine[np.argmin(half)]), 0.1 * T), 0.9 * T)
+    points = collocation.times(T1, T - T1)
+    u_at = CubicSpline(t, u)(points) if m else np.zeros((points.size, 0))
+    return StepGuess(T1, T - T1, spline(points), u_at)
+
+
+def guess_from_walk(collocation, walk):
+    """``guess_from_samples`` of the first step of ``walk`` (a ``WalkResult`` with its trajectory,
+    begun at an impact)."""
+    tr = walk.trajectory
+    if not len(walk.steps):
+        raise DesignError(f"the first guess does not walk a step ({walk.outcome}): give a state nearer a gait")
+    inside = tr.step == tr.step[0]
+    return guess_from_samples(collocation, tr.t[inside] - tr.t[inside][0], tr.x[inside], tr.u[inside])
+
+
+def solve(collocation, guess, max_iterations=500, tolerance=1e-10, progress=None, verbose=False):
+    """IPOPT on ``collocation``'s program from ``guess``; ``progress(iteration, cost, (name,
+    violation))`` after each iteration; ``verbose`` prints IPOPT's log. A Ctrl-C stops the solver
+    and raises ``KeyboardInterrupt``."""
+    try:
+        program = collocation.build(guess)
+    except (ValueError, np.linalg.LinAlgError) as exc:
+        raise DesignError(f"the first guess cannot start the collocation: {exc}") from None
+    opti, v, groups = program.opti, program.variables, program.groups
+    values = ca.Function("values", [opti.x, opti.p], [program.cost] + [g.value for g in groups])
+    x0 = opti.debug.value(opti.x, opti.initial())
+    scale = float(values(x0, [])[0]) or 1.0
+    opti.minimize(program.cost / scale)
+    iteration = [0]
+
+    def evaluate(x):
+        out = values(x, [])
+        return float(out[0]), _binding(groups, [np.array(o).ravel() for o in out[1:]])
+
+    def callback(k):
+        iteration[0] = k
+        if progress is not None:
+            cost, binding = evaluate(opti.debug.value(opti.x))
+            progress(k, cost, binding)
+
+    opti.callback(callback)
+    opti.solver("ipopt", {"print_time": False},
+                {"print_level": 5 if verbose else 0, "sb": "yes", "max_iter": int(max_iterations), "tol": tolerance})
+    began = time.perf_counter()
+    try:
+        with _noting_interrupts() as interrupted:
+            solution = opti.solve()
+        stats, x = solution.stats(), solution.value(opti.x)
+    except RuntimeError:
+        if interrupted:           # CasADi turns the KeyboardInterrupt into a failed solve: raise it again
+            raise KeyboardInterrupt from None
+        stats, x = opti.stats(), opti.debug.value(opti.x)
+    seconds = time.perf_counter() - began
+    cost, binding = evaluate(x)
+    value = (lambda e: np.array(ca.Function("e", [opti.x], [e])(x)).reshape(e.shape))
+    feasible = binding[1] <= FEASIBLE
+    success = bool(stats.get("success"))
+    iterations = int(stats.get("iter_count", iteration[0]))
+    if success and feasible:
+        message = f"converged after {iterations} iterations"
+    elif feasible:
+        message = f"feasible but not optimal after {iterations} iterations ({stats.get('return_status')})"
+    else:
+        message = (f"no feasible gait found ({stats.get('return_status')}): the constraint that binds is "
+                   f"'{binding[0]}' (violated by {binding[1]:.3g})")
+    t = collocation.times(value(v["T1"]).item(), value(v["T2"]).item())
+    X, A = value(v["X"]), value(v["A"])
+    force = np.array(collocation.forces(X[:collocation.n], X[collocation.n:], A)).T
+    foot = np.array(collocation.feet(X[:collocation.n])).T
+    return CollocationResult(
+        converged=success and feasible, message=message, t=t, x=X.T,
+        u=value(v["U"]).T.reshape(t.size, collocation.m), joint_rate=X[collocation.n:].T @ collocation.plant.B,
+        force=force, foot=foot,
+        impulse=value(v["F"]).ravel(), alpha=None if v["alpha"] is None else value(v["alpha"]), cost=cost,
+        iterations=iterations, evaluations=int(stats.get("n_call_nlp_g", 0)), seconds=seconds, binding=binding)
+
+
+@contextmanager
+def _noting_interrupts():
+    """A list that a Ctrl-C during the block appends to (then raised as usual, which CasADi
+    catches wherever IPOPT is, and stops); nothing outside the main thread."""
+    noted = []
+    if threading.current_thread() is not threading.main_thread():
+        yield noted
+        return
+
+    def handler(signum, frame):
+        noted.append(signum)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield noted
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+def _binding(groups, values):
+    worst = ("none", 0.0)
+    for g, v in zip(groups, values):
+        violation = (float(np.max(np.abs(v))) if g.equality else float(max(0.0, -np.min(v)))) if v.size else 0.0
+        if violation > worst[1]:
+            worst = (g.name, violation)
+    return worst
