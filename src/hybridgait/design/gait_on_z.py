@@ -39,12 +39,13 @@ from ..control.io_linearization import InputOutputPD
 from ..sim import StepGuard, WalkProblem
 from ..sim.vector_field import vector_field
 from ..model.impact import impact_map
+from .sampled_step import SampledStep
 
 RATE_FLOOR = 1e-6   # rad/s
 
 
 @dataclass(frozen=True)
-class GaitOnZ:
+class GaitOnZ(SampledStep):
     """A step on ``Z`` sampled at ``theta`` (N nodes from ``theta+`` to ``theta-``)."""
 
     theta: np.ndarray          # (N,) phase, at Chebyshev-Lobatto points
@@ -64,17 +65,6 @@ class GaitOnZ:
     impulse: np.ndarray        # (F_t, F_n) of the impact at the step's end, N s
     old_stance_vy: float       # the old stance foot's normal velocity just after it, m/s
 
-    @property
-    def step_time(self):
-        return float(self.t[-1])
-
-    @property
-    def step_length(self):
-        return float(self.foot[-1, 0])
-
-    @property
-    def speed(self):
-        return self.step_length / self.step_time
 
     @property
     def multiplier(self):

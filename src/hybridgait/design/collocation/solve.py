@@ -15,12 +15,13 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..sampled_step import SampledStep
 from ..solve import FEASIBLE, DesignError
 from .transcription import StepGuess
 
 
 @dataclass
-class CollocationResult:
+class CollocationResult(SampledStep):
     converged: bool
     message: str
     t: np.ndarray              # s, the points' times from the impact that begins the step
@@ -40,18 +41,6 @@ class CollocationResult:
     @property
     def n(self):
         return self.x.shape[1] // 2
-
-    @property
-    def step_time(self):
-        return float(self.t[-1])
-
-    @property
-    def step_length(self):
-        return float(self.foot[-1, 0])
-
-    @property
-    def speed(self):
-        return self.step_length / self.step_time
 
 
 def guess_from_samples(collocation, t, x, u):
