@@ -12,7 +12,8 @@ kernels, and it finds the gaits whose answers are known.
   finds by shooting (1e-6 asked; Radau with 20 intervals of 4 points, order 7, measured 4e-11 s
   in step time and 6e-10 rad/s in the state).
 * The rimless wheel: its designed pre-impact rate and step time are the closed form's
-  (``test_rimless_wheel``'s derivation; the quadrature is good to 1e-13).
+  (``test_rimless_wheel``'s derivation; the quadrature is good to 1e-13): 1e-6 asked, measured
+  3e-13 in both.
 * RABBIT (slow): from ``rabbit-walk``'s first guess, collocation reaches the zero-dynamics
   method's optimum (1e-4 relative asked, measured 7e-7) and the scenario it writes walks the
   collocation's orbit (1e-6 asked; measured 2e-8 s in step time).
@@ -171,3 +172,14 @@ def test_rabbit_by_collocation_reaches_the_zero_dynamics_optimum_and_walks_it():
     last = walk.steps[-1]
     assert abs(last.step_time - c.step_time) <= 1e-6
     assert np.abs(np.concatenate((last.pre_q, last.pre_dq)) - c.x[-1]).max() <= 1e-6
+
+
+def test_collocation_refuses_the_cost_it_does_not_minimize(tmp_path, capsys):
+    from importlib import resources
+
+    text = (resources.files("hybridgait.design") / "rabbit-walk.toml").read_text()
+    path = tmp_path / "rabbit-transport.toml"
+    path.write_text(text.replace('cost = "torque"', 'cost = "transport"'))
+    assert main(["design", str(path), "--method", "collocation"]) == 2
+    err = capsys.readouterr().err
+    assert "torque" in err and "transport" in err and len(err.strip().splitlines()) == 1

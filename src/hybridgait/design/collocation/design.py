@@ -39,6 +39,9 @@ def collocate(spec, progress=None, verbose=False, x0=None):
     ``collocation`` is the program's solution (``solve.CollocationResult``); ``x0`` a first guess
     for the zero-dynamics program (``problem.GaitDesign.pack``) instead of the file's."""
     s, sc = spec.settings, spec.scenario
+    if s["cost"] != "torque":
+        raise DesignError(f"design.cost = {s['cost']!r}: collocation minimizes \"torque\" only; "
+                          "method = \"zero-dynamics\" has the cost of transport")
     model = sc.nominal_model()
     scheme = scheme_of(s["scheme"])
     before = None                      # the free torques' solution that the standing guess goes through
@@ -75,6 +78,7 @@ def collocate(spec, progress=None, verbose=False, x0=None):
         else:
             gait = gait_on_z(model, outputs, fixed.pre_impact_dtheta, s["nodes"])
             x = design.pack(outputs.coefficients, theta_minus, fixed.pre_impact_dtheta)
+
     iterations, evaluations, seconds = r.iterations, r.evaluations, r.seconds
     if before is not None:
         iterations, evaluations, seconds = (iterations + before.iterations, evaluations + before.evaluations,

@@ -23,7 +23,9 @@ asks:
   Bezier degree; the phase is ``c``), the outputs ``y = H0 q - h_d(theta)`` and their rates zero
   after the impact and their second derivatives zero at every point, with ``h_d``'s control
   points variables (``control.outputs.shape_into``, traced): the trajectory is then the hybrid
-  zero dynamics' orbit of the designed outputs. A position constraint ``y = 0`` at every point
+  zero dynamics' orbit of the designed outputs, whose multiplier ``delta^2`` (``delta = sigma+ /
+  sigma-``, the angular momenta about the stance foot at the step's ends) is kept below
+  ``max_multiplier``. A position constraint ``y = 0`` at every point
   instead would be an index-three condition, which collocation meets with oscillating torques
   (measured: IPOPT did not find a feasible point in 300 iterations from the zero-dynamics
   optimum); FROST imposes its outputs at the acceleration level too.
@@ -127,6 +129,8 @@ class StepCollocation:
             a = ca.reshape(params[:-2], p, degree + 1)
             y = outputs(np.asarray(H0, float), self.c, a, params[-2], params[-1], q, dq, ddq)
             self._outputs = ca.Function("outputs", [q, dq, ddq, params], list(y)).map(P)
+            #: the angular momentum about the stance foot, ``sigma = 1^T M(q) q'`` (``analysis.hzd``)
+            self._momentum = ca.Function("momentum", [q, dq], [ca.DM.ones(1, n) @ M @ dq])
 
     # -- the program -----------------------------------------------------------------------------
     def build(self, guess):
@@ -195,6 +199,8 @@ class StepCollocation:
             add("outputs' rates zero after the impact", dy[:, 0], True)
             add("outputs' second derivatives zero", ca.vec(ddy), True)
             add("the phase advances", (ca.DM(self.c).T @ DQ).T - PHASE_RATE)
+            delta = self._momentum(Q[:, 0], DQ[:, 0]) / self._momentum(Q[:, -1], DQ[:, -1])
+            add("hybrid zero dynamics' multiplier <= max_multiplier", t.max_multiplier - delta ** 2)
             th = guess.x[[0, -1], :self.n] @ self.c if guess.phases is None else np.asarray(guess.phases, float)
             opti.set_initial(params, np.repeat(np.append(np.ravel(guess.alpha, order="F"), th)[:, None], P, axis=1))
         opti.subject_to(opti.bounded(MIN_HALF, T1, self.max_step_time))
