@@ -174,6 +174,7 @@ def test_rabbit_by_collocation_reaches_the_zero_dynamics_optimum_and_walks_it():
     assert np.abs(np.concatenate((last.pre_q, last.pre_dq)) - c.x[-1]).max() <= 1e-6
 
 
+
 def test_collocation_refuses_the_cost_it_does_not_minimize(tmp_path, capsys):
     from importlib import resources
 

@@ -11,6 +11,7 @@ collocation's to its error. A walker without actuators (a passive gait) starts f
 step it walks from the scenario's initial state.
 """
 
+import dataclasses
 import math
 from math import comb
 
@@ -40,11 +41,12 @@ def collocate(spec, progress=None, verbose=False, x0=None):
     for the zero-dynamics program (``problem.GaitDesign.pack``) instead of the file's."""
     s, sc = spec.settings, spec.scenario
     if s["cost"] != "torque":
-        raise DesignError(f"design.cost = {s['cost']!r}: collocation minimizes \"torque\" only; "
-                          "method = \"zero-dynamics\" has the cost of transport")
+        raise DesignError(f"design.cost = {s['cost']!r}: collocation minimizes \"torque\" only (on rabbit-walk "
+                          "IPOPT did not converge on the smoothed cost of transport in 300 iterations, from the "
+                          "torque's optimum either); method = \"zero-dynamics\" has it")
     model = sc.nominal_model()
     scheme = scheme_of(s["scheme"])
-    before = None                      # the free torques' solution that the standing guess goes through
+    stages = []                        # (what, CollocationResult) solved on the way to the design's program
     longest = sc.data["simulation"]["max_step_time"]          # the walk's own bound on a step
     if model.m:
         design, x_file = spec.problem()
@@ -53,7 +55,8 @@ def collocate(spec, progress=None, verbose=False, x0=None):
                                       s["intervals"], outputs=(first.H0, design.degree), scheme=scheme,
                                       max_step_time=longest)
         if s["guess"] == "standing":
-            guess, before = _through_free_torques(spec, collocation, first, progress, verbose)
+            guess, free = _through_free_torques(spec, collocation, first, progress, verbose)
+            stages.append(("with free torques from the standing guess", free))
         else:
             guess = steady_guess(collocation, first)
     else:
@@ -80,10 +83,10 @@ def collocate(spec, progress=None, verbose=False, x0=None):
             x = design.pack(outputs.coefficients, theta_minus, fixed.pre_impact_dtheta)
 
     iterations, evaluations, seconds = r.iterations, r.evaluations, r.seconds
-    if before is not None:
-        iterations, evaluations, seconds = (iterations + before.iterations, evaluations + before.evaluations,
-                                            seconds + before.seconds)
-        message = f"{message} (and {before.iterations} with free torques from the standing guess)"
+    for what, stage in stages:
+        iterations, evaluations, seconds = (iterations + stage.iterations, evaluations + stage.evaluations,
+                                            seconds + stage.seconds)
+        message = f"{message} (and {stage.iterations} {what})"
     return DesignResult(converged, message, x, outputs, gait, r.cost, iterations, evaluations, seconds, r.binding,
                         collocation=r)
 
@@ -129,5 +132,4 @@ def _through_free_torques(spec, collocation, first, progress, verbose):
     M = first.coefficients.shape[1] - 1
     basis = np.array([[comb(M, k) * v ** k * (1 - v) ** (M - k) for k in range(M + 1)] for v in s])
     alpha = np.linalg.lstsq(basis, r.x[:, :model.n] @ first.H0.T, rcond=None)[0].T
-    mid = collocation.N // 2 * collocation.scheme.d
-    return StepGuess(r.t[mid], r.step_time - r.t[mid], r.x, r.u, alpha), r
+    return dataclasses.replace(r.as_guess(collocation), alpha=alpha), r

@@ -42,6 +42,11 @@ class CollocationResult(SampledStep):
     def n(self):
         return self.x.shape[1] // 2
 
+    def as_guess(self, collocation):
+        """This solution as a first guess of ``collocation`` (the same points)."""
+        mid = collocation.N // 2 * collocation.scheme.d
+        return StepGuess(self.t[mid], self.step_time - self.t[mid], self.x, self.u, self.alpha)
+
 
 def guess_from_samples(collocation, t, x, u):
     """A ``StepGuess`` from a step sampled at times ``t`` (from its impact, increasing) with

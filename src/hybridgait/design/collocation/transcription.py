@@ -34,8 +34,9 @@ Parameters every point needs (the outputs' control points and end phases, the in
 lengths) are variables at every point (interval), held equal by constraints between neighbours,
 as FROST does: the program stays sparse, and CasADi builds its Hessian in a second where one
 shared copy took it 8 s (RABBIT, 160 intervals). The cost is ``"torque"``, ``int |u|^2 dt`` per
-metre walked, by the scheme's quadrature; a walker without actuators has none (the program finds
-a passive gait). IPOPT solves it with CasADi's exact first and second derivatives.
+metre walked, by the scheme's quadrature (the cost of transport is the zero-dynamics design's
+only: ``design``); a walker without actuators has none (the program finds a passive gait).
+IPOPT solves it with CasADi's exact first and second derivatives.
 """
 
 from dataclasses import dataclass
