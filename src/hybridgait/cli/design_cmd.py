@@ -30,9 +30,9 @@ def register(sub):
     p.add_argument("--method", metavar="{zero-dynamics,collocation}",
                    help="collocation: Legendre-Gauss-Radau collocation of the full dynamics with IPOPT and exact "
                         "derivatives; zero-dynamics: SLSQP over the Bezier outputs, the step integrated on the hybrid "
-                        "zero dynamics (default: the file's design.method, else collocation: on RABBIT from 20 "
-                        "perturbed guesses it reached the best gait from every one, in a median 2.5 s, where SLSQP "
-                        "reached it from 13 in a median 11 s; benchmarks/design.py)")
+                        "zero dynamics (default: the file's design.method, else collocation: on RABBIT, from the "
+                        "file's guess and 20 perturbed ones, it reached its best gait from all 21 in a median 15 "
+                        "iterations, SLSQP from 14 in a median 55; benchmarks/design.py)")
     p.add_argument("--verbose", action="store_true", help="print the solver's own log (IPOPT's, for collocation)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
     p.set_defaults(run=run)

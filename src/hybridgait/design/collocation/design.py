@@ -27,7 +27,7 @@ from .transcription import StepCollocation, StepGuess
 
 #: Legendre-Gauss-Radau points an interval: on RABBIT's design, 20 intervals of 4 points met the
 #: zero dynamics' orbit to 2e-8 s in step time, where Hermite-Simpson on as many points missed
-#: by 2.6e-5 s and needed 160 intervals (and 5x the time) for 1e-7 (``benchmarks/design.py``)
+#: by 2.6e-5 s and needed 160 intervals (and 15x the time) for 1e-7 (``benchmarks/design.py``)
 RADAU_POINTS = 4
 
 

@@ -49,7 +49,7 @@ class SymbolicRobot:
         return s, c
 
     def manipulator(self, q, dq, u):
-        """``(M(q), G(q) - C(q, q') q' + B u)``: the dynamics are ``M q'' = `` the second."""
+        """``(M(q), f)`` with ``f = G(q) - C(q, q') q' + B u``: the dynamics are ``M q'' = f``."""
         n = self.n
         s, c = self._trig(q)
         cd, sd, M, f = (np.empty((n, n), object), np.empty((n, n), object), np.empty((n, n), object),
