@@ -43,7 +43,7 @@ def collocate(spec, progress=None, verbose=False, x0=None):
     if s["cost"] != "torque":
         raise DesignError(f"design.cost = {s['cost']!r}: collocation minimizes \"torque\" only (on rabbit-walk "
                           "IPOPT did not converge on the smoothed cost of transport in 300 iterations, from the "
-                          "torque's optimum either); method = \"zero-dynamics\" has it")
+                          "torque's optimum either, nor in 1500 with |power| split exactly into two signed parts); method = \"zero-dynamics\" has it")
     model = sc.nominal_model()
     scheme = scheme_of(s["scheme"])
     stages = []                        # (what, CollocationResult) solved on the way to the design's program
