@@ -6,7 +6,8 @@ Designing a RABBIT gait, then walking it
 whose hybrid zero dynamics walk periodically at 0.75 m/s with 0.1 m of swing-foot clearance,
 within the realistic profile's torque, joint-rate and friction limits, at the least integral
 of squared torque per metre. Here the same steps from Python: load the design file, solve it,
-look at the gait, and walk the designed scenario on the full robot.
+look at the gait, walk the designed scenario on the full robot, and design it again by
+collocation of the full dynamics.
 """
 
 # %%
@@ -58,4 +59,27 @@ times = walked.step_times()
 print(f"step times {times.min():.6f} .. {times.max():.6f} s; designed {gait.step_time:.6f} s")
 print(f"largest peak torque over the walk {max(s.peak_torque.max() for s in walked.steps):.2f} N m")
 strip_figure(walked, scenario.plant_model(), first_step=len(walked.steps) - 1, last_step=len(walked.steps))
+plt.show()
+
+# %%
+# The same gait by collocation
+# ----------------------------
+# ``method = "collocation"`` (the default for design files that do not pin a method) solves the
+# program over the full dynamics: Legendre-Gauss-Radau points along the step, the state,
+# accelerations and torques as variables at each, IPOPT with CasADi's exact derivatives. Its
+# dynamics are the simulator's kernels run on CasADi's symbols. It reaches the same gait, to
+# its discretization's error (the costs agree to about 1e-6 relative).
+from hybridgait.design.collocation.design import collocate
+
+by_collocation = collocate(load_design("rabbit-walk", method="collocation"))
+print(f"collocation: {by_collocation.message} in {by_collocation.seconds:.1f} s; cost "
+      f"{by_collocation.cost:.4f} against {result.cost:.4f} N^2 m s on the zero dynamics")
+points = by_collocation.collocation
+plt.figure(figsize=(6, 3.2))
+for k in range(points.u.shape[1]):
+    plt.plot(points.t, points.u[:, k], ".-", ms=3, lw=0.8, label=f"u{k + 1}, collocation")
+plt.xlabel("t (s)")
+plt.ylabel("torque (N m)")
+plt.legend(fontsize=7)
+plt.tight_layout()
 plt.show()

@@ -31,7 +31,7 @@ def register(sub):
                    help="collocation: Legendre-Gauss-Radau collocation of the full dynamics with IPOPT and exact "
                         "derivatives; zero-dynamics: SLSQP over the Bezier outputs, the step integrated on the hybrid "
                         "zero dynamics (default: the file's design.method, else collocation: on RABBIT, from the "
-                        "file's guess and 20 perturbed ones, it reached its best gait from all 21 in a median 15 "
+                        "file's guess and 20 perturbed ones, it reached its best gait from all 21 in a median 16 "
                         "iterations, SLSQP from 14 in a median 55; benchmarks/design.py)")
     p.add_argument("--verbose", action="store_true", help="print the solver's own log (IPOPT's, for collocation)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of the summary")
