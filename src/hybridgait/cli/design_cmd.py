@@ -15,7 +15,8 @@ def register(sub):
                     "Find impact-invariant Bezier virtual constraints whose hybrid zero dynamics walk periodically "
                     "at a target speed or step length, within the torque, joint-speed and friction limits of the "
                     "scenario's profile, with a swing-foot clearance at mid-step, minimizing the integral of "
-                    "squared torque (or the cost of transport) per metre, from the first guess the file gives; "
+                    "squared torque (or, on the zero dynamics, the cost of transport) per metre, from the first "
+                    "guess the file gives; "
                     "or, for a walker without actuators, its passive gait. Two methods: SLSQP on the hybrid zero "
                     "dynamics, or direct collocation of the full dynamics with IPOPT and exact derivatives. "
                     "Writes the designed scenario, its orbit and multipliers, figures and an animation. "
@@ -44,7 +45,7 @@ def summary(result, spec, orbit=None, walk=None):
          "iterations": result.iterations, "evaluations": result.evaluations, "seconds": result.seconds,
          "binding": {"constraint": result.binding[0], "violation": result.binding[1]}}
     g = result.gait if result.gait is not None else result.collocation   # on Z, or the passive gait
-    if g is None or not result.converged:
+    if g is None:
         return d
     d.update(cost_kind=spec.settings["cost"], cost=result.cost, speed=g.speed, step_length=g.step_length,
              step_time=g.step_time, peak_torque=float(abs(g.u).max(initial=0.0)),

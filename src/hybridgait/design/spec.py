@@ -91,8 +91,9 @@ DESIGN_HELP = {"speed_mps": "the target average speed, m/s (or step_length_m; or
                          'passive walkers); "zero-dynamics": the Bezier outputs by SLSQP on the hybrid zero dynamics',
                "scheme": 'collocation: "radau" (Legendre-Gauss-Radau, 4 points an interval) or "hermite-simpson"',
                "intervals": "collocation: the step's intervals (even: its halves meet at mid-step)",
-               "guess": 'collocation: "file" (the outputs and phase rate above) or "standing" (their configuration '
-                        "at mid-step at rest, no periodic motion: solved with free torques first)"}
+               "guess": 'collocation: "file" (the outputs above, their curve walked at a steady pace) or "standing" '
+                        "(their configuration at mid-step at rest, no periodic motion: solved with free torques "
+                        "first)"}
 
 
 def builtin_names():
