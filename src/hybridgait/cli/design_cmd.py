@@ -25,7 +25,8 @@ def register(sub):
                      "hybridgait design rabbit-walk --method collocation",
                      "hybridgait design compass-gait-passive --json",
                      "hybridgait design my-robot-design.toml --out out --json"])
-    p.add_argument("spec", help="a built-in design (rabbit-walk, paper-robot-walk, compass-gait-passive) or a design file: a scenario with "
+    p.add_argument("spec", help="a built-in design (rabbit-walk, paper-robot-walk, compass-gait-passive) or a "
+                                "design file: a scenario with "
                                 "a [design] section")
     p.add_argument("--out", type=Path, help="write the scenario, figures, animation and data into this folder")
     p.add_argument("--method", metavar="{zero-dynamics,collocation}",
