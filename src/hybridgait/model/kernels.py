@@ -326,9 +326,12 @@ def point_velocity(a, q, dq):
 # -- the impact ------------------------------------------------------------------------------------
 
 @njit(cache=True, _nrt=False)
-def impact_matrix_into(P, s, c, K):
-    """The impact's matrix ``[[D_e, -E^T], [E, 0]]`` (``(n + 4)`` square, the module's notes) at
-    ``s = sin q``, ``c = cos q``."""
+def impact_system_into(P, s, c, dq, K, rhs, dqe):
+    """The impact's linear system ``K [dq_e+; F] = rhs`` (the module's notes) at ``s = sin q``,
+    ``c = cos q`` for pre-impact rates ``dq``: ``K = [[D_e, -E^T], [E, 0]]`` (``(n + 4)`` square),
+    ``rhs = [D_e dq_e-; 0]`` with the extended rates ``dq_e- = (dq, p_h')`` (into ``dqe``, ``n + 2``:
+    the hip's velocity with the stance foot at rest). ``impact_into`` solves it; the collocation
+    holds it as equations (``design.collocation.model``)."""
     W_h, w_h, J, hip, foot = ROBOT.W_h(P), ROBOT.w_h(P), ROBOT.J(P), ROBOT.hip(P), ROBOT.foot(P)
     foot_b = ROBOT.foot_b(P)
     n = s.size
@@ -346,6 +349,24 @@ def impact_matrix_into(P, s, c, K):
     K[n, n] = K[n + 1, n + 1] = ROBOT.total_mass(P)
     K[n + 2, n], K[n + 3, n + 1] = 1.0, 1.0
     K[n, n + 2], K[n + 1, n + 3] = -1.0, -1.0
+    for j in range(n):
+        dqe[j] = dq[j]
+    point_velocity_into(hip, s, c, dq, dqe[n:n + 2])
+    for i in range(n + 2):
+        a = 0.0
+        for j in range(n + 2):
+            a += K[i, j] * dqe[j]
+        rhs[i] = a
+    rhs[n + 2], rhs[n + 3] = 0.0, 0.0
+
+
+@njit(cache=True, _nrt=False, inline="always")
+def old_stance_velocity_into(P, s, c, dqe_plus, v):
+    """The old stance foot's velocity (surface frame) after the impact: the hip's, less the hip's
+    relative to that foot at the joints' rates ``dqe_plus[:n]``."""
+    n = s.size
+    point_velocity_into(ROBOT.hip(P), s, c, dqe_plus[:n], v)
+    v[0], v[1] = dqe_plus[n] - v[0], dqe_plus[n + 1] - v[1]
 
 
 @njit(cache=True, _nrt=False)
@@ -353,27 +374,14 @@ def impact_into(P, q, dq, q_plus, dq_plus, impulse, old_stance_v, K, work, piv):
     """Post-impact, relabelled ``(q+, dq+)``, the impulse ``(F_t, F_n)`` on the new stance foot
     and the old stance foot's velocity just after the impact (``old_stance_v``, surface frame).
     Scratch: ``K`` ``(n + 4, n + 4)``, ``work`` ``impact_work_size(n)`` floats, ``piv`` ``n + 4``."""
-    hip = ROBOT.hip(P)
     n = q.size
     N = n + 4
-    rhs, s, c, dqe, v = work[:N], work[N:N + n], work[N + n:N + 2 * n], work[N + 2 * n:N + 3 * n + 2], \
-        work[N + 3 * n + 2:N + 3 * n + 4]
+    rhs, s, c, dqe = work[:N], work[N:N + n], work[N + n:N + 2 * n], work[N + 2 * n:N + 3 * n + 2]
     trig_into(q, s, c)
-    impact_matrix_into(P, s, c, K)
-    for j in range(n):
-        dqe[j] = dq[j]
-    point_velocity_into(hip, s, c, dq, v)
-    dqe[n], dqe[n + 1] = v[0], v[1]
-    for i in range(n + 2):
-        a = 0.0
-        for j in range(n + 2):
-            a += K[i, j] * dqe[j]
-        rhs[i] = a
-    rhs[n + 2], rhs[n + 3] = 0.0, 0.0
+    impact_system_into(P, s, c, dq, K, rhs, dqe)
     lu_factor(K, piv)
     lu_solve(K, piv, rhs)
-    point_velocity_into(hip, s, c, rhs[:n], v)
-    old_stance_v[0], old_stance_v[1] = rhs[n] - v[0], rhs[n + 1] - v[1]
+    old_stance_velocity_into(P, s, c, rhs, old_stance_v)
     relabel_into(P, q, rhs[:n], q_plus, dq_plus)
     impulse[0], impulse[1] = rhs[n + 2], rhs[n + 3]
 

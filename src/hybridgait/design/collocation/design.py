@@ -13,7 +13,6 @@ step it walks from the scenario's initial state.
 
 import dataclasses
 import math
-from math import comb
 
 import numpy as np
 
@@ -115,11 +114,12 @@ def steady_guess(collocation, first):
 
 
 def _through_free_torques(spec, collocation, first, progress, verbose):
-    """The ``"standing"`` guess (``standing_guess``) solved first with the torques free (no outputs: a milder program), then its
-    Bezier fit (least squares in the phase) as the guess of the program with outputs. Measured on
-    RABBIT from the standing guess: straight into the program with outputs IPOPT fails
-    (restoration failed after 600 iterations); through the free torques it converges in 32 + 35
-    iterations to the file's guess's optimum (``benchmarks/design.py``)."""
+    """The ``"standing"`` guess (``standing_guess``) solved first with the torques free (no
+    outputs: a milder program), then its Bezier fit (least squares in the phase, on the
+    controllers' own Bernstein basis) as the guess of the program with outputs. Measured on RABBIT
+    from the standing guess: straight into the program with outputs IPOPT fails (1000
+    iterations); through the free torques it converges in 192 + 51 iterations to the file's
+    guess's optimum (``benchmarks/design.py``)."""
     model, guess = collocation.plant, standing_guess(collocation, first)
     free = StepCollocation(model, collocation.targets, collocation.limits, collocation.contact, collocation.c,
                            collocation.N, scheme=collocation.scheme, max_step_time=collocation.max_step_time)
@@ -128,8 +128,8 @@ def _through_free_torques(spec, collocation, first, progress, verbose):
     if not r.converged:
         raise DesignError(f"the gait with free torques: {r.message}")
     theta = r.x[:, :model.n] @ collocation.c
-    s = (theta - theta[0]) / (theta[-1] - theta[0])
-    M = first.coefficients.shape[1] - 1
-    basis = np.array([[comb(M, k) * v ** k * (1 - v) ** (M - k) for k in range(M + 1)] for v in s])
+    d1 = first.coefficients.shape[1]
+    bernstein = VirtualConstraints(np.zeros((d1, model.n)), collocation.c, "bezier", np.eye(d1), theta[0], theta[-1])
+    basis = np.array([bernstein.desired(th)[0] for th in theta])        # h_d is linear in the control points
     alpha = np.linalg.lstsq(basis, r.x[:, :model.n] @ first.H0.T, rcond=None)[0].T
     return dataclasses.replace(r.as_guess(collocation), alpha=alpha), r

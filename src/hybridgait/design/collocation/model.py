@@ -6,7 +6,7 @@ are the simulator's arithmetic, and CasADi differentiates them exactly (first an
 derivatives for IPOPT). ``tests/test_collocation.py`` evaluates them against the compiled
 kernels at random states.
 
-The impact is written implicitly, as the kernel's linear system (``kernels.impact_matrix_into``,
+The impact is written implicitly, as the kernel's linear system (``kernels.impact_system_into``,
 Grizzle, Abba & Plestan 2001) to hold between decision variables, not solved: tracing cannot
 pivot, and the implicit form keeps the program sparse.
 """
@@ -81,21 +81,18 @@ class SymbolicRobot:
         """The impact's residual (zero at the impact of pre-impact ``(q, dq)`` into the extended
         rates ``dq_e_plus`` (``n + 2``: the joints' and the hip's) with the swing foot's impulse
         ``impulse`` (``F_t, F_n``)), the relabelled post-impact state ``(q+, dq+)`` and the old
-        stance foot's velocity just after (``kernels.impact_into`` solves the same system)."""
+        stance foot's velocity just after: ``kernels.impact_system_into``, which ``impact_into``
+        solves."""
         n, P = self.n, self.row
         s, c = self._trig(q)
-        K, v = np.empty((n + 4, n + 4), object), np.empty(2, object)
-        _call(kernels.impact_matrix_into, P, s, c, K)
-        hip = kernels.ROBOT.python.hip(P)
-        _call(kernels.point_velocity_into, hip, s, c, _entries(dq, n), v)
-        K = _matrix(K)
-        dq_e_minus = ca.vertcat(dq, v[0], v[1])
-        residual = K @ ca.vertcat(dq_e_plus, impulse) - ca.vertcat(K[:n + 2, :n + 2] @ dq_e_minus, 0, 0)
-        _call(kernels.point_velocity_into, hip, s, c, _entries(dq_e_plus[:n], n), v)
-        old_stance = ca.vertcat(dq_e_plus[n] - v[0], dq_e_plus[n + 1] - v[1])
+        K, rhs, dqe, v = (np.empty((n + 4, n + 4), object), np.empty(n + 4, object), np.empty(n + 2, object),
+                          np.empty(2, object))
+        _call(kernels.impact_system_into, P, s, c, _entries(dq, n), K, rhs, dqe)
+        residual = _matrix(K) @ ca.vertcat(dq_e_plus, impulse) - _column(rhs)
+        _call(kernels.old_stance_velocity_into, P, s, c, _entries(dq_e_plus, n + 2), v)
         q_plus, dq_plus = np.empty(n, object), np.empty(n, object)
         _call(kernels.relabel_into, P, _entries(q, n), _entries(dq_e_plus[:n], n), q_plus, dq_plus)
-        return residual, _column(q_plus), _column(dq_plus), old_stance
+        return residual, _column(q_plus), _column(dq_plus), _column(v)
 
 
 def outputs(H0, c, a, theta_plus, theta_minus, q, dq, ddq):
