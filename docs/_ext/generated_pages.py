@@ -23,6 +23,7 @@ from hybridgait.scenarios.key_help import HELP
 from hybridgait.scenarios.profiles import IDEAL, PROFILE_KEYS, REALISTIC
 from hybridgait.scenarios.schema import DEFAULTS, SCHEMA
 from hybridgait.sweeps.keys import KEYS, TABLES
+from hybridgait.metastability import keys as metastability_keys
 from hybridgait.tuning import keys as tuning_keys
 
 REFERENCE = "reference"     # the generated pages' folders, under docs/
@@ -135,6 +136,15 @@ def tune_format():
                         "[Tuning controllers](../design.md).\n", tuning_keys.TABLES, tuning_keys.KEYS, TUNE_ARRAYS)
 
 
+def metastability_format():
+    return _keys_format("# The metastability file\n\nA metastability file (TOML) names a walker, its rough ground "
+                        "at several roughness values, and how Monte Carlo and the Markov chain measure its mean "
+                        "first-passage time; `hybridgait metastability` runs it. Any key outside these tables is "
+                        "refused. Generated from `hybridgait.metastability.keys`; the method: "
+                        "[Metastability](../metastability.md).\n", metastability_keys.TABLES, metastability_keys.KEYS,
+                        ())
+
+
 # -- the design file -------------------------------------------------------------------------------
 
 def design_format():
@@ -214,7 +224,8 @@ def api_page(module):
 
 
 PAGES = {"cli.md": cli_page, "scenario-file.md": scenario_format, "sweep-file.md": sweep_format,
-         "design-file.md": design_format, "tuning-file.md": tune_format}
+         "design-file.md": design_format, "tuning-file.md": tune_format,
+         "metastability-file.md": metastability_format}
 
 
 def _write(path, text):
@@ -255,6 +266,9 @@ def missing_from_build(outdir):
     missing += [f"sweep file: {k}" for keys in KEYS.values() for k in keys if not _on(k, sweep)]
     tune = _page_text(outdir, f"{REFERENCE}/tuning-file.html")
     missing += [f"tuning file: {k}" for keys in tuning_keys.KEYS.values() for k in keys if not _on(k, tune)]
+    rough = _page_text(outdir, f"{REFERENCE}/metastability-file.html")
+    missing += [f"metastability file: {k}" for keys in metastability_keys.KEYS.values() for k in keys
+                if not _on(k, rough)]
     return missing
 
 

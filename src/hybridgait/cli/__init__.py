@@ -9,11 +9,11 @@ from .. import __version__, kernel
 from ..model import InvalidParameter
 from ..scenarios import ScenarioError
 from .common import say_compiling
-from . import (animate_cmd, design_cmd, orbit_cmd, report_cmd, reproduce_cmd, robots_cmd, scenarios_cmd, simulate_cmd,
-               sweep_cmd, tune_cmd)
+from . import (animate_cmd, design_cmd, metastability_cmd, orbit_cmd, report_cmd, reproduce_cmd, robots_cmd,
+               scenarios_cmd, simulate_cmd, sweep_cmd, tune_cmd)
 
 COMMANDS = [robots_cmd, scenarios_cmd, simulate_cmd, orbit_cmd, design_cmd, tune_cmd, reproduce_cmd, sweep_cmd,
-            animate_cmd, report_cmd]
+            metastability_cmd, animate_cmd, report_cmd]
 
 
 EXAMPLES = """examples:

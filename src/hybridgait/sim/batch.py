@@ -25,6 +25,7 @@ from numba import njit, types
 from ..kernel import kernel
 from ..outcomes import Outcome
 from ..model.kernels import ROBOT
+from ..terrain.kernels import TERRAIN
 from .domains import visits
 from .problem import WALKER, Walker
 from .result import RECORD, SUMMARY, StepTable, WalkResult
@@ -34,7 +35,7 @@ from .walk import WALK_SIGNATURE, walk_kernel_of
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
 BATCH_SIGNATURE = types.void(types.FunctionType(WALK_SIGNATURE), WALKER, _m, _m, types.boolean[::1], _i, _i, _i,
-                             types.float64[:, :, ::1], types.boolean, _i[::1], _i[::1], types.boolean[::1], _m, _m, _v)
+                             types.float64[:, :, ::1], types.boolean, _i[::1], _i[::1], types.boolean[::1], _m, _m, _m)
 #: walkers a thread takes at a time (a Ctrl-C waits for the chunks being walked)
 CHUNK = 4
 
@@ -55,11 +56,12 @@ def _walk_one(walk, walker, data, x0, pre_impact, steps, records, keep_all, fina
 def batch_kernel(walk, walker, data, x0, pre_impact, first, last, steps, records, keep_all, outcome, steps_done,
                  has_final, final_state, summary, first_stance):
     """Walk walkers ``first`` to ``last - 1`` by ``walk`` on ``walker``'s hooks and methods, walker
-    ``i`` on its own ``data[i]`` (or ``data[0]`` for all) with scratch of its own."""
+    ``i`` on its own ``data[i]`` (or ``data[0]`` for all) with scratch of its own, from its own
+    ``first_stance[i]`` (or ``first_stance[0]`` for all)."""
     for i in range(first, last):
         o, k, f = _walk_one(walk, walker, data[i if data.shape[0] > 1 else 0], x0[i],
                             pre_impact[i if pre_impact.size > 1 else 0], steps, records[i], keep_all, final_state[i],
-                            summary[i], first_stance)
+                            summary[i], first_stance[i if first_stance.shape[0] > 1 else 0])
         outcome[i], steps_done[i], has_final[i] = o, k, f
 
 
@@ -90,7 +92,7 @@ class BatchResult:
     sizes: tuple                       # (n, n_states, p, m)
     slopes: np.ndarray                 # rad, each walker's base plane (its plant's slope)
     cycle: tuple                       # the domains a step visits (``domains.visits``)
-    terrain: object                    # the ground every walker walked on
+    terrain: object                    # the ground every walker walked on (None: each its own terrain row)
     records: np.ndarray | None = None
 
     @property
@@ -120,16 +122,21 @@ def _stack(rows, what):
                          "kind)") from None
 
 
-ROW_NAMES = ("plant", "nominal", "outputs", "params", "guard", "limits")
+ROW_NAMES = ("plant", "nominal", "outputs", "params", "guard", "limits", "terrain")
 
 
-def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=False, workers=None, ball=None):
-    """The batch on rows: ``problem`` gives the controller kind, the options and the sizes;
-    ``rows`` (a dict of some of ``plant``, ``nominal``, ``outputs``, ``params``, ``guard``,
-    ``limits``, each (N or 1, L)) replaces its rows per walker; ``x0`` (N, 2n + n_z) the initial
-    states (pre-impact states where ``pre_impact``, a scalar or (N,)). With ``ball`` (a
+def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=False, workers=None, ball=None,
+                    starts=None):
+    """The batch on rows: ``problem`` gives the controller kind, the options, the sizes and the
+    terrain's kind; ``rows`` (a dict of some of ``plant``, ``nominal``, ``outputs``, ``params``,
+    ``guard``, ``limits``, ``terrain``, each (N or 1, L)) replaces its rows per walker (terrain
+    rows of the problem's kind: random ground of other seeds, other profiles); ``x0`` (N, 2n +
+    n_z) the initial states (pre-impact states where ``pre_impact``, a scalar or (N,)); ``starts``
+    (N or 1, 9) where each walk starts (``WalkProblem.start``'s row: its stance foot, the ground's
+    inclination under it, its domain), by default the problem's own. With ``ball`` (a
     ``ContractionBall``), a walker stops as soon as a pre-impact state enters it (outcome
     ``reached_orbit``: early exit)."""
+    given = rows
     rows = {**problem.rows, **{k: _stack(np.atleast_2d(v), k) for k, v in (rows or {}).items()}}
     unknown = set(rows) - set(problem.rows)
     if unknown:
@@ -142,7 +149,9 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
             raise ValueError(f"{r.shape[0]} {k} rows for {N} walkers")
         if r.shape[1] != problem.rows[k].size:
             raise ValueError(f"the walkers of a batch need {k} rows of one size (one robot structure, one "
-                             "controller kind)")
+                             "controller kind, one terrain kind)")
+    if np.any(TERRAIN.columns(np.atleast_2d(rows["terrain"])).kind != TERRAIN.read(problem.rows["terrain"]).kind):
+        raise ValueError("the walkers of a batch walk on one kind of terrain (the problem's)")
     n, n_z, p, m = problem.sizes
     if x0.shape[1] != problem.nx:
         raise ValueError(f"initial states have {x0.shape[1]} entries, the walkers need {problem.nx}")
@@ -161,7 +170,10 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
     has_final, final_state = np.empty(N, np.bool_), np.empty((N, x0.shape[1]))
     summary = np.empty((N, SUMMARY.size(m=m)))
     walker = problem.walker(1, ball)
-    start = problem.start("swing")     # (a walker that starts with an impact enters the domain it leads to)
+    # (a walker that starts with an impact enters the domain it leads to)
+    start = np.ascontiguousarray(np.atleast_2d(problem.start("swing") if starts is None else starts), dtype=float)
+    if start.shape[0] not in (1, N) or start.shape[1] != 9:
+        raise ValueError(f"{start.shape[0]} starts of {start.shape[1]} for {N} walkers: one row of 9 each")
 
     walk = walk_kernel_of(problem)
 
@@ -196,7 +208,8 @@ def walk_batch_rows(problem, x0, steps, pre_impact=False, rows=None, records=Fal
                        min_swing_foot_height=totals.min_swing_foot_height[:, 0], end_time=end_time,
                        sizes=(n, n_z, p, m), records=recs if records else None,
                        slopes=np.broadcast_to([ROBOT.read(r).slope for r in np.atleast_2d(rows["plant"])], (N,)),
-                       cycle=visits(problem.domains), terrain=problem.terrain)
+                       cycle=visits(problem.domains),
+                       terrain=problem.terrain if "terrain" not in (given or {}) else None)
 
 
 def walk_batch(walkers, steps, records=False, workers=None, ball=None):
