@@ -115,3 +115,27 @@ def test_the_command_line_page_has_every_command_and_option():
         for name in names:
             assert re.search(rf"(?<![\w-]){re.escape(name)}(?![\w-])", section), f"{command} {name}"
     assert "--strip-steps" in options["animate"] and "--dask-timeout" in options["sweep"]
+
+
+def test_the_metastability_keys_are_exactly_what_a_metastability_file_accepts(tmp_path):
+    from hybridgait.metastability import keys as rough_keys
+    from hybridgait.metastability.spec import MetastabilityError, load_metastability
+
+    page = pages.metastability_format()
+    for table, keys in rough_keys.KEYS.items():
+        text = _section(page, pages.table_title(table, ()))
+        assert rough_keys.TABLES[table][1:] in text
+        for key, meaning in keys.items():
+            assert meaning and pages._cell(meaning) in _row_of(text, key)
+    base = ('scenario = "rimless-wheel"\n[set]\n"simulation.steps" = 5\n[terrain]\nframe = "base"\nvary = "slope"\n'
+            'distribution = "normal"\nmean_deg = -8.0\nroughness_deg = [1.0]\n[monte_carlo]\nwalkers = 2\n'
+            'max_steps = 2\nseed = 1\nconfidence = 0.9\n[markov]\nsamples = 3\nspan = 4.0\nradius = 0.5\n'
+            'max_points = 10\nvariance = 0.99\n')
+    (tmp_path / "ok.toml").write_text('name = "ok"\ndescription = "d"\n' + base)
+    load_metastability(tmp_path / "ok.toml")
+    for where, text in [("colour", "colour = 1\n" + base), ("terrain.colour", base.replace("frame", "colour = 1\nframe")),
+                        ("monte_carlo.colour", base.replace("walkers", "colour = 1\nwalkers")),
+                        ("markov.colour", base + "colour = 1\n")]:
+        (tmp_path / "bad.toml").write_text(text)
+        with pytest.raises(MetastabilityError, match=re.escape(where)):
+            load_metastability(tmp_path / "bad.toml")

@@ -85,17 +85,18 @@ def test_the_closed_form_reference_converges():
 
 
 @pytest.mark.parametrize("sd_deg", [4.0, 5.0])
-def test_the_markov_chain_agrees_with_the_closed_form_chain_within_its_resolution_error(wheel, sd_deg):
+def test_the_markov_chain_converges_to_the_closed_form_chain(wheel, sd_deg):
     """The package's chain (mesh grown by simulated steps, nearest-point transitions) against the
-    closed form's: the difference lies within the resolution error the package reports (fine
-    against a mesh twice as coarse), which is itself a few percent."""
+    closed form's. Its error is the nearest-point assignment's, first order in the mesh's radius
+    and largest where falls are rarest: measured 0.1% (4 deg) and 0.3% (5 deg) at radius 0.125
+    with 41 values (9% at 3 deg, not tested), 2-5% at radius 0.25; allowed 3% at 0.125, and the
+    coarser chain's difference from it (the error the command reports) below 10%."""
     sd = math.radians(sd_deg)
     exact, _ = closed_form_mfpt(sd)
-    chains = [build_chain(wheel, *terrain_values("normal", 0.0, sd, samples, 6.0), radius, 4000)
-              for radius, samples in ((0.25, 41), (0.5, 21))]
-    error = abs(chains[0].mfpt - chains[1].mfpt)
-    assert abs(chains[0].mfpt - exact) <= error
-    assert error < 0.1 * exact
+    fine, coarse = (build_chain(wheel, *terrain_values("normal", 0.0, sd, samples, 6.0), radius, 8000)
+                    for radius, samples in ((0.125, 41), (0.25, 21)))
+    assert abs(fine.mfpt - exact) < 0.03 * exact and not fine.full
+    assert abs(fine.mfpt - coarse.mfpt) < 0.1 * exact
 
 
 def test_monte_carlo_agrees_with_the_closed_form_from_the_gait(wheel):
@@ -224,3 +225,45 @@ def test_the_command_refuses_a_file_for_a_folder_and_another_studys_folder(tmp_p
                   markov={"samples": 1})
     r = _cli(other, "--out", out)
     assert r.returncode == 2 and "another study" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_a_dask_cluster_walks_the_same_tally(tmp_path):
+    """Monte Carlo's batches on a Dask cluster: the same walkers on the same grounds, so the same
+    tally as walked here (the Markov chain runs here in both)."""
+    distributed = pytest.importorskip("distributed")
+    from hybridgait.metastability import run_metastability
+
+    spec = load_metastability(_spec(tmp_path, terrain={"roughness_deg": [5.0]},
+                                    monte_carlo={"walkers": 150, "max_steps": 100}, markov={"samples": 1}))
+    (tmp_path / "here").mkdir()
+    (tmp_path / "there").mkdir()
+    here = run_metastability(spec, tmp_path / "here")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            there = run_metastability(spec, tmp_path / "there", client=client)
+    keys = ("walkers", "falls", "walker_steps_monte_carlo", "ends_monte_carlo", "mfpt_monte_carlo", "mfpt_markov")
+    assert [{k: r[k] for k in keys} for r in here] == [{k: r[k] for k in keys} for r in there]
+
+
+def test_every_built_in_study_loads():
+    from hybridgait.metastability import builtin_names
+
+    names = builtin_names()
+    assert {"rimless-wheel-rough", "paper-pid-rough"} <= set(names)
+    for name in names:
+        assert load_metastability(name).roughness
+
+
+def test_one_step_is_the_random_grounds_step_where_heights_are_drawn(tmp_path):
+    """vary = "height": each footfall's ray level at a drawn offset (a riser of 1e-9 m in the
+    profile, vertical on the random ground): the chain's step reproduces the compiled walk's."""
+    walker = RoughWalker(load_metastability(_spec(tmp_path, terrain={"vary": "height", "roughness_m": [0.02]})))
+    terrain = walker.spec.terrain(walker.plane, 0.02, 5)
+    problem = walker.problem.replace(terrain=terrain)
+    n = problem.n
+    table = walk(problem, walker.gait[:n], walker.gait[n:], 8).steps
+    posts = np.concatenate((table.post_q, table.post_dq, table.post_z), axis=1)
+    states = np.vstack((walker.gait, posts[:-1]))
+    outcome, reached, incline = walker.one_step(states, np.zeros(len(table)), terrain.draws(len(table)))
+    assert len(table) == 8 and np.all(outcome == 0) and np.all(incline == 0.0)
+    assert np.allclose(reached, posts, rtol=0, atol=1e-13)

@@ -218,3 +218,49 @@ def test_a_key_that_impact_invariance_overwrites_is_refused(tmp_path):
                     'low = 0.0\nhigh = 10.0\n')
     with pytest.raises(TuneError, match=r"alpha_deg\[0\]\[0\]: the walk is the same .*impact invariance"):
         load_tune(path)
+
+
+ROUGH = """
+name = "rough"
+scenario = "paper-fig3"
+[objective]
+kind = "mfpt"
+roughness_deg = 6.0
+frame = "ground"
+walkers = 12
+max_steps = 8
+[[parameter]]
+key = "outputs.torso_ref_deg"
+low = 100.0
+high = 120.0
+[cma]
+population = 2
+generations = 1
+"""
+
+
+def test_the_mfpt_objective_is_steps_per_fall_on_the_same_grounds(tmp_path, capsys):
+    """Objective mfpt: the value is the steps walked per fall with one fall added (finite where no
+    walker falls), and a candidate judged twice walks the same grounds to the same value."""
+    path = tmp_path / "rough.toml"
+    path.write_text(ROUGH)
+    spec = load_tune(path)
+    j = judge(spec, spec.baseline())
+    assert j.value == j.walker_steps / (j.falls + 1) and 0 < j.falls <= 12
+    assert j.mfpt == j.walker_steps / j.falls and j.mfpt_interval[0] < j.mfpt < j.mfpt_interval[1]
+    assert sum(j.outcomes.values()) == 12 and judge(spec, spec.baseline()).value == j.value
+    assert main(["tune", str(path), "--out", str(tmp_path / "out"), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["baseline"]["falls"] == j.falls and d["best"]["value"] >= d["baseline"]["value"]
+
+
+@pytest.mark.parametrize("change, message", [
+    (('frame = "ground"', 'frame = "base"'), 'terrain.frame = "ground"'),
+    (("walkers = 12", "walkers = 12\nstart = 0.0"), "objective.start does not apply to kind = mfpt"),
+    (("roughness_deg = 6.0\n", ""), "objective.roughness_deg: required"),
+])
+def test_a_bad_mfpt_objective_is_refused(tmp_path, change, message):
+    path = tmp_path / "rough.toml"
+    path.write_text(ROUGH.replace(*change))
+    with pytest.raises(TuneError, match=message):
+        load_tune(path)

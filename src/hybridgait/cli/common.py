@@ -148,6 +148,19 @@ def unusable_folder(path):
     return None if os.access(parent, os.W_OK | os.X_OK) else f"{path}: cannot create it, {parent} is not writable"
 
 
+def ready_folder(path):
+    """Make the output folder ``path`` (and its parents) where it can be; returns why it cannot be
+    one, or None."""
+    problem = unusable_folder(path)
+    if problem:
+        return problem
+    try:
+        Path(path).mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        return f"{path}: cannot create the folder ({exc.strerror})"
+    return None
+
+
 def unusable_file(path):
     """Why ``path`` cannot be written as an output file, or None (its folder must exist; None
     also for no path)."""

@@ -4,7 +4,7 @@ import json
 import sys
 from pathlib import Path
 
-from .common import Progress, add_command, compile_first, fail, unusable_folder
+from .common import Progress, add_command, compile_first, fail, out_of_range, ready_folder
 
 
 def register(sub):
@@ -19,10 +19,18 @@ def register(sub):
                     "they come: an interrupted run goes on where it stopped. Writes OUT/mfpt.json, "
                     "OUT/mfpt.png and OUT/quasi-stationary.png.",
                     ["hybridgait metastability rimless-wheel-rough --out out/rough",
-                     "hybridgait metastability my-study.toml --json"])
+                     "hybridgait metastability paper-pid-rough --set controller.kind=geometric-pd --out out/pd-rough",
+                     "hybridgait metastability my-study.toml --json --dask tcp://host:8786"])
     p.add_argument("spec", help="a built-in metastability file (rimless-wheel-rough, paper-pid-rough, ...) or a "
                                 "metastability TOML file")
     p.add_argument("--out", type=Path, help="folder for the results (default: out/<name>)")
+    p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
+                   help="set a key of the walker's scenario, e.g. --set controller.kind=geometric-pd (repeatable; "
+                        "over the file's [set])")
+    p.add_argument("--dask", metavar="ADDRESS", help="walk Monte Carlo's batches of walkers on this dask scheduler "
+                                                     "(the Markov chain runs here)")
+    p.add_argument("--dask-timeout", type=float, default=20.0, metavar="S",
+                   help="seconds to reach the scheduler, and again for its first worker (default 20)")
     p.add_argument("--json", action="store_true", help="print the rows as one JSON list instead of the table")
     p.set_defaults(run=run)
 
@@ -55,23 +63,25 @@ def text(spec, rows):
 def run(args):
     import numpy as np
 
+    from ..scenarios import parse_override
     from ..metastability.run import run_metastability
     from ..metastability.spec import load_metastability
     from ..sim.batch import batch_kernel
     from ..viz.metastability_figures import mfpt_figure, quasi_stationary_figure
 
-    spec = load_metastability(args.spec)
-    out = args.out or Path("out") / spec.name
-    problem = unusable_folder(out)
+    problem = out_of_range("--dask-timeout", args.dask_timeout, 0.001, 3600)
     if problem:
         return fail(problem)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        return fail(f"{out}: cannot create the folder ({exc.strerror})")
+    spec = load_metastability(args.spec, dict(parse_override(s) for s in args.overrides))
+    out = args.out or Path("out") / spec.name
+    problem = ready_folder(out)
+    if problem:
+        return fail(problem)
     from ..sweeps.lock import folder_lock
+    from ..sweeps.runner import connect
 
     compile_first(spec.base().build(check_start=False, trajectory=False).problem, batch_kernel)
+    client = connect(args.dask, args.dask_timeout) if args.dask else None
     with folder_lock(out, "metastability"):
         bar = {}        # the bar of the stage under way: (label, Progress)
 
@@ -85,10 +95,12 @@ def run(args):
             bar["bar"](done)
 
         try:
-            rows = run_metastability(spec, out, progress)
+            rows = run_metastability(spec, out, progress, client)
         finally:
             if bar:
                 bar["bar"].__exit__()
+            if client is not None:
+                client.close()
     (out / "mfpt.json").write_text(json.dumps(rows, indent=1))
     mfpt_figure(rows, out / "mfpt.png", f"{spec.name}: steps before a fall")
     n = spec.base().build(check_start=False, trajectory=False).problem.n

@@ -1,11 +1,12 @@
 """``hybridgait tune``: controller gains (any scenario keys) tuned by CMA-ES for robustness."""
 
 import json
+import math
 import sys
 from pathlib import Path
 
 from ..sim.batch import batch_kernel
-from .common import Progress, add_command, compile_first, fail, first_error, out_of_range, unusable_folder
+from .common import Progress, add_command, compile_first, fail, first_error, out_of_range, ready_folder
 
 
 def register(sub):
@@ -31,6 +32,10 @@ def register(sub):
 
 def as_dict(spec, state):
     def judgement(j):
+        if spec.objective == "mfpt":
+            return {"params": j.params, "value": j.value, "mfpt": j.mfpt, "mfpt_interval": j.mfpt_interval,
+                    "walkers": spec.rough["walkers"], "falls": j.falls, "censored": j.held,
+                    "walker_steps": j.walker_steps, "steps_fraction": j.steps_fraction, "outcomes": j.outcomes}
         return {"params": j.params, "value": j.value, "interval_deg": j.interval, "width_deg": j.width,
                 "held": j.held, "slopes": len(spec.slopes), "steps_fraction": j.steps_fraction,
                 "outcomes": j.outcomes}
@@ -44,17 +49,34 @@ def text(spec, state):
     from ..tuning.tune import interval_text, outcomes_text
 
     base, best = state.baseline, state.best
-    lines = [f"{spec.name}: {len(state.history)} generations x {spec.population} candidates, "
-             f"{len(spec.slopes)} slopes x {spec.steps} steps each ({state.seconds:.1f} s)",
-             f"{'':24s} {'baseline':>14s} {'tuned':>14s}"]
+    rough = spec.rough
+    each = (f"{len(spec.slopes)} slopes x {spec.steps} steps each" if rough is None else
+            f"{rough['walkers']} walkers on rough ground (sd {math.degrees(rough['roughness']):g} deg) until they fall "
+            f"or reach {rough['max_steps']} steps")
+    lines = [f"{spec.name}: {len(state.history)} generations x {spec.population} candidates, {each} "
+             f"({state.seconds:.1f} s)", f"{'':24s} {'baseline':>14s} {'tuned':>14s}"]
     for p in spec.parameters:
         lines.append(f"{p.key:24s} {base.params[p.key]:14.6g} {best.params[p.key]:14.6g}")
-    lines.append(f"{'slopes held':24s} {base.held:14d} {best.held:14d}   (of {len(spec.slopes)})")
-    lines.append(f"baseline holds {interval_text(base, spec.slopes)}")
-    lines.append(f"tuned holds    {interval_text(best, spec.slopes)}")
+    if rough is None:
+        lines.append(f"{'slopes held':24s} {base.held:14d} {best.held:14d}   (of {len(spec.slopes)})")
+        lines.append(f"baseline holds {interval_text(base, spec.slopes)}")
+        lines.append(f"tuned holds    {interval_text(best, spec.slopes)}")
+    else:
+        lines.append(f"{'falls':24s} {base.falls:14d} {best.falls:14d}   (of {rough['walkers']} walkers)")
+        lines.append(f"baseline MFPT {mfpt_text(base)}")
+        lines.append(f"tuned MFPT    {mfpt_text(best)}")
     lines.append(f"baseline walks ended: {outcomes_text(base)}")
     lines.append(f"tuned walks ended:    {outcomes_text(best)}")
     return "\n".join(lines)
+
+
+def mfpt_text(j):
+    """``"76.0 steps [62.1, 94.3] (95%)"``, or what bounds it where no walker fell."""
+    if j.mfpt is None:
+        low = j.mfpt_interval[0] if j.mfpt_interval else None
+        return "no walker fell" + (f" (> {low:.4g} steps at 95%)" if low else "")
+    low, high = j.mfpt_interval
+    return f"{j.mfpt:.4g} steps [{low:.4g}, {'inf' if high is None else format(high, '.4g')}] (95%)"
 
 
 def run(args):
@@ -71,13 +93,9 @@ def run(args):
     if args.generations:
         spec = spec.with_generations(args.generations)
     out = args.out or Path("out") / spec.name
-    problem = unusable_folder(out)
+    problem = ready_folder(out)
     if problem:
         return fail(problem)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        return fail(f"{out}: cannot create the folder ({exc.strerror})")
     client = connect(args.dask, args.dask_timeout) if args.dask else None
     if client is None:
         compile_first(spec.base().build(check_start=False, trajectory=False).problem, batch_kernel)

@@ -45,7 +45,9 @@ KEYS = {
         "span": "a normal's values cover the mean +- span standard deviations, the tails lumped into the end "
                 "values (default 6)",
         "radius": "the mesh's spacing: a post-impact state farther than this from every mesh point, in units of "
-                  "each coordinate's spread one step after the gait, becomes a new point (default 0.25)",
+                  "each coordinate's spread over a pilot walk, becomes a new point (default 0.25)",
+        "variance": "distances are measured along the pilot walk's principal directions that hold this fraction "
+                    "of its spread (default 0.995; 1: all)",
         "max_points": "the mesh's size at most (default 4000); states beyond it go to their nearest point",
     },
 }

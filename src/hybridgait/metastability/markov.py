@@ -7,13 +7,20 @@ first-passage time from the chain's largest eigenvalue.
   ``mu +- span sigma`` (the outer two reaching to infinity), each value the cell's centre with
   the cell's probability; a uniform on ``[mu - r, mu + r]`` into ``S`` equal cells. Zero
   roughness is the one value ``mu``.
+* **Distances** between states (the post-impact state and the inclination under the stance
+  foot, ``walkers``) are measured in each coordinate's spread over a pilot walk (``PILOT_WALKERS``
+  walkers, ``PILOT_STEPS`` steps from the gait on draws of the terrain values), along the
+  principal directions of that cloud that hold the fraction ``variance`` of its spread. A
+  controlled walker's post-impact states fill few directions (the output errors an impact leaves
+  are a function of the state before it): the paper's walker's nine coordinates spread along 3
+  directions for 99.7% of their variance, 4 for 99.9%; the rimless wheel's along 2, exactly.
 * **The mesh** grows from the gait (Saglam and Byl's meshing, 2013): every new point is stepped
   on every terrain value; a state a step reaches that lies farther than ``radius`` from every
-  point (distances in each coordinate's spread one step after the gait: the coordinates are the
-  post-impact state and the inclination under the stance foot, ``walkers``) becomes a new point,
-  until no state is new or the mesh has ``max_points``. Every state a step reaches then goes to
-  its nearest point. So the mesh covers what the walker reaches, in whatever dimension it
-  reaches it, and no more.
+  point becomes a new point, until no state is new or the mesh has ``max_points``. Every state a
+  step reaches then goes to its nearest point. So the mesh covers what the walker reaches, in
+  the dimensions it spreads in, and no more; a mesh that reached ``max_points`` (``full``) has
+  sent the states beyond it to its edge, which can trap the chain there: it is not to be
+  trusted.
 * **The chain.** ``Q[i, j]`` is the probability that a step from point ``i`` lands nearest
   point ``j``; the rest of row ``i``, ``f_i``, is the probability that it falls. The walker's
   states form the class reachable from the gait. Its largest eigenvalue ``lambda`` (Perron) and
@@ -39,9 +46,12 @@ from scipy.stats import norm
 from ..outcomes import Outcome
 
 #: walker-steps one batch of the mesh's steps takes at most (progress and Ctrl-C between batches)
-BATCH = 2048
-#: a coordinate whose spread after one step is below this fraction of the largest is not told apart
+BATCH = 512
+#: a coordinate whose spread over the pilot walk is below this fraction of the largest (or of its
+#: own size) is not told apart
 FLAT = 1e-9
+#: the pilot walk that sets the distances: walkers, and steps each
+PILOT_WALKERS, PILOT_STEPS = 64, 12
 #: mesh size up to which the eigenvalue is taken from the dense matrix
 DENSE = 800
 
@@ -58,16 +68,29 @@ def terrain_values(distribution, mean, roughness, samples, span):
     return mean + roughness * u, np.full(samples, 1.0 / samples)
 
 
+@dataclass(frozen=True)
+class Metric:
+    """Where a state lies for the mesh: ``((z - mean) / scale) @ axes`` (an infinite scale: a
+    coordinate not told apart)."""
+
+    mean: np.ndarray
+    scale: np.ndarray
+    axes: np.ndarray
+
+    def __call__(self, z):
+        return ((z - self.mean) / self.scale) @ self.axes
+
+
 @dataclass
 class Chain:
     """The chain's mesh (``points``: rows of the post-impact state and the inclination under the
-    stance foot, point 0 the gait), ``Q`` (sparse), ``fall`` (each point's chance to fall),
+    stance foot, point 0 the gait) and its ``metric``, ``Q`` (sparse), ``fall`` (each point's chance to fall),
     ``ends`` (per point, each outcome's chance), the eigenvalue, the quasi-stationary
     distribution ``phi`` over the reachable points (``reachable``), the MFPT from it and from
     the gait (``None``: infinite), and what it cost."""
 
     points: np.ndarray
-    scale: np.ndarray
+    metric: Metric
     Q: object
     fall: np.ndarray
     ends: dict
@@ -105,30 +128,47 @@ def _net(candidates, radius):
     return np.array(chosen, dtype=int)
 
 
-def _spread(reached, weights):
-    """Each coordinate's spread (weighted standard deviation) over the states one step reaches
-    from the gait, by which distances are measured; flat coordinates get an infinite scale (a
-    distance of zero: not told apart)."""
-    if len(reached) < 2:
-        return np.ones(reached.shape[1])
-    w = weights / weights.sum()
-    mean = w @ reached
-    sd = np.sqrt(np.maximum(w @ (reached - mean) ** 2, 0.0))
-    if sd.max() == 0.0:
-        return np.ones(reached.shape[1])
-    return np.where(sd > FLAT * sd.max(), sd, np.inf)
+def pilot_metric(walker, values, weights, variance, seed):
+    """The ``Metric`` of the pilot walk's post-impact states (``PILOT_WALKERS`` walkers from the
+    gait, ``PILOT_STEPS`` steps each, the terrain values drawn by their weights, seeded
+    ``seed``); and the walker-steps it took."""
+    rng = np.random.default_rng(seed)
+    state, behind = np.repeat(walker.gait[None, :], PILOT_WALKERS, axis=0), np.zeros(PILOT_WALKERS)
+    cloud, steps = [], 0
+    for _ in range(PILOT_STEPS):
+        if not len(state):
+            break
+        outcome, reached, incline = walker.one_step(state, behind, rng.choice(values, len(state), p=weights))
+        steps += len(state)
+        ok = outcome == Outcome.COMPLETED
+        state, behind = reached[ok], incline[ok]
+        cloud.append(np.column_stack((state, behind)))
+    Z = np.vstack(cloud) if cloud else np.empty((0, walker.gait.size + 1))
+    d = walker.gait.size + 1
+    mean = Z.mean(axis=0) if len(Z) else np.zeros(d)
+    sd = Z.std(axis=0) if len(Z) > 1 else np.zeros(d)
+    sd[sd <= FLAT * (1.0 + np.abs(mean))] = 0.0      # rounding's spread, not the ground's
+    if sd.max() == 0.0:                 # nothing spreads (no roughness): plain distances
+        return Metric(np.zeros(d), np.ones(d), np.identity(d)), steps
+    scale = np.where(sd > FLAT * sd.max(), sd, np.inf)
+    spread, axes = np.linalg.eigh(np.cov(((Z - mean) / scale).T))
+    spread, axes = spread[::-1], axes[:, ::-1]
+    k = int(np.searchsorted(np.cumsum(spread) / spread.sum(), variance - 1e-12)) + 1
+    return Metric(mean, scale, axes[:, :k]), steps
 
 
-def build_chain(walker, values, weights, radius, max_points, progress=None):
+def build_chain(walker, values, weights, radius, max_points, variance=0.995, seed=1, progress=None):
     """The chain of ``walker`` (``walkers.RoughWalker``) on the terrain ``values`` with
-    ``weights``: the mesh grown to ``radius``, at most ``max_points``. ``progress(points
-    stepped, points)`` after each batch of steps."""
+    ``weights``: distances from the pilot walk (``pilot_metric``, ``variance``, ``seed``), the
+    mesh grown to ``radius``, at most ``max_points``. ``progress(points stepped, points)`` after
+    each batch of steps."""
     start = time.perf_counter()
     S = len(values)
+    metric, pilot = pilot_metric(walker, values, weights, variance, seed)
     gait = np.append(walker.gait, 0.0)
     points = [gait]
     outcome_rows, reached_rows = [], []
-    scale, tree, full, stepped = None, None, False, 0
+    full, stepped = False, 0
     frontier = np.array([0])
     while frontier.size:
         rows = np.repeat(np.array([points[i] for i in frontier]), S, axis=0)
@@ -145,29 +185,27 @@ def build_chain(walker, values, weights, radius, max_points, progress=None):
                                                                                                         S, -1)
         outcome_rows.append(outcome), reached_rows.append(reached)
         alive = outcome == Outcome.COMPLETED
-        if scale is None:
-            scale = _spread(reached[0][alive[0]], weights[alive[0]])
         candidates = reached[alive]
-        tree = cKDTree(np.array(points) / scale)
-        far = candidates[tree.query(candidates / scale)[0] > radius] if len(candidates) else candidates
-        new = far[_net(far / scale, radius)] if len(far) else far
+        tree = cKDTree(metric(np.array(points)))
+        far = candidates[tree.query(metric(candidates))[0] > radius] if len(candidates) else candidates
+        new = far[_net(metric(far), radius)] if len(far) else far
         room = max_points - len(points)
         if len(new) > room:
             new, full = new[:room], True
         first = len(points)
         points.extend(new)
         frontier = np.arange(first, len(points))
-    return _solve(np.array(points), scale, np.concatenate(outcome_rows), np.concatenate(reached_rows), weights, full,
-                  stepped * S, time.perf_counter() - start, values)
+    return _solve(np.array(points), metric, np.concatenate(outcome_rows), np.concatenate(reached_rows), weights, full,
+                  stepped * S + pilot, time.perf_counter() - start, values)
 
 
-def _solve(points, scale, outcome, reached, weights, full, walker_steps, seconds, values):
+def _solve(points, metric, outcome, reached, weights, full, walker_steps, seconds, values):
     """The chain of the stepped mesh: every reached state to its nearest point, then the
     eigenvalue, the quasi-stationary distribution and the MFPTs."""
     N, S = outcome.shape
     alive = outcome == Outcome.COMPLETED
     rows, cols = np.nonzero(alive)
-    nearest = cKDTree(points / scale).query(reached[alive] / scale)[1] if rows.size else np.empty(0, int)
+    nearest = cKDTree(metric(points)).query(metric(reached[alive]))[1] if rows.size else np.empty(0, int)
     Q = sparse.csr_matrix((weights[cols], (rows, nearest)), shape=(N, N))
     w = np.broadcast_to(weights, (N, S))
     fall = np.where(alive, 0.0, w).sum(axis=1)
@@ -187,6 +225,6 @@ def _solve(points, scale, outcome, reached, weights, full, walker_steps, seconds
     else:
         mfpt = 1.0 / float(phi @ fR)
         from_gait = float(spsolve((sparse.identity(len(reachable)) - QR).tocsc(), np.ones(len(reachable)))[0])
-    return Chain(points=points, scale=scale, Q=Q, fall=fall, ends=ends, reachable=reachable, lam=lam, phi=phi,
+    return Chain(points=points, metric=metric, Q=Q, fall=fall, ends=ends, reachable=reachable, lam=lam, phi=phi,
                  mfpt=mfpt, mfpt_from_gait=from_gait, full=full, walker_steps=walker_steps, seconds=seconds,
                  values=values)

@@ -85,9 +85,48 @@ def row_of(spec, roughness, entry):
             "seconds_markov": fine["seconds"] + coarse["seconds"]}
 
 
-def run_metastability(spec, out, progress=None):
-    """Run (or go on with) ``spec`` in the folder ``out`` (which must exist). ``progress(roughness
-    index, what, done, total)`` as it goes. Returns one row per roughness (``row_of``); the fine
+def monte_carlo_batch(spec, roughness, first, walker=None):
+    """The tally (``FirstPassage``) of Monte Carlo's walkers ``first`` to ``first + MC_BATCH - 1``
+    (fewer at the end) of ``spec`` at ``roughness``: a task that runs anywhere (a Dask worker
+    settles the gait itself)."""
+    walks = (walker or RoughWalker(spec)).monte_carlo(roughness, first, min(MC_BATCH, spec.walkers - first),
+                                                      spec.max_steps)
+    labels, counts = np.unique(walks.outcome[walks.fell], return_counts=True)
+    return FirstPassage(len(walks.steps), int(walks.fell.sum()), int(walks.steps.sum()),
+                        {Outcome(int(o)).label: int(c) for o, c in zip(labels, counts)})
+
+
+def _monte_carlo(spec, roughness, missing, walker, client):
+    """``(first, tally)`` of each missing batch as it is done: here in order, or on ``client``'s
+    Dask cluster (a few batches ahead per worker, so that memory stays bounded)."""
+    if client is None:
+        for first in missing:
+            yield first, monte_carlo_batch(spec, roughness, first, walker)
+        return
+    from distributed import as_completed
+
+    ahead = 2 * max(1, len(client.scheduler_info().get("workers", {})))
+    todo = iter(missing)
+    futures = {client.submit(monte_carlo_batch, spec, roughness, f, pure=False): f for f in
+               [f for _, f in zip(range(ahead), todo)]}
+    pending = as_completed(list(futures))
+    try:
+        for future in pending:
+            yield futures.pop(future), future.result()
+            nxt = next(todo, None)
+            if nxt is not None:
+                new = client.submit(monte_carlo_batch, spec, roughness, nxt, pure=False)
+                futures[new] = nxt
+                pending.add(new)
+    finally:
+        for future in futures:
+            future.cancel()
+
+
+def run_metastability(spec, out, progress=None, client=None):
+    """Run (or go on with) ``spec`` in the folder ``out`` (which must exist), Monte Carlo's batches
+    on ``client`` (a ``distributed.Client``) where given. ``progress(roughness index, what, done,
+    total)`` as it goes. Returns one row per roughness (``row_of``); the fine
     chain's reachable mesh points and quasi-stationary distribution of roughness ``k`` go to
     ``OUT/chain-k.npz`` (``points``, ``phi``)."""
     path = Path(out) / STATE
@@ -96,22 +135,19 @@ def run_metastability(spec, out, progress=None):
     walker = None
     for k, roughness in enumerate(spec.roughness):
         name = repr(spec.shown(roughness))
-        entry = state["rows"].setdefault(name, {"monte_carlo": asdict(FirstPassage(0, 0, 0, {})),
+        entry = state["rows"].setdefault(name, {"monte_carlo": asdict(FirstPassage(0, 0, 0, {})), "batches": [],
                                                 "seconds_monte_carlo": 0.0})
-        mc = FirstPassage(**entry["monte_carlo"])
-        if mc.walkers < spec.walkers or "markov" not in entry or "markov_coarse" not in entry:
+        missing = [first for first in range(0, spec.walkers, MC_BATCH) if first not in set(entry["batches"])]
+        if missing or "markov" not in entry or "markov_coarse" not in entry:
             walker = walker or RoughWalker(spec)
-        while mc.walkers < spec.walkers:
+        start = time.perf_counter()
+        for first, tally in _monte_carlo(spec, roughness, missing, walker, client):
             if progress:
-                progress(k, "monte carlo", mc.walkers, spec.walkers)
-            start = time.perf_counter()
-            count = min(MC_BATCH, spec.walkers - mc.walkers)
-            walks = walker.monte_carlo(roughness, mc.walkers, count, spec.max_steps)
-            labels, counts = np.unique(walks.outcome[walks.fell], return_counts=True)
-            mc = mc.plus(FirstPassage(count, int(walks.fell.sum()), int(walks.steps.sum()),
-                                      {Outcome(int(o)).label: int(c) for o, c in zip(labels, counts)}))
-            entry["monte_carlo"] = asdict(mc)
+                progress(k, "monte carlo", entry["monte_carlo"]["walkers"], spec.walkers)
+            entry["monte_carlo"] = asdict(FirstPassage(**entry["monte_carlo"]).plus(tally))
+            entry["batches"].append(first)
             entry["seconds_monte_carlo"] += time.perf_counter() - start
+            start = time.perf_counter()
             _save(path, state)
         for label, radius, samples in (("markov", spec.radius, spec.samples),
                                        ("markov_coarse", 2 * spec.radius, spec.samples // 2 | 1)):
@@ -119,7 +155,7 @@ def run_metastability(spec, out, progress=None):
                 continue
             values, weights = terrain_values(spec.distribution, spec.relative_mean(walker.plane), roughness, samples,
                                              spec.span)
-            chain = build_chain(walker, values, weights, radius, spec.max_points,
+            chain = build_chain(walker, values, weights, radius, spec.max_points, spec.variance, spec.seed,
                                 (lambda done, total, label=label: progress(k, label.replace("_", " "), done, total))
                                 if progress else None)
             entry[label] = _chain_row(chain)

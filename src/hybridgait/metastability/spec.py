@@ -24,8 +24,9 @@ Markov chain. A metastability file is TOML::
     [markov]
     samples = 41                      # terrain values per mesh point
     span = 6.0                        # a normal's values cover mean +- span sd
-    radius = 0.25                     # mesh spacing, in spreads of one step from the gait
+    radius = 0.25                     # mesh spacing, in spreads over a pilot walk
     max_points = 4000
+    variance = 0.995                  # the pilot's principal directions that hold this much
 
 Every key is checked when the file is read (``keys`` has what each means).
 """
@@ -78,6 +79,7 @@ class MetastabilitySpec:
     span: float
     radius: float
     max_points: int
+    variance: float = 0.995
 
     @property
     def unit(self):
@@ -87,6 +89,19 @@ class MetastabilitySpec:
     def shown(self, value):
         """A roughness (or mean) in its unit at the edges."""
         return value / DEG if self.vary == "slope" else value
+
+    @classmethod
+    def monte_carlo_only(cls, scenario, fixed, roughness, frame="base", walkers=100, max_steps=200, seed=1,
+                         name="rough"):
+        """A study of one roughness (rad of slope, normal about the scenario's plane) by Monte
+        Carlo alone: ``hybridgait tune``'s objective ``mfpt``. Raises ``MetastabilityError`` where
+        the frame does not suit the scenario's guard."""
+        base = load_scenario(scenario).with_overrides(fixed)
+        _check_frame(base, frame, "slope")
+        return cls(name=name, description="", scenario=scenario, fixed=dict(fixed), frame=frame, vary="slope",
+                   distribution="normal", mean=base["terrain.slope_deg"] * DEG, roughness=(float(roughness),),
+                   walkers=walkers, max_steps=max_steps, seed=seed, confidence=0.95, samples=1, span=6.0,
+                   radius=1.0, max_points=1)
 
     def base(self):
         """The walker's scenario."""
@@ -104,6 +119,21 @@ class MetastabilitySpec:
         return Terrain.random(plane, self.vary, "uniform", mu - roughness, mu + roughness, seed=seed)
 
 
+def _check_frame(base, frame, vary):
+    """Refuse the base frame for a walker whose step ends at a switching surface."""
+    if frame == "base" and vary == "slope" and base["gait.guard"] == "switch":
+        raise MetastabilityError("terrain.frame = \"base\" with gait.guard = \"switch\": a step that ends at a stance "
+                                 "angle, wherever the swing foot is, would strike the air over a ray going down and "
+                                 "walk through one going up; measure from the ground (terrain.frame = \"ground\")")
+
+
+def _fraction(key, value):
+    v = number(key, value)
+    if not 0 < v <= 1:
+        raise MetastabilityError(f"{key}: must lie in (0, 1], got {v:g}")
+    return v
+
+
 def _only(table, name):
     unknown = set(table) - set(KEYS[name])
     if unknown:
@@ -119,9 +149,9 @@ def _table(data, name):
     return t
 
 
-def load_metastability(name_or_path):
+def load_metastability(name_or_path, overrides=None):
     """A built-in metastability file (``builtin_names``) or one by path, checked; its scenario
-    is loaded and checked too."""
+    is loaded and checked too, with ``overrides`` ({scenario key: value}) over its ``[set]``."""
     data, source, path = read_toml(name_or_path, resources.files(__package__), "metastability file",
                                    MetastabilityError)
     _only({k: v for k, v in data.items() if k not in TABLES or not k}, "")
@@ -132,6 +162,7 @@ def load_metastability(name_or_path):
     fixed = data.get("set", {})
     if not isinstance(fixed, dict):
         raise MetastabilityError("set: expected a table of scenario keys")
+    fixed = {**fixed, **(overrides or {})}
     base = load_scenario(scenario).with_overrides(fixed)
     if base["terrain.kind"] != "slope":
         raise MetastabilityError(f"scenario {scenario}: its terrain.kind is {base['terrain.kind']!r}; the rough "
@@ -139,10 +170,7 @@ def load_metastability(name_or_path):
     t = _table(data, "terrain")
     vary = choice(("slope", "height"))("terrain.vary", t.get("vary", "slope"))
     frame = choice(FRAMES)("terrain.frame", t.get("frame", "base"))
-    if frame == "base" and vary == "slope" and base["gait.guard"] == "switch":
-        raise MetastabilityError("terrain.frame = \"base\" with gait.guard = \"switch\": a step that ends at a stance "
-                                 "angle, wherever the swing foot is, would strike the air over a ray going down and "
-                                 "walk through one going up; measure from the ground (terrain.frame = \"ground\")")
+    _check_frame(base, frame, vary)
     unit, scale = ("deg", DEG) if vary == "slope" else ("m", 1.0)
     other = "m" if unit == "deg" else "deg"
     for key in (f"mean_{other}", f"roughness_{other}"):
@@ -181,7 +209,8 @@ def load_metastability(name_or_path):
         confidence=open_unit_interval("monte_carlo.confidence", mc.get("confidence", 0.95)),
         samples=samples, span=positive("markov.span", mk.get("span", 6.0)),
         radius=positive("markov.radius", mk.get("radius", 0.25)),
-        max_points=integer(1, 1_000_000)("markov.max_points", mk.get("max_points", 4000)))
+        max_points=integer(1, 1_000_000)("markov.max_points", mk.get("max_points", 4000)),
+        variance=_fraction("markov.variance", mk.get("variance", 0.995)))
     for what, count in (("monte_carlo.walkers x monte_carlo.max_steps", spec.walkers * spec.max_steps),
                         ("markov.max_points x markov.samples", spec.max_points * spec.samples)):
         if count > MAX_WALKER_STEPS:

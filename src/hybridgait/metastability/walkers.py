@@ -74,13 +74,13 @@ class RoughWalker:
         base frame the compiled walk on the random ground itself; in the ground frame (which no
         compiled walk has) step by step (``one_step``) on the same draws."""
         spec = self.spec
-        terrain = spec.terrain(self.plane, roughness, spec.seed + first)
-        rows = np.repeat(terrain.row()[None, :], count, axis=0)
-        TERRAIN.columns(rows).seed[:] = spec.seed + first + np.arange(count)
         if spec.frame == "base":
+            terrain = spec.terrain(self.plane, roughness, spec.seed + first)
+            rows = np.repeat(terrain.row()[None, :], count, axis=0)
+            TERRAIN.columns(rows).seed[:] = spec.seed + first + np.arange(count)
             batch = walk_batch_rows(self.problem.replace(terrain=terrain), np.repeat(self.gait[None, :], count, axis=0),
                                     steps, rows={"terrain": rows})
-            return _walks(batch.steps_completed, batch.outcome, steps)
+            return _walks(batch.steps_completed, batch.outcome)
         draws = np.array([spec.terrain(self.plane, roughness, spec.seed + i).draws(steps)
                           for i in range(first, first + count)])
         state, behind = np.repeat(self.gait[None, :], count, axis=0), np.zeros(count)
@@ -144,7 +144,7 @@ class RoughWalker:
 IMPACT_ENDS = (Outcome.NEGATIVE_NORMAL_IMPULSE, Outcome.FOOT_SLIPS, Outcome.STANCE_FOOT_STAYS)
 
 
-def _walks(completed, outcome, cap):
+def _walks(completed, outcome):
     """``Walks`` of a batch's completed steps and outcomes: a walk that ends at an impact has
     counted its fatal step; one that ends in its swing (a fall, a scuff, a limit) has not."""
     fell = outcome != Outcome.COMPLETED

@@ -7,7 +7,8 @@ them. A table's keys are ``KEYS[table]``; ``""`` is the file's top level.
 TABLES = {
     "": "the tuning run itself",
     "set": "fixed overrides of every walker: any scenario key = a value",
-    "objective": "what a candidate is judged by: the range of unknown true slopes (terrain.slope_deg) it walks",
+    "objective": "what a candidate is judged by: the range of unknown true slopes (terrain.slope_deg) it walks, or "
+                 "the steps it walks before a fall on rough ground",
     "parameter": "the keys to tune ([[parameter]], repeatable)",
     "cma": "CMA-ES (Hansen's pycma), in the parameters scaled to [0, 1]",
 }
@@ -21,10 +22,19 @@ KEYS = {
     },
     "set": {},
     "objective": {
-        "kind": '"slope_range" (the only one, and the default)',
-        "start": "the grid of true slopes, deg: its first value (required)",
-        "stop": "its last value, included (required)",
-        "step": "its spacing (required)",
+        "kind": '"slope_range" (the default: the run of unknown true slopes held around the assumed one) or "mfpt" '
+                '(the mean first-passage time on rough ground, by Monte Carlo: steps per fall, one fall added so that '
+                'it is finite where none falls)',
+        "start": "slope_range: the grid of true slopes, deg: its first value (required)",
+        "stop": "slope_range: its last value, included (required)",
+        "step": "slope_range: its spacing (required)",
+        "roughness_deg": "mfpt: the slope between footfalls is normal about the scenario's plane with this standard "
+                         "deviation, deg (required)",
+        "frame": 'mfpt: "base" (default) or "ground": what the walker measures its angles from (the metastability '
+                 'file\'s terrain.frame; "ground" for a gait.guard = "switch")',
+        "walkers": "mfpt: walkers per candidate (default 100), the same grounds for every candidate",
+        "max_steps": "mfpt: the cap of each walk (default 200)",
+        "seed": "mfpt: the first walker's terrain seed (default 1)",
     },
     "parameter": {
         "key": "a scenario key, or an entry of a list key such as outputs.alpha_deg[1][2] (row, column, from 0)",

@@ -16,6 +16,9 @@ A tuning file is TOML::
     start = -10.0
     stop = 10.0
     step = 1.0
+    # or: the steps before a fall on rough ground (the slope between footfalls normal about the
+    # scenario's plane, sd roughness_deg), by Monte Carlo: kind = "mfpt", roughness_deg = 4.0,
+    # frame = "ground", walkers = 100, max_steps = 200, seed = 1
 
     [[parameter]]                     # a scenario key tuned within [low, high]
     key = "controller.kp"
@@ -54,7 +57,10 @@ from ..toml_files import builtin_names as toml_names
 from ..toml_files import read_toml
 from .keys import KEYS, TABLES
 
-OBJECTIVES = ("slope_range",)
+OBJECTIVES = ("slope_range", "mfpt")
+#: the objective's keys of each kind (``kind`` is every kind's)
+OBJECTIVE_KEYS = {"slope_range": ("start", "stop", "step"),
+                  "mfpt": ("roughness_deg", "frame", "walkers", "max_steps", "seed")}
 SCALES = ("linear", "log")
 MAX_WALKERS = 100_000         # per generation: population x grid points
 
@@ -100,6 +106,14 @@ class TuneSpec:
     generations: int
     sigma: float
     seed: int
+    objective: str = "slope_range"
+    rough: dict = None         # objective "mfpt": roughness (rad), frame, walkers, max_steps, seed
+
+    def rough_ground(self, params):
+        """Objective ``mfpt``: the Monte Carlo study of the candidate ``params``."""
+        from ..metastability.spec import MetastabilitySpec
+
+        return MetastabilitySpec.monte_carlo_only(self.scenario, {**self.fixed, **params}, **self.rough)
 
     def digest(self):
         """What a checkpoint must match to be resumed: the search (all but its name, description
@@ -189,7 +203,21 @@ def load_tune(name_or_path):
     o = data.get("objective", {})
     kind = choice(OBJECTIVES)("objective.kind", o.get("kind", "slope_range"))
     _only(o, "objective")
+    for other, keys in OBJECTIVE_KEYS.items():
+        for key in keys:
+            if other != kind and key in o:
+                raise TuneError(f"objective.{key} does not apply to kind = {kind}; it takes "
+                                f"{', '.join(OBJECTIVE_KEYS[kind])}")
     slopes = _grid(o) if kind == "slope_range" else ()
+    rough = None
+    if kind == "mfpt":
+        if "roughness_deg" not in o:
+            raise TuneError("objective.roughness_deg: required (the slope's standard deviation between footfalls)")
+        rough = dict(roughness=positive("objective.roughness_deg", o["roughness_deg"]) * math.pi / 180,
+                     frame=choice(("base", "ground"))("objective.frame", o.get("frame", "base")),
+                     walkers=integer(1, 100_000)("objective.walkers", o.get("walkers", 100)),
+                     max_steps=integer(1, MAX_STEPS)("objective.max_steps", o.get("max_steps", 200)),
+                     seed=integer(0, 2 ** 52)("objective.seed", o.get("seed", 1)))
     params = []
     for k, p in enumerate(data.get("parameter", [])):
         where = f"parameter[{k}]"
@@ -212,11 +240,20 @@ def load_tune(name_or_path):
                     fixed=dict(fixed), slopes=slopes, parameters=tuple(params),
                     population=integer(2, 1000)("cma.population", c.get("population", 8)),
                     generations=integer(1, 10_000)("cma.generations", c.get("generations", 12)),
-                    sigma=positive("cma.sigma", c.get("sigma", 0.2)), seed=integer(0)("cma.seed", c.get("seed", 1)))
-    if spec.population * len(spec.slopes) > MAX_WALKERS:
-        raise TuneError(f"{spec.population} candidates x {len(spec.slopes)} slopes = "
-                        f"{spec.population * len(spec.slopes)} walkers per generation, more than {MAX_WALKERS}")
+                    sigma=positive("cma.sigma", c.get("sigma", 0.2)), seed=integer(0)("cma.seed", c.get("seed", 1)),
+                    objective=kind, rough=rough)
+    walkers = len(spec.slopes) if kind == "slope_range" else rough["walkers"]
+    if spec.population * walkers > MAX_WALKERS:
+        raise TuneError(f"{spec.population} candidates x {walkers} {'slopes' if kind == 'slope_range' else 'walkers'} "
+                        f"= {spec.population * walkers} walkers per generation, more than {MAX_WALKERS}")
     _check(spec)
+    if kind == "mfpt":
+        from ..metastability.spec import MetastabilityError
+
+        try:
+            spec.rough_ground(spec.baseline())
+        except MetastabilityError as exc:
+            raise TuneError(f"objective: {exc}") from None
     return spec
 
 
@@ -232,8 +269,9 @@ def _check(spec):
         if not p.low <= baseline[p.key] <= p.high:
             raise TuneError(f"the base scenario's {p.key} = {baseline[p.key]:g} lies outside [{p.low:g}, {p.high:g}]: "
                             "the search starts there")
-        ends = [spec.apply(base, {**baseline, p.key: value}).with_overrides({"terrain.slope_deg": spec.slopes[0]})
-                .build(trajectory=False) for value in (p.low, p.high)]
+        at = {"terrain.slope_deg": spec.slopes[0]} if spec.slopes else {}
+        ends = [spec.apply(base, {**baseline, p.key: value}).with_overrides(at).build(trajectory=False)
+                for value in (p.low, p.high)]
         if np.array_equal(ends[0].problem.data, ends[1].problem.data) and \
                 np.array_equal(np.concatenate((ends[0].q0, ends[0].dq0)), np.concatenate((ends[1].q0, ends[1].dq0))):
             raise TuneError(f"parameter {p.key}: the walk is the same at its low and at its high value, so tuning it "

@@ -11,6 +11,12 @@ of the steps walked and ``w`` the mean time walked as a fraction of ``steps`` x
 orders candidates that all fail (at once, or a little later) and so gives the search a slope
 where the range alone is flat.
 
+The objective ``mfpt``: the candidate's walkers (``objective.walkers``, walker ``i`` on the
+random ground of seed ``seed + i``, the same grounds for every candidate) start on its gait and
+walk until they fall or reach the cap (``metastability.walkers``); the value is the steps walked
+per fall with one fall added, ``S / (F + 1)``: Monte Carlo's MFPT estimate made finite where no
+walker falls (a candidate with no gait on its plane is worth 0).
+
 CMA-ES (Hansen's ``cma`` package) searches the keys scaled to ``[0, 1]`` (log or linear),
 starting at the base scenario's values with step ``sigma``; it maximizes the value (minimizes its
 negative). After each generation the search state (the strategy, NumPy's global random state
@@ -48,10 +54,16 @@ class Judgement:
     held: int                   # grid slopes held
     steps_fraction: float       # mean fraction of the steps walked
     outcomes: dict              # how the walkers ended: {outcome label: count} over the grid
+    mfpt: float | None = None   # objective mfpt: Monte Carlo's estimate (None: no fall)
+    mfpt_interval: tuple | None = None      # its 95% interval (steps; high None: unbounded)
+    falls: int = 0
+    walker_steps: int = 0
 
 
 def judge(spec, params):
     """The ``Judgement`` of the candidate ``params`` ({key: value})."""
+    if spec.objective == "mfpt":
+        return _judge_mfpt(spec, params)
     base = spec.apply(spec.base(), params)
     scenarios = [base.with_overrides({"terrain.slope_deg": s}) for s in spec.slopes]
     result = simulate_batch(scenarios, steps=spec.steps)
@@ -72,6 +84,25 @@ def judge(spec, params):
     value = width + step * (float(np.mean(held)) + fraction + float(np.mean(walked))) / 4.0
     return Judgement(params=params, value=value, interval=interval, width=width, held=int(held.sum()),
                      steps_fraction=fraction, outcomes=dict(Counter(result.outcome_names)))
+
+
+def _judge_mfpt(spec, params):
+    from ..metastability.first_passage import FirstPassage
+    from ..metastability.spec import MetastabilityError
+    from ..metastability.walkers import RoughWalker
+
+    rough = spec.rough
+    try:
+        walker = RoughWalker(spec.rough_ground(params))
+    except MetastabilityError:
+        return Judgement(params=params, value=0.0, interval=None, width=0.0, held=0, steps_fraction=0.0,
+                         outcomes={"no_gait": rough["walkers"]})
+    walks = walker.monte_carlo(rough["roughness"], 0, rough["walkers"], rough["max_steps"])
+    tally = FirstPassage(rough["walkers"], int(walks.fell.sum()), int(walks.steps.sum()), {})
+    return Judgement(params=params, value=tally.steps / (tally.falls + 1), interval=None, width=0.0,
+                     held=tally.censored, steps_fraction=float(np.mean(walks.steps / rough["max_steps"])),
+                     outcomes=dict(Counter(Outcome(int(o)).label for o in walks.outcome)), mfpt=tally.mfpt,
+                     mfpt_interval=tally.interval(0.95), falls=tally.falls, walker_steps=tally.steps)
 
 
 @dataclass

@@ -128,6 +128,26 @@ def slope_ranges(data):
     return fig
 
 
+def rough_ground(data):
+    """MFPT against roughness, one line per study of ``rough-ground.json`` (Monte Carlo, 95%)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6.8, 5.6), constrained_layout=True)
+    for k, study in enumerate(data["rough-ground"]):
+        rows = [r for r in study["rows"] if r["mfpt_monte_carlo"] is not None]
+        x = [r["roughness"] + 0.04 * (k - 1) for r in rows]
+        y = [r["mfpt_monte_carlo"] for r in rows]
+        low = [v - r["mfpt_monte_carlo_interval"][0] for v, r in zip(y, rows)]
+        high = [(r["mfpt_monte_carlo_interval"][1] or v) - v for v, r in zip(y, rows)]
+        ax.errorbar(x, y, yerr=[low, high], fmt="o-", capsize=3, label=study["label"])
+    ax.set_yscale("log")
+    ax.set_xlabel("roughness: sd of the slope between footfalls (deg)")
+    ax.set_ylabel("mean first-passage time (steps, Monte Carlo, 95%)")
+    ax.set_title("rough ground: steps before a fall")
+    ax.grid(alpha=0.3, which="both")
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
+    return fig
+
+
 def restricted_map(data):
     from ..analysis.hzd import HybridZeroDynamics
     from ..scenarios import load_scenario
@@ -139,7 +159,7 @@ def restricted_map(data):
 
 
 FIGURES = {"fig2": fig2, "fig3": fig3, "fig4": fig4, "fig5": fig5, "fig6": fig6, "slope-ranges": slope_ranges,
-           "restricted-map": restricted_map}
+           "restricted-map": restricted_map, "rough-ground": rough_ground}
 
 
 def write_figures(data, out):

@@ -79,6 +79,12 @@ def part_list():
                ("downhill", parts.part_downhill), ("grizzle", parts.part_grizzle)])
 
 
+def rough_ground_studies():
+    """The studies beyond the paper on rough ground, measured by ``hybridgait metastability`` and
+    kept in ``rough-ground.json`` (each: ``label``, ``command``, its ``rows``, a ``note``)."""
+    return json.loads((Path(__file__).parent / "rough-ground.json").read_text())["studies"]
+
+
 def reproduce(out, progress=None, jobs=None, **sizes):
     """Run (or reuse) every part, write the figures and ``REPRODUCTION.md`` into ``out``.
 
@@ -104,6 +110,7 @@ def reproduce(out, progress=None, jobs=None, **sizes):
         ctx.close(interrupted=True)
         raise
     ctx.close()
+    data["rough-ground"] = rough_ground_studies()
     from ...viz.reproduction_figures import write_figures
     from .report import report_markdown
 
