@@ -131,20 +131,20 @@ def slope_ranges(data):
 def rough_ground(data):
     """MFPT against roughness, one line per study of ``rough-ground.json`` (Monte Carlo, 95%)."""
     plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.8, 5.6), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(6.8, 6.4), constrained_layout=True)
     for k, study in enumerate(data["rough-ground"]):
         rows = [r for r in study["rows"] if r["mfpt_monte_carlo"] is not None]
         x = [r["roughness"] + 0.04 * (k - 1) for r in rows]
         y = [r["mfpt_monte_carlo"] for r in rows]
         low = [v - r["mfpt_monte_carlo_interval"][0] for v, r in zip(y, rows)]
         high = [(r["mfpt_monte_carlo_interval"][1] or v) - v for v, r in zip(y, rows)]
-        ax.errorbar(x, y, yerr=[low, high], fmt="o-", capsize=3, label=study["label"])
+        ax.errorbar(x, y, yerr=[low, high], fmt="o-", capsize=3, label=study["label"].split(" (")[0])
     ax.set_yscale("log")
     ax.set_xlabel("roughness: sd of the slope between footfalls (deg)")
     ax.set_ylabel("mean first-passage time (steps, Monte Carlo, 95%)")
     ax.set_title("rough ground: steps before a fall")
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
+    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=1)
     return fig
 
 
