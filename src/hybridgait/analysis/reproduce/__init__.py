@@ -81,7 +81,7 @@ def part_list():
 
 def rough_ground_studies():
     """The studies beyond the paper on rough ground, measured by ``hybridgait metastability`` and
-    kept in ``rough-ground.json`` (each: ``label``, ``command``, its ``rows``, a ``note``)."""
+    kept in ``rough-ground.json`` (each: ``label``, ``command`` and its ``rows``)."""
     return json.loads((Path(__file__).parent / "rough-ground.json").read_text())["studies"]
 
 

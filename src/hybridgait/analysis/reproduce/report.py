@@ -335,8 +335,7 @@ def rough_ground_section(data):
             chain += f" ({r['mesh_points']} points{', full' if r['mesh_full'] else ''})"
             lines.append(f"| {study['label']} | {r['roughness']:g} {r['unit']} | {mc} | {r['falls']} / {r['walkers']} "
                          f"(cap {r['cap']}) | {ends or '-'} | {chain} | `{study['command']}` |")
-    notes = [s["note"] for s in studies if s.get("note")]
-    return lines + [""] + [n + "\n" for n in notes]
+    return lines + [""]
 
 
 def table(rows):
