@@ -132,9 +132,10 @@ def rough_ground(data):
     """MFPT against roughness, one line per study of ``rough-ground.json`` (Monte Carlo, 95%)."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6.8, 6.4), constrained_layout=True)
-    for k, study in enumerate(data["rough-ground"]):
+    studies = data["rough-ground"]
+    for k, study in enumerate(studies):
         rows = [r for r in study["rows"] if r["mfpt_monte_carlo"] is not None]
-        x = [r["roughness"] + 0.04 * (k - 1) for r in rows]
+        x = [r["roughness"] + 0.015 * (k - (len(studies) - 1) / 2) for r in rows]    # apart, to be read
         y = [r["mfpt_monte_carlo"] for r in rows]
         low = [v - r["mfpt_monte_carlo_interval"][0] for v, r in zip(y, rows)]
         high = [(r["mfpt_monte_carlo_interval"][1] or v) - v for v, r in zip(y, rows)]

@@ -320,9 +320,12 @@ def rough_ground_section(data):
              "Measured by `hybridgait metastability` (the command of each row; minutes each, so not by `reproduce`: "
              "its rows are kept in `analysis/reproduce/rough-ground.json`); see [Metastability](metastability.md) "
              "for the method. Monte Carlo is the measurement: walkers from the gait until they fall or reach the "
-             "cap, censored walks used, Garwood's 95% interval. The Markov chain is its check; on these walkers "
-             "(nine coordinates, three directions of spread) a mesh of a few thousand points does not resolve it, "
-             "as its resolution interval (against a mesh twice as coarse) says.", "",
+             "cap, censored walks used, Garwood's 95% interval. The Markov chain is its check; on these controlled "
+             "walkers (the paper's: nine coordinates spread along three directions) a mesh of a few thousand points "
+             "does not resolve it, as its resolution interval (against a mesh twice as coarse) says. Measured from "
+             "the ground, a change of inclination at a footfall is for the controller a jump of the outputs that "
+             "hold absolute angles (`q1 + q2` by twice the change): on the realistic floor the correction slips "
+             "the stance foot.", "",
              "| walker, controller | roughness | MFPT, Monte Carlo (95%) | falls / walkers | walks end | Markov chain "
              "(mesh) | command |", "|---|---|---|---|---|---|---|"]
     for study in studies:
