@@ -48,14 +48,17 @@ def text(spec, rows):
     unit = spec.unit
     lines = [f"{spec.name}: {spec.base().name}, random {spec.vary} ({spec.distribution}, mean "
              f"{spec.shown(spec.mean):g} {unit}), measured from the {spec.frame} frame",
-             f"{'roughness':>10s}  {'MFPT, Monte Carlo':>28s}  {'MFPT, Markov chain':>28s}  {'mesh':>6s}  ends"]
+             f"{'roughness':>10s}  {'MFPT, Monte Carlo':>28s}  {'MFPT, Markov chain':>28s}  {'from gait':>9s}  "
+             f"{'mesh':>6s}  ends"]
     for r in rows:
         mesh = f"{r['mesh_points']}{'+' if r['mesh_full'] else ''}"
         ends = ", ".join(f"{k} {v}" for k, v in sorted(r["ends_monte_carlo"].items(), key=lambda kv: -kv[1]))
         lines.append(f"{r['roughness']:8g} {unit:3s} {_steps(r['mfpt_monte_carlo'], r['mfpt_monte_carlo_interval']):>28s}"
-                     f"  {_steps(r['mfpt_markov'], r['mfpt_markov_interval']):>28s}  {mesh:>6s}  {ends or '-'}")
+                     f"  {_steps(r['mfpt_markov'], r['mfpt_markov_interval']):>28s}  "
+                     f"{_steps(r['mfpt_markov_from_gait']):>9s}  {mesh:>6s}  {ends or '-'}")
     lines.append(f"Monte Carlo: {rows[0]['walkers']} walkers, capped at {spec.max_steps} steps, "
-                 f"{spec.confidence:.0%} intervals; Markov: +- the difference from a mesh twice as coarse"
+                 f"{spec.confidence:.0%} intervals, from the gait; Markov: quasi-stationary, +- the difference from a "
+                 "mesh twice as coarse, and from the gait"
                  + ("; mesh+: the mesh reached markov.max_points" if any(r["mesh_full"] for r in rows) else ""))
     return "\n".join(lines)
 
