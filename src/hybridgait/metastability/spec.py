@@ -97,6 +97,7 @@ class MetastabilitySpec:
         Carlo alone: ``hybridgait tune``'s objective ``mfpt``. Raises ``MetastabilityError`` where
         the frame does not suit the scenario's guard."""
         base = load_scenario(scenario).with_overrides(fixed)
+        _check_plane(base, scenario)
         _check_frame(base, frame, "slope")
         return cls(name=name, description="", scenario=scenario, fixed=dict(fixed), frame=frame, vary="slope",
                    distribution="normal", mean=base["terrain.slope_deg"] * DEG, roughness=(float(roughness),),
@@ -117,6 +118,13 @@ class MetastabilitySpec:
         if self.distribution == "normal":
             return Terrain.random(plane, self.vary, "normal", mu, roughness, seed=seed)
         return Terrain.random(plane, self.vary, "uniform", mu - roughness, mu + roughness, seed=seed)
+
+
+def _check_plane(base, scenario):
+    """Refuse a scenario whose ground is not a plane: the rough ground replaces a plane."""
+    if base["terrain.kind"] != "slope":
+        raise MetastabilityError(f"scenario {scenario}: its terrain.kind is {base['terrain.kind']!r}; the rough "
+                                 "ground replaces a plane (terrain.kind = \"slope\")")
 
 
 def _check_frame(base, frame, vary):
@@ -164,9 +172,7 @@ def load_metastability(name_or_path, overrides=None):
         raise MetastabilityError("set: expected a table of scenario keys")
     fixed = {**fixed, **(overrides or {})}
     base = load_scenario(scenario).with_overrides(fixed)
-    if base["terrain.kind"] != "slope":
-        raise MetastabilityError(f"scenario {scenario}: its terrain.kind is {base['terrain.kind']!r}; the rough "
-                                 "ground replaces a plane (terrain.kind = \"slope\")")
+    _check_plane(base, scenario)
     t = _table(data, "terrain")
     vary = choice(("slope", "height"))("terrain.vary", t.get("vary", "slope"))
     frame = choice(FRAMES)("terrain.frame", t.get("frame", "base"))
