@@ -32,3 +32,12 @@ def read_toml(name_or_path, folder, kind, error):
         return tomllib.loads(text), source, path
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{source}: not valid TOML ({exc})") from None
+
+
+def beside(name, folder):
+    """``name`` as a file in ``folder`` where it is one there (a scenario named relative to the
+    file that names it), else ``name`` itself (a built-in name, an absolute or a working-folder
+    path); ``folder`` None: ``name``."""
+    if folder is not None and not Path(name).is_absolute() and (Path(folder) / name).is_file():
+        return str(Path(folder) / name)
+    return name

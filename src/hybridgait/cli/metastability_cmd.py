@@ -72,18 +72,19 @@ def run(args):
     from ..sim.batch import batch_kernel
     from ..viz.metastability_figures import mfpt_figure, quasi_stationary_figure
 
-    problem = out_of_range("--dask-timeout", args.dask_timeout, 0.001, 3600)
-    if problem:
-        return fail(problem)
+    refused = out_of_range("--dask-timeout", args.dask_timeout, 0.001, 3600)
+    if refused:
+        return fail(refused)
     spec = load_metastability(args.spec, dict(parse_override(s) for s in args.overrides))
     out = args.out or Path("out") / spec.name
-    problem = ready_folder(out)
-    if problem:
-        return fail(problem)
+    refused = ready_folder(out)
+    if refused:
+        return fail(refused)
     from ..sweeps.lock import folder_lock
     from ..sweeps.runner import connect
 
-    compile_first(spec.base().build(check_start=False, trajectory=False).problem, batch_kernel)
+    problem = spec.base().build(check_start=False, trajectory=False).problem
+    compile_first(problem, batch_kernel)
     client = connect(args.dask, args.dask_timeout) if args.dask else None
     with folder_lock(out, "metastability"):
         bar = {}        # the bar of the stage under way: (label, Progress)
@@ -106,12 +107,11 @@ def run(args):
                 client.close()
     (out / "mfpt.json").write_text(json.dumps(rows, indent=1))
     mfpt_figure(rows, out / "mfpt.png", f"{spec.name}: steps before a fall")
-    n = spec.base().build(check_start=False, trajectory=False).problem.n
     panels = []
     for k, r in enumerate(rows):
         saved = np.load(out / f"chain-{k}.npz")
         panels.append((f"{r['roughness']:g} {r['unit']}", saved["points"], saved["phi"]))
-    quasi_stationary_figure(panels, n, out / "quasi-stationary.png")
+    quasi_stationary_figure(panels, problem.n, out / "quasi-stationary.png")
     print(json.dumps(rows) if args.json else text(spec, rows))
     if not args.json:
         print(f"wrote {out / 'mfpt.json'}, {out / 'mfpt.png'}, {out / 'quasi-stationary.png'}", file=sys.stderr)

@@ -34,7 +34,7 @@ first-passage time from the chain's largest eigenvalue.
 """
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import sparse
@@ -102,7 +102,6 @@ class Chain:
     full: bool                   # the mesh reached max_points (states beyond it went to the nearest)
     walker_steps: int
     seconds: float
-    values: np.ndarray = field(repr=False, default=None)
 
     @property
     def quasi_stationary_ends(self):
@@ -196,10 +195,10 @@ def build_chain(walker, values, weights, radius, max_points, variance=0.995, see
         points.extend(new)
         frontier = np.arange(first, len(points))
     return _solve(np.array(points), metric, np.concatenate(outcome_rows), np.concatenate(reached_rows), weights, full,
-                  stepped * S + pilot, time.perf_counter() - start, values)
+                  stepped * S + pilot, time.perf_counter() - start)
 
 
-def _solve(points, metric, outcome, reached, weights, full, walker_steps, seconds, values):
+def _solve(points, metric, outcome, reached, weights, full, walker_steps, seconds):
     """The chain of the stepped mesh: every reached state to its nearest point, then the
     eigenvalue, the quasi-stationary distribution and the MFPTs."""
     N, S = outcome.shape
@@ -226,5 +225,4 @@ def _solve(points, metric, outcome, reached, weights, full, walker_steps, second
         mfpt = 1.0 / float(phi @ fR)
         from_gait = float(spsolve((sparse.identity(len(reachable)) - QR).tocsc(), np.ones(len(reachable)))[0])
     return Chain(points=points, metric=metric, Q=Q, fall=fall, ends=ends, reachable=reachable, lam=lam, phi=phi,
-                 mfpt=mfpt, mfpt_from_gait=from_gait, full=full, walker_steps=walker_steps, seconds=seconds,
-                 values=values)
+                 mfpt=mfpt, mfpt_from_gait=from_gait, full=full, walker_steps=walker_steps, seconds=seconds)

@@ -41,7 +41,7 @@ from ..scenarios.schema import choice, integer, number, open_unit_interval, posi
 from ..sim.options import MAX_STEPS
 from ..terrain import Terrain, TerrainError
 from ..toml_files import builtin_names as toml_names
-from ..toml_files import read_toml
+from ..toml_files import beside, read_toml
 from .keys import KEYS, TABLES
 
 DEG = math.pi / 180
@@ -165,8 +165,7 @@ def load_metastability(name_or_path, overrides=None):
     _only({k: v for k, v in data.items() if k not in TABLES or not k}, "")
     name = text("name", data.get("name", Path(str(name_or_path)).stem))
     scenario = text("scenario", data.get("scenario", ""))
-    if path is not None and not Path(scenario).is_absolute() and (path.parent / scenario).is_file():
-        scenario = str(path.parent / scenario)
+    scenario = beside(scenario, None if path is None else path.parent)
     fixed = data.get("set", {})
     if not isinstance(fixed, dict):
         raise MetastabilityError("set: expected a table of scenario keys")

@@ -30,7 +30,6 @@ from ..sim import walk
 from ..sim.batch import walk_batch_rows
 from ..terrain import Terrain
 from ..terrain.kernels import TERRAIN
-from ..model.kernels import ROBOT
 from .spec import MetastabilityError
 
 #: m, how far the one-step profile reaches on each side of the stance foot (level beyond)
@@ -66,7 +65,6 @@ class RoughWalker:
             raise MetastabilityError(f"scenario {scenario.name}: its walk on the plane ends in {settle.outcome} after "
                                      f"{settle.steps_completed} steps: no gait to start the walkers from")
         self.gait = settle.final_state
-        self.settle_steps = settle.steps_completed
 
     def monte_carlo(self, roughness, first, count, steps):
         """Walkers ``first`` to ``first + count - 1`` (terrain seeds ``spec.seed + i``) from the gait
@@ -128,12 +126,9 @@ class RoughWalker:
         x0 = np.array(states, dtype=float)
         x0[:, :problem.n] += turn[:, None]
         given = {"terrain": rows}
-        if np.any(frame != 0.0):
-            plants = np.repeat(problem.plant.row[None, :], n, axis=0)
-            p = ROBOT.columns(plants)
-            p.slope[:] = self.plane + frame
-            p.cos_slope[:], p.sin_slope[:] = np.cos(p.slope), np.sin(p.slope)
-            given["plant"] = plants
+        if np.any(frame != 0.0):         # the plant on each ray's slope (few distinct ones: the draws)
+            slopes, which = np.unique(frame, return_inverse=True)
+            given["plant"] = np.array([problem.plant.replace(slope=self.plane + f).row for f in slopes])[which]
         batch = walk_batch_rows(problem, x0, 1, rows=given, records=True, starts=starts)
         incline = problem.step_table(batch.records[:, 0, :]).ground[:, 0] + frame
         incline[batch.outcome != Outcome.COMPLETED] = np.nan

@@ -62,7 +62,7 @@ import numpy as np
 from ..scenarios import Scenario, ScenarioError, load_scenario
 from ..scenarios import schema
 from ..scenarios.schema import ROBOT_PARAMETER_SECTIONS, SCHEMA
-from ..toml_files import builtin_names, read_toml
+from ..toml_files import beside, builtin_names, read_toml
 from ..sim.options import MAX_STEPS
 from .budget import MAX_WALKERS, too_big
 from .keys import KEYS, TABLES
@@ -332,9 +332,7 @@ def _name(value, source):
 
 
 def _scenario(value, source, base_dir):
-    name = _text(f"{source}: scenario", value)
-    if base_dir is not None and not Path(name).is_absolute() and (Path(base_dir) / name).is_file():
-        name = str(Path(base_dir) / name)
+    name = beside(_text(f"{source}: scenario", value), base_dir)
     try:
         return load_scenario(name)
     except ScenarioError as exc:

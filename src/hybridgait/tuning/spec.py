@@ -54,7 +54,7 @@ from ..scenarios.scenario import split_key as scenario_split_key
 from ..scenarios.schema import choice, integer, number, positive, text
 from ..sim.options import MAX_STEPS
 from ..toml_files import builtin_names as toml_names
-from ..toml_files import read_toml
+from ..toml_files import beside, read_toml
 from .keys import KEYS, TABLES
 
 OBJECTIVES = ("slope_range", "mfpt")
@@ -194,8 +194,7 @@ def load_tune(name_or_path):
             raise TuneError(f"unknown key {key!r}; known: {', '.join(sorted(known))}")
     name = text("name", data.get("name", Path(str(name_or_path)).stem))
     scenario = text("scenario", data.get("scenario", ""))
-    if path is not None and not Path(scenario).is_absolute() and (path.parent / scenario).is_file():
-        scenario = str(path.parent / scenario)
+    scenario = beside(scenario, None if path is None else path.parent)
     steps = integer(1, MAX_STEPS)("steps", data.get("steps", 20))
     fixed = data.get("set", {})
     if not isinstance(fixed, dict):
