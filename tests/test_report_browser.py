@@ -80,8 +80,16 @@ def friction_walk(tmp_path_factory):
 
 
 def _open(browser, path):
+    """The report loaded and its scripts run. CI once read ``window.player`` undefined on the
+    first page of a fresh browser (not reproduced here, under load either): the wait rules out a
+    navigation that returned before the document completed, and assert_no_console_errors reads
+    the errors first, so that a script error names itself."""
+    from selenium.webdriver.support.ui import WebDriverWait
+
     browser.execute_cdp_cmd("Page.addScriptToEvaluateOnNewDocument", {"source": RECORD_ERRORS})
     browser.get(path.as_uri())
+    WebDriverWait(browser, 20).until(lambda d: d.execute_script(
+        "return document.readyState === 'complete' && window.__errors !== undefined"))
     return browser
 
 
@@ -136,10 +144,10 @@ def text(driver, element_id):
 
 
 def assert_no_console_errors(page):
-    assert page.execute_script("return typeof window.player") == "object"
     assert page.execute_script("return window.__errors") == []
     severe = [e for e in page.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
     assert severe == []
+    assert page.execute_script("return typeof window.player") == "object"
 
 
 def test_loads_without_console_errors(page):
