@@ -266,6 +266,19 @@ def test_a_basin_sweep_centres_its_offsets_on_the_settled_gait(tmp_path):
     assert re.match(r"  +\d+% of the grid converges", lines[1]) and "None" not in "\n".join(lines)
 
 
+def test_an_empty_basin_table_centres_on_the_gait_as_its_default_says():
+    """``[basin]`` with no keys is center = "gait", settle_steps = 40: the same rows (``sweep_rows``,
+    in memory) as the keys written out, and not those around the scenario's own initial state."""
+    from hybridgait.sweeps.runner import sweep_rows
+
+    def rows(basin):
+        data = {"scenario": "rimless-wheel", "steps": 4, "axis": [{"key": "initial.offset.dq1", "values": [0.0, 0.5]}]}
+        return sweep_rows(parse_sweep({**data, **({} if basin is None else {"basin": basin})}))
+
+    default, written, initial = rows({}), rows({"center": "gait", "settle_steps": 40}), rows(None)
+    assert default == written and default != initial
+
+
 def test_each_row_is_its_scenario_walked_alone(tmp_path):
     """A row of the table is the classification of its sample's scenario walked on its own
     (``hybridgait.simulate``), whichever chunk computed it; the runs record the one walk."""

@@ -277,21 +277,32 @@ def _stored(store, key, compute):
     return value
 
 
-def _basin_center(spec, store):
+def basin_center(spec, kept=None):
     """``(centre, ball)`` of a basin sweep: the settled gait its offsets are taken around
-    (center "gait"; else None) and, with early exit, the orbit's contraction ball (else None);
-    computed once, then kept in the table."""
-    basin = spec.basin or {}
-    center = _stored(store, "basin_center", lambda: settle_gait(spec)) \
-        if basin and basin.get("center", "gait") == "gait" else None
-    ball = _stored(store, "basin_ball", lambda: orbit_ball(spec)) if basin.get("early_exit") else None
+    (center "gait"; else None) and, with early exit, the orbit's contraction ball (else None).
+    ``kept(key, compute)`` keeps them (a table keeps them in its meta); None: computed here."""
+    kept = kept or (lambda key, compute: compute())
+    if spec.basin is None:
+        return None, None
+    center = kept("basin_center", lambda: settle_gait(spec)) if spec.basin.get("center", "gait") == "gait" else None
+    ball = kept("basin_ball", lambda: orbit_ball(spec)) if spec.basin.get("early_exit") else None
     return center, ball
+
+
+def sweep_rows(spec):
+    """Every row of a sweep small enough to hold, walked here in one chunk, without a table (no
+    axis values added): what a tuning objective judges a candidate by. A basin whose base
+    scenario does not settle on a gait raises ``SweepError``."""
+    center, ball = basin_center(spec)
+    tasks = make_tasks(spec, base_data(spec, center), np.arange(len(spec)), max(1, len(spec)), ball,
+                       None if center is None else center.get("z"))
+    return [row for task in tasks for row in evaluate_chunk(task)]
 
 
 def _run(spec, out, workers, client, chunk_size, progress, max_chunks):
     store = SweepStore(out, spec)
     try:
-        center, ball = _basin_center(spec, store)
+        center, ball = basin_center(spec, lambda key, compute: _stored(store, key, compute))
         missing = np.flatnonzero(~store.done_mask(len(spec)))
         problem = disk_problem(missing.size, Path(out))
         if problem:
