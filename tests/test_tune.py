@@ -264,3 +264,110 @@ def test_a_bad_mfpt_objective_is_refused(tmp_path, change, message):
     path.write_text(ROUGH.replace(*change))
     with pytest.raises(TuneError, match=message):
         load_tune(path)
+
+
+# The rimless wheel (8 spokes, L = 1 m, 8 deg downhill): between impacts an inverted pendulum on
+# its stance spoke, omega+ = cos(2 alpha) omega- at an impact. Post-impact at theta = -alpha
+# (from the plane's normal) it vaults its stance spoke iff omega+^2 >= rise(-alpha), the squared
+# rate gained falling from the top, 2 g / L (1 - cos(theta - slope)); once over the top its
+# squared rate at the top contracts by cos^2(2 alpha) a step onto the gait's, so a walker that
+# vaults once converges. The closed form below is written here, not taken from the package.
+G, ALPHA, PLANE = 9.81, np.pi / 8, np.radians(-8.0)
+
+
+def _rise(theta, length=1.0):
+    return 2 * G / length * (1 - np.cos(theta - PLANE))
+
+
+WHEEL = """
+scenario = "rimless-wheel"
+steps = 30
+[set]
+"simulation.fall_hip_height" = 0.05     # below every hub here: a walker that falls falls back
+[objective]
+kind = "{kind}"
+{walkers}
+[[parameter]]
+key = "terrain.slope_deg"
+low = -10.0
+high = -6.0
+[cma]
+population = 2
+generations = 1
+"""
+WHEEL_BASIN = """[[objective.axis]]
+key = "initial.offset.dq1"
+start = -1.5
+stop = 1.0
+step = 0.05
+"""
+WHEEL_ERRORS = """[objective.random]
+samples = 40
+seed = 2
+[[objective.random.axis]]
+key = "plant.scale.L"
+low = 0.15
+high = 0.6
+"""
+
+
+def _wheel(tmp_path, kind, walkers):
+    path = tmp_path / f"{kind}.toml"
+    path.write_text(WHEEL.format(kind=kind, walkers=walkers))
+    return load_tune(path)
+
+
+def test_the_basin_objective_counts_the_offsets_that_converge(tmp_path):
+    """Objective basin on the rimless wheel: offsets of the pre-impact rate around its settled
+    gait converge exactly where the closed form says the wheel vaults after the impact
+    (omega- + d >= sqrt(rise(-alpha)) / cos(2 alpha); no grid offset lies within 0.02 rad/s of
+    that edge, and the 30 steps' contraction, 0.5^30 in the squared rate, is far inside the
+    sweep's convergence test)."""
+    spec = _wheel(tmp_path, "basin", WHEEL_BASIN)
+    c2 = np.cos(2 * ALPHA) ** 2
+    top = (c2 * _rise(ALPHA) - _rise(-ALPHA)) / (1 - c2)         # the gait's squared rate at the top
+    pre = np.sqrt(top + _rise(ALPHA)) + np.round(np.arange(-1.5, 1.0 + 1e-9, 0.05), 10)
+    edge = np.sqrt(_rise(-ALPHA)) / np.cos(2 * ALPHA)
+    assert np.min(np.abs(pre - edge)) > 0.02
+    j = judge(spec, spec.baseline())
+    assert j.walkers == len(pre) == 51
+    assert j.converged == j.held == int(np.sum(pre >= edge))
+    assert j.outcomes.get("completed") == j.converged and sum(j.outcomes.values()) == 51
+    assert j.converged / 51 < j.value < (j.converged + 1) / 51
+
+
+def test_the_parameter_errors_objective_counts_the_robots_that_walk(tmp_path):
+    """Objective parameter_errors on the rimless wheel: of 40 spoke lengths drawn in [0.15, 0.6] m
+    (the plant's, from the seed), started at the scenario's post-impact state (1.5 rad/s at
+    theta = -alpha), exactly those that vault their first spoke walk every step,
+    1.5^2 >= rise(-alpha) at their length (no draw within 0.02 rad^2/s^2 of that edge, orders
+    above the walk's error); the same draws for every candidate."""
+    spec = _wheel(tmp_path, "parameter_errors", WHEEL_ERRORS)
+    lengths = np.random.default_rng(2).uniform(0.15, 0.6, 40)    # the sweep's draws (sweeps.spec)
+    margin = 1.5 ** 2 - _rise(-ALPHA, lengths)
+    assert np.min(np.abs(margin)) > 0.02
+    j = judge(spec, spec.baseline())
+    assert j.walkers == 40 and j.held == int(np.sum(margin >= 0)) and 0 < j.held < 40
+    again = judge(spec, {"terrain.slope_deg": -8.0})
+    assert again.value == j.value and again.held == j.held
+
+
+def test_the_sweep_objectives_print_and_refuse(tmp_path, capsys):
+    spec = _wheel(tmp_path, "basin", WHEEL_BASIN)
+    assert main(["tune", str(tmp_path / "basin.toml"), "--out", str(tmp_path / "out"), "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["baseline"]["walkers"] == len(spec.sweep) and d["best"]["value"] >= d["baseline"]["value"]
+    for kind, walkers, message in [
+            ("basin", WHEEL_ERRORS, "a basin's axes are initial-state offsets"),
+            ("parameter_errors", WHEEL_BASIN, "parameter errors are errors of the true robot"),
+            ("parameter_errors", "", "it has none"),
+            ("basin", WHEEL_BASIN + "[objective.basin]\nsettle = 3\n", "unknown"),
+            ("parameter_errors", WHEEL_ERRORS + "[objective.convergence]\nwindow = 3\n",
+             "objective.convergence does not apply to kind = parameter_errors"),
+            ("slope_range", "start = 0.0\nstop = 1.0\nstep = 1.0\n" + WHEEL_BASIN,
+             "objective.axis does not apply to kind = slope_range")]:
+        path = tmp_path / f"{kind}.toml"
+        path.write_text(WHEEL.format(kind=kind, walkers=walkers))
+        assert main(["tune", str(path), "--out", str(tmp_path / "bad")]) == 2
+        err = capsys.readouterr().err
+        assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err

@@ -10,17 +10,19 @@ from .common import Progress, add_command, compile_first, fail, first_error, out
 
 
 def register(sub):
-    p = add_command(sub, "tune", "tune a controller (any scenario keys) for the widest range of unknown slopes",
+    p = add_command(sub, "tune", "tune a controller (any scenario keys) for robustness",
                     "Search the keys of a tuning file (gains, torso reference, switching angle, ...) by CMA-ES "
-                    "for the widest range of unknown true slopes a walker holds, each candidate judged on a batch "
-                    "of walkers, and print the result beside the base scenario's own values. The search state is "
+                    "for the file's objective (the widest range of unknown true slopes held, the most steps before "
+                    "a fall on rough ground, the largest basin of attraction, or the largest fraction of random "
+                    "errors of the robot's parameters walked), each candidate judged on a batch of walkers, and "
+                    "print the result beside the base scenario's own values. The search state is "
                     "kept in OUT/tune.pkl after every generation: an interrupted run (Ctrl-C, a kill) goes on "
                     "where it stopped; one search at a time per folder. Writes OUT/tune.json and the tuned scenario "
                     "OUT/<name>-tuned.toml.",
                     ["hybridgait tune grizzle-pid-realistic --out out/tune",
                      "hybridgait tune my-tuning.toml --generations 30 --dask tcp://host:8786"])
-    p.add_argument("spec", help="a built-in tuning file (grizzle-pid-realistic, paper-robot-realistic) or a tuning "
-                                "TOML file")
+    p.add_argument("spec", help="a built-in tuning file (grizzle-pid-realistic, paper-pid-mfpt, paper-pid-basin, ...; a "
+                                "name it does not know lists them) or a tuning TOML file")
     p.add_argument("--out", type=Path, help="folder for the search state and results (default: out/<name>)")
     p.add_argument("--generations", type=int, help="generations in all (default: the file's cma.generations)")
     p.add_argument("--dask", metavar="ADDRESS", help="judge each generation's candidates on this dask scheduler")
@@ -36,6 +38,9 @@ def as_dict(spec, state):
             return {"params": j.params, "value": j.value, "mfpt": j.mfpt, "mfpt_interval": j.mfpt_interval,
                     "walkers": spec.rough["walkers"], "falls": j.falls, "censored": j.held,
                     "walker_steps": j.walker_steps, "steps_fraction": j.steps_fraction, "outcomes": j.outcomes}
+        if spec.sweep is not None:
+            return {"params": j.params, "value": j.value, "walkers": j.walkers, "converged": j.converged,
+                    "walked_every_step": j.held, "steps_fraction": j.steps_fraction, "outcomes": j.outcomes}
         return {"params": j.params, "value": j.value, "interval_deg": j.interval, "width_deg": j.width,
                 "held": j.held, "slopes": len(spec.slopes), "steps_fraction": j.steps_fraction,
                 "outcomes": j.outcomes}
@@ -49,15 +54,22 @@ def text(spec, state):
     from ..tuning.tune import interval_text, outcomes_text
 
     base, best = state.baseline, state.best
-    rough = spec.rough
-    each = (f"{len(spec.slopes)} slopes x {spec.steps} steps each" if rough is None else
-            f"{rough['walkers']} walkers on rough ground (sd {math.degrees(rough['roughness']):g} deg) until they fall "
-            f"or reach {rough['max_steps']} steps")
+    rough, sweep = spec.rough, spec.sweep
+    if rough is not None:
+        each = (f"{rough['walkers']} walkers on rough ground (sd {math.degrees(rough['roughness']):g} deg) until they "
+                f"fall or reach {rough['max_steps']} steps")
+    elif sweep is not None:
+        each = f"{len(sweep)} walkers x {spec.steps} steps each over {', '.join(sweep.keys)}"
+    else:
+        each = f"{len(spec.slopes)} slopes x {spec.steps} steps each"
     lines = [f"{spec.name}: {len(state.history)} generations x {spec.population} candidates, {each} "
              f"({state.seconds:.1f} s)", f"{'':24s} {'baseline':>14s} {'tuned':>14s}"]
     for p in spec.parameters:
         lines.append(f"{p.key:24s} {base.params[p.key]:14.6g} {best.params[p.key]:14.6g}")
-    if rough is None:
+    if sweep is not None:
+        lines.append(f"{'converged':24s} {base.converged:14d} {best.converged:14d}   (of {len(sweep)} walkers)")
+        lines.append(f"{'walked every step':24s} {base.held:14d} {best.held:14d}")
+    elif rough is None:
         lines.append(f"{'slopes held':24s} {base.held:14d} {best.held:14d}   (of {len(spec.slopes)})")
         lines.append(f"baseline holds {interval_text(base, spec.slopes)}")
         lines.append(f"tuned holds    {interval_text(best, spec.slopes)}")

@@ -7,8 +7,9 @@ them. A table's keys are ``KEYS[table]``; ``""`` is the file's top level.
 TABLES = {
     "": "the tuning run itself",
     "set": "fixed overrides of every walker: any scenario key = a value",
-    "objective": "what a candidate is judged by: the range of unknown true slopes (terrain.slope_deg) it walks, or "
-                 "the steps it walks before a fall on rough ground",
+    "objective": "what a candidate is judged by: the range of unknown true slopes (terrain.slope_deg) it walks, "
+                 "the steps it walks before a fall on rough ground, the size of its basin of attraction, or the "
+                 "fraction of random errors of the robot's parameters it walks",
     "parameter": "the keys to tune ([[parameter]], repeatable)",
     "cma": "CMA-ES (Hansen's pycma), in the parameters scaled to [0, 1]",
 }
@@ -22,9 +23,11 @@ KEYS = {
     },
     "set": {},
     "objective": {
-        "kind": '"slope_range" (the default: the run of unknown true slopes held around the assumed one) or "mfpt" '
+        "kind": '"slope_range" (the default: the run of unknown true slopes held around the assumed one), "mfpt" '
                 '(the mean first-passage time on rough ground, by Monte Carlo: steps per fall, one fall added so that '
-                'it is finite where none falls)',
+                'it is finite where none falls), "basin" (the fraction of initial-state offsets around the '
+                'candidate\'s settled gait that converge to a gait) or "parameter_errors" (the fraction of errors of '
+                'the true robot\'s parameters, unknown to the controller, that walk every step)',
         "start": "slope_range: the grid of true slopes, deg: its first value (required)",
         "stop": "slope_range: its last value, included (required)",
         "step": "slope_range: its spacing (required)",
@@ -35,6 +38,15 @@ KEYS = {
         "walkers": "mfpt: walkers per candidate (default 100), the same grounds for every candidate",
         "max_steps": "mfpt: the cap of each walk (default 200)",
         "seed": "mfpt: the first walker's terrain seed (default 1)",
+        "axis": "basin, parameter_errors: [[objective.axis]], a sweep file's grid axes (key, values or start, stop "
+                "and step or num): a basin's over initial-state offsets (initial.offset.q1_deg, initial.offset.dq1, "
+                "...), parameter errors over the plant's keys (plant.scale.<p>)",
+        "random": "basin, parameter_errors: [objective.random], a sweep file's random table (samples, seed) with "
+                  "its [[objective.random.axis]] (key, low and high, or values): the same draws for every candidate",
+        "basin": "basin: [objective.basin], a sweep file's basin table (center \"gait\" by default: the offsets "
+                 "are taken around each candidate's own settled gait; settle_steps; early_exit)",
+        "convergence": "basin: [objective.convergence], a sweep file's convergence table (tolerance, window): when a "
+                       "walker counts as converged",
     },
     "parameter": {
         "key": "a scenario key, or an entry of a list key such as outputs.alpha_deg[1][2] (row, column, from 0)",

@@ -19,6 +19,12 @@ A tuning file is TOML::
     # or: the steps before a fall on rough ground (the slope between footfalls normal about the
     # scenario's plane, sd roughness_deg), by Monte Carlo: kind = "mfpt", roughness_deg = 4.0,
     # frame = "ground", walkers = 100, max_steps = 200, seed = 1
+    # or: the basin's size, kind = "basin": the fraction of a grid (or draws) of initial-state
+    # offsets around the candidate's own settled gait that converge to a gait, the offsets
+    # written as a sweep file's tables under [objective] ([[objective.axis]] of initial.offset.*
+    # keys, [objective.basin], [objective.convergence]); or kind = "parameter_errors": the
+    # fraction of random errors of the true robot's parameters that walk every step
+    # ([objective.random] samples and seed, [[objective.random.axis]] of plant.* keys)
 
     [[parameter]]                     # a scenario key tuned within [low, high]
     key = "controller.kp"
@@ -40,6 +46,7 @@ The search starts at the base scenario's own values of the tuned keys (after ``[
 is the baseline the result is compared with. Every key is checked when the file is read.
 """
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -57,10 +64,13 @@ from ..toml_files import builtin_names as toml_names
 from ..toml_files import beside, read_toml
 from .keys import KEYS, TABLES
 
-OBJECTIVES = ("slope_range", "mfpt")
-#: the objective's keys of each kind (``kind`` is every kind's)
+OBJECTIVES = ("slope_range", "mfpt", "basin", "parameter_errors")
+#: the objective's keys of each kind (``kind`` is every kind's); those of basin and
+#: parameter_errors are a sweep file's tables (``sweeps.keys``), under [objective]
 OBJECTIVE_KEYS = {"slope_range": ("start", "stop", "step"),
-                  "mfpt": ("roughness_deg", "frame", "walkers", "max_steps", "seed")}
+                  "mfpt": ("roughness_deg", "frame", "walkers", "max_steps", "seed"),
+                  "basin": ("axis", "random", "basin", "convergence"),
+                  "parameter_errors": ("axis", "random")}
 SCALES = ("linear", "log")
 MAX_WALKERS = 100_000         # per generation: population x grid points
 
@@ -108,6 +118,7 @@ class TuneSpec:
     seed: int
     objective: str = "slope_range"
     rough: dict = None         # objective "mfpt": roughness (rad), frame, walkers, max_steps, seed
+    sweep: object = None       # objectives "basin", "parameter_errors": the walkers, a SweepSpec
 
     def rough_ground(self, params):
         """Objective ``mfpt``: the Monte Carlo study of the candidate ``params``."""
@@ -115,11 +126,24 @@ class TuneSpec:
 
         return MetastabilitySpec.monte_carlo_only(self.scenario, {**self.fixed, **params}, **self.rough)
 
+    @property
+    def candidate_walkers(self):
+        """The walkers that judge one candidate."""
+        if self.objective == "slope_range":
+            return len(self.slopes)
+        return self.rough["walkers"] if self.objective == "mfpt" else len(self.sweep)
+
+    def walkers(self, params):
+        """Objectives ``basin`` and ``parameter_errors``: the sweep that judges the candidate
+        ``params``, its base scenario the candidate's."""
+        return dataclasses.replace(self.sweep, scenario=self.apply(self.base(), params), fixed={})
+
     def digest(self):
         """What a checkpoint must match to be resumed: the search (all but its name, description
         and generation count) and the base scenario's content, not only its name."""
         d = {k: v for k, v in self.__dict__.items() if k not in ("name", "description", "generations")}
         d["parameters"] = [p.__dict__ for p in self.parameters]
+        d["sweep"] = None if self.sweep is None else self.sweep.text
         d["base"] = self.base().data
         return hashlib.sha256(json.dumps(d, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
@@ -202,9 +226,9 @@ def load_tune(name_or_path):
     o = data.get("objective", {})
     kind = choice(OBJECTIVES)("objective.kind", o.get("kind", "slope_range"))
     _only(o, "objective")
-    for other, keys in OBJECTIVE_KEYS.items():
+    for keys in OBJECTIVE_KEYS.values():
         for key in keys:
-            if other != kind and key in o:
+            if key in o and key not in OBJECTIVE_KEYS[kind]:
                 raise TuneError(f"objective.{key} does not apply to kind = {kind}; it takes "
                                 f"{', '.join(OBJECTIVE_KEYS[kind])}")
     slopes = _grid(o) if kind == "slope_range" else ()
@@ -240,8 +264,9 @@ def load_tune(name_or_path):
                     population=integer(2, 1000)("cma.population", c.get("population", 8)),
                     generations=integer(1, 10_000)("cma.generations", c.get("generations", 12)),
                     sigma=positive("cma.sigma", c.get("sigma", 0.2)), seed=integer(0)("cma.seed", c.get("seed", 1)),
-                    objective=kind, rough=rough)
-    walkers = len(spec.slopes) if kind == "slope_range" else rough["walkers"]
+                    objective=kind, rough=rough,
+                    sweep=_sweep(kind, o, scenario, fixed, steps) if kind in ("basin", "parameter_errors") else None)
+    walkers = spec.candidate_walkers
     if spec.population * walkers > MAX_WALKERS:
         raise TuneError(f"{spec.population} candidates x {walkers} {'slopes' if kind == 'slope_range' else 'walkers'} "
                         f"= {spec.population * walkers} walkers per generation, more than {MAX_WALKERS}")
@@ -254,6 +279,33 @@ def load_tune(name_or_path):
         except MetastabilityError as exc:
             raise TuneError(f"objective: {exc}") from None
     return spec
+
+
+def _sweep(kind, o, scenario, fixed, steps):
+    """The walkers of objective ``basin`` or ``parameter_errors``: a sweep of the base scenario
+    made of the sweep tables under [objective], checked as a sweep file is (its messages name
+    them ``objective: axis[0] ...``); a basin's axes are initial-state offsets, parameter errors
+    the true robot's (``plant.*``)."""
+    from ..sweeps.spec import OFFSET_KEYS, VECTOR_OFFSET_KEYS, SweepError, parse_sweep
+
+    data = {"scenario": scenario, "set": fixed, "steps": steps, **{k: o[k] for k in OBJECTIVE_KEYS[kind] if k in o}}
+    if kind == "basin":
+        data.setdefault("basin", {})
+    try:
+        sweep = parse_sweep(data, "objective", max_walkers=MAX_WALKERS)
+    except SweepError as exc:
+        raise TuneError(str(exc)) from None
+    if not sweep.keys:
+        raise TuneError(f"objective: kind = {kind} walks the walkers of [[objective.axis]] or of [objective.random] "
+                        "with [[objective.random.axis]]; it has none")
+    for key in sweep.keys:
+        if kind == "basin" and key not in OFFSET_KEYS and key not in VECTOR_OFFSET_KEYS:
+            raise TuneError(f"objective: a basin's axes are initial-state offsets (initial.offset.q1_deg, "
+                            f"initial.offset.dq1, ...), not {key}")
+        if kind == "parameter_errors" and not key.startswith("plant."):
+            raise TuneError(f"objective: parameter errors are errors of the true robot (plant.scale.<p>, the plant's "
+                            f"keys, which the controller does not know), not {key}")
+    return sweep
 
 
 def _check(spec):

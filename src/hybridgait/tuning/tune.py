@@ -17,6 +17,17 @@ walk until they fall or reach the cap (``metastability.walkers``); the value is 
 per fall with one fall added, ``S / (F + 1)``: Monte Carlo's MFPT estimate made finite where no
 walker falls (a candidate with no gait on its plane is worth 0).
 
+The objectives ``basin`` and ``parameter_errors``: the candidate's walkers are a sweep
+(``TuneSpec.walkers``: the sweep tables under [objective], the candidate's scenario as its
+base, the same offsets or draws for every candidate), walked in memory
+(``sweeps.runner.sweep_rows``); a walker *counts* when it converges to a gait (``basin``: the
+sweep's status ``converged``, its offsets taken around the candidate's own settled gait) or
+walks every step (``parameter_errors``: status ``converged`` or ``walked``). The value is the
+fraction of the ``N`` walkers that count plus a tie-break below one walker's worth,
+``(c + (h / N + s) / 3) / N`` with ``c`` the walkers that count, ``h`` those that walked every
+step and ``s`` the mean fraction of the steps walked (a candidate whose base does not settle on
+a gait, for a basin, is worth 0).
+
 CMA-ES (Hansen's ``cma`` package) searches the keys scaled to ``[0, 1]`` (log or linear),
 starting at the base scenario's values with step ``sigma``; it maximizes the value (minimizes its
 negative). After each generation the search state (the strategy, NumPy's global random state
@@ -58,12 +69,16 @@ class Judgement:
     mfpt_interval: tuple | None = None      # its 95% interval (steps; high None: unbounded)
     falls: int = 0
     walker_steps: int = 0
+    converged: int = 0          # objectives basin, parameter_errors: walkers converged to a gait
+    walkers: int = 0            # ... of these
 
 
 def judge(spec, params):
     """The ``Judgement`` of the candidate ``params`` ({key: value})."""
     if spec.objective == "mfpt":
         return _judge_mfpt(spec, params)
+    if spec.sweep is not None:
+        return _judge_sweep(spec, params)
     base = spec.apply(spec.base(), params)
     scenarios = [base.with_overrides({"terrain.slope_deg": s}) for s in spec.slopes]
     result = simulate_batch(scenarios, steps=spec.steps)
@@ -103,6 +118,25 @@ def _judge_mfpt(spec, params):
                      held=tally.censored, steps_fraction=float(np.mean(walks.steps / rough["max_steps"])),
                      outcomes=dict(Counter(Outcome(int(o)).label for o in walks.outcome)), mfpt=tally.mfpt,
                      mfpt_interval=tally.interval(0.95), falls=tally.falls, walker_steps=tally.steps)
+
+
+def _judge_sweep(spec, params):
+    from ..sweeps.runner import sweep_rows
+    from ..sweeps.spec import SweepError
+
+    n = spec.candidate_walkers
+    try:
+        rows = sweep_rows(spec.walkers(params))
+    except SweepError:          # a basin's centre: the candidate does not settle on a gait
+        return Judgement(params=params, value=0.0, interval=None, width=0.0, held=0, steps_fraction=0.0,
+                         outcomes={"no_gait": n}, walkers=n)
+    converged = sum(r["status"] == "converged" for r in rows)
+    held = sum(r["status"] in ("converged", "walked") for r in rows)
+    fraction = float(np.mean([r["steps_completed"] / spec.steps for r in rows]))
+    count = converged if spec.objective == "basin" else held
+    return Judgement(params=params, value=(count + (held / n + fraction) / 3) / n, interval=None, width=0.0,
+                     held=held, steps_fraction=fraction, outcomes=dict(Counter(r["outcome"] for r in rows)),
+                     converged=converged, walkers=n)
 
 
 @dataclass
