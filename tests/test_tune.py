@@ -371,3 +371,10 @@ def test_the_sweep_objectives_print_and_refuse(tmp_path, capsys):
         assert main(["tune", str(path), "--out", str(tmp_path / "bad")]) == 2
         err = capsys.readouterr().err
         assert message in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+
+
+def test_every_built_in_tuning_loads():
+    from hybridgait.tuning.spec import OBJECTIVES, builtin_names
+
+    specs = [load_tune(name) for name in builtin_names()]
+    assert {s.objective for s in specs} == set(OBJECTIVES)
