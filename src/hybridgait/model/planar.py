@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from ..traced import traced
 from . import kernels
 from .robot_file import load_robot_file
 from .tree import InvalidParameter, build_tree
@@ -77,8 +78,9 @@ class PlanarBiped:
             foot=self.swing_foot, foot_b=self.swing_foot_across, B=self.B, R=self.relabel,
             R_offset=self.relabel_offset, W_h=W_h, w_h=w_h)
         rng = np.random.default_rng(0)
-        for q in [np.zeros(self.n)] + [rng.uniform(-math.pi, math.pi, self.n) for _ in range(4)]:
-            M = self.mass_matrix(q)
+        mass_matrix = traced(kernels.mass_matrix, math.sin, math.cos)   # the kernel's own source, not compiled:
+        for q in [np.zeros(self.n)] + [rng.uniform(-math.pi, math.pi, self.n) for _ in range(4)]:  # 1.1 s less
+            M = mass_matrix(self.row, q)                                 # of compiling for a first result
             with np.errstate(all="ignore"):          # entries near the largest float: no warnings
                 singular = np.linalg.eigvalsh(M)[0] <= 1e-12 * max(1.0, np.abs(M).max())
             if singular:

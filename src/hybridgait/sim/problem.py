@@ -22,8 +22,8 @@ from . import domains as cycles
 from .options import ActuatorLimits, Contact, SimulationOptions, limits_row
 from .result import StepTable
 from .runge_kutta import integrate_rk
-from .swing import (GUARD_NAMES, PROBLEM, directions, held_guard, held_rhs, scratch, swing_guard, swing_on_step,
-                    swing_rhs, swing_start)
+from .swing import (GUARD_NAMES, PROBLEM, directions, held_guard, held_on_step, held_rhs, held_start, scratch,
+                    swing_guard, swing_on_step, swing_rhs, swing_start)
 from .system import HOOKS, INTEGRATE, SYSTEM, Hooks, System
 from .tableau import DOPRI5
 
@@ -31,7 +31,7 @@ from .tableau import DOPRI5
 METHODS = {"dopri5": (integrate_rk, DOPRI5.method()), "bdf": (integrate_bdf, BDF.pack(max_order=MAX_ORDER))}
 SWING_HOOKS = Hooks(swing_rhs, swing_guard, swing_on_step, swing_start)
 #: a cycle with double support's: the closed loop and guards with the held foot's code
-HELD_HOOKS = Hooks(held_rhs, held_guard, swing_on_step, swing_start)
+HELD_HOOKS = Hooks(held_rhs, held_guard, held_on_step, held_start)
 
 Walker = namedtuple("Walker", "system hooks integrate method after_impact impact ball")
 _v = types.float64[::1]

@@ -463,8 +463,7 @@ def directions(guard, limits):
 
 @njit(cache=True, _nrt=False)
 def fold_stats(system, rhs, x):
-    """Fold the torques, joint rates, powers and stance force at ``x`` into the step's statistics
-    (and, in a domain that holds a contact, its normal force)."""
+    """Fold the torques, joint rates, powers and stance force at ``x`` into the step's statistics."""
     stance_force_at(system, rhs, x)
     W = system.work
     n = SWING.n(W)
@@ -480,16 +479,23 @@ def fold_stats(system, rhs, x):
     force[2] = max(force[2], abs(ft) / fn if fn > 0 else inf)
     least = SWING.domain_force(W)[int(SWING.tail(W)[5])]
     least[0] = min(least[0], fn)
+
+
+@njit(cache=True, _nrt=False)
+def fold_held_stats(system, rhs, x):
+    """``fold_stats``, and in a domain that holds a contact, its normal force (a cycle with double
+    support: the walkers of one contact compile none of it; measured 0.8 s of swing_on_step)."""
+    fold_stats(system, rhs, x)
     if holds_contact(system):
+        W = system.work
         Fh = SWING.Fh(W)
         held_force(system, rhs, x, Fh)
+        least = SWING.domain_force(W)[int(SWING.tail(W)[5])]
         least[1] = min(least[1], Fh[1])
 
 
-@kernel(START_SIGNATURE, description="its start")
-def swing_start(system, rhs, t, y):
-    """A step's start: reset the step's statistics and counts, fold in its initial state and note
-    where the swing foot lifts off."""
+@njit(cache=True, _nrt=False, inline="always")
+def _start(system, rhs, y, fold):
     W = system.work
     n = SWING.n(W)
     SWING.lift(W)[0] = swing_foot(system, y[:n])[0]
@@ -503,7 +509,20 @@ def swing_start(system, rhs, t, y):
     SWING.lowest(W)[0] = inf
     counts = _counts(system.ints)
     counts[0], counts[1] = 0, 0
-    fold_stats(system, rhs, y)
+    fold(system, rhs, y)
+
+
+@kernel(START_SIGNATURE, description="its start")
+def swing_start(system, rhs, t, y):
+    """A step's start: reset the step's statistics and counts, fold in its initial state and note
+    where the swing foot lifts off."""
+    _start(system, rhs, y, fold_stats)
+
+
+@kernel(START_SIGNATURE, description="its start in double support")
+def held_start(system, rhs, t, y):
+    """``swing_start`` of a cycle with double support (its held contacts' forces folded in too)."""
+    _start(system, rhs, y, fold_held_stats)
 
 
 @njit(cache=True, _nrt=False)
@@ -527,13 +546,11 @@ def append_sample(system, rhs, t, x):
     counts[0] = k + 1
 
 
-@kernel(ON_STEP_SIGNATURE, description="its statistics")
-def swing_on_step(system, rhs, t, h, coef, t_end, y_end):
-    """An accepted step: fold it into the statistics (at its end and, for the swing foot, its
-    midpoint) and sample it."""
+@njit(cache=True, _nrt=False, inline="always")
+def _on_step(system, rhs, t, h, coef, t_end, y_end, fold):
     W = system.work
     n = SWING.n(W)
-    fold_stats(system, rhs, y_end)
+    fold(system, rhs, y_end)
     xtmp = SWING.xtmp(W)
     poly_into(coef, (0.5 * (t + t_end) - t) / h, xtmp)
     lowest = SWING.lowest(W)
@@ -548,3 +565,16 @@ def swing_on_step(system, rhs, t, h, coef, t_end, y_end):
             append_sample(system, rhs, k * dt, xtmp)
             k += 1
         counts[1] = k
+
+
+@kernel(ON_STEP_SIGNATURE, description="its statistics")
+def swing_on_step(system, rhs, t, h, coef, t_end, y_end):
+    """An accepted step: fold it into the statistics (at its end and, for the swing foot, its
+    midpoint) and sample it."""
+    _on_step(system, rhs, t, h, coef, t_end, y_end, fold_stats)
+
+
+@kernel(ON_STEP_SIGNATURE, description="its statistics in double support")
+def held_on_step(system, rhs, t, h, coef, t_end, y_end):
+    """``swing_on_step`` of a cycle with double support (its held contacts' forces folded in too)."""
+    _on_step(system, rhs, t, h, coef, t_end, y_end, fold_held_stats)
