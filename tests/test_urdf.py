@@ -87,16 +87,19 @@ def test_an_imported_rabbit_is_rabbit(imported, reflected):
     tree's arithmetic on equal numbers: rounding, 1e-15, is the error budget)."""
     ours, theirs = load_robot(imported, reflected_inertia=reflected), load_robot("rabbit", reflected_inertia=reflected)
     assert ours.coordinates == theirs.coordinates and ours.n == 5 and ours.m == 4
-    rng = np.random.default_rng(0)
-    for _ in range(20):
-        q = rng.uniform(-0.6, 0.6, 5) + np.array([0.2, -0.2, 0.1, -0.1, 0.0])
-        dq = rng.uniform(-2, 2, 5)
-        for f in ("mass_matrix", "gravity"):
-            a, b = getattr(ours, f)(q), getattr(theirs, f)(q)
-            assert np.max(np.abs(a - b)) <= 1e-12 * np.max(np.abs(b)), f
-        for a, b in zip(ours.impact(q, dq), theirs.impact(q, dq)):
+    assert np.array_equal(ours.input_matrix(), theirs.input_matrix())
+    assert_same_dynamics(ours, theirs, np.random.default_rng(0))
+
+
+def assert_same_dynamics(ours, theirs, rng, states=20):
+    """The mass matrix, gravity vector and impact map (post-impact state, impulse) at random
+    states, to 1e-12 relative."""
+    for _ in range(states):
+        q, dq = rng.uniform(-0.6, 0.6, ours.n), rng.uniform(-2, 2, ours.n)
+        pairs = [(ours.mass_matrix(q), theirs.mass_matrix(q)), (ours.gravity(q), theirs.gravity(q)),
+                 *zip(ours.impact(q, dq), theirs.impact(q, dq))]
+        for a, b in pairs:
             assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, np.max(np.abs(b)))
-        assert np.array_equal(ours.input_matrix(), theirs.input_matrix())
 
 
 @pytest.mark.parametrize("change, legs, message", [
@@ -129,3 +132,27 @@ def test_bad_arguments_are_refused(tmp_path, capsys):
         assert main(["robots", "import", target, "--legs", "right_thigh,left_thigh", *args]) == 2
         err = capsys.readouterr().err
         assert (message or "no such file") in err and len(err.strip().splitlines()) == 1
+
+
+COMPASS = """<?xml version="1.0"?>
+<robot name="compass">
+  <link name="hip"><inertial><mass value="10"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+  <link name="leg_a"><inertial><origin xyz="0 0 -0.5"/><mass value="5"/>
+    <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+  <link name="leg_b"><inertial><origin xyz="0 0 -0.5"/><mass value="5"/>
+    <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+  <joint name="hip_a" type="continuous"><parent link="hip"/><child link="leg_a"/><axis xyz="0 1 0"/></joint>
+  <joint name="hip_b" type="continuous"><parent link="hip"/><child link="leg_b"/><axis xyz="0 1 0"/></joint>
+</robot>
+"""
+
+
+def test_a_passive_compass_gait_with_a_hip_mass_is_the_compass_gait(tmp_path):
+    """A root whose centre of mass is the hip is the hip's point mass; no transmission, no
+    actuator; the feet given by --foot (in each leg's frame): Drake's compass gait, exactly."""
+    path, out = tmp_path / "compass.urdf", tmp_path / "compass.toml"
+    path.write_text(COMPASS)
+    assert main(["robots", "import", str(path), "--legs", "leg_a,leg_b", "--foot", "0,0,-1", "--out", str(out)]) == 0
+    ours, theirs = load_robot(out), load_robot("compass-gait")
+    assert ours.m == 0 and ours.n == 2
+    assert_same_dynamics(ours, theirs, np.random.default_rng(1))
