@@ -114,6 +114,7 @@ def assert_same_dynamics(ours, theirs, rng, states=20):
     (lambda t: t, "right_thigh,left_shin", "does not hang from the root link"),
     (lambda t: t, "right_thigh,nowhere", "no link named 'nowhere'"),
     (lambda t: "<robot", None, "not a URDF file"),
+    (lambda t: t.replace("<mechanicalReduction>50.0", "<mechanicalReduction>fifty", 1), None, "not a URDF file"),
 ])
 def test_what_is_not_a_planar_biped_is_refused_in_one_line(tmp_path, capsys, change, legs, message):
     path = tmp_path / "bad.urdf"

@@ -22,8 +22,9 @@ configuration, its part along ``n`` dropped: a hip's width changes no planar mot
   a root whose centre of mass is the hip and which has no inertia about ``n`` is the ``[hip]``
   point mass;
 * an actuator per joint that a ``<transmission>`` drives, ``between = [child, parent]``, its
-  ``mechanicalReduction`` as ``gear_ratio`` and FROST's ``motorInertia`` (not a URDF tag: read
-  from the transmission's element) as ``rotor_inertia``.
+  ``mechanicalReduction`` (ROS's older place for it, or its actuator's) as ``gear_ratio`` and
+  FROST's ``motorInertia`` as ``rotor_inertia``: read from the transmission's element with
+  ``xml.etree`` (``motorInertia`` is no URDF tag, so no parser keeps it).
 
 Names: a leg segment's, an actuator's, are the two legs' names with the words that differ
 (``right_thigh`` and ``left_thigh``: ``thigh``). Every number is a named parameter
@@ -77,7 +78,7 @@ class _Urdf:
         except Exception as exc:     # noqa: BLE001 - the parser raises what the XML makes it raise
             raise InvalidParameter(f"{path}: not a URDF file ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
                                    ) from None
-        self.path = path
+        self.path, self.Cylinder = path, urdf.Cylinder
         self.links = {link.name: link for link in self.robot.links}
         self.children = {name: [] for name in self.links}
         self.parent_joint = {}
@@ -127,8 +128,13 @@ class _Urdf:
             joints = [j.get("name") for j in element.iter("joint")]
             ratio = element.findtext("mechanicalReduction") or element.findtext("actuator/mechanicalReduction")
             inertia = element.findtext("motorInertia") or element.findtext("actuator/motorInertia")
+            try:
+                values = tuple(None if v is None else float(v) for v in (ratio, inertia))
+            except ValueError:
+                raise InvalidParameter(f"{self.path}: transmission {element.get('name')!r}: mechanicalReduction "
+                                       f"{ratio!r} or motorInertia {inertia!r} is not a number") from None
             for joint in joints:
-                out[joint] = (float(ratio) if ratio else None, float(inertia) if inertia else None)
+                out[joint] = values
         return out
 
     def planar(self, v):
@@ -163,9 +169,8 @@ class _Urdf:
     def cylinder_end(self, name, start, direction):
         """The far end, along ``direction`` from ``start``, of the link's visual cylinder (None)."""
         for visual in self.links[name].visuals:
-            cylinder = getattr(visual.geometry, "cylinder", None) or (
-                visual.geometry if type(visual.geometry).__name__ == "Cylinder" else None)
-            if cylinder is None:
+            cylinder = visual.geometry
+            if not isinstance(cylinder, self.Cylinder):
                 continue
             R, p = self.frame[name]
             Rv = R @ _rotation(visual.origin)
