@@ -378,3 +378,14 @@ def test_every_built_in_tuning_loads():
 
     specs = [load_tune(name) for name in builtin_names()]
     assert {s.objective for s in specs} == set(OBJECTIVES)
+
+
+def test_a_dask_cluster_judges_a_basin_as_here(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    spec = _wheel(tmp_path, "basin", WHEEL_BASIN)
+    local = tune(spec, tmp_path / "local")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False, dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            remote = tune(spec, tmp_path / "dask", client=client)
+    assert [[j.value for j in g] for g in remote.history] == [[j.value for j in g] for g in local.history]
+    assert remote.baseline.converged == local.baseline.converged > 0
