@@ -1,9 +1,15 @@
-"""Hypothesis strategies: random robots (every built-in one, parameters scaled) and random states."""
+"""Hypothesis strategies: random robots (every built-in one and the tests' own robot files,
+parameters scaled) and random states."""
+
+from pathlib import Path
 
 import numpy as np
 from hypothesis import strategies as st
 
 from hybridgait.model import ThreeLinkBiped, builtin_robots, load_robot
+
+#: robot files of the tests: what no built-in robot has (centres of mass off their links' axes)
+TEST_ROBOTS = sorted(str(p) for p in (Path(__file__).parent / "data" / "robots").glob("*.toml"))
 
 
 def floats(lo, hi):
@@ -23,9 +29,9 @@ def robots(draw, inertias=True):
 
 @st.composite
 def any_robot(draw):
-    """A built-in robot with every parameter scaled by U(0.7, 1.3) (centres of mass kept on their
-    links), on a random slope, with or without the motors' reflected inertia."""
-    name = draw(st.sampled_from(builtin_robots()))
+    """A built-in robot (or a test robot file) with every parameter scaled by U(0.7, 1.3) (centres
+    of mass kept on their links), on a random slope, with or without the motors' reflected inertia."""
+    name = draw(st.sampled_from(builtin_robots() + TEST_ROBOTS))
     base = load_robot(name)
     scaled = {}
     for key, value in base.parameters.items():

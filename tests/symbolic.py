@@ -2,8 +2,9 @@
 
 It reads the robot description itself (the link geometry as ``docs``/``tree`` state it: stance
 leg from the foot up, swing leg from the hip down, bodies from their parent joint, centres of
-mass on the link axes), writes the Lagrangian ``T - V`` of the centres of mass and link
-inertias, and differentiates it; nothing here uses the package's coefficient rows or kernels.
+mass ``com`` along the link axes and ``com_across`` across them, towards ``(cos q, -sin q)``),
+writes the Lagrangian ``T - V`` of the centres of mass and link inertias, and differentiates it;
+nothing here uses the package's coefficient rows or kernels.
 The floating-base version (hip position free) gives the impact model's ``D_e`` and ``E``.
 
 The parameters, gravity and the slope are symbols: each robot file is derived once (with and
@@ -11,16 +12,20 @@ without the rotors' inertia) and evaluated at any robot of it; the robot file's 
 (``com = "r / 2"``) are read by sympy's own parser, not the package's.
 """
 
+import json
 from functools import lru_cache
 
 import numpy as np
 import sympy as sp
 
-from hybridgait.model import builtin_robots, load_robot
 
 
 def _e(t):
     return sp.Matrix([sp.sin(t), sp.cos(t)])
+
+
+def _across(t):
+    return sp.Matrix([sp.cos(t), -sp.sin(t)])
 
 
 def geometry(description, parameters, q, base=None):
@@ -51,21 +56,24 @@ def geometry(description, parameters, q, base=None):
     for j in reversed(range(ns)):
         s = legs[j]
         upper = p + lengths[j] * _e(q[stance[j]])
-        items.append((num(s, "mass"), num(s, "inertia", 0.0), upper - num(s, "com") * _e(q[stance[j]]), q[stance[j]]))
+        com = upper - num(s, "com") * _e(q[stance[j]]) + num(s, "com_across", 0) * _across(q[stance[j]])
+        items.append((num(s, "mass"), num(s, "inertia", 0.0), com, q[stance[j]]))
         p = upper
     hip = p
     items.append((num(description.get("hip", {}), "mass", 0.0), 0.0, hip, None))
     upper = hip
     for j in range(ns):
         s = legs[j]
-        items.append((num(s, "mass"), num(s, "inertia", 0.0), upper - num(s, "com") * _e(q[swing[j]]), q[swing[j]]))
+        com = upper - num(s, "com") * _e(q[swing[j]]) + num(s, "com_across", 0) * _across(q[swing[j]])
+        items.append((num(s, "mass"), num(s, "inertia", 0.0), com, q[swing[j]]))
         upper = upper - lengths[j] * _e(q[swing[j]])
     foot = upper
     far = {"hip": hip}
     for b, body in enumerate(bodies):
         i = 2 * ns + b
         start = far[body.get("parent", "hip")]
-        items.append((num(body, "mass"), num(body, "inertia", 0.0), start + num(body, "com") * _e(q[i]), q[i]))
+        com = start + num(body, "com") * _e(q[i]) + num(body, "com_across", 0) * _across(q[i])
+        items.append((num(body, "mass"), num(body, "inertia", 0.0), com, q[i]))
         far[body["name"]] = start + num(body, "length") * _e(q[i])
     return items, hip, foot
 
@@ -96,9 +104,10 @@ def rotor_terms(description, parameters, dq):
 
 
 @lru_cache(maxsize=None)
-def _model(name, reflected):
-    """The lambdified model of robot file ``name``; every function takes ``(q, [dq,] parameters, g, slope)``."""
-    description = load_robot(name).description
+def _model(text, reflected):
+    """The lambdified model of the robot description ``text`` (JSON); every function takes ``(q,
+    [dq,] parameters, g, slope)``."""
+    description = json.loads(text)
     parameters = {k: sp.Symbol(k, real=True) for k in description.get("parameters", {})}
     g, slope = sp.symbols("g_ lambda_", real=True)
     n = 1 if "wheel" in description else 2 * len(description["leg"]) + len(description.get("body", []))
@@ -143,30 +152,44 @@ def _model(name, reflected):
     Jdot_dq = (J * dq).jacobian(q) * dq
     constants = [*parameters.values(), g, slope, up, across]
     args, fargs = list(q) + list(dq) + constants, list(q) + constants
+    # the floor's force on the stance foot: the rate of the linear momentum plus the weight
+    ddq = sp.Matrix(sp.symbols(f"ddq0:{n}", real=True))
+    momentum = sum((mass * pos.jacobian(q) * dq for mass, _, pos, _ in items), sp.zeros(2, 1))
+    weight = sum(mass for mass, _, _, _ in items) * g * sp.Matrix([sp.sin(slope), sp.cos(slope)])
+    force = momentum.jacobian(q) * dq + momentum.jacobian(dq) * ddq + weight
+    masses = sp.Matrix.hstack(*[pos for mass, _, pos, _ in items if mass != 0]).T
     return {"M": sp.lambdify(args, M, "numpy"), "bias": sp.lambdify(args, bias, "numpy"),
             "G": sp.lambdify(args, G, "numpy"), "T": sp.lambdify(args, T, "numpy"), "V": sp.lambdify(args, V, "numpy"),
             "De": sp.lambdify(fargs, De.subs({base[0]: 0, base[1]: 0}), "numpy"),
             "E": sp.lambdify(fargs, E, "numpy"), "hip": sp.lambdify(fargs, hip, "numpy"),
             "hip_jacobian": sp.lambdify(fargs, hip.jacobian(q), "numpy"),
             "foot": sp.lambdify(fargs, foot + offset, "numpy"), "foot_jacobian": sp.lambdify(fargs, J, "numpy"),
-            "foot_bias": sp.lambdify(args, Jdot_dq, "numpy"), "n": n}
+            "foot_bias": sp.lambdify(args, Jdot_dq, "numpy"), "n": n,
+            "force": sp.lambdify(list(q) + list(dq) + list(ddq) + constants, force, "numpy"),
+            "masses": sp.lambdify(fargs, masses, "numpy")}
 
 
 def model(robot, point=(0.0, 0.0)):
-    """``(lambdified functions, the robot's constants)`` of a ``PlanarBiped``: ``M``, ``C dq``, ``G``,
+    """``(lambdified functions, the robot's constants)`` of a ``PlanarBiped`` (of any robot file,
+    derived once per description): ``M``, ``C dq``, ``G``,
     ``T``, ``V``, ``D_e``, ``E``, hip and foot, each taking ``(q, [dq,] *constants)``; ``E``,
     ``foot`` and its Jacobian and bias those of the point ``point = (up, across)`` of the swing
     foot's link (``up`` m from the foot along the link, ``across`` m across it)."""
-    if robot.name not in builtin_robots():
-        raise ValueError(f"the symbolic model reads the built-in robot files; {robot.name!r} is not one")
     constants = [robot.parameters[k] for k in robot.description.get("parameters", {})] + [robot.g, robot.slope,
                                                                                            *point]
-    return _model(robot.name, bool(robot.reflected_inertia)), constants
+    return _model(json.dumps(robot.description), bool(robot.reflected_inertia)), constants   # in its order
+
+
+def stance_force(robot, q, dq, ddq):
+    """``(F_t, F_n)``, the floor's force on the stance foot at ``(q, q', q'')``: Newton's law for the
+    whole robot, ``F = p' + M g (sin lambda, cos lambda)``, ``p`` the centres of mass' momentum."""
+    m, constants = model(robot)
+    return np.asarray(m["force"](*q, *dq, *ddq, *constants), dtype=float).ravel()
 
 
 def evaluate_at(robot, name, q, dq=None, point=(0.0, 0.0)):
     m, constants = model(robot, point)
-    args = list(q) + ([] if name in ("De", "E", "hip", "foot", "foot_jacobian", "hip_jacobian")
+    args = list(q) + ([] if name in ("De", "E", "hip", "foot", "foot_jacobian", "hip_jacobian", "masses")
                       else list(dq if dq is not None else np.zeros(len(q))))
     return np.asarray(m[name](*args, *constants), dtype=float).squeeze()
 

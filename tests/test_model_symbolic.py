@@ -6,13 +6,15 @@ from functools import lru_cache
 
 import numpy as np
 import sympy as sp
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from strategies import angles, any_robot, rates, robots, states
+from strategies import TEST_ROBOTS, angles, any_robot, rates, robots, states
 
 import symbolic as sym
 
 from hybridgait.model import derivation as d
+from hybridgait.model import load_robot
 from hybridgait.model import paper_forms as pf
 
 ARGS = (d.m, d.M_H, d.M_T, d.l, d.r, d.g, d.lam, d.J_L, d.J_T, d.q1, d.q2, d.q3, d.dq1, d.dq2, d.dq3)
@@ -139,3 +141,33 @@ def test_the_book_robot_is_the_books_printed_model(q, dq):
     assert close(robot.coriolis(q, dq) @ dq, C @ dq)
     assert close(robot.gravity(q), -G)
     assert np.array_equal(robot.B, [[-1, 0], [0, -1], [1, 1]])
+
+
+@pytest.mark.parametrize("reflected", [False, True])
+def test_centres_of_mass_off_their_links_equal_the_lagrangian(reflected):
+    """The test robot whose every centre of mass lies off its link's axis (``com_across``, which no
+    built-in robot has): its mass matrix, drift, energies, impact, stance force, the positions of
+    its masses and the fall guard's lowest one against the sympy derivation, at 20 random
+    states, to rounding (1e-12 relative; the drift 1e-11, as above)."""
+    from hybridgait.model import kernels
+    from hybridgait.sim.swing import ground_clearance
+
+    robot = load_robot(TEST_ROBOTS[0], slope=0.1, reflected_inertia=reflected)
+    assert np.any(robot.coefficients_across) and np.any(robot.V)
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        q, dq, ddq = rng.uniform(-1, 1, robot.n), rng.uniform(-3, 3, robot.n), rng.uniform(-20, 20, robot.n)
+        assert close(robot.mass_matrix(q), sym.evaluate_at(robot, "M", q, dq))
+        drift = robot.gravity(q) - robot.coriolis(q, dq) @ dq
+        assert close(drift, sym.evaluate_at(robot, "G", q, dq) - sym.evaluate_at(robot, "bias", q, dq), rtol=1e-11)
+        assert close(robot.kinetic_energy(q, dq), sym.evaluate_at(robot, "T", q, dq))
+        assert close(robot.potential_energy(q), sym.evaluate_at(robot, "V", q, dq))
+        assert close(kernels.stance_force(robot.row, q, dq, ddq), sym.stance_force(robot, q, dq, ddq))
+        positions = sym.evaluate_at(robot, "masses", q).reshape(-1, 2)
+        assert close(robot.mass_positions(q), positions)
+        hip = sym.evaluate_at(robot, "hip", q)
+        lowest = ground_clearance(robot.row, q, np.empty(robot.n), np.empty(robot.n), 0.3)
+        assert close(lowest, min(hip[1] - 0.3, positions[:, 1].min()))
+        dq_plus, _, impulse = sym.impact(robot, q, dq)
+        ours = robot.impact(q, dq)
+        assert close(ours[1], robot.relabel @ dq_plus) and close(ours[2], impulse)

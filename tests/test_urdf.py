@@ -6,6 +6,8 @@ mass matrix, gravity vector and impact map; what is not a planar biped is refuse
 import numpy as np
 import pytest
 
+from strategies import TEST_ROBOTS
+
 from hybridgait.cli import main
 from hybridgait.model import load_robot
 
@@ -18,12 +20,12 @@ SHIN = dict(mass=3.2, com=0.24, inertia=0.2, length=0.4)
 GEAR, ROTOR = 50.0, 3.32e-4
 
 
-def _link(name, mass, com, inertia, down=True):
+def _link(name, mass, com, inertia, down=True, across=0.0):
     z = -com if down else com
     return f"""
   <link name="{name}">
     <inertial>
-      <origin xyz="0 0.01 {z}" rpy="0 0 0"/>
+      <origin xyz="{across} 0.01 {z}" rpy="0 0 0"/>
       <mass value="{mass}"/>
       <inertia ixx="0.3" ixy="0" ixz="0" iyy="{inertia}" iyz="0" izz="0.2"/>
     </inertial>
@@ -50,19 +52,23 @@ def _transmission(joint):
   </transmission>"""
 
 
-def rabbit_urdf(change=lambda text: text):
+def rabbit_urdf(change=lambda text: text, across=None):
     """RABBIT as a URDF: the torso the root, its centre of mass 0.24 m above the hip; each leg's
     thigh and shin hang down (-z) from hips 0.1 m apart along the joints' axis (y); every centre
     of mass 0.01 m off the plane (along y); a massless foot frame at each shin's end. The
-    inertias about x and z are not RABBIT's: none of this may change the planar robot."""
+    inertias about x and z are not RABBIT's: none of this may change the planar robot. ``across``:
+    each link's centre of mass that far forward (+x, REP 103's), ``{"torso": m, ...}``."""
+    across = across or {}
     parts = ['<?xml version="1.0"?>\n<robot name="rabbit-urdf">',
-             _link("torso", TORSO["mass"], TORSO["com"], TORSO["inertia"], down=False)
+             _link("torso", TORSO["mass"], TORSO["com"], TORSO["inertia"], down=False, across=across.get("torso", 0))
              .replace("</link>", f"""<visual><origin xyz="0 0 {TORSO['length'] / 2}"/>
       <geometry><cylinder length="{TORSO['length']}" radius="0.02"/></geometry></visual>
   </link>""")]
     for side, y in (("right", -0.05), ("left", 0.05)):
-        parts += [_link(f"{side}_thigh", **{k: v for k, v in THIGH.items() if k != "length"}),
-                  _link(f"{side}_shin", **{k: v for k, v in SHIN.items() if k != "length"}),
+        parts += [_link(f"{side}_thigh", **{k: v for k, v in THIGH.items() if k != "length"},
+                        across=across.get("thigh", 0)),
+                  _link(f"{side}_shin", **{k: v for k, v in SHIN.items() if k != "length"},
+                        across=across.get("shin", 0)),
                   f'\n  <link name="{side}_foot"/>',
                   _joint(f"{side}_hip", "torso", f"{side}_thigh", f"0 {y} 0"),
                   _joint(f"{side}_knee", f"{side}_thigh", f"{side}_shin", f"0 0 {-THIGH['length']}"),
@@ -102,13 +108,27 @@ def assert_same_dynamics(ours, theirs, rng, states=20):
             assert np.max(np.abs(a - b)) <= 1e-12 * max(1.0, np.max(np.abs(b)))
 
 
+def test_centres_of_mass_off_their_links_import_across_them(tmp_path):
+    """RABBIT's URDF with its centres of mass moved forward or back of their links (+x, the
+    walking direction) imports with ``com_across``: the dynamics of the tests' robot file
+    ``offset-walker`` (RABBIT's links, the same offsets, its hip mass set to none)."""
+    path, out = tmp_path / "offset.urdf", tmp_path / "offset.toml"
+    path.write_text(rabbit_urdf(across={"torso": 0.05, "thigh": -0.03, "shin": 0.02}))
+    assert main(["robots", "import", str(path), "--legs", "right_thigh,left_thigh", "--out", str(out)]) == 0
+    for reflected in (False, True):
+        ours = load_robot(out, reflected_inertia=reflected)
+        theirs = load_robot(TEST_ROBOTS[0], reflected_inertia=reflected, M_H=0.0)
+        assert np.any(ours.coefficients_across)
+        assert_same_dynamics(ours, theirs, np.random.default_rng(2))
+
+
 @pytest.mark.parametrize("change, legs, message", [
     (lambda t: t.replace('<axis xyz="0 1 0"/>', '<axis xyz="1 0 0"/>', 1), None, "the robot is not planar"),
     (lambda t: t.replace('name="left_knee" type="continuous"', 'name="left_knee" type="prismatic"'), None,
      "is prismatic"),
     (lambda t: t.replace('<mass value="6.8"/>', '<mass value="6.9"/>', 1), None, "differ"),
-    (lambda t: t.replace('xyz="0 0.01 -0.11"', 'xyz="0.02 0 -0.11"'), None, "off its line"),
-    (lambda t: t.replace('<link name="right_foot"/>', '').replace(_joint("right_ankle", "right_shin", "right_foot", f"0 0 {-SHIN['length']}", kind="fixed"), ""),
+    (lambda t: t.replace('<link name="right_foot"/>', '').replace(
+        _joint("right_ankle", "right_shin", "right_foot", f"0 0 {-SHIN['length']}", kind="fixed"), ""),
      None, "no foot"),
     (lambda t: t, "right_thigh,right_thigh", "legs: expected the first links of the two legs"),
     (lambda t: t, "right_thigh,left_shin", "does not hang from the root link"),
@@ -127,7 +147,10 @@ def test_what_is_not_a_planar_biped_is_refused_in_one_line(tmp_path, capsys, cha
 def test_bad_arguments_are_refused(tmp_path, capsys):
     path = tmp_path / "rabbit.urdf"
     path.write_text(rabbit_urdf())
-    for args, message in [(["--foot", "0,0"], "--foot: expected X,Y,Z"), (["--out", str(tmp_path)], "a folder"),
+    for args, message in [(["--foot", "0,0"], "--foot: expected X,Y,Z"),
+                          (["--forward", "0,1,0"], "lies along the joints' axis"),
+                          (["--forward", "1,nan,0"], "--forward: expected X,Y,Z"),
+                          (["--out", str(tmp_path)], "a folder"),
                           ([], None)]:
         target = str(tmp_path / "missing.urdf") if message is None else str(path)
         assert main(["robots", "import", target, "--legs", "right_thigh,left_thigh", *args]) == 2
@@ -137,7 +160,8 @@ def test_bad_arguments_are_refused(tmp_path, capsys):
 
 COMPASS = """<?xml version="1.0"?>
 <robot name="compass">
-  <link name="hip"><inertial><mass value="10"/><inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+  <link name="hip"><inertial><mass value="10"/>
+    <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
   <link name="leg_a"><inertial><origin xyz="0 0 -0.5"/><mass value="5"/>
     <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
   <link name="leg_b"><inertial><origin xyz="0 0 -0.5"/><mass value="5"/>

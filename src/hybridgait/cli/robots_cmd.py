@@ -1,6 +1,7 @@
 """``hybridgait robots``: list the built-in robots, their coordinates, inputs and parameters;
 ``hybridgait robots import``: a robot file from a planar robot's URDF."""
 
+import math
 import sys
 from pathlib import Path
 
@@ -31,6 +32,9 @@ def register(sub):
                    help="the first links of the two legs (their hip joints' children), comma-separated")
     i.add_argument("--foot", metavar="X,Y,Z", help="the foot's point in each leg's last link, m (where the file has "
                                                    "no massless frame fixed there, nor a visual cylinder along it)")
+    i.add_argument("--forward", default="1,0,0", metavar="X,Y,Z",
+                   help="the walking direction in the URDF's frame, which a centre of mass off its link's axis is "
+                        "forward or back of (com_across); default 1,0,0, ROS's REP 103")
     i.add_argument("--name", help="the robot's name (default: the URDF's)")
     i.add_argument("--out", type=Path, help="write the robot file here (default: print it)")
     i.set_defaults(run=run_import)
@@ -57,17 +61,13 @@ def run_import(args):
     from ..model.urdf import import_urdf
 
     legs = [x.strip() for x in args.legs.split(",") if x.strip()]
-    foot = None
-    if args.foot is not None:
-        try:
-            foot = [float(x) for x in args.foot.split(",")]
-        except ValueError:
-            foot = []
-        if len(foot) != 3:
-            return fail(f"--foot: expected X,Y,Z (three numbers, m), got {args.foot!r}")
+    foot, forward = (None if text is None else _vector(text) for text in (args.foot, args.forward))
+    for option, value, text in (("--foot", foot, args.foot), ("--forward", forward, args.forward)):
+        if text is not None and value is None:
+            return fail(f"{option}: expected X,Y,Z (three numbers), got {text!r}")
     if args.out is not None and args.out.is_dir():
         return fail(f"--out {args.out}: a folder; give the robot file's path")
-    data = import_urdf(args.urdf, legs, foot, args.name)
+    data = import_urdf(args.urdf, legs, foot, args.name, forward)
     PlanarBiped(validate_robot(data, f"{args.urdf} (imported)"), reflected_inertia=True)   # it loads and builds
     text = tomli_w.dumps(data)
     if args.out is None:
@@ -77,3 +77,11 @@ def run_import(args):
     print(f"wrote {args.out}", file=sys.stderr)
     return 0
 
+
+def _vector(text):
+    """Three finite numbers ``X,Y,Z``, or None."""
+    try:
+        values = [float(x) for x in text.split(",")]
+    except ValueError:
+        return None
+    return values if len(values) == 3 and all(math.isfinite(v) for v in values) else None

@@ -29,7 +29,7 @@ def regularize_into(N, s, c, cd, sd, dq, Jy, bias, v, u, M, piv, drift, XB, A, p
     B = ROBOT.B(N)
     n, m = B.shape
     p = Jy.shape[0]
-    mass_matrix_into(N, cd, M)
+    mass_matrix_into(N, cd, sd, M)
     lu_factor(M, piv)
     drift_into(N, s, c, sd, dq, drift)
     lu_solve(M, piv, drift)

@@ -1,17 +1,22 @@
 """The physics of a planar tree of links in absolute angles, written once, compiled with numba.
 
-Every point of the robot is ``p = sum_i a_i (sin q_i, cos q_i)`` in the surface frame (x
-along the surface, y along its normal, stance foot at the origin); see ``tree``. With the
-point masses ``m_k`` at rows ``a_k`` of ``A`` and the constant inertia ``J`` (link and rotor
-inertias), the Lagrangian needs two constant arrays:
+Every point of the robot is ``p = sum_i a_i e(q_i) + b_i e'(q_i)``, ``e(t) = (sin t, cos t)``,
+``e'(t) = (cos t, -sin t)``, in the surface frame (x along the surface, y along its normal,
+stance foot at the origin); see ``tree`` (``b``: across the links, zero for a point on their
+axes). With the point masses ``m_k`` at rows ``a_k`` of ``A`` and ``b_k`` of ``A_b``, and the
+constant inertia ``J`` (link and rotor inertias), the Lagrangian needs four constant arrays:
 
-* ``W = A^T diag(m) A`` (n x n), so that ``M_ij = W_ij cos(q_i - q_j) + J_ij``;
-* ``w = A^T m`` (n), the first moments, so that ``V = g sum_i w_i cos(q_i - lambda)``.
+* ``W = A^T diag(m) A + A_b^T diag(m) A_b`` (n x n, symmetric) and ``V = A^T diag(m) A_b -
+  A_b^T diag(m) A`` (antisymmetric), so that ``M_ij = W_ij cos(q_i - q_j) + V_ij sin(q_i - q_j)
+  + J_ij``;
+* ``w = A^T m`` and ``u = A_b^T m`` (n), the first moments, so that ``V = g sum_i (w_i cos(q_i -
+  lambda) - u_i sin(q_i - lambda))``.
 
 Euler-Lagrange gives (checked against sympy Lagrangians in the tests)::
 
     M(q) q'' + C(q, q') q' = G(q) + B u,
-    C_ij = W_ij sin(q_i - q_j) q'_j,     G_i = -dV/dq_i = g w_i sin(q_i - lambda).
+    C_ij = (W_ij sin(q_i - q_j) - V_ij cos(q_i - q_j)) q'_j,
+    G_i = -dV/dq_i = g (w_i sin(q_i - lambda) + u_i cos(q_i - lambda)).
 
 The row layout ``ROBOT`` is the robot's compiled form (``planar.PlanarBiped.row``). The
 functions ending in ``_into`` write into arrays they are given and allocate nothing (the
@@ -26,8 +31,9 @@ nor rebounds, and the torques are not impulsive::
     [ D_e  -E^T ] [ dq_e+ ]   [ D_e dq_e- ]
     [ E     0   ] [ F     ] = [ 0         ],     E = d p_foot / d(q, p_h),
 
-then the legs are relabelled with ``R``. ``D_e`` uses the hip-based moments ``W_h``, ``w_h``
-(coefficient rows relative to the hip): ``D_e = [[W_h cos(q_i - q_j) + J, w_h (cos q, -sin q)],
+then the legs are relabelled with ``R``. ``D_e`` uses the hip-based moments ``W_h``, ``V_h``,
+``w_h`` (coefficient rows relative to the hip; ``A_b`` is the same about the hip, which lies on
+the links' axes): ``D_e = [[W_h cos(q_i - q_j) + V_h sin(q_i - q_j) + J, w_h e'(q) - u e(q)],
 [., M_total I_2]]``.
 """
 
@@ -44,15 +50,19 @@ ROBOT = Layout("Robot", """
     n:int        coordinates q
     K:int        point masses
     m:int        actuated inputs u
+    across:int   1 where a centre of mass lies off its link's axis (V, u, A_b not zero), else 0
     g            m/s^2, gravity
     slope        rad, the walking surface's inclination (positive uphill)
     cos_slope    cos(slope)
     sin_slope    sin(slope)
     total_mass   kg, the sum of the point masses
-    W:n,n        kg m^2, A^T diag(masses) A: M_ij = W_ij cos(q_i - q_j) + J_ij
-    w:n          kg m, A^T masses, the first moments: V = g sum_i w_i cos(q_i - slope)
+    W:n,n        kg m^2, A^T diag(masses) A + A_b^T diag(masses) A_b: M_ij = W_ij cos(q_i - q_j) + ...
+    V:n,n        kg m^2, A^T diag(masses) A_b - A_b^T diag(masses) A: ... + V_ij sin(q_i - q_j) + J_ij
+    w:n          kg m, A^T masses, the first moments: V = g sum_i (w_i cos(q_i - slope) - u_i sin(q_i - slope))
+    u:n          kg m, A_b^T masses
     J:n,n        kg m^2, the constant inertia (links' and rotors')
-    A:K,n        m, the point masses' coefficient rows (position = sum_i A_ki (sin q_i, cos q_i))
+    A:K,n        m, the point masses' coefficient rows (position = sum_i A_ki e(q_i) + A_b,ki e'(q_i))
+    A_b:K,n      m, their rows across the links
     masses:K     kg
     hip:n        m, the hip's coefficient row
     foot:n       m, the swing foot's coefficient row
@@ -61,6 +71,7 @@ ROBOT = Layout("Robot", """
     R:n,n        the relabelling at an impact, q+ = R q- + R_offset
     R_offset:n   rad
     W_h:n,n      kg m^2, W about the hip (rows A - hip)
+    V_h:n,n      kg m^2, V about the hip
     w_h:n        kg m, w about the hip
 """)
 
@@ -84,26 +95,39 @@ def differences_into(s, c, cd, sd):
 
 
 @njit(cache=True, _nrt=False)
-def mass_matrix_into(P, cd, M):
+def mass_matrix_into(P, cd, sd, M):
+    """``M(q)`` from ``cd_ij = cos(q_i - q_j)``, ``sd_ij = sin(q_i - q_j)`` (``V``'s terms only for a
+    robot with a centre of mass off its link's axis: the others pay nothing for them)."""
     W, J = ROBOT.W(P), ROBOT.J(P)
     n = W.shape[0]
     for i in range(n):
         for j in range(n):
             M[i, j] = W[i, j] * cd[i, j] + J[i, j]
+    if ROBOT.across(P):
+        V = ROBOT.V(P)
+        for i in range(n):
+            for j in range(n):
+                M[i, j] += V[i, j] * sd[i, j]
 
 
 @njit(cache=True, _nrt=False)
 def gravity_into(P, s, c, G):
-    """``G(q) = -dV/dq``; ``sin(q_i - lambda) = s_i cos(lambda) - c_i sin(lambda)``."""
+    """``G(q) = -dV/dq``; ``sin(q_i - lambda) = s_i cos(lambda) - c_i sin(lambda)``, ``cos(q_i -
+    lambda) = c_i cos(lambda) + s_i sin(lambda)``."""
     w, g = ROBOT.w(P), ROBOT.g(P)
     gc, gs = g * ROBOT.cos_slope(P), g * ROBOT.sin_slope(P)
     for i in range(w.size):
         G[i] = w[i] * (gc * s[i] - gs * c[i])
+    if ROBOT.across(P):
+        u = ROBOT.u(P)
+        for i in range(w.size):
+            G[i] += u[i] * (gc * c[i] + gs * s[i])
 
 
 @njit(cache=True, _nrt=False)
 def drift_into(P, s, c, sd, dq, out):
-    """``G(q) - C(q, q') q'``."""
+    """``G(q) - C(q, q') q'``, from ``s = sin q``, ``c = cos q`` and ``sd_ij = sin(q_i - q_j)``
+    (``cos(q_i - q_j) = c_i c_j + s_i s_j``)."""
     W = ROBOT.W(P)
     n = W.shape[0]
     gravity_into(P, s, c, out)
@@ -112,6 +136,13 @@ def drift_into(P, s, c, sd, dq, out):
         for j in range(n):
             a += W[i, j] * sd[i, j] * dq[j] * dq[j]
         out[i] -= a
+    if ROBOT.across(P):
+        V = ROBOT.V(P)
+        for i in range(n):
+            a = 0.0
+            for j in range(n):
+                a += V[i, j] * (c[i] * c[j] + s[i] * s[j]) * dq[j] * dq[j]
+            out[i] += a
 
 
 @njit(cache=True, _nrt=False)
@@ -198,14 +229,15 @@ def point_velocity_into(a, s, c, dq, v):
 def stance_force_into(P, s, c, dq, ddq, F):
     """``F = (F_t, F_n)``, the ground's force on the stance foot (surface frame), by Newton's law
     for the whole robot: ``F = dp/dt + M_total g (sin lambda, cos lambda)``, with the linear
-    momentum ``p = sum_j w_j (cos q_j, -sin q_j) q'_j`` (``w = A^T m``: only point masses carry
-    momentum; link and rotor inertias do not). Needs the accelerations ``ddq`` of the swing."""
-    w = ROBOT.w(P)
+    momentum ``p = sum_j (w_j e'(q_j) - u_j e(q_j)) q'_j`` (``w = A^T m``, ``u = A_b^T m``: only
+    point masses carry momentum; link and rotor inertias do not), so ``dp/dt = sum_j (w_j e'_j -
+    u_j e_j) q''_j - (w_j e_j + u_j e'_j) q'_j^2``. Needs the accelerations ``ddq`` of the swing."""
+    w, u = ROBOT.w(P), ROBOT.u(P)
     ft, fn = 0.0, 0.0
     for j in range(dq.size):
-        w2 = w[j] * dq[j] * dq[j]
-        ft += w[j] * c[j] * ddq[j] - w2 * s[j]
-        fn -= w[j] * s[j] * ddq[j] + w2 * c[j]
+        w2, u2 = w[j] * dq[j] * dq[j], u[j] * dq[j] * dq[j]
+        ft += w[j] * c[j] * ddq[j] - w2 * s[j] - u[j] * s[j] * ddq[j] - u2 * c[j]
+        fn -= w[j] * s[j] * ddq[j] + w2 * c[j] + u[j] * c[j] * ddq[j] - u2 * s[j]
     weight = ROBOT.total_mass(P) * ROBOT.g(P)
     F[0], F[1] = ft + weight * ROBOT.sin_slope(P), fn + weight * ROBOT.cos_slope(P)
 
@@ -224,21 +256,21 @@ def _trig(q):
 
 @kernel(_f2(_v, _v), nrt=True, description="the mass matrix")
 def mass_matrix(row, q):
-    _, _, cd, _ = _trig(q)
+    _, _, cd, sd = _trig(q)
     M = np.empty((q.size, q.size))
-    mass_matrix_into(row, cd, M)
+    mass_matrix_into(row, cd, sd, M)
     return M
 
 
 @kernel(_f2(_v, _v, _v), nrt=True, description="the Coriolis matrix")
 def coriolis_matrix(row, q, dq):
     """``C(q, q')`` with ``C q'`` the vector of centripetal forces."""
-    W = ROBOT.W(row)
-    _, _, _, sd = _trig(q)
+    W, V = ROBOT.W(row), ROBOT.V(row)
+    _, _, cd, sd = _trig(q)
     C = np.empty((q.size, q.size))
     for i in range(q.size):
         for j in range(q.size):
-            C[i, j] = W[i, j] * sd[i, j] * dq[j]
+            C[i, j] = (W[i, j] * sd[i, j] - V[i, j] * cd[i, j]) * dq[j]
     return C
 
 
@@ -264,7 +296,7 @@ def _free_acceleration(row, q, dq, u, M, piv, ddq):
     """``ddq = M^{-1} (G - C q' + B u)``, leaving ``M``'s LU factors in ``M``, ``piv``; returns
     ``(sin q, cos q)``."""
     s, c, cd, sd = _trig(q)
-    mass_matrix_into(row, cd, M)
+    mass_matrix_into(row, cd, sd, M)
     drift_into(row, s, c, sd, dq, ddq)
     B = ROBOT.B(row)
     for i in range(q.size):
@@ -287,18 +319,18 @@ def stance_force(row, q, dq, ddq):
 @kernel(types.float64(_v, _v), nrt=True, description="the potential energy")
 def potential_energy(row, q):
     """``V(q)`` relative to the stance foot, along gravity's up direction."""
-    w, slope = ROBOT.w(row), ROBOT.slope(row)
+    w, u, slope = ROBOT.w(row), ROBOT.u(row), ROBOT.slope(row)
     v = 0.0
     for i in range(q.size):
-        v += w[i] * cos(q[i] - slope)
+        v += w[i] * cos(q[i] - slope) - u[i] * sin(q[i] - slope)
     return ROBOT.g(row) * v
 
 
 @kernel(types.float64(_v, _v, _v), nrt=True, description="the kinetic energy")
 def kinetic_energy(row, q, dq):
-    _, _, cd, _ = _trig(q)
+    _, _, cd, sd = _trig(q)
     M = np.empty((q.size, q.size))
-    mass_matrix_into(row, cd, M)
+    mass_matrix_into(row, cd, sd, M)
     return 0.5 * dq @ (M @ dq)
 
 
@@ -332,16 +364,16 @@ def impact_system_into(P, s, c, dq, K, rhs, dqe):
     ``rhs = [D_e dq_e-; 0]`` with the extended rates ``dq_e- = (dq, p_h')`` (into ``dqe``, ``n + 2``:
     the hip's velocity with the stance foot at rest). ``impact_into`` solves it; the collocation
     holds it as equations (``design.collocation.model``)."""
-    W_h, w_h, J, hip, foot = ROBOT.W_h(P), ROBOT.w_h(P), ROBOT.J(P), ROBOT.hip(P), ROBOT.foot(P)
-    foot_b = ROBOT.foot_b(P)
+    W_h, V_h, w_h, u, J = ROBOT.W_h(P), ROBOT.V_h(P), ROBOT.w_h(P), ROBOT.u(P), ROBOT.J(P)
+    hip, foot, foot_b = ROBOT.hip(P), ROBOT.foot(P), ROBOT.foot_b(P)
     n = s.size
     for i in range(n + 4):
         for j in range(n + 4):
             K[i, j] = 0.0
     for i in range(n):
         for j in range(n):
-            K[i, j] = W_h[i, j] * (c[i] * c[j] + s[i] * s[j]) + J[i, j]
-        K[i, n], K[i, n + 1] = w_h[i] * c[i], -w_h[i] * s[i]
+            K[i, j] = W_h[i, j] * (c[i] * c[j] + s[i] * s[j]) + V_h[i, j] * (s[i] * c[j] - c[i] * s[j]) + J[i, j]
+        K[i, n], K[i, n + 1] = w_h[i] * c[i] - u[i] * s[i], -w_h[i] * s[i] - u[i] * c[i]
         K[n, i], K[n + 1, i] = K[i, n], K[i, n + 1]
         a, b = foot[i] - hip[i], foot_b[i]
         K[n + 2, i], K[n + 3, i] = a * c[i] - b * s[i], -a * s[i] - b * c[i]
@@ -404,26 +436,26 @@ def held_impact_into(P, a, b, q, dq, dq_plus, impulse, old_impulse, M, cd, sd, J
     stays on the ground, the stance foot held as well (into double support): in the coordinates
     that pin the stance foot, ``M (dq+ - dq-) = J^T F``, ``J dq+ = 0`` (``J`` the point's
     Jacobian), no relabelling. ``impulse`` is ``F``, the ground's impulse on the struck point,
-    ``old_impulse`` the stance foot's, from the walker's change of linear momentum ``sum_j w_j
-    (cos q_j, -sin q_j) (dq+_j - dq-_j) = F + F_old`` (surface frame). Scratch: ``M``, ``cd``, ``sd`` n x n, ``J``, ``Y`` 2 x n, ``work`` ``4 n + 8``,
+    ``old_impulse`` the stance foot's, from the walker's change of linear momentum ``sum_j (w_j
+    e'(q_j) - u_j e(q_j)) (dq+_j - dq-_j) = F + F_old`` (surface frame). Scratch: ``M``, ``cd``, ``sd`` n x n, ``J``, ``Y`` 2 x n, ``work`` ``4 n + 8``,
     ``piv`` n."""
     n = q.size
     s, c, zero = work[:n], work[n:2 * n], work[2 * n:2 * n + 2]
     trig_into(q, s, c)
     differences_into(s, c, cd, sd)
-    mass_matrix_into(P, cd, M)
+    mass_matrix_into(P, cd, sd, M)
     for i in range(n):
         dq_plus[i] = dq[i]
     lu_factor(M, piv)
     point_jacobian_into(a, b, s, c, dq, J, zero)
     zero[0], zero[1] = 0.0, 0.0
     constrain_into(M, piv, J, dq_plus, zero, Y, impulse)
-    w = ROBOT.w(P)
+    w, u = ROBOT.w(P), ROBOT.u(P)
     px, py = 0.0, 0.0
     for j in range(n):
         d = dq_plus[j] - dq[j]
-        px += w[j] * c[j] * d
-        py -= w[j] * s[j] * d
+        px += (w[j] * c[j] - u[j] * s[j]) * d
+        py -= (w[j] * s[j] + u[j] * c[j]) * d
     old_impulse[0], old_impulse[1] = px - impulse[0], py - impulse[1]
 
 

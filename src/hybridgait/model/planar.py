@@ -2,7 +2,7 @@
 
 Idealizations, stated once here for every robot:
 
-* links are rigid, their centres of mass on their axes; point feet;
+* links are rigid (a centre of mass on its link's axis, or off it by ``com_across``); point feet;
 * in the swing phase the stance foot is a pin: it may rotate but neither slips nor lifts; the
   force the ground must supply for that is ``stance_force``, and a walk with a friction
   coefficient (``sim.Contact``) ends where it leaves the friction cone or pulls on the ground;
@@ -62,21 +62,26 @@ class PlanarBiped:
         self.hip, self.swing_foot, self.B, self.relabel = tree.hip, tree.swing_foot, tree.B, tree.relabel
         self.swing_foot_across, self.relabel_offset = tree.swing_foot_across, tree.relabel_offset
         self.contacts = {name: (a, b) for name, a, b in tree.contacts}
-        A, m = self.coefficients, self.masses
+        self.coefficients_across = tree.coefficients_across
+        A, A_b, m = self.coefficients, self.coefficients_across, self.masses
         with np.errstate(over="ignore", invalid="ignore"):
-            self.W = A.T @ (m[:, None] * A)
-            self.w = A.T @ m
-            rel = A - self.hip
-            W_h, w_h = rel.T @ (m[:, None] * rel), rel.T @ m
+            self.W = A.T @ (m[:, None] * A) + A_b.T @ (m[:, None] * A_b)
+            self.V = A.T @ (m[:, None] * A_b) - A_b.T @ (m[:, None] * A)
+            self.w, self.u = A.T @ m, A_b.T @ m
+            rel = A - self.hip                          # the hip lies on the links' axes: A_b is its own
+            W_h = rel.T @ (m[:, None] * rel) + A_b.T @ (m[:, None] * A_b)
+            V_h = rel.T @ (m[:, None] * A_b) - A_b.T @ (m[:, None] * rel)
+            w_h = rel.T @ m
             total = float(m.sum())
-        if not all(np.all(np.isfinite(a)) for a in (self.W, self.w, self.J, W_h, w_h, total)):
+        if not all(np.all(np.isfinite(a)) for a in (self.W, self.V, self.w, self.u, self.J, W_h, V_h, w_h, total)):
             raise InvalidParameter(f"robot {self.name!r}: its mass matrix overflows (is not finite): a length, "
                                    "mass or inertia is too large")
         self.row = kernels.ROBOT.pack(
             g=self.g, slope=self.slope, cos_slope=math.cos(self.slope), sin_slope=math.sin(self.slope),
-            total_mass=total, W=self.W, w=self.w, J=self.J, A=A, masses=m, hip=self.hip,
+            across=int(np.any(A_b != 0)), total_mass=total, W=self.W, V=self.V, w=self.w, u=self.u, J=self.J, A=A,
+            A_b=A_b, masses=m, hip=self.hip,
             foot=self.swing_foot, foot_b=self.swing_foot_across, B=self.B, R=self.relabel,
-            R_offset=self.relabel_offset, W_h=W_h, w_h=w_h)
+            R_offset=self.relabel_offset, W_h=W_h, V_h=V_h, w_h=w_h)
         rng = np.random.default_rng(0)
         mass_matrix = traced(kernels.mass_matrix, math.sin, math.cos)   # the kernel's own source, not compiled:
         for q in [np.zeros(self.n)] + [rng.uniform(-math.pi, math.pi, self.n) for _ in range(4)]:  # 1.1 s less
@@ -202,7 +207,7 @@ class PlanarBiped:
 
     def mass_positions(self, q):
         """(K, 2) positions of the point masses (centres of mass)."""
-        return self.positions(self.coefficients, q)
+        return self.positions(self.coefficients, q, self.coefficients_across)
 
     def center_of_mass(self, q):
         return self.masses @ self.mass_positions(q) / self.total_mass

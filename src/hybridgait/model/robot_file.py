@@ -18,6 +18,7 @@ A robot file (the built-in ones are in ``robots/`` beside this module)::
     length = "r"                   # m
     mass = "m"                     # kg
     com = "r / 2"                  # m from the segment's upper joint, along it
+    com_across = 0.0               # m across it, positive forward (optional)
     inertia = 0.0                  # kg m^2 about the centre of mass (optional)
 
     [[body]]                       # links above the hip, each hung from "hip" or an earlier body
@@ -66,7 +67,7 @@ ROBOTS = resources.files(__package__).joinpath("robots")
 TOP_KEYS = ("name", "description", "reference", "g", "parameters", "hip", "leg", "body", "actuator", "contact",
             "outputs", "wheel")
 WHEEL_KEYS = ("spokes", "length", "hub_mass", "inertia")
-LINK_KEYS = ("name", "length", "mass", "com", "inertia")
+LINK_KEYS = ("name", "length", "mass", "com", "com_across", "inertia")
 BODY_KEYS = LINK_KEYS + ("parent",)
 ACTUATOR_KEYS = ("name", "between", "gear_ratio", "rotor_inertia")
 CONTACT_KEYS = ("name", "link", "along", "across")

@@ -19,9 +19,12 @@ far end. With ``e(t) = (sin t, cos t)`` every point of the robot is then
   ``- L_k e(q_k)``; the swing foot is the lower end of the last one;
 * body ``b``: from its parent's far end (the hip for ``parent = "hip"``), far end ``+ L_b e(q_b)``.
 
-A centre of mass lies on its link's axis: ``com`` metres from the segment's *upper* joint for a
-leg segment (from the hip for a thigh, from the knee for a shin, as in the Westervelt et al.
-book and FROST), from the parent joint for a body. ``inertia`` is about the centre of mass.
+A centre of mass lies ``com`` metres along its link's axis from the segment's *upper* joint for
+a leg segment (from the hip for a thigh, from the knee for a shin, as in the Westervelt et al.
+book and FROST), from the parent joint for a body, and ``com_across`` metres across it (default
+0), towards ``e'(q) = (cos q, -sin q)`` as a contact's ``across`` (below): its rows are then
+``a`` and ``b = com_across e_i``, ``p = a e(q) + b e'(q)``. ``inertia`` is about the centre of
+mass.
 
 Actuator ``between = [a, b]`` applies a torque ``u`` positive on link ``b`` and negative on
 link ``a`` (generalized force ``u (e_b - e_a)`` in absolute angles, since the work is
@@ -69,6 +72,7 @@ class Tree:
     coordinates: tuple     # names of q_i
     inputs: tuple          # names of u_k
     coefficients: np.ndarray   # (K, n) rows of the point masses (centres of mass)
+    coefficients_across: np.ndarray   # (K, n) their offsets across the links (``kernels.point_position``)
     masses: np.ndarray     # (K,)
     mass_names: tuple      # (K,)
     inertia: np.ndarray    # (n, n) constant part of the mass matrix: link and rotor inertias
@@ -113,7 +117,7 @@ def build_tree(description, parameters, reflected_inertia=False):
     stance = list(range(ns - 1, -1, -1))          # coordinate of leg segment j (from the hip), stance leg
     swing = [ns + j for j in range(ns)]            # ... swing leg
     e = np.eye(n)
-    rows, masses, names = [], [], []
+    rows, across, masses, names = [], [], [], []
     links = [None] * n
     inertia = np.zeros((n, n))
     seg = []
@@ -126,33 +130,36 @@ def build_tree(description, parameters, reflected_inertia=False):
         if com > L:
             raise InvalidParameter(f"{where}.com = {com:g} m lies beyond the segment (length {L:g} m)")
         J = _field(s, "inertia", parameters, where, default=0.0, minimum=0.0)
-        seg.append((s["name"], L, mass, com, J))
+        seg.append((s["name"], L, mass, com, _field(s, "com_across", parameters, where, default=0.0), J))
     # stance leg, from the foot up
     lower = np.zeros(n)
     for j in reversed(range(ns)):
-        name, L, mass, com, J = seg[j]
+        name, L, mass, com, com_across, J = seg[j]
         i = stance[j]
         upper = lower + L * e[i]
         links[i] = Link(f"stance {name}", "stance", lower, upper)
         joints[f"stance {name}"] = (upper, i, -1.0, L)
         rows.append(upper - com * e[i])
+        across.append(com_across * e[i])
         masses.append(mass)
         names.append(f"stance {name}")
         inertia[i, i] += J
         lower = upper
     hip = lower.copy()
     rows.append(hip.copy())
+    across.append(np.zeros(n))
     masses.append(_field(description.get("hip", {}), "mass", parameters, "hip", default=0.0, minimum=0.0))
     names.append("hip")
     # swing leg, from the hip down
     upper = hip
     for j in range(ns):
-        name, L, mass, com, J = seg[j]
+        name, L, mass, com, com_across, J = seg[j]
         i = swing[j]
         lower = upper - L * e[i]
         links[i] = Link(f"swing {name}", "swing", lower, upper)
         joints[f"swing {name}"] = (upper, i, -1.0, L)
         rows.append(upper - com * e[i])
+        across.append(com_across * e[i])
         masses.append(mass)
         names.append(f"swing {name}")
         inertia[i, i] += J
@@ -179,6 +186,7 @@ def build_tree(description, parameters, reflected_inertia=False):
         far[body["name"]] = start + L * e[i]
         body_index[body["name"]] = i
         rows.append(start + com * e[i])
+        across.append(_field(body, "com_across", parameters, where, default=0.0) * e[i])
         masses.append(mass)
         names.append(body["name"])
         inertia[i, i] += J
@@ -213,6 +221,7 @@ def build_tree(description, parameters, reflected_inertia=False):
     coordinates = tuple(link.name for link in links)
     return Tree(coordinates=coordinates, inputs=tuple(inputs),
                 coefficients=np.array([rows[k] for k in keep]).reshape(-1, n),
+                coefficients_across=np.array([across[k] for k in keep]).reshape(-1, n),
                 masses=np.array([masses[k] for k in keep]), mass_names=tuple(names[k] for k in keep),
                 inertia=inertia, hip=hip, swing_foot=swing_foot,
                 B=np.array(columns).T.reshape(n, len(columns)), relabel=relabel, links=tuple(links),
@@ -257,7 +266,8 @@ def build_wheel(wheel, parameters):
     hub = np.array([L])
     links = tuple(Link(f"spoke {k}", "spoke", hub, np.array([L * (1.0 - np.cos(2 * alpha * k))]),
                        np.array([L * np.sin(2 * alpha * k)])) for k in range(count))
-    return Tree(coordinates=("stance spoke",), inputs=(), coefficients=hub.reshape(1, 1), masses=np.array([mass]),
+    return Tree(coordinates=("stance spoke",), inputs=(), coefficients=hub.reshape(1, 1),
+                coefficients_across=np.zeros((1, 1)), masses=np.array([mass]),
                 mass_names=("hub",), inertia=np.array([[J]]), hip=hub, swing_foot=links[1].upper,
                 B=np.zeros((1, 0)), relabel=np.eye(1), links=links, swing_foot_across=links[1].upper_across,
                 relabel_offset=np.array([-2.0 * alpha]),

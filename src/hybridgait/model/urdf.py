@@ -12,13 +12,15 @@ configuration, its part along ``n`` dropped: a hip's width changes no planar mot
 
 * a segment's ``length``: from its joint to the next one down the chain, or for the last, to its
   foot: the origin of a massless child frame, else ``foot`` (a point in that link's frame), else
-  the far end of its visual cylinder along the line of its centre of mass (FROST's
-  ``five_link_walker.urdf`` has no foot frame: its shin's end is its cylinder's);
-* ``com``, along that line from the segment's upper joint (a centre of mass off the line, which
-  robot files do not describe, is refused), ``mass``, and ``inertia``: ``n . I n`` about the
-  centre of mass;
-* a body's line: towards its child body's joint, or, for a leaf, towards its centre of mass,
-  its ``length`` to the far end of its visual cylinder (drawing only; twice ``com`` without one);
+  the end of its visual cylinder farthest from its joint (FROST's ``five_link_walker.urdf`` has
+  no foot frame: its shin's end is its cylinder's);
+* ``com``, along that line from the segment's upper joint, ``com_across``, across it, positive
+  forward when the link points up (forward: the walking direction, ``forward``, by default the
+  URDF's x as ROS's REP 103 has it; up: across it in the plane, towards +z), ``mass``, and
+  ``inertia``: ``n . I n`` about the centre of mass;
+* a body's line: towards its child body's joint, or, for a leaf, towards the far end of its
+  visual cylinder (without one: through its centre of mass, twice as long); a leaf's length is
+  drawing only;
   a root whose centre of mass is the hip and which has no inertia about ``n`` is the ``[hip]``
   point mass;
 * an actuator per joint that a ``<transmission>`` drives, ``between = [child, parent]``, its
@@ -68,7 +70,7 @@ def _xyz(origin):
 class _Urdf:
     """The parsed tree, with every link's world frame at the zero configuration."""
 
-    def __init__(self, path):
+    def __init__(self, path, forward):
         urdf = _parser()
         path = Path(path)
         if not path.is_file():
@@ -76,8 +78,8 @@ class _Urdf:
         try:
             self.robot = urdf.URDF.from_xml_string(path.read_bytes())
         except Exception as exc:     # noqa: BLE001 - the parser raises what the XML makes it raise
-            raise InvalidParameter(f"{path}: not a URDF file ({str(exc).splitlines()[0] if str(exc) else type(exc).__name__})"
-                                   ) from None
+            why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+            raise InvalidParameter(f"{path}: not a URDF file ({why})") from None
         self.path, self.Cylinder = path, urdf.Cylinder
         self.links = {link.name: link for link in self.robot.links}
         self.children = {name: [] for name in self.links}
@@ -99,6 +101,12 @@ class _Urdf:
                 self.frame[joint.child] = (R @ _rotation(joint.origin), p + R @ _xyz(joint.origin))
                 order.append(joint.child)
         self.axis = self._axis()
+        self.forward = self.planar(np.asarray(forward, float))
+        if np.linalg.norm(self.forward) <= TOLERANCE:
+            raise InvalidParameter(f"forward {list(forward)}: it lies along the joints' axis, not in the walking plane")
+        self.forward /= np.linalg.norm(self.forward)
+        self.up = np.cross(self.axis, self.forward)       # in the plane, across forward: the one towards +z
+        self.up *= -1.0 if self.up[2] < 0 else 1.0
         self.transmissions = self._transmissions()
 
     def _axis(self):
@@ -166,8 +174,9 @@ class _Urdf:
             frames.append(self.frame[joint.child][1])
         return turning, frames
 
-    def cylinder_end(self, name, start, direction):
-        """The far end, along ``direction`` from ``start``, of the link's visual cylinder (None)."""
+    def cylinder_end(self, name, start):
+        """The end of the link's visual cylinder farthest from ``start`` (world, in the plane:
+        ``start`` plus the planar offset), or None."""
         for visual in self.links[name].visuals:
             cylinder = visual.geometry
             if not isinstance(cylinder, self.Cylinder):
@@ -176,8 +185,8 @@ class _Urdf:
             Rv = R @ _rotation(visual.origin)
             centre = p + R @ _xyz(visual.origin)
             half = 0.5 * cylinder.length * Rv[:, 2]
-            ends = [self.planar(centre + s * half - start) @ direction for s in (-1.0, 1.0)]
-            return max(ends)
+            ends = [self.planar(centre + sign * half - start) for sign in (-1.0, 1.0)]
+            return start + max(ends, key=np.linalg.norm)
         return None
 
 
@@ -210,36 +219,35 @@ def _chain(u, first, foot):
         return chain, frames[0]
     if foot is not None:
         return chain, p + R @ np.asarray(foot, float)
-    mass, c, _ = u.com(name)
-    line = u.planar(c - p)
-    if np.linalg.norm(line) > TOLERANCE:
-        end = u.cylinder_end(name, p, line / np.linalg.norm(line))
-        if end is not None:
-            return chain, p + end * line / np.linalg.norm(line)
+    end = u.cylinder_end(name, p)
+    if end is not None and np.linalg.norm(end - p) > TOLERANCE:
+        return chain, end
     raise InvalidParameter(f"{u.path}: the leg from {first!r} ends at {name!r} with no foot: no massless frame fixed "
                            f"to it, no visual cylinder along it; give --foot X,Y,Z (m, in {name!r}'s frame)")
 
 
-def _segment(u, name, upper, lower, where):
-    """``(length, mass, com, inertia)`` of the segment of link ``name`` from ``upper`` to ``lower``."""
+def _segment(u, name, upper, lower, leg):
+    """``(length, mass, com, com_across, inertia)`` of the segment of link ``name`` from its joint
+    ``upper`` to ``lower`` (a leg's: down the leg, the tree's angle pointing back up it)."""
     s = u.planar(lower - upper)
     length = float(np.linalg.norm(s))
     if length <= TOLERANCE:
-        raise InvalidParameter(f"{u.path}: {where} {name!r} has no length in the plane")
+        raise InvalidParameter(f"{u.path}: {'leg link' if leg else 'body'} {name!r} has no length in the plane")
     mass, c, inertia = u.com(name)
-    along = float(u.planar(c - upper) @ s / length)
-    off = float(np.linalg.norm(u.planar(c - upper) - along * s / length))
-    if mass > 0 and off > TOLERANCE:
-        raise InvalidParameter(f"{u.path}: {where} {name!r} has its centre of mass {off:.3g} m off its line: a robot "
-                               "file takes centres of mass along the link")
-    return length, mass, (along if mass > 0 else 0.0), inertia
+    if mass == 0:
+        return length, 0.0, 0.0, 0.0, inertia
+    d = -s / length if leg else s / length          # the link's direction, e(q)
+    ahead = (d @ u.up) * u.forward - (d @ u.forward) * u.up     # e'(q): forward where d points up
+    r = u.planar(c - upper)
+    return length, mass, float(r @ s / length), float(r @ ahead), inertia
 
 
-def import_urdf(path, legs, foot=None, name=None):
+def import_urdf(path, legs, foot=None, name=None, forward=(1.0, 0.0, 0.0)):
     """The robot file's data (a dict for ``tomli_w``) of the URDF at ``path``; ``legs``: the first
     links of the stance and swing chains; ``foot``: the foot's point in a leg's last link (m), where
-    the file has no foot frame. Raises ``InvalidParameter`` with one line naming the problem."""
-    u = _Urdf(path)
+    the file has no foot frame; ``forward``: the walking direction in the URDF's frame (ROS's REP
+    103: x). Raises ``InvalidParameter`` with one line naming the problem."""
+    u = _Urdf(path, forward)
     if len(legs) != 2 or legs[0] == legs[1]:
         raise InvalidParameter(f"legs: expected the first links of the two legs, got {', '.join(legs) or 'none'}")
     chains = [_chain(u, first, foot) for first in legs]
@@ -261,10 +269,10 @@ def import_urdf(path, legs, foot=None, name=None):
         for chain, foot_point in chains:
             link = chain[k]
             lower = u.frame[chain[k + 1]][1] if k + 1 < len(chain) else foot_point
-            rows.append(_segment(u, link, u.frame[link][1], lower, "leg link"))
+            rows.append(_segment(u, link, u.frame[link][1], lower, True))
         if not np.allclose(rows[0], rows[1], rtol=1e-12, atol=TOLERANCE):
-            raise InvalidParameter(f"{u.path}: leg links {a!r} and {b!r} differ (length, mass, com, inertia "
-                                   f"{np.round(rows[0], 6).tolist()} and {np.round(rows[1], 6).tolist()}): "
+            raise InvalidParameter(f"{u.path}: leg links {a!r} and {b!r} differ (length, mass, com, com_across, "
+                                   f"inertia {np.round(rows[0], 6).tolist()} and {np.round(rows[1], 6).tolist()}): "
                                    "robot files take two legs alike")
         segments.append(_link(parameters, _common_name(a, b), *rows[0]))
     bodies, hip_mass = _bodies(u, set(legs), hip, parameters)
@@ -317,9 +325,14 @@ def _actuators(u, chains, segments, bodies, parameters):
     return out
 
 
-def _link(parameters, name, length, mass, com, inertia):
-    parameters.update({f"l_{name}": length, f"m_{name}": mass, f"c_{name}": com, f"I_{name}": inertia})
-    return {"name": name, "length": f"l_{name}", "mass": f"m_{name}", "com": f"c_{name}", "inertia": f"I_{name}"}
+def _link(parameters, name, length, mass, com, across, inertia):
+    parameters.update({f"l_{name}": length, f"m_{name}": mass, f"c_{name}": com})
+    link = {"name": name, "length": f"l_{name}", "mass": f"m_{name}", "com": f"c_{name}"}
+    if abs(across) > TOLERANCE:
+        parameters[f"d_{name}"] = across
+        link["com_across"] = f"d_{name}"
+    parameters[f"I_{name}"] = inertia
+    return {**link, "inertia": f"I_{name}"}
 
 
 def _bodies(u, legs, hip, parameters):
@@ -348,18 +361,14 @@ def _body(u, name, start, parent, parameters, out, legs):
     if any(np.linalg.norm(u.planar(e - ends[0])) > TOLERANCE for e in ends):
         raise InvalidParameter(f"{u.path}: the bodies below {name!r} hang from different points of it: robot files "
                                "hang them from its far end")
-    mass, c, _ = u.com(name)
-    if ends:
-        lower = ends[0]
-    else:
-        line = u.planar(c - start)
+    lower = ends[0] if ends else u.cylinder_end(name, start)
+    if lower is None or np.linalg.norm(u.planar(lower - start)) <= TOLERANCE:
+        line = u.planar(u.com(name)[1] - start)
         if np.linalg.norm(line) <= TOLERANCE:
             raise InvalidParameter(f"{u.path}: body {name!r} has its centre of mass at its joint and nothing below "
-                                   "it: no line to draw it along")
-        direction = line / np.linalg.norm(line)
-        end = u.cylinder_end(name, start, direction)
-        lower = start + (end if end is not None else 2 * np.linalg.norm(line)) * direction
-    body = _link(parameters, name, *_segment(u, name, start, lower, "body"))
+                                   "it, nor a visual cylinder: no line to draw it along")
+        lower = start + 2 * line
+    body = _link(parameters, name, *_segment(u, name, start, lower, False))
     if parent is not None:
         body["parent"] = parent
     out.append(body)

@@ -257,7 +257,7 @@ def _closed_loop(system, y, dydt, holding):
         out[2 * n + i] = dz[i]
     acc = out[n:2 * n]
     M, piv = SWING.M(W), pivots(system.ints, n, SWING.p(W))[0]
-    mass_matrix_into(P, SWING.cd(W), M)
+    mass_matrix_into(P, SWING.cd(W), SWING.sd(W), M)
     drift_into(P, SWING.s(W), SWING.c(W), SWING.sd(W), dq, acc)
     B = ROBOT.B(P)
     for i in range(n):
@@ -350,17 +350,18 @@ def swing_foot(system, q):
 
 
 @njit(cache=True, _nrt=False)
-def ground_clearance(P, q, cg, fall_height):
-    """``min(hip height - fall height, lowest centre of mass height)``: negative, the walker fell."""
+def ground_clearance(P, q, cg, sg, fall_height):
+    """``min(hip height - fall height, lowest centre of mass height)``: negative, the walker fell
+    (``cg``, ``sg``: scratch for ``cos q``, ``sin q``)."""
     for j in range(q.size):
-        cg[j] = np.cos(q[j])
-    hip, A = ROBOT.hip(P), ROBOT.A(P)
+        cg[j], sg[j] = np.cos(q[j]), np.sin(q[j])
+    hip, A, A_b = ROBOT.hip(P), ROBOT.A(P), ROBOT.A_b(P)
     lowest = inf
     height = -fall_height
     for j in range(q.size):
         height += hip[j] * cg[j]
     for k in range(A.shape[0]):
-        lowest = min(lowest, point_height(A[k], cg))
+        lowest = min(lowest, point_height(A[k], cg) - point_height(A_b[k], sg))
     return min(height, lowest)
 
 
@@ -406,7 +407,7 @@ def _guard(system, rhs, k, y, holding):
         held_force(system, rhs, x, F)
         return F[1] if k == HELD_LIFTS else LIMITS.friction(L) * F[1] - abs(F[0])
     if k == FALL:
-        return ground_clearance(P, x[:n], SWING.cg(W), OPTIONS.fall_hip_height(PROBLEM.options(data)))
+        return ground_clearance(P, x[:n], SWING.cg(W), SWING.sg(W), OPTIONS.fall_hip_height(PROBLEM.options(data)))
     if k == TORQUE_LIMIT:
         current(system, rhs, x)
         u = SWING.u(W)

@@ -55,7 +55,7 @@ class SymbolicRobot:
         cd, sd, M, f = (np.empty((n, n), object), np.empty((n, n), object), np.empty((n, n), object),
                         np.empty(n, object))
         _call(kernels.differences_into, s, c, cd, sd)
-        _call(kernels.mass_matrix_into, self.row, cd, M)
+        _call(kernels.mass_matrix_into, self.row, cd, sd, M)
         _call(kernels.drift_into, self.row, s, c, sd, _entries(dq, n), f)
         rhs = _column(f)
         if self.m:
