@@ -353,8 +353,10 @@ def swing_foot(system, q):
 def ground_clearance(P, q, cg, sg, fall_height):
     """``min(hip height - fall height, lowest centre of mass height)``: negative, the walker fell
     (``cg``, ``sg``: scratch for ``cos q``, ``sin q``)."""
+    across = ROBOT.across(P) != 0
     for j in range(q.size):
-        cg[j], sg[j] = np.cos(q[j]), np.sin(q[j])
+        cg[j] = np.cos(q[j])
+        sg[j] = np.sin(q[j]) if across else 0.0
     hip, A, A_b = ROBOT.hip(P), ROBOT.A(P), ROBOT.A_b(P)
     lowest = inf
     height = -fall_height
