@@ -150,7 +150,8 @@ def test_bad_arguments_are_refused(tmp_path, capsys):
     for args, message in [(["--foot", "0,0"], "--foot: expected X,Y,Z"),
                           (["--forward", "0,1,0"], "lies along the joints' axis"),
                           (["--forward", "1,nan,0"], "--forward: expected X,Y,Z"),
-                          (["--out", str(tmp_path)], "a folder"),
+                          (["--out", str(tmp_path)], "is a folder"),
+                          (["--out", str(tmp_path / "nowhere" / "r.toml")], "does not exist"),
                           ([], None)]:
         target = str(tmp_path / "missing.urdf") if message is None else str(path)
         assert main(["robots", "import", target, "--legs", "right_thigh,left_thigh", *args]) == 2

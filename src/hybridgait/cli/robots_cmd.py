@@ -6,7 +6,7 @@ import sys
 from pathlib import Path
 
 from ..model import builtin_robots, load_robot
-from .common import add_command, fail
+from .common import add_command, fail, unusable_file
 
 
 def register(sub):
@@ -65,8 +65,9 @@ def run_import(args):
     for option, value, text in (("--foot", foot, args.foot), ("--forward", forward, args.forward)):
         if text is not None and value is None:
             return fail(f"{option}: expected X,Y,Z (three numbers), got {text!r}")
-    if args.out is not None and args.out.is_dir():
-        return fail(f"--out {args.out}: a folder; give the robot file's path")
+    problem = unusable_file(args.out)
+    if problem:
+        return fail(f"--out {problem}")
     data = import_urdf(args.urdf, legs, foot, args.name, forward)
     PlanarBiped(validate_robot(data, f"{args.urdf} (imported)"), reflected_inertia=True)   # it loads and builds
     text = tomli_w.dumps(data)

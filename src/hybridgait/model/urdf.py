@@ -74,7 +74,7 @@ class _Urdf:
         urdf = _parser()
         path = Path(path)
         if not path.is_file():
-            raise InvalidParameter(f"{path}: no such file")
+            raise InvalidParameter(f"{path}: {'not a file' if path.exists() else 'no such file'}")
         try:
             self.robot = urdf.URDF.from_xml_string(path.read_bytes())
         except Exception as exc:     # noqa: BLE001 - the parser raises what the XML makes it raise
