@@ -33,6 +33,24 @@ def _row_of(page, key):
     return rows[0]
 
 
+def _lists_every_key(page, keys, tables, arrays=()):
+    """Every table of a file's key tables on its generated page, with what it is for, and each of
+    its keys in a row with its meaning."""
+    for table, meanings in keys.items():
+        text = _section(page, pages.table_title(table, arrays))
+        assert tables[table][1:] in text
+        for key, meaning in meanings.items():
+            assert meaning and pages._cell(meaning) in _row_of(text, key)
+
+
+def _refuses_unknown_keys(load, error, path, cases):
+    """``load`` refuses each ``(where, text)`` of ``cases`` (written to ``path``), naming ``where``."""
+    for where, text in cases:
+        path.write_text(text)
+        with pytest.raises(error, match=re.escape(where)):
+            load(path)
+
+
 def test_every_scenario_key_has_a_meaning_and_a_rule():
     parameters = controller_parameters()
     for section, checks in SCHEMA.items():
@@ -59,12 +77,7 @@ def test_the_scenario_page_lists_every_key_with_its_rule_default_and_meaning():
 
 
 def test_the_sweep_keys_are_exactly_what_a_sweep_file_accepts():
-    page = pages.sweep_format()
-    for table, keys in KEYS.items():
-        text = _section(page, pages.table_title(table, pages.SWEEP_ARRAYS))
-        assert TABLES[table][1:] in text
-        for key, meaning in keys.items():
-            assert meaning and pages._cell(meaning) in _row_of(text, key)
+    _lists_every_key(pages.sweep_format(), KEYS, TABLES, pages.SWEEP_ARRAYS)
     base = {"scenario": "paper-fig4", "steps": 2, "axis": [{"key": "terrain.slope_deg", "values": [20.0]}]}
     parse_sweep(base)
     for table, extra in [("", {"colour": 1}), ("axis", None), ("convergence", {"tolerance": 1e-3, "colour": 1}),
@@ -81,22 +94,15 @@ def test_the_sweep_keys_are_exactly_what_a_sweep_file_accepts():
 
 
 def test_the_tuning_keys_are_exactly_what_a_tuning_file_accepts(tmp_path):
-    page = pages.tune_format()
-    for table, keys in tuning_keys.KEYS.items():
-        text = _section(page, pages.table_title(table, pages.TUNE_ARRAYS))
-        assert tuning_keys.TABLES[table][1:] in text
-        for key, meaning in keys.items():
-            assert meaning and pages._cell(meaning) in _row_of(text, key)
+    _lists_every_key(pages.tune_format(), tuning_keys.KEYS, tuning_keys.TABLES, pages.TUNE_ARRAYS)
     base = ('scenario = "grizzle2001"\nsteps = 2\n[objective]\nstart = 0.0\nstop = 1.0\nstep = 1.0\n'
             '[[parameter]]\nkey = "controller.kp"\nlow = 100.0\nhigh = 5000.0\n[cma]\npopulation = 2\n')
     (tmp_path / "ok.toml").write_text(base)
     load_tune(tmp_path / "ok.toml")
-    for where, text in [("colour", "colour = 1\n" + base), ("objective.colour", base.replace("step = 1.0", "step = 1.0\ncolour = 1")),
-                        ("parameter[0].colour", base.replace("high = 5000.0", "high = 5000.0\ncolour = 1")),
-                        ("cma.colour", base + "colour = 1\n")]:
-        (tmp_path / "bad.toml").write_text(text)
-        with pytest.raises(TuneError, match=re.escape(where)):
-            load_tune(tmp_path / "bad.toml")
+    _refuses_unknown_keys(load_tune, TuneError, tmp_path / "bad.toml", [
+        ("colour", "colour = 1\n" + base), ("objective.colour", base.replace("step = 1.0", "step = 1.0\ncolour = 1")),
+        ("parameter[0].colour", base.replace("high = 5000.0", "high = 5000.0\ncolour = 1")),
+        ("cma.colour", base + "colour = 1\n")])
 
 
 def test_the_design_page_lists_every_design_key():
@@ -121,21 +127,14 @@ def test_the_metastability_keys_are_exactly_what_a_metastability_file_accepts(tm
     from hybridgait.metastability import keys as rough_keys
     from hybridgait.metastability.spec import MetastabilityError, load_metastability
 
-    page = pages.metastability_format()
-    for table, keys in rough_keys.KEYS.items():
-        text = _section(page, pages.table_title(table, ()))
-        assert rough_keys.TABLES[table][1:] in text
-        for key, meaning in keys.items():
-            assert meaning and pages._cell(meaning) in _row_of(text, key)
+    _lists_every_key(pages.metastability_format(), rough_keys.KEYS, rough_keys.TABLES)
     base = ('scenario = "rimless-wheel"\n[set]\n"simulation.steps" = 5\n[terrain]\nframe = "base"\nvary = "slope"\n'
             'distribution = "normal"\nmean_deg = -8.0\nroughness_deg = [1.0]\n[monte_carlo]\nwalkers = 2\n'
             'max_steps = 2\nseed = 1\nconfidence = 0.9\n[markov]\nsamples = 3\nspan = 4.0\nradius = 0.5\n'
             'max_points = 10\nvariance = 0.99\n')
     (tmp_path / "ok.toml").write_text('name = "ok"\ndescription = "d"\n' + base)
     load_metastability(tmp_path / "ok.toml")
-    for where, text in [("colour", "colour = 1\n" + base), ("terrain.colour", base.replace("frame", "colour = 1\nframe")),
-                        ("monte_carlo.colour", base.replace("walkers", "colour = 1\nwalkers")),
-                        ("markov.colour", base + "colour = 1\n")]:
-        (tmp_path / "bad.toml").write_text(text)
-        with pytest.raises(MetastabilityError, match=re.escape(where)):
-            load_metastability(tmp_path / "bad.toml")
+    _refuses_unknown_keys(load_metastability, MetastabilityError, tmp_path / "bad.toml", [
+        ("colour", "colour = 1\n" + base), ("terrain.colour", base.replace("frame", "colour = 1\nframe")),
+        ("monte_carlo.colour", base.replace("walkers", "colour = 1\nwalkers")),
+        ("markov.colour", base + "colour = 1\n")])
