@@ -15,6 +15,7 @@ from hybridgait.analysis.return_map import ReturnMap
 from hybridgait.cli import main
 from hybridgait.scenarios import ScenarioError
 from hybridgait.simulate import simulate
+from hybridgait.sim.vector_field import vector_field
 
 SPLIT = [{"name": "early_swing", "exit": "phase", "exit_deg": 0.0},
          {"name": "late_swing", "exit": "step_end"}]
@@ -84,12 +85,30 @@ def test_a_gain_schedule_s_saltation_matches_differences_of_the_return_map():
     np.testing.assert_allclose(exact, differences, atol=1e-5)
 
 
+def test_a_domain_s_own_outputs_drive_the_controller_in_it():
+    """The late swing tracks another torso angle: its vector field is that of a walker whose
+    ``[outputs]`` are the late swing's, the early swing's that of the scenario's (to rounding)."""
+    late = {**SPLIT[1], "outputs": {"torso_ref_deg": 100.0}}
+    split = load_scenario("paper-fig4").with_overrides({"domain": [SPLIT[0], late]}).build().problem
+    plain = load_scenario("paper-fig4").build().problem
+    other = load_scenario("paper-fig4").with_overrides({"outputs.torso_ref_deg": 100.0}).build().problem
+    x = np.concatenate((np.radians([5.0, -10.0, 105.0]), [1.2, -1.1, 0.3], [0.01, -0.02]))
+    np.testing.assert_allclose(vector_field(split, x, domain=1)[0], vector_field(other, x)[0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(vector_field(split, x, domain=0)[0], vector_field(plain, x)[0], rtol=0, atol=1e-12)
+    assert np.max(np.abs(vector_field(other, x)[0] - vector_field(plain, x)[0])) > 1.0, "the torso's reference acts"
+
+
 @pytest.mark.parametrize("domains, message", [
     ([{"name": "a", "exit": "step_end"}, {"name": "b", "exit": "phase", "exit_deg": 0.0}], "only the last"),
     ([{"name": "a", "exit": "phase"}, {"name": "b", "exit": "step_end"}], "exit_deg: required"),
     ([{"name": "a", "exit": "step_end", "gains": {"K_q": 1.0}}], "has no parameter 'K_q'"),
     ([{"name": "a", "exit": "phase", "exit_deg": 0.0}, {"name": "a", "exit": "step_end"}], "names must differ"),
     ([{"name": "a", "exit": "step_end", "colour": "red"}], "unknown key 'colour'"),
+    ([{"name": "a", "exit": "step_end", "outputs": {"torso_ref_deg": 100.0}}], "first domain's outputs are"),
+    ([SPLIT[0], {**SPLIT[1], "outputs": {"H0": [[0, 0, 1]]}}], "unknown key 'H0'; a domain may change"),
+    ([SPLIT[0], {**SPLIT[1], "outputs": {"torso_ref_deg": 500.0}}],
+     r"domain\[1\]\.outputs\.torso_ref_deg: 500 deg is outside"),
+    ([SPLIT[0], {**SPLIT[1], "outputs": {"values_deg": [0.0]}}], r"domain\[1\]\.outputs\.values_deg: expected 2"),
 ])
 def test_bad_domains_are_refused_with_the_key_named(domains, message):
     with pytest.raises(ScenarioError, match=message):

@@ -13,8 +13,10 @@ HELP = {
                   "the phase reaching exit_deg, no jump; \"touches\": the next domain's held contact reaching the "
                   "ground, its impact; \"stance_lifts\" or \"held_lifts\": a contact's normal force reaching zero "
                   "in double support; the last's \"step_end\": the step's guard and impact), the contact it holds "
-                  "besides the stance foot (holds = [\"swing foot\"] or a [[contact]] of the robot file) and the "
-                  "controller parameters that differ in it (gains = { kd = ... }); default: one domain",
+                  "besides the stance foot (holds = [\"swing foot\"] or a [[contact]] of the robot file), the "
+                  "controller parameters that differ in it (gains = { kd = ... }) and, past the first domain, the keys of "
+                  "[outputs] that differ in it (outputs = { alpha_deg = ..., theta_plus_deg = ... }: their values, "
+                  "not their kind or degree); default: one domain",
     },
     "robot": {
         "name": "a built-in robot (hybridgait robots) or a robot file, relative to the scenario's folder",

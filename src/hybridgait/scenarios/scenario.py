@@ -226,9 +226,14 @@ class Scenario:
                                 f"({', '.join(robot.coordinates)})")
         return phase
 
-    def outputs(self, robot):
-        """The virtual constraints of ``[outputs]`` (defaults ``H0`` and ``phase`` from the robot file)."""
-        o = self.data["outputs"]
+    def outputs(self, robot, changes=None, where="outputs"):
+        """The virtual constraints of ``[outputs]`` (defaults ``H0`` and ``phase`` from the robot
+        file); with ``changes`` (a later domain's ``outputs`` table, ``where``), those of that domain:
+        ``[outputs]`` with its keys changed, impact invariance not applied (the domain is not entered
+        at an impact)."""
+        o = {**self.data["outputs"], **(changes or {})}
+        if changes is not None:
+            o["impact_invariant"] = False
         defaults = self.robot_description().get("outputs", {})
         n = robot.n
         H0 = np.array(o.get("H0", defaults.get("H0", np.zeros((0, n)))), dtype=float)
@@ -241,26 +246,26 @@ class Scenario:
         if kind == "constant":
             values = np.array(o.get("values_deg", [0.0] * p), dtype=float) * DEG
             if values.size != p:
-                raise ScenarioError(f"outputs.values_deg: expected {p} values, one per output")
+                raise ScenarioError(f"{where}.values_deg: expected {p} values, one per output")
             if o["torso_ref_deg"] is not None:
                 values[self._torso_output(robot, H0)] = o["torso_ref_deg"] * DEG
             return VirtualConstraints(H0, phase, "constant", values.reshape(-1, 1))
         key = "coefficients" if kind == "polynomial" else "alpha_deg"
         if key not in o:
-            raise ScenarioError(f"outputs.{key}: required for {kind} outputs")
+            raise ScenarioError(f"{where}.{key}: required for {kind} outputs")
         a = np.array(o[key], dtype=float) * (1.0 if kind == "polynomial" else DEG)
         if a.shape[0] != p:
-            raise ScenarioError(f"outputs.{key}: expected {p} rows, one per output")
+            raise ScenarioError(f"{where}.{key}: expected {p} rows, one per output")
         try:
             if kind == "polynomial":
                 return VirtualConstraints(H0, phase, kind, a)
             for k in ("theta_plus_deg", "theta_minus_deg"):
                 if k not in o:
-                    raise ScenarioError(f"outputs.{k}: required for bezier outputs")
+                    raise ScenarioError(f"{where}.{k}: required for bezier outputs")
             vc = VirtualConstraints(H0, phase, kind, a, o["theta_plus_deg"] * DEG, o["theta_minus_deg"] * DEG)
             return impact_invariant(vc, robot) if o["impact_invariant"] else vc
         except ValueError as exc:
-            raise ScenarioError(f"outputs: {exc}") from None
+            raise ScenarioError(f"{where}: {exc}") from None
 
     def controller(self, nominal=None):
         c = self.data["controller"]
@@ -324,8 +329,13 @@ class Scenario:
                     controller.with_gains(**t["gains"])
             except (ValueError, InvalidParameter) as exc:
                 raise ScenarioError(f"domain[{k}].gains: {exc}") from None
+            outputs = self.outputs(controller.nominal, t["outputs"], f"domain[{k}].outputs") if t["outputs"] else None
+            if outputs is not None and outputs.coefficients.shape != controller.outputs.coefficients.shape:
+                raise ScenarioError(f"domain[{k}].outputs: {outputs.coefficients.shape[1]} coefficients an output, "
+                                    f"[outputs] has {controller.outputs.coefficients.shape[1]}: a domain's outputs "
+                                    "are of the same kind and degree")
             cycle.append(Domain(t["name"], single.contacts + tuple(t["holds"]), exit, t.get("exit_deg", 0.0) * DEG,
-                                t["gains"]))
+                                t["gains"], outputs))
         try:
             check_cycle(cycle, tuple(robot.contacts))
         except ValueError as exc:

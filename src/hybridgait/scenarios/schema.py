@@ -200,15 +200,19 @@ def _parameter_check(spec):
     return choice(spec.rule) if isinstance(spec.rule, tuple) else _RULES[spec.rule]
 
 
-DOMAIN_KEYS = ("name", "exit", "exit_deg", "holds", "gains")
+DOMAIN_KEYS = ("name", "exit", "exit_deg", "holds", "gains", "outputs")
+#: the keys of ``[outputs]`` that a domain's own ``outputs`` table may change (not their kind or sizes)
+DOMAIN_OUTPUT_KEYS = ("values_deg", "torso_ref_deg", "coefficients", "alpha_deg", "theta_plus_deg", "theta_minus_deg")
 
 
 def domain_tables(key, value):
     """``[[domain]]`` tables: each a name, its exit (``"phase"`` at ``exit_deg``; ``"touches"``,
     the next domain's held contact touching the ground; ``"held_lifts"`` in a domain that
     ``holds`` a contact, ``"stance_lifts"`` in one that holds the swing foot; the step's guard,
-    ``"step_end"``, for the last), the contacts it holds besides the stance foot and the
-    controller parameters that differ in it (``gains``, checked when the controller is built)."""
+    ``"step_end"``, for the last), the contacts it holds besides the stance foot, the
+    controller parameters that differ in it (``gains``, checked when the controller is built)
+    and, past the first domain (whose outputs are ``[outputs]``), keys of ``[outputs]`` that
+    differ in it (``outputs``: ``DOMAIN_OUTPUT_KEYS``)."""
     if not isinstance(value, list) or not value or not all(isinstance(d, dict) for d in value):
         raise ScenarioError(f"{key}: expected [[domain]] tables, one per domain of the step")
     out = []
@@ -229,12 +233,23 @@ def domain_tables(key, value):
         gains = d.get("gains", {})
         if not isinstance(gains, dict):
             raise ScenarioError(f"{where}.gains: expected a table of the controller's parameters")
-        out.append({"name": d["name"], "exit": d["exit"], "gains": dict(gains), "holds": holds,
+        outputs = d.get("outputs", {})
+        if not isinstance(outputs, dict):
+            raise ScenarioError(f"{where}.outputs: expected a table of keys of [outputs]")
+        if outputs and i == 0:
+            raise ScenarioError(f"{where}.outputs: the first domain's outputs are [outputs]; a later domain may "
+                                "change them")
+        unknown = [k for k in outputs if k not in DOMAIN_OUTPUT_KEYS]
+        if unknown:
+            raise ScenarioError(f"{where}.outputs: unknown key {unknown[0]!r}; a domain may change "
+                                f"{', '.join(DOMAIN_OUTPUT_KEYS)}")
+        outputs = {k: SCHEMA["outputs"][k](f"{where}.outputs.{k}", v) for k, v in outputs.items()}
+        out.append({"name": d["name"], "exit": d["exit"], "gains": dict(gains), "holds": holds, "outputs": outputs,
                     **({"exit_deg": angle_deg(180.0)(f"{where}.exit_deg", d["exit_deg"])} if "exit_deg" in d else {})})
     return out
 
 
-domain_tables.rule = "[[domain]] tables (name, exit, exit_deg, holds, gains)"
+domain_tables.rule = "[[domain]] tables (name, exit, exit_deg, holds, gains, outputs)"
 
 CONTROLLER_PARAMETERS = controller_parameters()
 SIMULATION = {f.name: f.default for f in dataclasses.fields(SimulationOptions) if f.name != "impact_checks"}

@@ -56,6 +56,7 @@ DOMAINS = Layout("Domains", """
     count:int               domains in the cycle
     guards:int              guards (swing.GUARD_NAMES)
     params_size:int         the controller's parameters
+    outputs_size:int        the virtual constraints (control.outputs.OUTPUTS)
     n:int                   the robot's coordinates
     directions:count,guards each domain's guard directions (+1 up, -1 down, 0 off)
     reset:count,guards      each guard's reset: -1 none (its outcome ends the walk), or IMPACT ... RELABEL
@@ -65,6 +66,7 @@ DOMAINS = Layout("Domains", """
     held:count,n            m, that contact's row a (model.kernels.point_position; 0: none)
     held_b:count,n          m, its row b
     params:count,params_size  each domain's controller parameters
+    outputs:count,outputs_size  each domain's virtual constraints
 """)
 
 
@@ -83,6 +85,7 @@ class Domain:
     exit: Transition             # the transition that leaves it
     exit_phase: float = 0.0      # rad, for ``exit.guard == "phase"``
     gains: dict = field(default_factory=dict)   # the controller's parameters that differ in this domain
+    outputs: object = None       # its virtual constraints (``control.VirtualConstraints``); None: the controller's
 
     @property
     def holds(self):
@@ -162,10 +165,11 @@ def _check_contacts(domain, contacts):
                          "besides the pinned one")
 
 
-def pack(domains, guard_names, base_directions, params_of, robot):
+def pack(domains, guard_names, base_directions, params_of, outputs, robot):
     """The ``DOMAINS`` row of a cycle: every domain has the walk's guards (``base_directions``,
     failures ending the walk) plus its exit; ``params_of(domain)`` its controller's parameters;
-    ``robot`` (a ``model.PlanarBiped``) the contacts' rows."""
+    ``outputs`` (``control.VirtualConstraints``) the controller's, of every domain that has none
+    of its own; ``robot`` (a ``model.PlanarBiped``) the contacts' rows."""
     check_cycle(domains, tuple(robot.contacts))
     count, G = len(domains), len(guard_names)
     directions = np.tile(np.asarray(base_directions, float), (count, 1))
@@ -186,14 +190,18 @@ def pack(domains, guard_names, base_directions, params_of, robot):
             directions[k, exit] = 1.0 if d.exit.guard == "phase" else -1.0
         reset[k, exit], nxt[k, exit] = RESETS[d.exit.reset], index[d.exit.next]
     params = np.array([params_of(d) for d in domains], float).reshape(count, -1)
+    rows = [outputs.row if d.outputs is None else d.outputs.row for d in domains]
+    if any(r.size != outputs.row.size for r in rows):
+        raise ValueError("a domain's outputs must be of the kind and sizes of the controller's")
     held = np.zeros((2, count, robot.n))
     for k, d in enumerate(domains):
         if d.holds:
             held[:, k] = robot.contact(d.holds[0])
-    return DOMAINS.pack(count=count, guards=G, params_size=params.shape[1], n=robot.n, directions=directions,
+    return DOMAINS.pack(count=count, guards=G, params_size=params.shape[1], outputs_size=outputs.row.size, n=robot.n,
+                        directions=directions,
                         reset=reset, next=nxt, exit_phase=np.array([d.exit_phase for d in domains], float),
                         holds=np.array([1.0 if d.holds else 0.0 for d in domains]), held=held[0], held_b=held[1],
-                        params=params)
+                        params=params, outputs=np.array(rows, float))
 
 
 def visits(domains):

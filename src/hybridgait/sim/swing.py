@@ -217,6 +217,13 @@ def domain_params(data, domain):
 
 
 @njit(cache=True, _nrt=False, inline="always")
+def domain_outputs(data, domain):
+    """The virtual constraints in ``domain`` of the cycle: the problem's in the first, the
+    cycle's own in the others (``domains.DOMAINS.outputs``)."""
+    return PROBLEM.outputs(data) if domain == 0 else DOMAINS.outputs(PROBLEM.domains(data))[domain]
+
+
+@njit(cache=True, _nrt=False, inline="always")
 def _torques(system, x):
     """``u`` (``SWING.u``): the controller's torques at ``x``, with the trigonometric values of ``q``."""
     data, W, ints = system.data, system.work, system.ints
@@ -230,8 +237,9 @@ def _torques(system, x):
             u[k] = 0.0
         return
     y, dy, Jy, bias, v = SWING.y(W), SWING.dy(W), SWING.Jy(W), SWING.bias(W), SWING.v(W)
-    outputs_into(PROBLEM.outputs(data), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)
-    system.law(domain_params(data, int(SWING.tail(W)[5])), q, dq, s, c, y, dy, x[2 * n:], v, SWING.dz(W),
+    domain = int(SWING.tail(W)[5])
+    outputs_into(domain_outputs(data, domain), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)
+    system.law(domain_params(data, domain), q, dq, s, c, y, dy, x[2 * n:], v, SWING.dz(W),
                SWING.law_work(W))
     piv, piv_out, _ = pivots(ints, n, p)
     regularize_into(PROBLEM.nominal(data), s, c, cd, sd, dq, Jy, bias, v, u, SWING.M(W), piv, SWING.drift(W),
