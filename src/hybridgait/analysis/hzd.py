@@ -61,9 +61,12 @@ class HybridZeroDynamics:
     @classmethod
     def of(cls, problem, projection="momentum"):
         """The HZD of a ``WalkProblem`` (the plant under the controller's outputs and guard), or
-        None when it has none (no outputs, not one degree of underactuation, no switching value)."""
+        None when it has none here (no outputs, not one degree of underactuation, no switching
+        value; a domain with outputs of its own or a contact held: not one curve on one domain)."""
         outputs, guard = problem.controller.outputs, problem.guard
         if outputs.p != problem.n - 1 or guard.kind != "switch":
+            return None
+        if any(d.outputs is not None or d.holds for d in problem.domains):
             return None
         try:
             return cls(problem.plant, outputs, guard.value, projection)

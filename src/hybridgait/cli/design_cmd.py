@@ -52,7 +52,7 @@ def summary(result, spec, orbit=None, walk=None):
              step_time=g.step_time, peak_torque=float(abs(g.u).max(initial=0.0)),
              peak_joint_rate=float(abs(g.joint_rate).max(initial=0.0)),
              max_friction_ratio=float(max(abs(g.force[:, 0]) / g.force[:, 1])),
-             min_normal_force=float(g.force[:, 1].min()), mid_step_clearance=float(g.foot[len(g.foot) // 2, 1]))
+             min_normal_force=float(g.force[:, 1].min()), mid_step_clearance=float(g.foot[g.mid_step, 1]))
     if result.gait is not None:
         d.update(hzd_multiplier=g.multiplier, pre_impact_dtheta=g.dtheta_minus, theta_plus=float(g.theta[0]),
                  theta_minus=float(g.theta[-1]))
@@ -162,7 +162,7 @@ def write_design(spec, result, out, quiet=False):
     walk = simulate(scenario, trajectory=True)
     paths = [path, *write_walk(walk, scenario, out)]
     gait = result.gait if result.gait is not None else result.collocation
-    fig = designed_gait_figure(gait, scenario.limits(), result.outputs)
+    fig = designed_gait_figure(gait, scenario.limits(), result.domain_outputs or result.outputs)
     fig.savefig(out / "designed_gait.png", dpi=130)
     paths.append(out / "designed_gait.png")
     short = simulate(scenario, steps=ANIMATED_STEPS, trajectory=True)

@@ -9,7 +9,7 @@ from .geometric_pid import PAPER_GAINS, GeometricPD, GeometricPID
 from .io_linearization import InputOutputPD
 from .law import AFTER_IMPACT_SIGNATURE, LAW_SIGNATURE, Controller, Parameter
 from .metric import METRICS
-from .outputs import VirtualConstraints, constant_outputs, impact_invariant, paper_outputs
+from .outputs import VirtualConstraints, constant_outputs, impact_invariant, joined, paper_outputs
 from .passive import Passive
 
 CONTROLLERS = {cls.kind: cls for cls in (GeometricPID, GeometricPD, FiniteTimePFL, InputOutputPD, Passive)}
@@ -28,5 +28,5 @@ def controller_parameters():
 
 __all__ = ["Controller", "Parameter", "LAW_SIGNATURE", "AFTER_IMPACT_SIGNATURE", "GeometricPID", "GeometricPD",
            "FiniteTimePFL", "InputOutputPD", "Passive", "bhat_bernstein", "VirtualConstraints", "constant_outputs",
-           "paper_outputs", "impact_invariant", "METRICS", "PAPER_GAINS", "CONTROLLERS", "CONTROLLER_KINDS",
+           "paper_outputs", "impact_invariant", "joined", "METRICS", "PAPER_GAINS", "CONTROLLERS", "CONTROLLER_KINDS",
            "controller_parameters"]

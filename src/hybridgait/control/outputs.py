@@ -225,25 +225,44 @@ def paper_outputs(torso_ref):
     return constant_outputs([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]], [float(torso_ref), 0.0], [1.0, 0.0, 0.0])
 
 
-def impact_invariant(outputs, robot):
+def impact_invariant(outputs, robot, last=None):
     """Bezier outputs with ``alpha_0``, ``alpha_1`` and ``theta+`` fixed by the impact map from
     ``alpha_M``, ``alpha_{M-1}`` and ``theta-`` (Westervelt et al. 2007, Theorem 6.5): the
     post-impact state of a gait on ``Z`` is again on ``Z``, so ``Z`` is invariant under the impact.
 
     On ``Z`` at the end of a step ``q- = [H0; c]^{-1} (alpha_M, theta-)``, so ``theta+ = c R q-``;
     then ``alpha_0 = H0 q+`` puts ``q+`` on ``Z``, and ``alpha_1 = alpha_0 + (theta- - theta+)/M
-    H0 q'+ / (c q'+)`` the post-impact velocity, which is linear in ``theta'-``.
+    H0 q'+ / (c q'+)`` the post-impact velocity, which is linear in ``theta'-``. ``last``: the
+    outputs of the step's last domain, whose end the impact follows (a step of several domains,
+    ``outputs`` the first's, its ``theta-`` its exit); default ``outputs``, one curve over the step.
     """
-    if outputs.kind != "bezier":
+    if outputs.kind != "bezier" or (last is not None and last.kind != "bezier"):
         raise ValueError("impact invariance is a condition on Bezier outputs")
     a = outputs.coefficients.copy()
     M = a.shape[1] - 1
     Phi = np.vstack((outputs.H0, outputs.phase))
-    th_m = outputs.theta_minus
-    q_minus = np.linalg.solve(Phi, np.append(a[:, M], th_m))
+    end = outputs if last is None else last
+    b, th_m = end.coefficients, end.theta_minus
+    q_minus = np.linalg.solve(Phi, np.append(b[:, M], th_m))
     th_p = float(outputs.phase @ (robot.relabel @ q_minus))
-    dq_minus = np.linalg.solve(Phi, np.append(M * (a[:, M] - a[:, M - 1]) / (th_m - th_p), 1.0))
+    span = th_m - th_p if last is None else last.theta_minus - last.theta_plus
+    dq_minus = np.linalg.solve(Phi, np.append(M * (b[:, M] - b[:, M - 1]) / span, 1.0))
     q_plus, dq_plus, _ = robot.impact(q_minus, dq_minus)
     a[:, 0] = outputs.H0 @ q_plus
-    a[:, 1] = a[:, 0] + (th_m - th_p) / M * (outputs.H0 @ dq_plus) / (outputs.phase @ dq_plus)
+    a[:, 1] = a[:, 0] + (outputs.theta_minus - th_p) / M * (outputs.H0 @ dq_plus) / (outputs.phase @ dq_plus)
     return outputs.replace(coefficients=a, theta_plus=th_p)
+
+
+def joined(before, after):
+    """``after`` (Bezier outputs of the next domain, from ``before``'s ``theta-``) with
+    ``alpha_0``, ``alpha_1`` fixed by ``before``'s last two control points: the curves join with
+    their values and slopes (``dh_d/dtheta = M (alpha_1 - alpha_0) / (theta- - theta+)`` at an end),
+    so outputs zero with their rates at ``before``'s exit are zero with them in ``after``."""
+    if before.kind != "bezier" or after.kind != "bezier":
+        raise ValueError("joining is a condition on Bezier outputs")
+    a, b = after.coefficients.copy(), before.coefficients
+    M, N = a.shape[1] - 1, b.shape[1] - 1
+    slope = N * (b[:, N] - b[:, N - 1]) / (before.theta_minus - before.theta_plus)
+    a[:, 0] = b[:, N]
+    a[:, 1] = a[:, 0] + slope * (after.theta_minus - after.theta_plus) / M
+    return after.replace(coefficients=a, theta_plus=before.theta_minus)

@@ -14,5 +14,10 @@ class SampledStep:
         return float(self.foot[-1, 0])
 
     @property
+    def mid_step(self):
+        """The sample at mid-step, where the phase is half way (the middle one)."""
+        return len(self.foot) // 2
+
+    @property
     def speed(self):
         return self.step_length / self.step_time

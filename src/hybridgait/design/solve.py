@@ -36,6 +36,7 @@ class DesignResult:
     seconds: float
     binding: tuple             # (name, violation) of the most violated constraint
     collocation: object = None  # the collocation's solution (``collocation.solve.CollocationResult``)
+    domain_outputs: tuple = None   # a step of several domains: each one's outputs (``outputs`` the first's)
 
 
 def _stacked(design, x, equality):

@@ -26,7 +26,8 @@ rotor inertia as the profile says), under the actuator limits and the floor of t
 ``[limits]`` profile (``[actuator]``, ``[contact]``); the step is at least the scenario's
 ``gait.min_step_m`` long. The designed scenario is the same file with
 the designed outputs, switching angle and initial phase rate, and without ``[design]`` (a robot
-file named relative to the design file is named by its absolute path).
+file named relative to the design file is named by its absolute path). With ``[[domain]]``
+tables (collocation only), each domain's outputs are designed, and written in its table.
 """
 
 import copy
@@ -90,7 +91,8 @@ DESIGN_HELP = {"speed_mps": "the target average speed, m/s (or step_length_m; or
                "method": '"collocation" (the default): the full dynamics by direct collocation with IPOPT (also for '
                          'passive walkers); "zero-dynamics": the Bezier outputs by SLSQP on the hybrid zero dynamics',
                "scheme": 'collocation: "radau" (Legendre-Gauss-Radau, 4 points an interval) or "hermite-simpson"',
-               "intervals": "collocation: the step's intervals (even: its halves meet at mid-step)",
+               "intervals": "collocation: the step's intervals (even: its halves meet at mid-step; with [[domain]], shared "
+                            "equally by the pieces the exits and mid-step cut it into, rounded)",
                "guess": 'collocation: "file" (the outputs above, their curve walked at a steady pace) or "standing" '
                         "(their configuration at mid-step at rest, no periodic motion: solved with free torques "
                         "first)"}
@@ -157,6 +159,8 @@ class DesignSpec:
                                f"found by collocation, {c.speed:.4f} m/s, step length {c.step_length:.4f} m, "
                                f"step time {c.step_time:.6f} s. The walk starts at its impact.")
             return data
+        if result.domain_outputs is not None:
+            return self._designed_domains(data, result)
         o = result.outputs
         data.setdefault("outputs", {}).update(
             alpha_deg=[[math.degrees(v) for v in row] for row in o.coefficients], impact_invariant=True,
@@ -171,6 +175,31 @@ class DesignSpec:
                            f"{np.abs(g.u).max():.2f} N m, hybrid zero dynamics' multiplier {g.multiplier:.4f}. "
                            "The [outputs], [gait] and [initial] values are the design's; the walk starts on "
                            "the gait, at the impact.")
+        return data
+
+
+    def _designed_domains(self, data, result):
+        """``designed`` for a step of several domains: each domain's outputs (the first's in
+        ``[outputs]``, joined at the impact and at each exit: ``collocation.design``), the walk
+        starting at the collocation's pre-impact state."""
+        def curve(o):
+            return dict(alpha_deg=[[math.degrees(v) for v in row] for row in o.coefficients],
+                        theta_plus_deg=math.degrees(o.theta_plus), theta_minus_deg=math.degrees(o.theta_minus))
+
+        first, *rest = result.domain_outputs
+        data.setdefault("outputs", {}).update(curve(first), impact_invariant=False)
+        data["domain"] = [dict(table, **({"outputs": curve(o)} if o is not None else {}))
+                          for table, o in zip(data["domain"], [None, *rest])]
+        theta_minus = result.domain_outputs[-1].theta_minus
+        data.setdefault("gait", {}).update(guard="switch", switch_deg=math.degrees(theta_minus))
+        c, n = result.collocation, self.scenario.nominal_model().n
+        data["initial"] = {"phase": "pre-impact", "q_deg": [math.degrees(v) for v in c.x[-1, :n]],
+                           "dq": [float(v) for v in c.x[-1, n:]]}
+        data["reading"] = (f"Written by `hybridgait design {self.name}` from the first guess of that design file "
+                           f"({result.message}): {len(result.domain_outputs)} domains, each with its own outputs, "
+                           f"{c.speed:.4f} m/s, step length {c.step_length:.4f} m, step time {c.step_time:.4f} s, "
+                           f"peak torque {np.abs(c.u).max():.2f} N m. The [outputs], [[domain]] outputs, [gait] and "
+                           "[initial] values are the design's; the walk starts at the collocation's impact.")
         return data
 
 
@@ -191,6 +220,9 @@ def load_design(name_or_path, method=None):
         settings["method"] = DESIGN_SCHEMA["method"]("--method", method)
     if "speed_mps" in settings and "step_length_m" in settings:
         raise ScenarioError("design: give speed_mps or step_length_m, not both")
+    if raw.get("domain") and settings["method"] != "collocation":
+        raise ScenarioError("design: the zero-dynamics method designs one domain; a step of several ([[domain]]) "
+                            "needs method = \"collocation\"")
     scenario = Scenario(raw, source)
     spec = DesignSpec(raw=raw, scenario=scenario, settings=settings)
     if spec.passive():

@@ -8,26 +8,35 @@ DEG = 180.0 / np.pi
 
 
 def designed_gait_figure(gait, limits, outputs, title="designed gait"):
-    """Three panels over one step (``design.gait_on_z.GaitOnZ``, or a passive gait's
-    ``design.collocation.solve.CollocationResult`` with ``outputs`` None): the outputs' desired
-    values ``h_d`` against the normalized phase with their Bezier control points (a passive gait:
-    its joint angles against time), the torques against time with the torque limit, and the
-    swing foot's path with its mid-step height."""
+    """Three panels over one step (``design.gait_on_z.GaitOnZ``, or a collocation's
+    ``design.collocation.solve.CollocationResult``; ``outputs`` None for a passive gait, a tuple of
+    each domain's for a step of several): the outputs' desired values ``h_d`` against the
+    normalized phase with their Bezier control points (a passive gait: its joint angles against
+    time), the torques against time with the torque limit, and the swing foot's path with its
+    mid-step height (where the phase is half way)."""
     plt = _pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(13, 3.8), constrained_layout=True)
+    mid = gait.mid_step
     if outputs is None:
         for j in range(gait.n):
             axes[0].plot(gait.t, gait.x[:, j] * DEG, lw=1.3, label=f"q{j + 1}")
         axes[0].set_xlabel("t (s)")
         axes[0].set_ylabel("q (deg)")
     else:
-        s = (gait.theta - gait.theta[0]) / (gait.theta[-1] - gait.theta[0])
-        for i, name in enumerate(outputs.labels()):
-            h = np.array([outputs.desired(th)[0][i] for th in gait.theta])
-            line, = axes[0].plot(s, h * DEG, lw=1.3, label=name)
-            a = outputs.coefficients[i]
-            axes[0].plot(np.linspace(0, 1, a.size), a * DEG, "o", ms=3, mfc="none", color=line.get_color())
-        axes[0].set_xlabel("normalized phase s")
+        curves = outputs if isinstance(outputs, tuple) else (outputs,)
+        theta = gait.theta if hasattr(gait, "theta") else gait.x[:, :gait.n] @ curves[0].phase
+        low, span = theta[0], theta[-1] - theta[0]
+        for i, name in enumerate(curves[0].labels()):
+            color = None
+            for k, o in enumerate(curves):
+                inside = theta[(theta >= min(o.theta_plus, o.theta_minus)) & (theta <= max(o.theta_plus, o.theta_minus))]
+                h = np.array([o.desired(th)[0][i] for th in inside])
+                line, = axes[0].plot((inside - low) / span, h * DEG, lw=1.3, color=color, label=None if k else name)
+                color = line.get_color()
+                a = o.coefficients[i]
+                ends = (np.array([o.theta_plus, o.theta_minus]) - low) / span
+                axes[0].plot(np.linspace(*ends, a.size), a * DEG, "o", ms=3, mfc="none", color=color)
+        axes[0].set_xlabel("normalized phase s" + (f" ({len(curves)} domains)" if len(curves) > 1 else ""))
         axes[0].set_ylabel("h_d (deg); circles: control points")
     axes[0].legend(fontsize=7)
     for k in range(gait.u.shape[1]):
@@ -40,7 +49,6 @@ def designed_gait_figure(gait, limits, outputs, title="designed gait"):
     if gait.u.shape[1]:
         axes[1].legend(fontsize=7)
     axes[2].plot(gait.foot[:, 0], gait.foot[:, 1], lw=1.3, color="#1f5fa8")
-    mid = len(gait.foot) // 2
     axes[2].plot([gait.foot[mid, 0]], [gait.foot[mid, 1]], "o", color="#d62728",
                  label=f"mid-step {gait.foot[mid, 1] * 1000:.0f} mm")
     axes[2].axhline(0.0, color="#5b4320", lw=1.0)

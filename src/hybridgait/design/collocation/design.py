@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from ...analysis.hzd import HybridZeroDynamics
-from ...control import VirtualConstraints, impact_invariant
+from ...control import VirtualConstraints, impact_invariant, joined
 from ..gait_on_z import gait_on_z
 from ..solve import DesignError, DesignResult
 from .schemes import SCHEMES, Radau
@@ -45,6 +45,10 @@ def collocate(spec, progress=None, verbose=False, x0=None):
                           "torque's optimum either, nor in 1500 with |power| split exactly into two signed parts); method = \"zero-dynamics\" has it")
     model = sc.nominal_model()
     scheme = scheme_of(s["scheme"])
+    exits = domain_exits(spec)
+    if exits and s["scheme"] != "radau":
+        raise DesignError(f"design.scheme = {s['scheme']!r}: a step of several domains needs \"radau\" (the vector "
+                          "field may jump at a domain's exit)")
     stages = []                        # (what, CollocationResult) solved on the way to the design's program
     longest = sc.data["simulation"]["max_step_time"]          # the walk's own bound on a step
     if model.m:
@@ -52,7 +56,8 @@ def collocate(spec, progress=None, verbose=False, x0=None):
         first = design.outputs(x_file if x0 is None else x0)
         collocation = StepCollocation(model, design.targets, design.limits, design.contact, first.phase,
                                       s["intervals"], outputs=(first.H0, design.degree), scheme=scheme,
-                                      max_step_time=longest)
+                                      max_step_time=longest, exits=exits,
+                                      phases=(first.theta_plus, first.theta_minus))
         if s["guess"] == "standing":
             guess, free = _through_free_torques(spec, collocation, first, progress, verbose)
             stages.append(("with free torques from the standing guess", free))
@@ -61,25 +66,31 @@ def collocate(spec, progress=None, verbose=False, x0=None):
     else:
         from ...simulate import simulate
 
-        collocation = StepCollocation(model, spec.targets(), sc.limits(), spec.contact(),
-                                      sc.controller(model).outputs.phase, s["intervals"], scheme=scheme,
-                                      max_step_time=longest)
-        guess = guess_from_walk(collocation, simulate(sc, steps=1))
+        walked = simulate(sc, steps=1)
+        phase = sc.controller(model).outputs.phase
+        ends = ((walked.trajectory.q[[0, -1]] @ phase) if len(walked.steps) else (0.0, 0.0)) if exits else None
+        collocation = StepCollocation(model, spec.targets(), sc.limits(), spec.contact(), phase, s["intervals"],
+                                      scheme=scheme, max_step_time=longest, exits=exits, phases=ends)
+        guess = guess_from_walk(collocation, walked)
     r = solve(collocation, guess, s["max_iterations"], progress=progress, verbose=verbose)
-    outputs = gait = x = None
+    outputs = gait = x = domain_outputs = None
     message, converged = r.message, r.converged
     if r.alpha is not None and converged:
         c, n = collocation.c, model.n
         theta_minus = float(c @ r.x[-1, :n])
-        outputs = impact_invariant(VirtualConstraints(first.H0, c, "bezier", r.alpha, float(c @ r.x[0, :n]),
-                                                      theta_minus), model)
-        fixed = HybridZeroDynamics(model, outputs, theta_minus).fixed_point()
-        if fixed is None:
-            converged = False
-            message = f"{message}, but the designed outputs' zero dynamics have no periodic orbit"
+        if exits:
+            domain_outputs = _joined(first, r, collocation, model)
+            outputs = domain_outputs[0]
         else:
-            gait = gait_on_z(model, outputs, fixed.pre_impact_dtheta, s["nodes"])
-            x = design.pack(outputs.coefficients, theta_minus, fixed.pre_impact_dtheta)
+            outputs = impact_invariant(VirtualConstraints(first.H0, c, "bezier", r.alpha[0], float(c @ r.x[0, :n]),
+                                                          theta_minus), model)
+            fixed = HybridZeroDynamics(model, outputs, theta_minus).fixed_point()
+            if fixed is None:
+                converged = False
+                message = f"{message}, but the designed outputs' zero dynamics have no periodic orbit"
+            else:
+                gait = gait_on_z(model, outputs, fixed.pre_impact_dtheta, s["nodes"])
+                x = design.pack(outputs.coefficients, theta_minus, fixed.pre_impact_dtheta)
 
     iterations, evaluations, seconds = r.iterations, r.evaluations, r.seconds
     for what, stage in stages:
@@ -87,7 +98,53 @@ def collocate(spec, progress=None, verbose=False, x0=None):
                                             seconds + stage.seconds)
         message = f"{message} (and {stage.iterations} {what})"
     return DesignResult(converged, message, x, outputs, gait, r.cost, iterations, evaluations, seconds, r.binding,
-                        collocation=r)
+                        collocation=r, domain_outputs=domain_outputs)
+
+
+def domain_exits(spec):
+    """The phases (rad) at which the design file's domains (``[[domain]]``) end, but the last:
+    ``()`` for one domain. Collocation transcribes domains that hold only the stance foot, each
+    left at a phase but the last (``DesignError`` for others)."""
+    sc = spec.scenario
+    model = sc.nominal_model()
+    domains = sc.domains(model, sc.controller(model))
+    for d in domains:
+        if d.holds or d.exit.guard not in ("phase", "step_end"):
+            raise DesignError(f"domain {d.name!r}: collocation designs domains that hold only the stance foot and "
+                              f"end at a phase (exit = \"phase\") or by the step's guard, not exit = "
+                              f"{d.exit.guard!r}" + (f" holding the {d.holds[0]}" if d.holds else ""))
+        if d.outputs is not None or d.gains:
+            raise DesignError(f"domain {d.name!r}: its outputs are designed, from [outputs] as the first guess: "
+                              "give it no outputs or gains of its own")
+    return tuple(d.exit_phase for d in domains[:-1])
+
+
+def _on_span(outputs, low, high):
+    """``outputs``' curve (Bezier) over the phases ``[low, high]``: the same polynomial's control
+    points there (fitted at Chebyshev points, exactly for a curve of its degree)."""
+    d1 = outputs.coefficients.shape[1]
+    theta = low + (high - low) * 0.5 * (1.0 - np.cos(np.pi * (np.arange(d1) + 0.5) / d1))
+    target = np.array([outputs.desired(th)[0] for th in theta])
+    bernstein = VirtualConstraints(np.zeros((d1, outputs.H0.shape[1])), outputs.phase, "bezier", np.eye(d1),
+                                   low, high)
+    basis = np.array([bernstein.desired(th)[0] for th in theta])
+    return np.linalg.solve(basis, target).T
+
+
+def _joined(first, r, collocation, model):
+    """Each domain's designed outputs, their curves joined where the collocation joins them, to
+    its error (the control points it leaves free): the first domain's ``alpha_0``, ``alpha_1``
+    by the impact from the last domain's end (``impact_invariant``), each later domain's first
+    two by the previous one's last two (``joined``): the written gait's outputs are then zero with
+    their rates through every transition."""
+    c, n = collocation.c, model.n
+    lows = [float(c @ r.x[0, :n])] + list(collocation.exits)
+    highs = list(collocation.exits) + [float(c @ r.x[-1, :n])]
+    curves = [VirtualConstraints(first.H0, c, "bezier", a, lo, hi) for a, lo, hi in zip(r.alpha, lows, highs)]
+    out = [impact_invariant(curves[0], model, last=curves[-1])]
+    for curve in curves[1:]:
+        out.append(joined(out[-1], curve))
+    return tuple(out)
 
 
 def standing_guess(collocation, first):
@@ -96,7 +153,17 @@ def standing_guess(collocation, first):
     model, P = collocation.plant, collocation.points
     q = first.zero_dynamics_curve(0.5 * (first.theta_plus + first.theta_minus))[0]
     half = math.sqrt(float(model.hip @ np.cos(q)) / model.g)
-    return StepGuess(half, half, np.tile(np.append(q, np.zeros(model.n)), (P, 1)), np.zeros((P, model.m)))
+    return StepGuess(collocation.steady_durations(2 * half, first.theta_plus, first.theta_minus),
+                     np.tile(np.append(q, np.zeros(model.n)), (P, 1)), np.zeros((P, model.m)),
+                     _domain_alphas(collocation, first))
+
+
+def _domain_alphas(collocation, first):
+    """The file's outputs' curve on each domain's phases (the first guess of each domain's)."""
+    if not collocation.exits:
+        return (first.coefficients,)
+    cuts = [first.theta_plus] + list(collocation.exits) + [first.theta_minus]
+    return tuple(_on_span(first, lo, hi) for lo, hi in zip(cuts, cuts[1:]))
 
 
 def steady_guess(collocation, first):
@@ -106,11 +173,11 @@ def steady_guess(collocation, first):
     and from others it is a poor guess (measured: 7 of 20 guesses failed from it, none from
     this; ``benchmarks/design.py``)."""
     rest = standing_guess(collocation, first)
-    T = rest.T1 + rest.T2
+    T = sum(rest.durations)
     rate = (first.theta_minus - first.theta_plus) / T
     x = np.array([np.concatenate(first.zero_dynamics_state(first.theta_plus + rate * t, rate))
-                  for t in collocation.times(rest.T1, rest.T2)])
-    return StepGuess(rest.T1, rest.T2, x, rest.u, first.coefficients)
+                  for t in collocation.times(rest.durations)])
+    return StepGuess(rest.durations, x, rest.u, rest.alpha)
 
 
 def _through_free_torques(spec, collocation, first, progress, verbose):
@@ -122,14 +189,21 @@ def _through_free_torques(spec, collocation, first, progress, verbose):
     guess's optimum (``benchmarks/design.py``)."""
     model, guess = collocation.plant, standing_guess(collocation, first)
     free = StepCollocation(model, collocation.targets, collocation.limits, collocation.contact, collocation.c,
-                           collocation.N, scheme=collocation.scheme, max_step_time=collocation.max_step_time)
-    r = solve(free, StepGuess(guess.T1, guess.T2, guess.x, guess.u), spec.settings["max_iterations"],
+                           collocation.N, scheme=collocation.scheme, max_step_time=collocation.max_step_time,
+                           exits=collocation.exits, phases=(first.theta_plus, first.theta_minus))
+    r = solve(free, StepGuess(guess.durations, guess.x, guess.u), spec.settings["max_iterations"],
               progress=progress, verbose=verbose)
     if not r.converged:
         raise DesignError(f"the gait with free torques: {r.message}")
-    theta = r.x[:, :model.n] @ collocation.c
+    q = r.x[:, :model.n]
+    theta = q @ collocation.c
     d1 = first.coefficients.shape[1]
-    bernstein = VirtualConstraints(np.zeros((d1, model.n)), collocation.c, "bezier", np.eye(d1), theta[0], theta[-1])
-    basis = np.array([bernstein.desired(th)[0] for th in theta])        # h_d is linear in the control points
-    alpha = np.linalg.lstsq(basis, r.x[:, :model.n] @ first.H0.T, rcond=None)[0].T
-    return dataclasses.replace(r.as_guess(collocation), alpha=alpha), r
+    cuts = [theta[0]] + list(collocation.exits) + [theta[-1]]
+    begins, alphas = collocation.domain_starts, []
+    for k in range(collocation.domains):
+        points = sorted(set([begins[k]] + collocation.domain_points(k)))
+        bernstein = VirtualConstraints(np.zeros((d1, model.n)), collocation.c, "bezier", np.eye(d1), cuts[k],
+                                       cuts[k + 1])
+        basis = np.array([bernstein.desired(th)[0] for th in theta[points]])   # h_d is linear in the control points
+        alphas.append(np.linalg.lstsq(basis, q[points] @ first.H0.T, rcond=None)[0].T)
+    return dataclasses.replace(r.as_guess(collocation), alpha=tuple(alphas)), r

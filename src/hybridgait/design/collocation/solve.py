@@ -31,12 +31,17 @@ class CollocationResult(SampledStep):
     force: np.ndarray          # (points, 2) the stance foot's (F_t, F_n), N
     foot: np.ndarray           # (points, 2) the swing foot's position, m
     impulse: np.ndarray        # (F_t, F_n) at the impact, N s
-    alpha: np.ndarray | None   # the outputs' Bezier control points, rad (with outputs)
+    alpha: tuple | None        # each domain's outputs' Bezier control points (p, M + 1), rad (with outputs)
     cost: float                # the design's cost (unscaled; 0 for a passive walker)
     iterations: int
     evaluations: int           # IPOPT's evaluations of the constraints
     seconds: float
     binding: tuple             # (name, violation) of the most violated constraint group
+    mid: int                   # the point at mid-step (``transcription``: where the phase is half way)
+
+    @property
+    def mid_step(self):
+        return self.mid
 
     @property
     def n(self):
@@ -44,14 +49,14 @@ class CollocationResult(SampledStep):
 
     def as_guess(self, collocation):
         """This solution as a first guess of ``collocation`` (the same points)."""
-        mid = collocation.N // 2 * collocation.scheme.d
-        return StepGuess(self.t[mid], self.step_time - self.t[mid], self.x, self.u, self.alpha)
+        return StepGuess(tuple(np.diff(self.t[collocation.boundaries])), self.x, self.u, self.alpha)
 
 
 def guess_from_samples(collocation, t, x, u):
     """A ``StepGuess`` from a step sampled at times ``t`` (from its impact, increasing) with
     states ``x`` and torques ``u`` (a walk's first step): the samples
-    interpolated (cubic) at the points, the halves split where the phase is half way."""
+    interpolated (cubic) at the points, the segments split where the phase reaches each junction's
+    (``StepCollocation.junction_phases``)."""
     from scipy.interpolate import CubicSpline
 
     n, m = collocation.n, collocation.m
@@ -61,11 +66,14 @@ def guess_from_samples(collocation, t, x, u):
     x, u, T = x[keep], u[keep], float(t[-1])
     spline, fine = CubicSpline(t, x), np.linspace(0.0, T, 2001)
     theta = spline(fine)[:, :n] @ collocation.c
-    half = np.abs(theta - (theta[0] + theta[-1]) / 2)
-    T1 = min(max(float(fine[np.argmin(half)]), 0.1 * T), 0.9 * T)
-    points = collocation.times(T1, T - T1)
+    cuts = [min(max(float(fine[np.argmin(np.abs(theta - value))]), 0.1 * T), 0.9 * T)
+            for value in collocation.junction_phases(theta[0], theta[-1])]
+    durations = tuple(np.diff(np.concatenate(([0.0], cuts, [T]))))
+    if min(durations) <= 0.0:
+        raise DesignError("the first guess's phase does not pass the domains' exits in order")
+    points = collocation.times(durations)
     u_at = CubicSpline(t, u)(points) if m else np.zeros((points.size, 0))
-    return StepGuess(T1, T - T1, spline(points), u_at)
+    return StepGuess(durations, spline(points), u_at)
 
 
 def guess_from_walk(collocation, walk):
@@ -128,7 +136,7 @@ def solve(collocation, guess, max_iterations=500, tolerance=1e-10, progress=None
     else:
         message = (f"no feasible gait found ({stats.get('return_status')}): the constraint that binds is "
                    f"'{binding[0]}' (violated by {binding[1]:.3g})")
-    t = collocation.times(value(v["T1"]).item(), value(v["T2"]).item())
+    t = collocation.times(value(v["durations"]).ravel())
     X, A = value(v["X"]), value(v["A"])
     force = np.array(collocation.forces(X[:collocation.n], X[collocation.n:], A)).T
     foot = np.array(collocation.feet(X[:collocation.n])).T
@@ -136,8 +144,10 @@ def solve(collocation, guess, max_iterations=500, tolerance=1e-10, progress=None
         converged=success and feasible, message=message, t=t, x=X.T,
         u=value(v["U"]).T.reshape(t.size, collocation.m), joint_rate=X[collocation.n:].T @ collocation.plant.B,
         force=force, foot=foot,
-        impulse=value(v["F"]).ravel(), alpha=None if v["alpha"] is None else value(v["alpha"]), cost=cost,
-        iterations=iterations, evaluations=int(stats.get("n_call_nlp_g", 0)), seconds=seconds, binding=binding)
+        impulse=value(v["F"]).ravel(), alpha=None if v["alpha"] is None else tuple(value(a) for a in v["alpha"]),
+        cost=cost,
+        iterations=iterations, evaluations=int(stats.get("n_call_nlp_g", 0)), seconds=seconds, binding=binding,
+        mid=collocation.boundaries[1 + collocation.junctions.index("mid")])
 
 
 @contextmanager
