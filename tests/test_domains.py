@@ -15,6 +15,7 @@ from hybridgait.analysis.return_map import ReturnMap
 from hybridgait.cli import main
 from hybridgait.scenarios import ScenarioError
 from hybridgait.simulate import simulate
+from hybridgait.sim.domains import output_errors
 from hybridgait.sim.vector_field import vector_field
 
 SPLIT = [{"name": "early_swing", "exit": "phase", "exit_deg": 0.0},
@@ -96,6 +97,20 @@ def test_a_domain_s_own_outputs_drive_the_controller_in_it():
     np.testing.assert_allclose(vector_field(split, x, domain=1)[0], vector_field(other, x)[0], rtol=0, atol=1e-12)
     np.testing.assert_allclose(vector_field(split, x, domain=0)[0], vector_field(plain, x)[0], rtol=0, atol=1e-12)
     assert np.max(np.abs(vector_field(other, x)[0] - vector_field(plain, x)[0])) > 1.0, "the torso's reference acts"
+
+
+def test_each_sample_knows_its_domain_and_its_outputs_are_that_domain_s():
+    late = {**SPLIT[1], "outputs": {"torso_ref_deg": 100.0}}
+    scenario = load_scenario("paper-fig4").with_overrides({"domain": [SPLIT[0], late]})
+    tr = simulate(scenario, steps=4).trajectory
+    clear = (tr.step >= 1) & (np.abs(tr.q[:, 0]) > 1e-6)    # the first step ends in the first domain (above)
+    np.testing.assert_array_equal(tr.domain[clear], tr.q[clear, 0] > 0)        # the exit at q1 = 0
+    outputs = scenario.domain_outputs()
+    y = output_errors(tr, outputs)
+    inside = tr.domain == 1
+    np.testing.assert_array_equal(y[inside], outputs[1].along(tr.q[inside], tr.dq[inside])[0])
+    np.testing.assert_array_equal(y[~inside], outputs[0].along(tr.q[~inside], tr.dq[~inside])[0])
+    assert np.abs(y[inside, 0] - outputs[0].along(tr.q[inside], tr.dq[inside])[0][:, 0]).min() > np.radians(9.9)
 
 
 @pytest.mark.parametrize("domains, message", [

@@ -137,7 +137,7 @@ def test_friction_ratio_is_null_where_the_foot_does_not_press():
     result = hybridgait.simulate(scenario, steps=1)
     force = result.trajectory.force
     force[3:6, 1] = [0.0, -12.5, -1e-9]
-    data = player_data(result, scenario.plant_model(), scenario.controller(), 0.7)
+    data = player_data(result, scenario.plant_model(), scenario.domain_outputs(), 0.7)
     json.dumps(data, allow_nan=False)
     assert data["frictionRatio"][3:6] == [None, None, None]
     assert data["frictionRatio"][2] == pytest.approx(force[2, 0] / force[2, 1], abs=1e-4)

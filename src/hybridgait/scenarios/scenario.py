@@ -342,6 +342,13 @@ class Scenario:
             raise ScenarioError(f"[[domain]]: {exc}") from None
         return tuple(cycle)
 
+    def domain_outputs(self):
+        """The virtual constraints in each domain of the step (the controller's where a domain has
+        none of its own)."""
+        controller = self.controller()
+        return tuple(controller.outputs if d.outputs is None else d.outputs
+                     for d in self.domains(controller.nominal, controller))
+
     def problem(self, trajectory=True):
         plant = self.plant_model()
         controller = self.controller()

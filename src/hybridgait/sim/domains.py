@@ -198,8 +198,8 @@ def pack(domains, guard_names, base_directions, params_of, outputs, robot):
         if d.holds:
             held[:, k] = robot.contact(d.holds[0])
     return DOMAINS.pack(count=count, guards=G, params_size=params.shape[1], outputs_size=outputs.row.size, n=robot.n,
-                        directions=directions,
-                        reset=reset, next=nxt, exit_phase=np.array([d.exit_phase for d in domains], float),
+                        directions=directions, reset=reset, next=nxt,
+                        exit_phase=np.array([d.exit_phase for d in domains], float),
                         holds=np.array([1.0 if d.holds else 0.0 for d in domains]), held=held[0], held_b=held[1],
                         params=params, outputs=np.array(rows, float))
 
@@ -207,3 +207,14 @@ def pack(domains, guard_names, base_directions, params_of, outputs, robot):
 def visits(domains):
     """``(domain name, transition name)`` of each domain a step visits, in order."""
     return tuple((d.name, d.exit.name) for d in domains)
+
+
+def output_errors(trajectory, outputs):
+    """Each sample's outputs ``y`` (``sim.result.Trajectory``), in the virtual constraints of the
+    domain it is in: ``outputs``, one ``control.VirtualConstraints`` per domain of the cycle."""
+    y = outputs[0].along(trajectory.q, trajectory.dq)[0]
+    for k, o in enumerate(outputs[1:], 1):
+        inside = trajectory.domain == k
+        if inside.any():
+            y[inside] = o.along(trajectory.q[inside], trajectory.dq[inside])[0]
+    return y

@@ -187,7 +187,7 @@ class Trajectory:
     ``t`` (s, from the start of the walk), ``x`` rows ``(q, dq, z)``, ``u`` torques, ``force``
     the stance foot's ``(F_t, F_n)`` (N), ``step`` the index of the swing phase each sample
     belongs to, ``stance_x``, ``stance_y`` the position of that phase's stance foot (m, along the
-    base plane and over it).
+    base plane and over it), ``domain`` the index of the domain of the cycle it is in.
     """
 
     t: np.ndarray
@@ -197,6 +197,7 @@ class Trajectory:
     step: np.ndarray
     stance_x: np.ndarray
     stance_y: np.ndarray
+    domain: np.ndarray
     n: int
 
     @property

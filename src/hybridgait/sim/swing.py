@@ -80,8 +80,8 @@ GUARD_NAMES = ("step_end", "fall", "torque_limit", "speed_limit", "stance_lifts"
                "held_lifts", "held_slips", "touches")
 STEP_END, FALL, TORQUE_LIMIT, SPEED_LIMIT, STANCE_LIFTS, STANCE_SLIPS, SCUFFS, PHASE, HELD_LIFTS, HELD_SLIPS, TOUCHES = \
     range(len(GUARD_NAMES))
-#: the sample buffer's row: ``(t, x, u, F_t, F_n, step, stance_x, stance_y)``: five columns past ``u``
-SAMPLE_EXTRA = 5
+#: the sample buffer's row: ``(t, x, u, F_t, F_n, step, stance_x, stance_y, domain)``: six columns past ``u``
+SAMPLE_EXTRA = 6
 
 PROBLEM = Layout("Problem", """
     plant_size:int
@@ -151,7 +151,7 @@ SWING = Layout("Swing", """
     lowest:1       m, the swing foot's lowest height over the ground over the step
     lift:1         m, the swing foot's advance where the step started
     tail:6         (s, 1, m, m, rad, 1) the step's start and index, its stance foot (x, y, ground's incline), domain
-    samples:rows,cols  the sampled motion (t, x, u, F_t, F_n, step, stance_x, stance_y)
+    samples:rows,cols  the sampled motion (t, x, u, F_t, F_n, step, stance_x, stance_y, domain)
     x:nx           the walk's state
     x_minus:nx     a swing phase's end state
     x_plus:nx      the state after an impact
@@ -538,7 +538,8 @@ def held_start(system, rhs, t, y):
 
 @njit(cache=True, _nrt=False)
 def append_sample(system, rhs, t, x):
-    """Row ``(t, x, u(x), F(x), step, stance_x, stance_y)`` of the sample buffer (dropped when it is full)."""
+    """Row ``(t, x, u(x), F(x), step, stance_x, stance_y, domain)`` of the sample buffer (dropped when
+    it is full)."""
     W = system.work
     counts, samples = _counts(system.ints), SWING.samples(W)
     k = counts[0]
@@ -553,7 +554,7 @@ def append_sample(system, rhs, t, x):
     for j in range(m):
         row[1 + nx + j] = u[j]
     row[1 + nx + m], row[2 + nx + m] = F[0], F[1]
-    row[3 + nx + m], row[4 + nx + m], row[5 + nx + m] = tail[1], tail[2], tail[3]
+    row[3 + nx + m], row[4 + nx + m], row[5 + nx + m], row[6 + nx + m] = tail[1], tail[2], tail[3], tail[5]
     counts[0] = k + 1
 
 

@@ -261,7 +261,7 @@ def _walk(walker, x0, pre_impact, steps, start, records, keep_all, final_state, 
     past every completed step (where the next chunk begins). Step ``k``'s record goes to
     ``records[k]`` (``keep_all``) or always to ``records[0]``; ``summary`` is a
     ``SUMMARY`` row; the sampled motion goes to ``samples``, rows ``(t, x, u, F_t, F_n, step,
-    stance_x, stance_y)``, as many as fit. Returns ``(outcome, steps completed, final state written?,
+    stance_x, stance_y, domain)``, as many as fit. Returns ``(outcome, steps completed, final state written?,
     samples written)``. A guard violated where a step starts ends the walk there
     (``violated_at_start``). Allocates nothing: its scratch is the walker's.
     """
@@ -465,6 +465,7 @@ def walk(problem, q0, dq0, steps, phase="swing", z0=None, name="", progress=None
                 S = np.concatenate(pieces)
                 nx = x.size
                 result.trajectory = Trajectory(t=S[:, 0], x=S[:, 1:1 + nx], u=S[:, 1 + nx:1 + nx + m],
-                                               force=S[:, 1 + nx + m:3 + nx + m], step=S[:, -3].astype(int),
-                                               stance_x=S[:, -2], stance_y=S[:, -1], n=n)
+                                               force=S[:, 1 + nx + m:3 + nx + m], step=S[:, -4].astype(int),
+                                               stance_x=S[:, -3], stance_y=S[:, -2], domain=S[:, -1].astype(int),
+                                               n=n)
     return result

@@ -72,7 +72,7 @@ def write_walk(result, scenario, out):
         tr = result.trajectory
         npz = out / "trajectory.npz"
         np.savez_compressed(npz, t=tr.t, q=tr.q, dq=tr.dq, z=tr.x[:, 2 * tr.n:], u=tr.u, step=tr.step,
-                            stance_x=tr.stance_x, force_t=tr.force[:, 0], force_n=tr.force[:, 1])
+                            stance_x=tr.stance_x, force_t=tr.force[:, 0], force_n=tr.force[:, 1], domain=tr.domain)
         paths.append(npz)
     figures = [("step_time.png", step_time_figure(result))] if result.steps else []
     if result.trajectory is not None and len(result.trajectory.t):
@@ -80,7 +80,7 @@ def write_walk(result, scenario, out):
         figures.append(("stance_force.png", stance_force_figure(result, scenario.setting("contact.friction"))))
         controller = scenario.controller()
         if controller.outputs.p or controller.nominal.m:     # a passive walker has neither outputs nor torques
-            figures.append(("outputs.png", outputs_figure(result, controller)))
+            figures.append(("outputs.png", outputs_figure(result, scenario.domain_outputs())))
     import matplotlib.pyplot as plt
 
     for name, fig in figures:

@@ -4,6 +4,8 @@ stance foot's normal force and friction ratio against time."""
 
 import numpy as np
 
+from ..sim.domains import output_errors
+
 DEG = 180.0 / np.pi
 
 
@@ -48,15 +50,16 @@ def phase_portrait_figure(result, title=""):
     return fig
 
 
-def outputs_figure(result, controller, title=""):
-    """Every output ``y`` (for the paper: ``q3 - q3_ref``, ``q1 + q2``) and every torque against time."""
+def outputs_figure(result, outputs, title=""):
+    """Every output ``y`` (for the paper: ``q3 - q3_ref``, ``q1 + q2``) and every torque against
+    time; ``outputs``: the virtual constraints of each domain (``Scenario.domain_outputs``)."""
     plt = _pyplot()
     tr = result.trajectory
-    e = controller.outputs.along(tr.q, tr.dq)[0]
+    e = output_errors(tr, outputs)
     p = e.shape[1]
     fig, axes = plt.subplots(p + 1, 1, figsize=(7, 2.1 * (p + 1)), sharex=True, constrained_layout=True)
     axes = np.atleast_1d(axes)
-    labels = [f"{name} (deg)" for name in controller.outputs.labels()]
+    labels = [f"{name} (deg)" for name in outputs[0].labels()]
     for ax, series, label in zip(axes[:p], e.T, labels):
         ax.plot(tr.t, series * DEG, lw=0.9, color="#1f5fa8")
         ax.axhline(0.0, color="k", lw=0.5)
