@@ -39,12 +39,15 @@ def test_an_edit_of_a_controller_that_the_walk_does_not_run_leaves_its_cache_val
 
 
 def test_an_edit_of_a_callee_invalidates_its_callers_and_only_them():
-    """The stale-cache guard: the robot's equations are compiled into the swing phase's kernels, the
-    impact and the walk; the integrator calls them through a pointer, and the controller's law never."""
+    """The stale-cache guard: the robot's equations are compiled into the swing phase's kernels (the
+    closed loop generated for the robot, ``sim.fused``, among them), the impact and the walk; the
+    integrator calls them through a pointer, and the controller's law never."""
     equations = PACKAGE / "model" / "kernels.py"
     changed = {k.label for k in _walk_kernels()
                if _cache.stamp(_module_file(k), _edited(equations)) != _cache.stamp(_module_file(k))}
-    assert changed == {"hybridgait.sim.swing.swing_rhs", "hybridgait.sim.swing.swing_guard",
+    fused = load_scenario("paper-fig4").build().problem.hooks.rhs.label
+    assert fused.startswith("hybridgait.sim.fused_")
+    assert changed == {fused, "hybridgait.sim.swing.swing_guard",
                        "hybridgait.sim.swing.swing_on_step", "hybridgait.sim.swing.swing_start",
                        "hybridgait.sim.impacts.foot_strike", "hybridgait.sim.walk.walk_core"}
 
@@ -102,7 +105,7 @@ def test_editing_one_module_recompiles_only_what_depends_on_it(tmp_path):
         return times, set(labels.split())
 
     first_times, first = run()
-    assert "hybridgait.sim.walk.walk_core" in first and "hybridgait.sim.swing.swing_rhs" in first
+    assert "hybridgait.sim.walk.walk_core" in first and any(k.startswith("hybridgait.sim.fused_") for k in first)
     with open(tmp_path / "pkg" / "hybridgait" / "control" / "passive.py", "a") as f:
         f.write("\n# an edit\n")
     times, again = run()

@@ -19,6 +19,7 @@ from ..terrain import Terrain
 from .bdf import BDF, MAX_ORDER, integrate_bdf
 from .impacts import IMPACT_KERNEL, for_cycle
 from . import domains as cycles
+from .fused import fused_rhs
 from .options import ActuatorLimits, Contact, SimulationOptions, limits_row
 from .result import StepTable
 from .runge_kutta import integrate_rk
@@ -110,8 +111,13 @@ class WalkProblem:
 
     @property
     def hooks(self):
-        """The swing phase's hooks: with double support's code only for a cycle that has it."""
-        return HELD_HOOKS if any(d.holds for d in self.domains) else SWING_HOOKS
+        """The swing phase's hooks: with double support's code only for a cycle that has it;
+        else with the closed loop generated for the robot's structure (``fused``)."""
+        if any(d.holds for d in self.domains):
+            return HELD_HOOKS
+        if "_hooks" not in self.__dict__:
+            self.__dict__["_hooks"] = SWING_HOOKS._replace(rhs=fused_rhs(self))
+        return self.__dict__["_hooks"]
 
     def step_table(self, rows, first=0):
         """A ``result.StepTable`` of this problem's record rows."""

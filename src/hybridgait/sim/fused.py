@@ -1,0 +1,338 @@
+"""The closed loop as straight-line code, generated for each robot's structure from its model.
+
+``swing.swing_rhs`` is written once for every robot: loops over the rows of ``model.kernels.ROBOT``,
+an LU factorization with pivoting of each mass matrix (the controller's model's and the
+plant's), three solves, and the sines and cosines of every pair of angles. ``fused_rhs(problem)``
+is the same closed loop written out for one robot's *structure* (its tree: which entries of
+``W``, ``V``, ``J``, ``w``, ``u`` and ``B`` can be non-zero, whatever the parameters), as the
+source of a kernel of ``system.RHS_SIGNATURE``:
+
+* only the entries that can be non-zero are read (from the row, at run time: one kernel serves
+  every parameter set of the robot, the controller's model and the plant alike);
+* each mass matrix, symmetric positive definite, is solved by its Cholesky factor
+  ``M = L L^T`` with no pivoting, in an elimination order that keeps the factor as sparse as the
+  matrix (the least fill-in, greedily: for the paper's walker the swing leg first, which couples
+  to the stance leg only, so that the factor fills nothing in; the stance leg first would couple
+  the swing leg and the torso), unrolled; the
+  controller's model's factor solves for its drift and for every column of ``B`` at once;
+* the sines and cosines of the angles' differences are formed only where an entry needs them.
+
+The law, the outputs and the torques' solve of the decoupling matrix are the package's own
+kernels, called as ``swing_rhs`` calls them; what the fused kernel writes into the walker's
+scratch (``SWING``: the state it evaluated, ``s``, ``c``, ``u``, ``acc``) is what the guards and
+statistics read after it. Domains that hold a contact keep ``swing.held_rhs``.
+
+The structure of a robot is found by building it at its parameters and at a random perturbation
+of them (each scaled by a factor in ``[1.1, 1.6]`` and moved by ``[0.01, 0.06]``, so that a zero
+parameter becomes non-zero; drawn again where it builds no robot): an entry zero at both is zero
+for every parameter set (each entry is a polynomial in the parameters). A robot that cannot be
+built so perturbed is treated as dense (every entry read).
+
+The generator is the source: the generated module is written into numba's cache folder, named
+by the structure's hash, with the hash of what it compiles in (``dependencies``) in its first
+line, so an edit of any of those rewrites it and numba, which caches its compiled code beside
+it, compiles it again; a finder on ``sys.meta_path`` imports it by its name (``compile_all``'s
+processes do).
+"""
+
+import hashlib
+import importlib
+import importlib.abc
+import importlib.util
+import os
+import sys
+from pathlib import Path
+
+import numpy as np
+from numba.core import config
+
+from .. import _cache
+
+HERE = Path(__file__).resolve()
+FOLDER = Path(config.CACHE_DIR or HERE.parent / "__pycache__") / "fused"
+
+#: what the generated module imports, by module
+IMPORTS = {"hybridgait.control.outputs": "outputs_into", "hybridgait.kernel": "kernel",
+           "hybridgait.linalg": "lu_factor, lu_solve", "hybridgait.model.kernels": "ROBOT",
+           "hybridgait.sim.options": "LIMITS",
+           "hybridgait.sim.swing": "PROBLEM, SWING, _counts, domain_outputs, domain_params, pivots",
+           "hybridgait.sim.system": "RHS_SIGNATURE"}
+
+
+class Structure:
+    """Which entries of a robot's rows can be non-zero: ``W``, ``V``, ``J`` (n, n), ``w``, ``u``
+    (n), ``B`` (n, m), booleans; ``n``, ``m`` and ``p`` (outputs)."""
+
+    def __init__(self, robots, p):
+        rows = [r for robot in robots for r in _variants(robot)]
+        n, m = robots[0].n, robots[0].m
+        if any(r is None for r in rows):
+            full = np.ones((n, n), bool)
+            self.W, self.V, self.J, self.w, self.u = full, full, full, np.ones(n, bool), np.ones(n, bool)
+            self.B = np.ones((n, m), bool)
+        else:
+            self.W, self.V, self.J = (np.any([r[k] != 0 for r in rows], axis=0) for k in ("W", "V", "J"))
+            self.w, self.u, self.B = (np.any([r[k] != 0 for r in rows], axis=0) for k in ("w", "u", "B"))
+        self.n, self.m, self.p = n, m, p
+        self.M = self.W | self.V | self.J | self.J.T | np.eye(n, dtype=bool)
+
+    def key(self):
+        bits = np.concatenate([a.ravel() for a in (self.W, self.V, self.J, self.w, self.u, self.B)]).astype(np.uint8)
+        return f"n{self.n}m{self.m}p{self.p}_" + hashlib.sha256(bits.tobytes()).hexdigest()[:12]
+
+
+def _variants(robot):
+    """The rows of ``robot`` at its parameters and at a perturbation of them (None: none of 8
+    drawn perturbations builds a robot, e.g. every one puts a centre of mass beyond its link)."""
+    random = np.random.default_rng(20261224)
+    for _ in range(8):
+        changed = {k: v * random.uniform(1.1, 1.6) + random.uniform(0.01, 0.06) for k, v in robot.parameters.items()}
+        try:
+            return [_rows(robot), _rows(robot.replace(**changed))]
+        except (ValueError, ZeroDivisionError, OverflowError):
+            continue
+    return [_rows(robot), None]
+
+
+def _rows(robot):
+    return {"W": robot.W, "V": robot.V, "J": robot.J, "w": robot.w, "u": robot.u, "B": np.asarray(robot.B)}
+
+
+def elimination_order(pattern):
+    """An order of the coordinates for Cholesky with little fill-in (greedy minimum degree, ties
+    to the lower index), and the factor's pattern in that order."""
+    n = pattern.shape[0]
+    graph = {i: set(np.flatnonzero(pattern[i])) - {i} for i in range(n)}
+    order = []
+    while graph:
+        i = min(graph, key=lambda k: (len(graph[k]), k))
+        order.append(i)
+        neighbours = graph.pop(i)
+        for a in neighbours:
+            graph[a] = (graph[a] | neighbours) - {a, i}
+    P = pattern[np.ix_(order, order)].copy()
+    for j in range(n):                     # fill-in of the factor, column by column
+        rows = [i for i in range(j + 1, n) if P[i, j]]
+        for a in rows:
+            for b in rows:
+                P[a, b] = True
+    return order, np.tril(P)
+
+
+class _Code:
+    def __init__(self):
+        self.lines = []
+
+    def __call__(self, line, indent=1):
+        self.lines.append("    " * indent + line)
+
+
+def _model(code, S, name, row, trig):
+    """Lines computing ``name``'s mass matrix entries ``{name}M_i_j`` (lower triangle, in the
+    elimination order's pattern) and drift ``{name}f_i`` from the row ``row``."""
+    n = S.n
+    code(f"W_, V_, J_ = ROBOT.W({row}), ROBOT.V({row}), ROBOT.J({row})")
+    code(f"w_, uu_ = ROBOT.w({row}), ROBOT.u({row})")
+    code(f"g_ = ROBOT.g({row})")
+    code(f"gc_, gs_ = g_ * ROBOT.cos_slope({row}), g_ * ROBOT.sin_slope({row})")
+    for i in range(n):
+        for j in range(i + 1):
+            if not S.M[i, j]:
+                continue
+            terms = []
+            if S.W[i, j]:
+                terms.append(f"W_[{i}, {j}] * {trig.cd(i, j)}")
+            if S.V[i, j] and i != j:
+                terms.append(f"V_[{i}, {j}] * {trig.sd(i, j)}")
+            if S.J[i, j] or S.J[j, i]:
+                terms.append(f"J_[{i}, {j}]")
+            code(f"{name}M_{i}_{j} = " + (" + ".join(terms) or "0.0"))
+    for i in range(n):
+        terms = []
+        if S.w[i]:
+            terms.append(f"w_[{i}] * (gc_ * s{i} - gs_ * c{i})")
+        if S.u[i]:
+            terms.append(f"uu_[{i}] * (gc_ * c{i} + gs_ * s{i})")
+        for j in range(n):
+            if j != i and S.W[i, j]:
+                terms.append(f"- W_[{i}, {j}] * {trig.sd(i, j)} * dq{j} * dq{j}")
+            if j != i and S.V[i, j]:
+                terms.append(f"V_[{i}, {j}] * {trig.cd(i, j)} * dq{j} * dq{j}")
+            if j == i and S.V[i, i]:
+                terms.append(f"V_[{i}, {i}] * dq{i} * dq{i}")
+        code(f"{name}f_{i} = " + (" + ".join(terms).replace("+ -", "-") or "0.0"))
+
+
+def _entry(name, i, j):
+    return f"{name}M_{max(i, j)}_{min(i, j)}"
+
+
+def _cholesky(code, S, name, order, L):
+    """Lines factoring ``name``'s mass matrix: ``{name}L_a_b`` in the elimination order."""
+    n = S.n
+    for j in range(n):
+        sq = " - ".join([_entry(name, order[j], order[j])] + [f"{name}L_{j}_{k} * {name}L_{j}_{k}"
+                                                                for k in range(j) if L[j, k]])
+        code(f"{name}L_{j}_{j} = sqrt({sq})")
+        code(f"{name}d_{j} = 1.0 / {name}L_{j}_{j}")
+        for i in range(j + 1, n):
+            if not L[i, j]:
+                continue
+            terms = [_entry(name, order[i], order[j]) if S.M[order[i], order[j]] else "0.0"]
+            terms += [f"{name}L_{i}_{k} * {name}L_{j}_{k}" for k in range(j) if L[i, k] and L[j, k]]
+            code(f"{name}L_{i}_{j} = ({' - '.join(terms)}) * {name}d_{j}")
+
+
+def _solve(code, S, name, order, L, rhs, out):
+    """Lines solving ``M x = b`` by the factor: ``rhs(i)`` the right side's entry ``i`` (an
+    expression, or None for a structural zero), ``{out}_i`` the solution."""
+    n = S.n
+    nonzero = set()
+    for a in range(n):                     # L y = P b
+        base = rhs(order[a])
+        subs = [f"{name}L_{a}_{k} * {out}y_{k}" for k in range(a) if L[a, k] and k in nonzero]
+        if base is None and not subs:
+            continue
+        value = base if base is not None else "-" + subs.pop(0)
+        code(f"{out}y_{a} = (" + " - ".join([value] + subs) + f") * {name}d_{a}")
+        nonzero.add(a)
+    for a in range(n - 1, -1, -1):         # L^T x = y
+        terms = [f"{out}y_{a}" if a in nonzero else "0.0"] + [f"{name}L_{k}_{a} * {out}x_{k}"
+                                                              for k in range(a + 1, n) if L[k, a]]
+        code(f"{out}x_{a} = (" + " - ".join(terms) + f") * {name}d_{a}")
+    for a in range(n):
+        code(f"{out}_{order[a]} = {out}x_{a}")
+
+
+class _Trig:
+    """The sines and cosines of differences, formed on first use."""
+
+    def __init__(self, code):
+        self.code, self.done = code, set()
+
+    def cd(self, i, j):
+        if i == j:
+            return "1.0"
+        i, j = max(i, j), min(i, j)
+        self._pair(i, j)
+        return f"cd{i}_{j}"
+
+    def sd(self, i, j):
+        sign = "" if i > j else "-"
+        a, b = max(i, j), min(i, j)
+        self._pair(a, b)
+        return f"{sign}sd{a}_{b}" if sign == "" else f"(-sd{a}_{b})"
+
+    def _pair(self, i, j):
+        if (i, j) not in self.done:
+            self.done.add((i, j))
+            self.code(f"cd{i}_{j} = c{i} * c{j} + s{i} * s{j}")
+            self.code(f"sd{i}_{j} = s{i} * c{j} - c{i} * s{j}")
+
+
+def source(S, digest):
+    """The generated module's source for the structure ``S``."""
+    n, m, p = S.n, S.m, S.p
+    order, L = elimination_order(S.M)
+    code = _Code()
+    code("@kernel(RHS_SIGNATURE, description=\"the closed loop, fused\")", 0)
+    code("def fused_rhs(system, t, x, out):", 0)
+    code("data, W = system.data, system.work")
+    code("s, c, u, acc, at = SWING.s(W), SWING.c(W), SWING.u(W), SWING.acc(W), SWING.at(W)")
+    for i in range(n):
+        code(f"q{i}, dq{i} = x[{i}], x[{n + i}]")
+        code(f"s{i}, c{i} = sin(q{i}), cos(q{i})")
+        code(f"s[{i}], c[{i}] = s{i}, c{i}")
+    trig = _Trig(code)
+    if p:
+        code("q, dq = x[:%d], x[%d:%d]" % (n, n, 2 * n))
+        code("domain = int(SWING.tail(W)[5])")
+        code("y, dy, Jy, bias, v = SWING.y(W), SWING.dy(W), SWING.Jy(W), SWING.bias(W), SWING.v(W)")
+        code("outputs_into(domain_outputs(data, domain), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)")
+        code(f"system.law(domain_params(data, domain), q, dq, s, c, y, dy, x[{2 * n}:], v, SWING.dz(W), "
+             "SWING.law_work(W))")
+        code("N = PROBLEM.nominal(data)")
+        _model(code, S, "n", "N", trig)
+        _cholesky(code, S, "n", order, L)
+        code("NB = ROBOT.B(N)")
+        _solve(code, S, "n", order, L, lambda i: f"nf_{i}", "Xf")
+        for k in range(m):
+            _solve(code, S, "n", order, L, lambda i, k=k: f"NB[{i}, {k}]" if S.B[i, k] else None, f"X{k}")
+        code("A = SWING.A(W)")
+        for i in range(p):
+            code(f"u[{i}] = v[{i}] - bias[{i}] - " + " - ".join(f"Jy[{i}, {j}] * Xf_{j}" for j in range(n)))
+            for k in range(m):
+                code(f"A[{i}, {k}] = " + " + ".join(f"Jy[{i}, {j}] * X{k}_{j}" for j in range(n)))
+        code(f"piv_out = pivots(system.ints, {n}, {p})[1]")
+        code("lu_factor(A, piv_out)")
+        code("lu_solve(A, piv_out, u)")
+        code("L_ = PROBLEM.limits(data)")
+        code("limit = LIMITS.torque_limit(L_)")
+        code("if LIMITS.saturate(L_) != 0 and limit < inf:")
+        for k in range(m):
+            code(f"u[{k}] = min(max(u[{k}], -limit), limit)", 2)
+    else:
+        for k in range(m):
+            code(f"u[{k}] = 0.0")
+    code("P = PROBLEM.plant(data)")
+    _model(code, S, "p", "P", trig)
+    _cholesky(code, S, "p", order, L)
+    code("PB = ROBOT.B(P)")
+    for i in range(n):
+        terms = [f"pf_{i}"] + [f"PB[{i}, {k}] * u[{k}]" for k in range(m) if S.B[i, k]]
+        code(f"b_{i} = " + " + ".join(terms))
+    _solve(code, S, "p", order, L, lambda i: f"b_{i}", "a")
+    if p:
+        code("dz = SWING.dz(W)")
+        code(f"for i in range(x.size - {2 * n}):")
+        code(f"out[{2 * n} + i] = dz[i]", 2)
+    for i in range(n):
+        code(f"out[{i}] = dq{i}")
+        code(f"out[{n + i}] = a_{i}")
+        code(f"acc[{i}] = a_{i}")
+    code("for j in range(x.size):")
+    code("at[j] = x[j]", 2)
+    code("_counts(system.ints)[2] += 1")
+    header = [f'"""Generated by {__name__} (do not edit: edit the generator). {digest}"""',
+              "from math import cos, inf, sin, sqrt", ""] + [f"from {m} import {names}" for m, names in IMPORTS.items()]
+    return "\n".join(header) + "\n\n\n" + "\n".join(code.lines) + "\n"
+
+
+def dependencies():
+    """The hash of what the generated code compiles in: the modules it imports and this one, each
+    with what it imports (``_cache.stamp``)."""
+    digest = hashlib.sha256()
+    for module in sorted(IMPORTS) + [__name__]:
+        digest.update(_cache.stamp(importlib.import_module(module).__file__).encode())
+    return digest.hexdigest()
+
+
+def fused_rhs(problem):
+    """The fused closed loop of ``problem``'s robot (plant and controller's model), generated,
+    compiled and cached on first use."""
+    S = Structure([problem.plant, problem.controller.nominal], problem.controller.outputs.p)
+    name = f"{__name__}_{S.key()}"
+    if name not in sys.modules:
+        path = FOLDER / f"{name}.py"
+        text = source(S, f"structure {S.key()}, dependencies {dependencies()}")
+        if not path.is_file() or path.read_text() != text:      # (numba recompiles a file that changed)
+            FOLDER.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp")
+            tmp.write_text(text)
+            tmp.replace(path)
+    return importlib.import_module(name).fused_rhs
+
+
+class _Generated(importlib.abc.MetaPathFinder):
+    """Finds the generated modules by name (``fused_rhs`` writes them; ``kernel.compile_all``'s
+    processes import them so)."""
+
+    def find_spec(self, name, path, target=None):
+        if name.startswith(f"{__name__}_"):
+            file = FOLDER / f"{name}.py"
+            if file.is_file():
+                return importlib.util.spec_from_file_location(name, file)
+        return None
+
+
+sys.meta_path.append(_Generated())
