@@ -96,14 +96,14 @@ def phase_rows(problem, tight, x0, targets, tolerances):
     the same phases (``swing_kernels.phases``, events on); best of 3 runs each."""
     from accuracy import timed
     from scenario import options, reference_phases
-    from swing_kernels import RHS, kernel_seconds, phases as compiled_phases
+    from swing_kernels import GENERIC, kernel_seconds, phases as compiled_phases
 
     starts, durations, goal = reference_phases(tight, x0)
     loop = closed_loop(problem)
     calls = 10 ** 5
-    kernel_seconds(problem, starts[1], RHS, 10)
+    kernel_seconds(problem, starts[1], GENERIC, 10)          # the cfunc's closed loop is the generic one
     body = min(call_seconds(loop, starts[1], calls) for _ in range(3)) / calls
-    own = min(kernel_seconds(problem, starts[1], RHS, calls) for _ in range(3)) / calls
+    own = min(kernel_seconds(problem, starts[1], GENERIC, calls) for _ in range(3)) / calls
 
     def lsoda_at(rtol):
         return phases(loop, starts, durations, rtol, rtol / 10)

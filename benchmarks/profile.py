@@ -3,16 +3,17 @@
     python benchmarks/profile.py
 
 Times each compiled kernel in a tight numba loop (nanoseconds per call, ``swing_kernels``):
-the closed-loop right-hand side (the kernel ``swing_rhs`` on the walker's system), the
-controller's torque alone (``swing.torque_into``; the rest of the right-hand side is the
-plant) and the impact map (``kernels.impact_into``). Counts the closed-loop evaluations of the
+the closed-loop right-hand side the walk runs (generated for the robot, ``sim.fused``, on the
+walker's system), the package's generic one (``swing.swing_rhs``) with its controller's torque
+alone (``swing._torques``; the rest of it is the plant) and the impact map
+(``kernels.impact_into``). Counts the closed-loop evaluations of the
 Fig. 4 walk by integrating its 30 swing phases from the walk's own start states exactly as
 the walk does (same system, same method, same events; the end states are checked to equal
 the walk's pre-impact states) and reading the system's counter; Dopri5 makes 6 new
 evaluations per attempted step (first same as last), 2 at the start of each phase and 1 at
 its event (its statistics there, through a whole evaluation: ``swing.current``). Then
-splits one walk's measured time (``hybridgait.walk``) into right-hand-side evaluations
-(controller, plant), impacts and the rest (stepping, error norm, events, dense output): for
+splits one walk's measured time (``hybridgait.walk``) into right-hand-side evaluations, impacts
+and the rest (stepping, error norm, events, dense output): for
 Dopri5 at ``rtol = 1e-6`` and ``1e-9``, and for BDF at ``rtol = 1e-8`` (its walk of error
 <= 1e-6 in ``run.py``; its evaluations include those of its Jacobians by differences).
 """
@@ -24,7 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from scenario import STEPS, options, paper_fig4, rabbit  # noqa: E402
-from swing_kernels import IMPACT, RHS, TORQUE, kernel_ns, walk_evaluations  # noqa: E402
+from swing_kernels import GENERIC, IMPACT, RHS, TORQUE, kernel_ns, walk_evaluations  # noqa: E402
 
 from hybridgait import walk  # noqa: E402
 
@@ -32,14 +33,15 @@ from hybridgait import walk  # noqa: E402
 def main():
     problem, q0, dq0 = paper_fig4()
     x = problem.initial_state(q0, dq0)
-    rhs_ns, torque_ns, impact_ns = (kernel_ns(problem, k, x) for k in (RHS, TORQUE, IMPACT))
-    print(f"closed-loop RHS {rhs_ns:.0f} ns (controller torque {torque_ns:.0f} ns, plant {rhs_ns - torque_ns:.0f} ns); "
-          f"impact map {impact_ns:.0f} ns")
+    rhs_ns, generic_ns, torque_ns, impact_ns = (kernel_ns(problem, k, x) for k in (RHS, GENERIC, TORQUE, IMPACT))
+    print(f"closed-loop RHS {rhs_ns:.0f} ns, generated for the robot (the generic one {generic_ns:.0f} ns: controller "
+          f"torque {torque_ns:.0f} ns, plant {generic_ns - torque_ns:.0f} ns); impact map {impact_ns:.0f} ns")
     five, q5, dq5 = rabbit()
     x5 = five.initial_state(q5, dq5)
-    rhs5, torque5, impact5 = (kernel_ns(five, k, x5) for k in (RHS, TORQUE, IMPACT))
-    print(f"RABBIT (5 links, 4 actuators, input-output linearization): closed-loop RHS {rhs5:.0f} ns (controller "
-          f"torque {torque5:.0f} ns, plant {rhs5 - torque5:.0f} ns); impact map {impact5:.0f} ns")
+    rhs5, generic5, torque5, impact5 = (kernel_ns(five, k, x5) for k in (RHS, GENERIC, TORQUE, IMPACT))
+    print(f"RABBIT (5 links, 4 actuators, input-output linearization): closed-loop RHS {rhs5:.0f} ns, generated (the "
+          f"generic one {generic5:.0f} ns: controller torque {torque5:.0f} ns, plant {generic5 - torque5:.0f} ns); "
+          f"impact map {impact5:.0f} ns")
     for method, rtol in (("dopri5", 1e-6), ("dopri5", 1e-9), ("bdf", 1e-8)):
         p = problem.replace(options=options(rtol, method))
         result = walk(p, q0, dq0, STEPS)
@@ -58,9 +60,7 @@ def main():
                         "norm, events on the interpolant, records)")
         jacobians = " (its Jacobians' by differences included)" if method == "bdf" else ""
         print(f"{method} rtol {rtol:.0e}: walk {wall * 1e3:.1f} ms, "
-              f"{evals} RHS evaluations{jacobians} = {rhs / wall:.0%} of the time "
-              f"(controller {evals * torque_ns * 1e-9 / wall:.0%}, "
-              f"plant {evals * (rhs_ns - torque_ns) * 1e-9 / wall:.0%}), "
+              f"{evals} RHS evaluations{jacobians} = {rhs / wall:.0%} of the time, "
               f"impacts {imp / wall:.1%}, {stepping} {1 - (rhs + imp) / wall:.0%}")
 
 

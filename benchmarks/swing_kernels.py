@@ -2,11 +2,13 @@
 
 Each runs the walker's swing phase as the walk runs it: its ``system.System`` on the problem's
 data (``WalkProblem.system``, actuators without limits and an ideal floor as the problem says)
-and its hooks (``problem.SWING_HOOKS``), every one a kernel called through a pointer.
+and its hooks (``WalkProblem.hooks``: the closed loop generated for its robot, ``sim.fused``),
+every one a kernel called through a pointer.
 ``system.ints[2]`` counts the closed-loop evaluations.
 
 * ``kernel_seconds``: the time of ``calls`` evaluations of the closed-loop right-hand side (the
-  kernel ``swing_rhs``, through a pointer as the integrators call it), of the torque alone
+  walk's, generated for the robot, through a pointer as the integrators call it; ``GENERIC``:
+  the package's one for every robot, ``swing.swing_rhs``), of the generic one's torque alone
   (``swing._torques``) or of the impact map (``kernels.impact_into``), each in a tight compiled
   loop without numba's runtime. ``kernel_ns``: the best of 7 such loops, nanoseconds per call.
 * ``phases``: one swing phase from each given start state by the problem's method as a walk
@@ -32,7 +34,7 @@ from hybridgait.sim.swing import SWING, _torques
 from rodas4 import A as RODAS_A, C as RODAS_C, rodas4_interval
 from scenario import pre_states
 
-RHS, TORQUE, IMPACT = 0, 1, 2
+RHS, TORQUE, IMPACT, GENERIC = 0, 1, 2, 3
 
 
 # -- kernel timing ----------------------------------------------------------------------------------
@@ -70,13 +72,14 @@ def _impact_loop(plant, x, calls, q_plus, dq_plus, impulse, v_old, K, work, piv)
 
 
 def kernel_seconds(problem, x, kernel, calls):
-    """Wall seconds of ``calls`` evaluations of kernel ``RHS``, ``TORQUE`` or ``IMPACT`` at (about) ``x``."""
+    """Wall seconds of ``calls`` evaluations of kernel ``RHS``, ``GENERIC``, ``TORQUE`` or ``IMPACT`` at
+    (about) ``x``."""
     system = problem.system()
     x = np.ascontiguousarray(x, dtype=float).copy()
     n = problem.n
     t = time.perf_counter()
-    if kernel == RHS:
-        _rhs_loop(system, SWING_HOOKS.rhs, x, np.empty(x.size), calls)
+    if kernel in (RHS, GENERIC):
+        _rhs_loop(system, problem.hooks.rhs if kernel == RHS else SWING_HOOKS.rhs, x, np.empty(x.size), calls)
     elif kernel == TORQUE:
         _torque_loop(system, x, calls)
     else:
@@ -86,7 +89,8 @@ def kernel_seconds(problem, x, kernel, calls):
 
 
 def kernel_ns(problem, kernel, x, calls=200_000):
-    """Nanoseconds per call of kernel ``RHS``, ``TORQUE`` or ``IMPACT`` (best of 7 loops after a warm-up)."""
+    """Nanoseconds per call of kernel ``RHS``, ``GENERIC``, ``TORQUE`` or ``IMPACT`` (best of 7 loops after a
+    warm-up)."""
     kernel_seconds(problem, x, kernel, 10)
     return min(kernel_seconds(problem, x, kernel, calls) for _ in range(7)) / calls * 1e9
 
@@ -122,7 +126,7 @@ def phases(problem, starts, durations, rodas=False, reuse=1, method=None):
     integrate, row = (problem.integrate, problem.method) if method is None else method
     system = problem.system()
     _, rtol, atol = problem.options.integration
-    return _phases(system, SWING_HOOKS, integrate, row, problem.rows["settings"], bool(rodas),
+    return _phases(system, problem.hooks, integrate, row, problem.rows["settings"], bool(rodas),
                    np.ascontiguousarray(starts, dtype=float), np.ascontiguousarray(durations, dtype=float), rtol,
                    atol, RODAS_A, RODAS_C, int(reuse))
 

@@ -2,13 +2,16 @@
 generic one (``swing.swing_rhs``), which the walks ran before it.
 
 Error budget: both solve the same linear systems (the controller's model's and the plant's mass
-matrices, the decoupling matrix) by backward-stable factorizations, Cholesky and LU with
-pivoting, so their results differ by about ``eps`` times the systems' condition numbers (mass
-matrices of condition up to 1e3 here, decoupling matrices up to 1e2): measured up to 8e-14 of
-the largest entry at states near each built-in scenario's gait (``paper-robot-walk``; 2e-14 on
-the offset walker), compared to 1e-12. Farther from the gaits the decoupling matrix can be worse
-conditioned and the two drift apart with it (7e-13 measured at states 0.4 rad off the offset
-walker's), each as close to the exact value as its conditioning allows.
+matrices, the decoupling matrix) by backward-stable factorizations, Cholesky (``L D L^T``) and
+LU with pivoting, so their results differ by about ``eps`` times the systems' condition
+numbers: ``kappa``, the plant's mass matrix's, or the model's times the decoupling matrix's
+where that is larger (the torques' error passes through both). Compared to ``100 eps kappa`` of
+the largest entry; measured at most ``0.96 eps kappa`` (the rimless wheel, ``kappa = 1``), and
+at most 2e-14 of the largest entry at states near each built-in scenario's gait (the
+``paper-robot-walk`` design, whose decoupling matrix is the worst conditioned). Farther from
+the gaits the decoupling matrix can be nearly singular and the two drift apart with it (7e-13
+measured at states 0.4 rad off the offset walker's), each as close to the exact value as its
+conditioning allows: a fixed tolerance would be a bet on the states drawn.
 """
 
 import numpy as np
@@ -48,14 +51,27 @@ def test_the_fused_closed_loop_is_the_generic_one(case, seed, saturate):
     f, g = np.empty(x.size), np.empty(x.size)
     SWING_HOOKS.rhs(generic, 0.0, x, f)
     fused_rhs(problem)(fused, 0.0, x, g)
-    scale = max(1.0, np.abs(f).max())
-    np.testing.assert_allclose(g, f, rtol=0, atol=1e-12 * scale)
+    budget = 100 * np.finfo(float).eps * _kappa(problem, x)
+    np.testing.assert_allclose(g, f, rtol=0, atol=budget * max(1.0, np.abs(f).max()))
     a, b = SWING.read(generic.work), SWING.read(fused.work)        # what the guards and statistics read
     for field in ("u", "acc", "s", "c", "at"):
         expected = getattr(a, field)
         np.testing.assert_allclose(getattr(b, field), expected, rtol=0,
-                                   atol=1e-12 * max(1.0, np.abs(expected).max(initial=0.0)), err_msg=field)
+                                   atol=budget * max(1.0, np.abs(expected).max(initial=0.0)), err_msg=field)
     assert fused.ints[2] == generic.ints[2] == 1                    # one evaluation counted
+
+
+def _kappa(problem, x):
+    """The condition number that bounds the two closed loops' difference (the notes above)."""
+    n = problem.n
+    q, dq = x[:n], x[n:2 * n]
+    kappa = np.linalg.cond(problem.plant.mass_matrix(q))
+    model, outputs = problem.controller.nominal, problem.controller.outputs
+    if outputs.p:
+        M = model.mass_matrix(q)
+        A = outputs.evaluate(q, dq)[2] @ np.linalg.solve(M, model.B)
+        kappa = max(kappa, np.linalg.cond(M) * np.linalg.cond(A))
+    return kappa
 
 
 def test_the_paper_s_mass_matrix_is_an_arrow_factored_with_no_fill_in():
@@ -63,7 +79,7 @@ def test_the_paper_s_mass_matrix_is_an_arrow_factored_with_no_fill_in():
     factor has the matrix's own pattern in the elimination order (the swing leg first), no
     fill-in, where the order of the coordinates would fill in the torso-swing leg entry."""
     problem = load_scenario("paper-fig4").build().problem
-    S = Structure([problem.plant, problem.controller.nominal], 2)
+    S = Structure([problem.plant, problem.controller.nominal], problem.controller.outputs)
     np.testing.assert_array_equal(S.M, [[1, 1, 1], [1, 1, 0], [1, 0, 1]])
     order, L = elimination_order(S.M)
     assert order[0] == 1
@@ -77,5 +93,5 @@ def test_a_parameter_at_zero_keeps_the_entries_it_would_fill():
     one kernel serves a sweep that moves it off."""
     robot = load_scenario("rabbit-walk").with_overrides({"robot.name": OFFSET}).nominal_model()
     on_axis = robot.replace(d_torso=0.0)
-    assert Structure([on_axis], 4).key() == Structure([robot], 4).key()
+    assert Structure([on_axis]).key() == Structure([robot]).key()
     assert not np.array_equal(on_axis.V != 0, robot.V != 0)        # the numbers have the zeros

@@ -9,8 +9,8 @@ source of a kernel of ``system.RHS_SIGNATURE``:
 
 * only the entries that can be non-zero are read (from the row, at run time: one kernel serves
   every parameter set of the robot, the controller's model and the plant alike);
-* each mass matrix, symmetric positive definite, is solved by its Cholesky factor
-  ``M = L L^T`` with no pivoting, in an elimination order that keeps the factor as sparse as the
+* each mass matrix, symmetric positive definite, is solved by its Cholesky factor (as ``M = L D
+  L^T``, no square roots) with no pivoting, in an elimination order that keeps the factor as sparse as the
   matrix (the least fill-in, greedily: for the paper's walker the swing leg first, which couples
   to the stance leg only, so that the factor fills nothing in; the stance leg first would couple
   the swing leg and the torso), unrolled; the
@@ -40,6 +40,7 @@ import importlib
 import importlib.abc
 import importlib.util
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -52,7 +53,7 @@ HERE = Path(__file__).resolve()
 FOLDER = Path(config.CACHE_DIR or HERE.parent / "__pycache__") / "fused"
 
 #: what the generated module imports, by module
-IMPORTS = {"hybridgait.control.outputs": "outputs_into", "hybridgait.kernel": "kernel",
+IMPORTS = {"hybridgait.control.outputs": "OUTPUTS, outputs_into", "hybridgait.kernel": "kernel",
            "hybridgait.linalg": "lu_factor, lu_solve", "hybridgait.model.kernels": "ROBOT",
            "hybridgait.sim.options": "LIMITS",
            "hybridgait.sim.swing": "PROBLEM, SWING, _counts, domain_outputs, domain_params, pivots",
@@ -61,9 +62,10 @@ IMPORTS = {"hybridgait.control.outputs": "outputs_into", "hybridgait.kernel": "k
 
 class Structure:
     """Which entries of a robot's rows can be non-zero: ``W``, ``V``, ``J`` (n, n), ``w``, ``u``
-    (n), ``B`` (n, m), booleans; ``n``, ``m`` and ``p`` (outputs)."""
+    (n), ``B`` (n, m), booleans; ``n``, ``m``; its outputs' (``control.VirtualConstraints``, or
+    None): ``p`` of them, ``constant`` (their kind), ``H`` (the pattern of their ``H0``)."""
 
-    def __init__(self, robots, p):
+    def __init__(self, robots, outputs=None):
         rows = [r for robot in robots for r in _variants(robot)]
         n, m = robots[0].n, robots[0].m
         if any(r is None for r in rows):
@@ -73,11 +75,15 @@ class Structure:
         else:
             self.W, self.V, self.J = (np.any([r[k] != 0 for r in rows], axis=0) for k in ("W", "V", "J"))
             self.w, self.u, self.B = (np.any([r[k] != 0 for r in rows], axis=0) for k in ("w", "u", "B"))
-        self.n, self.m, self.p = n, m, p
+        self.n, self.m = n, m
         self.M = self.W | self.V | self.J | self.J.T | np.eye(n, dtype=bool)
+        self.p = 0 if outputs is None else outputs.p
+        self.constant = outputs is not None and outputs.kind == "constant"
+        self.H = np.zeros((self.p, n), bool) if outputs is None else np.asarray(outputs.H0) != 0
 
     def key(self):
-        bits = np.concatenate([a.ravel() for a in (self.W, self.V, self.J, self.w, self.u, self.B)]).astype(np.uint8)
+        bits = np.concatenate([a.ravel() for a in (self.W, self.V, self.J, self.w, self.u, self.B, self.H)]
+                              + [[self.constant]]).astype(np.uint8)
         return f"n{self.n}m{self.m}p{self.p}_" + hashlib.sha256(bits.tobytes()).hexdigest()[:12]
 
 
@@ -131,8 +137,10 @@ def _model(code, S, name, row, trig):
     """Lines computing ``name``'s mass matrix entries ``{name}M_i_j`` (lower triangle, in the
     elimination order's pattern) and drift ``{name}f_i`` from the row ``row``."""
     n = S.n
-    code(f"W_, V_, J_ = ROBOT.W({row}), ROBOT.V({row}), ROBOT.J({row})")
-    code(f"w_, uu_ = ROBOT.w({row}), ROBOT.u({row})")
+    for array, field, needed in (("W_", "W", S.W), ("V_", "V", S.V), ("J_", "J", S.J), ("w_", "w", S.w),
+                                 ("uu_", "u", S.u)):
+        if needed.any():
+            code(f"{array} = ROBOT.{field}({row})")
     code(f"g_ = ROBOT.g({row})")
     code(f"gc_, gs_ = g_ * ROBOT.cos_slope({row}), g_ * ROBOT.sin_slope({row})")
     for i in range(n):
@@ -167,20 +175,22 @@ def _entry(name, i, j):
     return f"{name}M_{max(i, j)}_{min(i, j)}"
 
 
-def _cholesky(code, S, name, order, L):
-    """Lines factoring ``name``'s mass matrix: ``{name}L_a_b`` in the elimination order."""
+def _factor(code, S, name, order, L):
+    """Lines factoring ``name``'s mass matrix ``M = L D L^T`` (``L`` unit lower triangular,
+    ``{name}L_a_b`` in the elimination order; ``{name}r_a = 1 / D_a``): Cholesky's factor with no
+    square roots."""
     n = S.n
     for j in range(n):
-        sq = " - ".join([_entry(name, order[j], order[j])] + [f"{name}L_{j}_{k} * {name}L_{j}_{k}"
-                                                                for k in range(j) if L[j, k]])
-        code(f"{name}L_{j}_{j} = sqrt({sq})")
-        code(f"{name}d_{j} = 1.0 / {name}L_{j}_{j}")
+        for i in range(j + 1, n):          # E_ij = L_ij D_j first, then L_ij
+            if L[i, j]:
+                terms = [_entry(name, order[i], order[j]) if S.M[order[i], order[j]] else "0.0"]
+                terms += [f"{name}L_{i}_{k} * {name}E_{j}_{k}" for k in range(j) if L[i, k] and L[j, k]]
+                code(f"{name}E_{i}_{j} = " + " - ".join(terms))
+        pivot = [_entry(name, order[j], order[j])] + [f"{name}L_{j}_{k} * {name}E_{j}_{k}" for k in range(j) if L[j, k]]
+        code(f"{name}r_{j} = 1.0 / (" + " - ".join(pivot) + ")")
         for i in range(j + 1, n):
-            if not L[i, j]:
-                continue
-            terms = [_entry(name, order[i], order[j]) if S.M[order[i], order[j]] else "0.0"]
-            terms += [f"{name}L_{i}_{k} * {name}L_{j}_{k}" for k in range(j) if L[i, k] and L[j, k]]
-            code(f"{name}L_{i}_{j} = ({' - '.join(terms)}) * {name}d_{j}")
+            if L[i, j]:
+                code(f"{name}L_{i}_{j} = {name}E_{i}_{j} * {name}r_{j}")
 
 
 def _solve(code, S, name, order, L, rhs, out):
@@ -188,18 +198,18 @@ def _solve(code, S, name, order, L, rhs, out):
     expression, or None for a structural zero), ``{out}_i`` the solution."""
     n = S.n
     nonzero = set()
-    for a in range(n):                     # L y = P b
+    for a in range(n):                     # L z = P b
         base = rhs(order[a])
-        subs = [f"{name}L_{a}_{k} * {out}y_{k}" for k in range(a) if L[a, k] and k in nonzero]
+        subs = [f"{name}L_{a}_{k} * {out}z_{k}" for k in range(a) if L[a, k] and k in nonzero]
         if base is None and not subs:
             continue
         value = base if base is not None else "-" + subs.pop(0)
-        code(f"{out}y_{a} = (" + " - ".join([value] + subs) + f") * {name}d_{a}")
+        code(f"{out}z_{a} = " + " - ".join([value] + subs))
         nonzero.add(a)
-    for a in range(n - 1, -1, -1):         # L^T x = y
-        terms = [f"{out}y_{a}" if a in nonzero else "0.0"] + [f"{name}L_{k}_{a} * {out}x_{k}"
-                                                              for k in range(a + 1, n) if L[k, a]]
-        code(f"{out}x_{a} = (" + " - ".join(terms) + f") * {name}d_{a}")
+    for a in range(n - 1, -1, -1):         # L^T x = D^-1 z
+        terms = [f"{out}z_{a} * {name}r_{a}" if a in nonzero else "0.0"] + [
+            f"{name}L_{k}_{a} * {out}x_{k}" for k in range(a + 1, n) if L[k, a]]
+        code(f"{out}x_{a} = " + " - ".join(terms))
     for a in range(n):
         code(f"{out}_{order[a]} = {out}x_{a}")
 
@@ -247,25 +257,49 @@ def source(S, digest):
     if p:
         code("q, dq = x[:%d], x[%d:%d]" % (n, n, 2 * n))
         code("domain = int(SWING.tail(W)[5])")
-        code("y, dy, Jy, bias, v = SWING.y(W), SWING.dy(W), SWING.Jy(W), SWING.bias(W), SWING.v(W)")
-        code("outputs_into(domain_outputs(data, domain), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)")
+        code("y, dy, v = SWING.y(W), SWING.dy(W), SWING.v(W)")
+        if S.constant:                     # y = H0 q - a: J_y = H0, no velocity term
+            code("O = domain_outputs(data, domain)")
+            code("H, a_ = OUTPUTS.H0(O), OUTPUTS.a(O)")
+            for i in range(p):
+                code(f"y[{i}] = -a_[{i}, 0]" + "".join(f" + H[{i}, {j}] * q{j}" for j in range(n) if S.H[i, j]))
+                code(f"dy[{i}] = " + (" + ".join(f"H[{i}, {j}] * dq{j}" for j in range(n) if S.H[i, j]) or "0.0"))
+            Jy, bias = (lambda i, j: f"H[{i}, {j}]" if S.H[i, j] else None), (lambda i: None)
+        else:
+            code("Jy, bias = SWING.Jy(W), SWING.bias(W)")
+            code("outputs_into(domain_outputs(data, domain), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, "
+                 "bias)")
+            Jy, bias = (lambda i, j: f"Jy[{i}, {j}]"), (lambda i: f"bias[{i}]")
         code(f"system.law(domain_params(data, domain), q, dq, s, c, y, dy, x[{2 * n}:], v, SWING.dz(W), "
              "SWING.law_work(W))")
         code("N = PROBLEM.nominal(data)")
         _model(code, S, "n", "N", trig)
-        _cholesky(code, S, "n", order, L)
+        _factor(code, S, "n", order, L)
         code("NB = ROBOT.B(N)")
         _solve(code, S, "n", order, L, lambda i: f"nf_{i}", "Xf")
         for k in range(m):
             _solve(code, S, "n", order, L, lambda i, k=k: f"NB[{i}, {k}]" if S.B[i, k] else None, f"X{k}")
-        code("A = SWING.A(W)")
-        for i in range(p):
-            code(f"u[{i}] = v[{i}] - bias[{i}] - " + " - ".join(f"Jy[{i}, {j}] * Xf_{j}" for j in range(n)))
+        for i in range(p):                 # A u = r: A = J_y M^-1 B, r = v - b - J_y M^-1 f
+            terms = [f"v[{i}]"] + ([bias(i)] if bias(i) else []) + [f"{Jy(i, j)} * Xf_{j}" for j in range(n)
+                                                                      if Jy(i, j)]
+            code(f"r_{i} = " + " - ".join(terms))
             for k in range(m):
-                code(f"A[{i}, {k}] = " + " + ".join(f"Jy[{i}, {j}] * X{k}_{j}" for j in range(n)))
-        code(f"piv_out = pivots(system.ints, {n}, {p})[1]")
-        code("lu_factor(A, piv_out)")
-        code("lu_solve(A, piv_out, u)")
+                code(f"A_{i}_{k} = " + (" + ".join(f"{Jy(i, j)} * X{k}_{j}" for j in range(n) if Jy(i, j)) or "0.0"))
+        if p == 1:
+            code("u[0] = r_0 / A_0_0")
+        elif p == 2:                       # Cramer's rule
+            code("det = 1.0 / (A_0_0 * A_1_1 - A_0_1 * A_1_0)")
+            code("u[0] = (A_1_1 * r_0 - A_0_1 * r_1) * det")
+            code("u[1] = (A_0_0 * r_1 - A_1_0 * r_0) * det")
+        else:
+            code("A = SWING.A(W)")
+            for i in range(p):
+                code(f"u[{i}] = r_{i}")
+                for k in range(m):
+                    code(f"A[{i}, {k}] = A_{i}_{k}")
+            code(f"piv_out = pivots(system.ints, {n}, {p})[1]")
+            code("lu_factor(A, piv_out)")
+            code("lu_solve(A, piv_out, u)")
         code("L_ = PROBLEM.limits(data)")
         code("limit = LIMITS.torque_limit(L_)")
         code("if LIMITS.saturate(L_) != 0 and limit < inf:")
@@ -276,7 +310,7 @@ def source(S, digest):
             code(f"u[{k}] = 0.0")
     code("P = PROBLEM.plant(data)")
     _model(code, S, "p", "P", trig)
-    _cholesky(code, S, "p", order, L)
+    _factor(code, S, "p", order, L)
     code("PB = ROBOT.B(P)")
     for i in range(n):
         terms = [f"pf_{i}"] + [f"PB[{i}, {k}] * u[{k}]" for k in range(m) if S.B[i, k]]
@@ -294,7 +328,7 @@ def source(S, digest):
     code("at[j] = x[j]", 2)
     code("_counts(system.ints)[2] += 1")
     header = [f'"""Generated by {__name__} (do not edit: edit the generator). {digest}"""',
-              "from math import cos, inf, sin, sqrt", ""] + [f"from {m} import {names}" for m, names in IMPORTS.items()]
+              "from math import cos, inf, sin", ""] + [f"from {m} import {names}" for m, names in IMPORTS.items()]
     return "\n".join(header) + "\n\n\n" + "\n".join(code.lines) + "\n"
 
 
@@ -310,7 +344,7 @@ def dependencies():
 def fused_rhs(problem):
     """The fused closed loop of ``problem``'s robot (plant and controller's model), generated,
     compiled and cached on first use."""
-    S = Structure([problem.plant, problem.controller.nominal], problem.controller.outputs.p)
+    S = Structure([problem.plant, problem.controller.nominal], problem.controller.outputs)
     name = f"{__name__}_{S.key()}"
     if name not in sys.modules:
         path = FOLDER / f"{name}.py"
