@@ -23,7 +23,8 @@
    phase error, against the faster compiled method on the same phases; and the cost of its
    right-hand side per call.
 6. The cost of one closed-loop evaluation (``swing_kernels.kernel_ns``: the three-link walker's
-   and RABBIT's, the controller's torque apart), and for each target and compiled method the
+   and RABBIT's, generated for the robot as walks run it, ``sim.fused``; beside it the generic
+   one, ``swing.swing_rhs``, with its controller's torque apart), and for each target and compiled method the
    walk of row 1 counted in evaluations (``swing_kernels.walk_evaluations``) and its time per
    evaluation; against the floor ``100 ns x the fewest evaluations``.
 7. The default ``method = "auto"`` (``SimulationOptions.integration``) against Dopri5 at the
@@ -135,15 +136,16 @@ def cost_rows(walker, by_method):
     each target and compiled method the walk's evaluations and its time per evaluation, against
     100 ns times the fewest evaluations."""
     from scenario import rabbit
-    from swing_kernels import RHS, TORQUE, kernel_ns, walk_evaluations
+    from swing_kernels import GENERIC, RHS, TORQUE, kernel_ns, walk_evaluations
 
     rows = []
     for label, (p, q, dq) in (("the three-link walker (geometric PID, the paper's metric)", walker),
                               ("RABBIT (5 links, 4 actuators, input-output PD)", rabbit())):
         x = p.initial_state(q, dq)
-        rhs_ns, torque_ns = kernel_ns(p, RHS, x), kernel_ns(p, TORQUE, x)
-        rows.append((f"6. one closed-loop evaluation, {label}",
-                     f"{rhs_ns:.0f} ns (controller {torque_ns:.0f} ns, plant {rhs_ns - torque_ns:.0f} ns)", "", None))
+        rhs_ns, generic_ns, torque_ns = (kernel_ns(p, k, x) for k in (RHS, GENERIC, TORQUE))
+        rows.append((f"6. one closed-loop evaluation, {label}", f"{rhs_ns:.0f} ns (generated for the robot)",
+                     f"generic: {generic_ns:.0f} ns (controller {torque_ns:.0f} ns, plant {generic_ns - torque_ns:.0f} ns)",
+                     generic_ns / rhs_ns))
     problem, q0, dq0 = walker
     for target in TARGETS:
         evaluations = {}

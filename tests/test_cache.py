@@ -52,6 +52,17 @@ def test_an_edit_of_a_callee_invalidates_its_callers_and_only_them():
                        "hybridgait.sim.impacts.foot_strike", "hybridgait.sim.walk.walk_core"}
 
 
+def test_an_edit_of_the_controller_recompiles_its_law_and_the_closed_loop_it_is_compiled_into():
+    """The generated closed loop compiles the package's law in (``sim.fused``): an edit of the
+    geometric PID recompiles the two, not the walk, its guards or the integrator."""
+    pid = PACKAGE / "control" / "geometric_pid.py"
+    changed = {k.label for k in _walk_kernels()
+               if _cache.stamp(_module_file(k), _edited(pid)) != _cache.stamp(_module_file(k))}
+    fused = load_scenario("paper-fig4").build().problem.hooks.rhs.label
+    assert changed == {fused, "hybridgait.control.geometric_pid.geometric_law",
+                       "hybridgait.control.geometric_pid.geometric_after_impact"}
+
+
 def test_an_edit_of_the_terrain_recompiles_what_calls_the_ground_not_the_integrator():
     """The integrator only hands the ground on (its type is ``terrain/signature.py``'s)."""
     terrain = PACKAGE / "terrain" / "kernels.py"

@@ -6,7 +6,8 @@ code a kernel is a first-class function value (its numba type is ``FunctionType(
 numba's wrapper-address protocol), so a kernel that receives another as an argument (the walk
 receives the integrator, the integrator the closed loop, the closed loop the law) calls it
 through a pointer: each kernel is compiled once, on its own, and compiling or editing one never
-recompiles another. (A kernel that calls a plain ``@njit`` function instead links that
+recompiles another (but one: the closed loop generated for a robot, ``sim.fused``, compiles the
+package's law in, 44 ns of its 220 an evaluation, so an edit of a controller's law recompiles it). (A kernel that calls a plain ``@njit`` function instead links that
 function's code into its own, and numba optimizes and emits that code again in every caller:
 in the first version, where the walk called everything directly, the first walk compiled for
 241 s, most of it in code compiled over and over.)
