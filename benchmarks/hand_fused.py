@@ -10,7 +10,8 @@ PID inlined, each arrow-shaped mass matrix (the swing leg and the torso couple o
 stance leg) solved by its Schur complement on the stance leg's pivot, the 2 x 2 decoupling
 matrix by Cramer's rule, the plant's and the model's rows read as the package keeps them. It is
 checked against the package's right-hand side at the walk's start (to 1e-12), then each is
-timed in a tight compiled loop (the best of 7 loops of 200,000 calls): the package's generic
+timed in a tight compiled loop (the best of 7 loops of 200,000 calls; the package's two by
+``swing_kernels.kernel_ns``): the package's generic
 closed loop (``swing.swing_rhs``), its generated one for the robot's structure (``sim.fused``,
 what walks run), and this one. RABBIT's generic and generated closed loops are timed beside.
 """
@@ -26,11 +27,11 @@ from numba import njit
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from scenario import paper_fig4, rabbit  # noqa: E402
+from swing_kernels import GENERIC, RHS, kernel_ns  # noqa: E402
 
 from hybridgait.control import GeometricPID, paper_outputs  # noqa: E402
 from hybridgait.control.geometric_pid import GEOMETRIC  # noqa: E402
 from hybridgait.model.kernels import ROBOT  # noqa: E402
-from hybridgait.sim.fused import fused_rhs  # noqa: E402
 from hybridgait.sim.problem import SWING_HOOKS  # noqa: E402
 from hybridgait.sim.swing import PROBLEM  # noqa: E402
 
@@ -100,16 +101,6 @@ def _hand_loop(data, x, out, torso_ref, calls):
     return acc
 
 
-@njit(_nrt=False)
-def _rhs_loop(system, rhs, x, out, calls):
-    acc = 0.0
-    for _ in range(calls):
-        x[0] += 1e-12
-        rhs(system, 0.0, x, out)
-        acc += out[4]
-    return acc
-
-
 def _best_ns(run):
     run(10)
     times = []
@@ -132,12 +123,9 @@ def main():
     hand_rhs(problem.data, x, mine, torso_ref)
     error = np.abs(mine - expected).max() / np.abs(expected).max()
     assert error < 1e-12, f"the hand-written closed loop is not the package's: {error:.1e}"
-    fused = fused_rhs(problem)
     out = np.empty(x.size)
-    rows = [("generic (swing.swing_rhs)", _best_ns(lambda k: _rhs_loop(problem.system(), SWING_HOOKS.rhs, x.copy(),
-                                                                         out, k))),
-            ("generated for the robot (sim.fused)", _best_ns(lambda k: _rhs_loop(problem.system(), fused, x.copy(),
-                                                                                   out, k))),
+    rows = [("generic (swing.swing_rhs)", kernel_ns(problem, GENERIC, x, CALLS)),
+            ("generated for the robot (sim.fused)", kernel_ns(problem, RHS, x, CALLS)),
             ("written by hand for this robot", _best_ns(lambda k: _hand_loop(problem.data, x.copy(), out, torso_ref,
                                                                               k)))]
     hand = rows[-1][1]
@@ -147,9 +135,7 @@ def main():
         print(f"  {name:38s} {ns:6.0f} ns  {ns / hand:4.2f}x the hand-written")
     five, q5, dq5 = rabbit()
     x5 = five.initial_state(q5, dq5)
-    out5 = np.empty(x5.size)
-    generic5 = _best_ns(lambda k: _rhs_loop(five.system(), SWING_HOOKS.rhs, x5.copy(), out5, k))
-    fused5 = _best_ns(lambda k: _rhs_loop(five.system(), fused_rhs(five), x5.copy(), out5, k))
+    generic5, fused5 = kernel_ns(five, GENERIC, x5, CALLS), kernel_ns(five, RHS, x5, CALLS)
     print(f"RABBIT (5 links, 4 actuators, input-output linearization): generic {generic5:.0f} ns, generated "
           f"{fused5:.0f} ns ({generic5 / fused5:.2f}x faster)")
 
