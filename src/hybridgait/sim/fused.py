@@ -9,19 +9,21 @@ source of a kernel of ``system.RHS_SIGNATURE``:
 
 * only the entries that can be non-zero are read (from the row, at run time: one kernel serves
   every parameter set of the robot, the controller's model and the plant alike);
-* each mass matrix, symmetric positive definite, is solved by its Cholesky factor (as ``M = L D
-  L^T``, no square roots) with no pivoting, in an elimination order that keeps the factor as sparse as the
-  matrix (the least fill-in, greedily: for the paper's walker the swing leg first, which couples
-  to the stance leg only, so that the factor fills nothing in; the stance leg first would couple
-  the swing leg and the torso), unrolled; the
-  controller's model's factor solves for its drift and for every column of ``B`` at once;
-* the sines and cosines of the angles' differences are formed only where an entry needs them.
+* each mass matrix, symmetric positive definite, is solved by its Cholesky factor (as
+  ``M = L D L^T``, no square roots, no pivoting), unrolled, in an elimination order that keeps
+  the factor as sparse as the matrix (the least fill-in, greedily: for the paper's walker the
+  swing leg first, which couples to the stance leg only, so that the factor fills nothing in;
+  the stance leg first would couple the swing leg and the torso); the controller's model's
+  factor solves for its drift and for every column of ``B``;
+* the sines and cosines of the angles' differences are formed only where an entry needs them;
+* constant outputs are inlined (``J_y = H0``, no velocity term), the decoupling matrix is solved
+  by Cramer's rule up to 2 x 2 (the package's LU beyond), and the controller's law, a law of the
+  package's, is compiled in from its own source (a user's own law is called through its
+  pointer, as ``swing_rhs`` calls every law); other outputs are the package's ``outputs_into``.
 
-The controller's law is compiled in from its own source (a law of the package's; a user's own
-law is called through its pointer, as ``swing_rhs`` calls every law), and so are the package's
-outputs of other kinds than constant (``outputs_into``) and its LU for decoupling matrices larger
-than 2 x 2. What the fused kernel writes into the walker's scratch (``SWING``: the state it evaluated, ``s``, ``c``, ``u``, ``acc``) is what the guards and
-statistics read after it. Domains that hold a contact keep ``swing.held_rhs``.
+What the fused kernel writes into the walker's scratch (``SWING``: the state it evaluated, ``s``,
+``c``, ``u``, ``acc``) is what the guards and statistics read after it. Domains that hold a
+contact keep ``swing.held_rhs``.
 
 The structure of a robot is found by building it at its parameters and at a random perturbation
 of them (each scaled by a factor in ``[1.1, 1.6]`` and moved by ``[0.01, 0.06]``, so that a zero
@@ -29,11 +31,11 @@ parameter becomes non-zero; drawn again where it builds no robot): an entry zero
 for every parameter set (each entry is a polynomial in the parameters). A robot that cannot be
 built so perturbed is treated as dense (every entry read).
 
-The generator is the source: the generated module is written into numba's cache folder, named
-by the structure's hash, with the hash of what it compiles in (``dependencies``) in its first
-line, so an edit of any of those rewrites it and numba, which caches its compiled code beside
-it, compiles it again; a finder on ``sys.meta_path`` imports it by its name (``compile_all``'s
-processes do).
+The generator is the source: the generated module is written into numba's cache folder (or,
+where the installation cannot be written to, the user's cache folder), named by the structure's
+hash, with the hash of what it compiles in (``dependencies``) in its first line, so an edit of
+any of those rewrites it and numba, which caches its compiled code beside it, compiles it again;
+a finder on ``sys.meta_path`` imports it by its name (``compile_all``'s processes do).
 """
 
 import hashlib
@@ -51,7 +53,10 @@ from numba.core import config
 from .. import _cache
 
 HERE = Path(__file__).resolve()
-FOLDER = Path(config.CACHE_DIR or HERE.parent / "__pycache__") / "fused"
+#: where the generated modules go: beside numba's cache, or (an installation that cannot be written
+#: to, as numba does then) the user's cache folder
+FOLDERS = (Path(config.CACHE_DIR or HERE.parent / "__pycache__") / "fused",
+           Path.home() / ".cache" / "hybridgait" / "fused")
 
 #: what the generated module imports, by module
 IMPORTS = {"hybridgait.control.outputs": "OUTPUTS, outputs_into", "hybridgait.kernel": "kernel",
@@ -87,7 +92,8 @@ class Structure:
         self.law = None
         module = sys.modules.get(getattr(law, "__module__", None) or "")
         name = getattr(getattr(law, "py_func", None), "__name__", None)
-        if module is not None and module.__name__.startswith("hybridgait.") and getattr(module, name or "", None) is law:
+        ours = module is not None and module.__name__.startswith("hybridgait.")
+        if self.p and ours and getattr(module, name or "", None) is law:       # (no outputs: no law called)
             self.law = (module.__name__, name)
 
     def key(self):
@@ -367,13 +373,18 @@ def fused_rhs(problem):
     S = Structure([problem.plant, problem.controller.nominal], problem.controller.outputs, problem.law)
     name = f"{__name__}_{S.key()}"
     if name not in sys.modules:
-        path = FOLDER / f"{name}.py"
         text = source(S, f"structure {S.key()}, dependencies {dependencies(S)}")
-        if not path.is_file() or path.read_text() != text:      # (numba recompiles a file that changed)
-            FOLDER.mkdir(parents=True, exist_ok=True)
-            tmp = path.with_suffix(f".{os.getpid()}.tmp")
-            tmp.write_text(text)
-            tmp.replace(path)
+        for folder in FOLDERS:
+            path = folder / f"{name}.py"
+            try:
+                if not path.is_file() or path.read_text() != text:      # (numba recompiles a file that changed)
+                    folder.mkdir(parents=True, exist_ok=True)
+                    tmp = path.with_suffix(f".{os.getpid()}.tmp")
+                    tmp.write_text(text)
+                    tmp.replace(path)
+                break
+            except OSError:
+                continue
     return importlib.import_module(name).fused_rhs
 
 
@@ -383,9 +394,10 @@ class _Generated(importlib.abc.MetaPathFinder):
 
     def find_spec(self, name, path, target=None):
         if name.startswith(f"{__name__}_"):
-            file = FOLDER / f"{name}.py"
-            if file.is_file():
-                return importlib.util.spec_from_file_location(name, file)
+            for folder in FOLDERS:
+                file = folder / f"{name}.py"
+                if file.is_file():
+                    return importlib.util.spec_from_file_location(name, file)
         return None
 
 
