@@ -6,7 +6,7 @@ matrices, the decoupling matrix) by backward-stable factorizations, Cholesky (``
 LU with pivoting, so their results differ by about ``eps`` times the systems' condition
 numbers: ``kappa``, the plant's mass matrix's, or the model's times the decoupling matrix's
 where that is larger (the torques' error passes through both). Compared to ``100 eps kappa`` of
-the largest entry; measured at most ``0.96 eps kappa`` (the rimless wheel, ``kappa = 1``), and
+the largest entry; measured at most ``1.5 eps kappa`` (the rimless wheel, ``kappa = 1``), and
 at most 2e-14 of the largest entry at states near each built-in scenario's gait (the
 ``paper-robot-walk`` design, whose decoupling matrix is the worst conditioned). Farther from
 the gaits the decoupling matrix can be nearly singular and the two drift apart with it (7e-13

@@ -278,6 +278,19 @@ class Layout(pytypes.ModuleType):
                 out[field] = row[o:o + int(np.prod(sh))].reshape(sh)
         return self.Fields(**out)
 
+    def replaced(self, row, **values):
+        """A copy of ``row`` as an object array with the named fields' entries replaced by
+        ``values`` (a number or symbol for a float or int field, an array of them for an array
+        field): a row of symbols for the kernels' traced source (``hybridgait.traced``)."""
+        out = np.array(row, dtype=object)
+        views = self.read(out)
+        for field, value in values.items():
+            if field in self._position:
+                out[self._position[field]] = value
+            else:
+                getattr(views, field)[...] = value
+        return out
+
     def columns(self, table, **dims):
         """The fields of a table of rows ``(N, size)`` as column blocks: ``(N,)`` for an int or a
         float, ``(N, size)`` for an array field flattened (no per-row Python objects)."""

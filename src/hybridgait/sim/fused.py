@@ -7,6 +7,9 @@ is the same closed loop written out for one robot's *structure* (its tree: which
 ``W``, ``V``, ``J``, ``w``, ``u`` and ``B`` can be non-zero, whatever the parameters), as the
 source of a kernel of ``system.RHS_SIGNATURE``:
 
+* the mass matrices, drifts and constant outputs are the package's own kernels
+  (``kernels.mass_matrix_into``, ``drift_into``, ``outputs.outputs_into``) run on sympy symbols
+  (``hybridgait.traced``), printed as code: the physics is written once;
 * only the entries that can be non-zero are read (from the row, at run time: one kernel serves
   every parameter set of the robot, the controller's model and the plant alike);
 * each mass matrix, symmetric positive definite, is solved by its Cholesky factor (as
@@ -48,9 +51,16 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import sympy as sp
 from numba.core import config
+from sympy.printing.precedence import PRECEDENCE
+from sympy.printing.str import StrPrinter
 
 from .. import _cache
+from ..control.outputs import OUTPUTS, outputs_into
+from ..model import kernels
+from ..model.kernels import ROBOT
+from ..traced import traced
 
 HERE = Path(__file__).resolve()
 #: where the generated modules go: beside numba's cache, or (an installation that cannot be written
@@ -82,6 +92,8 @@ class Structure:
             self.W, self.V, self.J = (np.any([r[k] != 0 for r in rows], axis=0) for k in ("W", "V", "J"))
             self.w, self.u, self.B = (np.any([r[k] != 0 for r in rows], axis=0) for k in ("w", "u", "B"))
         self.n, self.m = n, m
+        self.row = robots[0].row                           # a template (its sizes) for the traced model
+        self.outputs_row = None if outputs is None else outputs.row
         self.M = self.W | self.V | self.J | self.J.T | np.eye(n, dtype=bool)
         self.p = 0 if outputs is None else outputs.p
         self.constant = outputs is not None and outputs.kind == "constant"
@@ -149,42 +161,83 @@ class _Code:
         self.lines.append("    " * indent + line)
 
 
+class _Printer(StrPrinter):
+    """Python source of an expression, small powers as products (``x*x``, not ``x**2``)."""
+
+    def _print_Pow(self, expr):
+        base, power = expr.as_base_exp()
+        if power.is_Integer and 1 < power < 5:
+            return "*".join([self.parenthesize(base, PRECEDENCE["Mul"])] * int(power))
+        return super()._print_Pow(expr)
+
+
+_PRINT = _Printer().doprint
+
+
+def _symbols(name, pattern):
+    """Symbols printed as the generated code's reads of array ``name`` where ``pattern`` holds, 0
+    elsewhere (an object array of ``pattern``'s shape)."""
+    out = np.zeros(pattern.shape, object)
+    for index in zip(*np.nonzero(pattern)):
+        out[index] = sp.Symbol(f"{name}[{', '.join(str(i) for i in index)}]")
+    return out
+
+
+def _angles(n):
+    """``(s, c, dq, cd, sd)``: symbols for ``sin q``, ``cos q``, ``q'`` and the differences'
+    cosines and sines (``cd_ij = cos(q_i - q_j)``, ``sd_ij = -sd_ji``), as the generated code
+    names them."""
+    s, c, dq = (np.array([sp.Symbol(f"{k}{i}") for i in range(n)], object) for k in ("s", "c", "dq"))
+    cd, sd = np.ones((n, n), object), np.zeros((n, n), object)
+    for i in range(n):
+        for j in range(i):
+            cd[i, j] = cd[j, i] = sp.Symbol(f"cd{i}_{j}")
+            sd[i, j] = sp.Symbol(f"sd{i}_{j}")
+            sd[j, i] = -sd[i, j]
+    return s, c, dq, cd, sd
+
+
 def _model(code, S, name, row, trig):
-    """Lines computing ``name``'s mass matrix entries ``{name}M_i_j`` (lower triangle, in the
-    elimination order's pattern) and drift ``{name}f_i`` from the row ``row``."""
+    """Lines computing ``name``'s mass matrix entries ``{name}M_i_j`` (lower triangle) and drift
+    ``{name}f_i`` from the row ``row``: the kernels' own ``mass_matrix_into`` and ``drift_into``
+    traced on symbols (``hybridgait.traced``), the entries the structure has zero dropped."""
     n = S.n
-    for array, field, needed in (("W_", "W", S.W), ("V_", "V", S.V), ("J_", "J", S.J), ("w_", "w", S.w),
-                                 ("uu_", "u", S.u)):
-        if needed.any():
+    arrays = {"W": ("W_", S.W), "V": ("V_", S.V), "J": ("J_", S.J), "w": ("w_", S.w), "u": ("uu_", S.u)}
+    for field, (array, pattern) in arrays.items():
+        if pattern.any():
             code(f"{array} = ROBOT.{field}({row})")
-    code(f"g_ = ROBOT.g({row})")
-    code(f"gc_, gs_ = g_ * ROBOT.cos_slope({row}), g_ * ROBOT.sin_slope({row})")
-    for i in range(n):
-        for j in range(i + 1):
-            if not S.M[i, j]:
-                continue
-            terms = []
-            if S.W[i, j]:
-                terms.append(f"W_[{i}, {j}] * {trig.cd(i, j)}")
-            if S.V[i, j] and i != j:
-                terms.append(f"V_[{i}, {j}] * {trig.sd(i, j)}")
-            if S.J[i, j] or S.J[j, i]:
-                terms.append(f"J_[{i}, {j}]")
-            code(f"{name}M_{i}_{j} = " + (" + ".join(terms) or "0.0"))
-    for i in range(n):
-        terms = []
-        if S.w[i]:
-            terms.append(f"w_[{i}] * (gc_ * s{i} - gs_ * c{i})")
-        if S.u[i]:
-            terms.append(f"uu_[{i}] * (gc_ * c{i} + gs_ * s{i})")
-        for j in range(n):
-            if j != i and S.W[i, j]:
-                terms.append(f"- W_[{i}, {j}] * {trig.sd(i, j)} * dq{j} * dq{j}")
-            if j != i and S.V[i, j]:
-                terms.append(f"V_[{i}, {j}] * {trig.cd(i, j)} * dq{j} * dq{j}")
-            if j == i and S.V[i, i]:
-                terms.append(f"V_[{i}, {i}] * dq{i} * dq{i}")
-        code(f"{name}f_{i} = " + (" + ".join(terms).replace("+ -", "-") or "0.0"))
+    code(f"g_, cs_, sn_ = ROBOT.g({row}), ROBOT.cos_slope({row}), ROBOT.sin_slope({row})")
+    P = ROBOT.replaced(S.row, g=sp.Symbol("g_"), cos_slope=sp.Symbol("cs_"), sin_slope=sp.Symbol("sn_"),
+                       across=int(S.V.any() or S.u.any()),
+                       **{field: _symbols(array, pattern) for field, (array, pattern) in arrays.items()})
+    s, c, dq, cd, sd = _angles(n)
+    M, f = np.zeros((n, n), object), np.zeros(n, object)
+    traced(kernels.mass_matrix_into, sp.sin, sp.cos)(P, cd, sd, M)
+    traced(kernels.drift_into, sp.sin, sp.cos)(P, s, c, sd, dq, f)
+    lines = [(f"{name}M_{i}_{j}", M[i, j]) for i in range(n) for j in range(i + 1) if S.M[i, j]]
+    lines += [(f"{name}f_{i}", f[i]) for i in range(n)]
+    for _, expr in lines:
+        trig.uses(expr)
+    for target, expr in lines:
+        code(f"{target} = {_PRINT(sp.sympify(expr))}")
+
+
+def _constant_outputs(code, S):
+    """Lines computing constant outputs ``y``, ``y'`` into ``SWING``'s rows: the package's own
+    ``outputs_into`` traced on symbols; returns ``J_y``'s entries (expressions, None where zero).
+    Constant outputs have no velocity term (asserted)."""
+    n, p = S.n, S.p
+    O = OUTPUTS.replaced(S.outputs_row, H0=_symbols("H", S.H), a=_symbols("a_", np.ones((p, 1), bool)))
+    q = np.array([sp.Symbol(f"q{i}") for i in range(n)], object)
+    dq = np.array([sp.Symbol(f"dq{i}") for i in range(n)], object)
+    y, dy, bias, h, dh, ddh = (np.zeros(p, object) for _ in range(6))
+    Jy = np.zeros((p, n), object)
+    traced(outputs_into, sp.sin, sp.cos)(O, q, dq, h, dh, ddh, y, dy, Jy, bias)
+    assert all(sp.sympify(b) == 0 for b in bias)
+    for i in range(p):
+        code(f"y[{i}] = {_PRINT(sp.sympify(y[i]))}")
+        code(f"dy[{i}] = {_PRINT(sp.sympify(dy[i]))}")
+    return lambda i, j: None if sp.sympify(Jy[i, j]) == 0 else _PRINT(sp.sympify(Jy[i, j]))
 
 
 def _entry(name, i, j):
@@ -231,29 +284,18 @@ def _solve(code, S, name, order, L, rhs, out):
 
 
 class _Trig:
-    """The sines and cosines of differences, formed on first use."""
+    """The sines and cosines of differences, each pair formed once, where an expression uses it."""
 
     def __init__(self, code):
         self.code, self.done = code, set()
 
-    def cd(self, i, j):
-        if i == j:
-            return "1.0"
-        i, j = max(i, j), min(i, j)
-        self._pair(i, j)
-        return f"cd{i}_{j}"
-
-    def sd(self, i, j):
-        sign = "" if i > j else "-"
-        a, b = max(i, j), min(i, j)
-        self._pair(a, b)
-        return f"{sign}sd{a}_{b}" if sign == "" else f"(-sd{a}_{b})"
-
-    def _pair(self, i, j):
-        if (i, j) not in self.done:
-            self.done.add((i, j))
-            self.code(f"cd{i}_{j} = c{i} * c{j} + s{i} * s{j}")
-            self.code(f"sd{i}_{j} = s{i} * c{j} - c{i} * s{j}")
+    def uses(self, expr):
+        for symbol in sorted(sp.sympify(expr).free_symbols, key=str):
+            match = re.fullmatch(r"[cs]d(\d+)_(\d+)", symbol.name)
+            if match and match.groups() not in self.done:
+                i, j = self.done.add(match.groups()) or match.groups()
+                self.code(f"cd{i}_{j} = c{i} * c{j} + s{i} * s{j}")
+                self.code(f"sd{i}_{j} = s{i} * c{j} - c{i} * s{j}")
 
 
 def source(S, digest):
@@ -277,10 +319,7 @@ def source(S, digest):
         if S.constant:                     # y = H0 q - a: J_y = H0, no velocity term
             code("O = domain_outputs(data, domain)")
             code("H, a_ = OUTPUTS.H0(O), OUTPUTS.a(O)")
-            for i in range(p):
-                code(f"y[{i}] = -a_[{i}, 0]" + "".join(f" + H[{i}, {j}] * q{j}" for j in range(n) if S.H[i, j]))
-                code(f"dy[{i}] = " + (" + ".join(f"H[{i}, {j}] * dq{j}" for j in range(n) if S.H[i, j]) or "0.0"))
-            Jy, bias = (lambda i, j: f"H[{i}, {j}]" if S.H[i, j] else None), (lambda i: None)
+            Jy, bias = _constant_outputs(code, S), (lambda i: None)
         else:
             code("Jy, bias = SWING.Jy(W), SWING.bias(W)")
             code("outputs_into(domain_outputs(data, domain), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, "
