@@ -119,16 +119,22 @@ def domain_exits(spec):
     return tuple(d.exit_phase for d in domains[:-1])
 
 
+def _bernstein(degree, low, high, theta):
+    """The Bernstein basis of ``degree`` over the phases ``[low, high]`` at each of ``theta``
+    (rows), as the controllers' own Bezier curves evaluate it: ``h_d`` is linear in the control
+    points, ``h_d(theta) = basis(theta) alpha^T``."""
+    d1 = degree + 1
+    curve = VirtualConstraints(np.zeros((d1, 1)), [1.0], "bezier", np.eye(d1), low, high)
+    return np.array([curve.desired(th)[0] for th in theta])
+
+
 def _on_span(outputs, low, high):
     """``outputs``' curve (Bezier) over the phases ``[low, high]``: the same polynomial's control
     points there (fitted at Chebyshev points, exactly for a curve of its degree)."""
     d1 = outputs.coefficients.shape[1]
     theta = low + (high - low) * 0.5 * (1.0 - np.cos(np.pi * (np.arange(d1) + 0.5) / d1))
     target = np.array([outputs.desired(th)[0] for th in theta])
-    bernstein = VirtualConstraints(np.zeros((d1, outputs.H0.shape[1])), outputs.phase, "bezier", np.eye(d1),
-                                   low, high)
-    basis = np.array([bernstein.desired(th)[0] for th in theta])
-    return np.linalg.solve(basis, target).T
+    return np.linalg.solve(_bernstein(d1 - 1, low, high, theta), target).T
 
 
 def _joined(first, r, collocation, model):
@@ -185,8 +191,8 @@ def _through_free_torques(spec, collocation, first, progress, verbose):
     outputs: a milder program), then its Bezier fit (least squares in the phase, on the
     controllers' own Bernstein basis) as the guess of the program with outputs. Measured on RABBIT
     from the standing guess: straight into the program with outputs IPOPT fails (1000
-    iterations); through the free torques it converges in 192 + 51 iterations to the file's
-    guess's optimum (``benchmarks/design.py``)."""
+    iterations); through the free torques it converges in 192 + 34 iterations to the file's
+    guess's optimum (51 in ``benchmarks/README.md``'s table, of an earlier commit)."""
     model, guess = collocation.plant, standing_guess(collocation, first)
     free = StepCollocation(model, collocation.targets, collocation.limits, collocation.contact, collocation.c,
                            collocation.N, scheme=collocation.scheme, max_step_time=collocation.max_step_time,
@@ -202,8 +208,6 @@ def _through_free_torques(spec, collocation, first, progress, verbose):
     begins, alphas = collocation.domain_starts, []
     for k in range(collocation.domains):
         points = sorted(set([begins[k]] + collocation.domain_points(k)))
-        bernstein = VirtualConstraints(np.zeros((d1, model.n)), collocation.c, "bezier", np.eye(d1), cuts[k],
-                                       cuts[k + 1])
-        basis = np.array([bernstein.desired(th)[0] for th in theta[points]])   # h_d is linear in the control points
+        basis = _bernstein(d1 - 1, cuts[k], cuts[k + 1], theta[points])
         alphas.append(np.linalg.lstsq(basis, q[points] @ first.H0.T, rcond=None)[0].T)
     return dataclasses.replace(r.as_guess(collocation), alpha=tuple(alphas)), r
