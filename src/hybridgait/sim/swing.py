@@ -290,7 +290,9 @@ def _closed_loop(system, y, dydt, holding):
 
 @kernel(RHS_SIGNATURE, description="the closed loop")
 def swing_rhs(system, t, y, dydt):
-    """The closed loop's ``x' = f(x)`` of a cycle whose domains hold one contact each."""
+    """The closed loop's ``x' = f(x)`` of a cycle whose domains hold one contact each, written once
+    for every robot: the walks run its form generated for their robot (``fused``), which the
+    tests hold to it."""
     _closed_loop(system, y, dydt, False)
 
 
