@@ -74,7 +74,7 @@ def test_rabbit_over_two_domains_costs_no_more_than_over_one_and_walks_its_desig
 @pytest.mark.parametrize("changes, message", [
     ({"domain": [{"name": "ds", "exit": "stance_lifts", "holds": ["swing foot"], "controlled": [0, 1, 2]},
                  {"name": "ss", "exit": "step_end"}],
-      "design": {"method": "collocation"}}, "collocation designs domains that hold only the stance foot"),
+      "design": {"method": "collocation"}}, "not one holding the swing foot (double support)"),
     ({"domain": SPLIT, "design": {"method": "collocation", "scheme": "hermite-simpson"}}, "needs \"radau\""),
     ({"domain": SPLIT, "design": {"method": "zero-dynamics"}}, "designs one domain"),
     ({"domain": [SPLIT[0], {**SPLIT[1], "outputs": {"theta_minus_deg": 10.0}}], "design": {"method": "collocation"}},

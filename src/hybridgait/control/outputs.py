@@ -225,7 +225,7 @@ def paper_outputs(torso_ref):
     return constant_outputs([[0.0, 0.0, 1.0], [1.0, 1.0, 0.0]], [float(torso_ref), 0.0], [1.0, 0.0, 0.0])
 
 
-def impact_invariant(outputs, robot, last=None):
+def impact_invariant(outputs, robot, last=None, impact=None):
     """Bezier outputs with ``alpha_0``, ``alpha_1`` and ``theta+`` fixed by the impact map from
     ``alpha_M``, ``alpha_{M-1}`` and ``theta-`` (Westervelt et al. 2007, Theorem 6.5): the
     post-impact state of a gait on ``Z`` is again on ``Z``, so ``Z`` is invariant under the impact.
@@ -235,6 +235,8 @@ def impact_invariant(outputs, robot, last=None):
     H0 q'+ / (c q'+)`` the post-impact velocity, which is linear in ``theta'-``. ``last``: the
     outputs of the step's last domain, whose end the impact follows (a step of several domains,
     ``outputs`` the first's, its ``theta-`` its exit); default ``outputs``, one curve over the step.
+    ``impact``: the step's impact map ``(q, dq) -> (q+, dq+, impulse)`` if not ``robot.impact``
+    (a foot that lands flat).
     """
     if outputs.kind != "bezier" or (last is not None and last.kind != "bezier"):
         raise ValueError("impact invariance is a condition on Bezier outputs")
@@ -247,7 +249,7 @@ def impact_invariant(outputs, robot, last=None):
     th_p = float(outputs.phase @ (robot.relabel @ q_minus))
     span = th_m - th_p if last is None else last.theta_minus - last.theta_plus
     dq_minus = np.linalg.solve(Phi, np.append(M * (b[:, M] - b[:, M - 1]) / span, 1.0))
-    q_plus, dq_plus, _ = robot.impact(q_minus, dq_minus)
+    q_plus, dq_plus, _ = (impact or robot.impact)(q_minus, dq_minus)
     a[:, 0] = outputs.H0 @ q_plus
     a[:, 1] = a[:, 0] + (outputs.theta_minus - th_p) / M * (outputs.H0 @ dq_plus) / (outputs.phase @ dq_plus)
     return outputs.replace(coefficients=a, theta_plus=th_p)

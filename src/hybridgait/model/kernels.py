@@ -277,6 +277,18 @@ def point_velocity_into(a, s, c, dq, v):
 
 
 @njit(cache=True, _nrt=False)
+def momentum_into(P, s, c, dq, p):
+    """The walker's linear momentum ``p = sum_j (w_j e'(q_j) - u_j e(q_j)) q'_j`` (base frame, the
+    pinned point at rest; only point masses carry it, ``stance_force_into``) at rates ``dq``."""
+    w, u = ROBOT.w(P), ROBOT.u(P)
+    px, py = 0.0, 0.0
+    for j in range(dq.size):
+        px += (w[j] * c[j] - u[j] * s[j]) * dq[j]
+        py -= (w[j] * s[j] + u[j] * c[j]) * dq[j]
+    p[0], p[1] = px, py
+
+
+@njit(cache=True, _nrt=False)
 def stance_force_into(P, s, c, dq, ddq, F):
     """``F = (F_t, F_n)``, the ground's force on the stance foot (surface frame), by Newton's law
     for the whole robot: ``F = dp/dt + M_total g (sin lambda, cos lambda)``, with the linear
@@ -488,8 +500,8 @@ def held_impact_into(P, a, b, rows, incline, q, dq, dq_plus, impulse, old_impuls
     the stance foot held as well (into double support): in the coordinates that pin the stance
     foot, ``M (dq+ - dq-) = J^T F``, ``J dq+ = 0`` (``J`` the point's constraint), no relabelling.
     ``impulse`` is ``F``, the ground's impulse on the struck point (base frame), ``old_impulse``
-    the stance foot's, from the walker's change of linear momentum ``sum_j (w_j e'(q_j) - u_j
-    e(q_j)) (dq+_j - dq-_j) = F + F_old`` (surface frame). Scratch: ``M``, ``cd``, ``sd`` n x n,
+    the stance foot's, from the walker's change of linear momentum (``momentum_into`` of
+    ``dq+ - dq-``) ``= F + F_old`` (surface frame). Scratch: ``M``, ``cd``, ``sd`` n x n,
     ``J``, ``Y`` 2 x n, ``work`` ``4 n + 8``, ``piv`` n."""
     n = q.size
     s, c, zero = work[:n], work[n:2 * n], work[2 * n:2 * n + 2]
@@ -503,13 +515,11 @@ def held_impact_into(P, a, b, rows, incline, q, dq, dq_plus, impulse, old_impuls
     zero[0], zero[1] = 0.0, 0.0
     constrain_into(M, piv, J, dq_plus, zero, Y, impulse, rows)
     hold_force_into(impulse, rows, incline)
-    w, u = ROBOT.w(P), ROBOT.u(P)
-    px, py = 0.0, 0.0
+    jump = work[2 * n + 2:3 * n + 2]
     for j in range(n):
-        d = dq_plus[j] - dq[j]
-        px += (w[j] * c[j] - u[j] * s[j]) * d
-        py -= (w[j] * s[j] + u[j] * c[j]) * d
-    old_impulse[0], old_impulse[1] = px - impulse[0], py - impulse[1]
+        jump[j] = dq_plus[j] - dq[j]
+    momentum_into(P, s, c, jump, old_impulse)
+    old_impulse[0], old_impulse[1] = old_impulse[0] - impulse[0], old_impulse[1] - impulse[1]
 
 
 def impact_work_size(n):

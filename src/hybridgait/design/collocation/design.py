@@ -13,6 +13,7 @@ step it walks from the scenario's initial state.
 
 import dataclasses
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,7 +23,7 @@ from ..gait_on_z import gait_on_z
 from ..solve import DesignError, DesignResult
 from .schemes import SCHEMES, Radau
 from .solve import guess_from_walk, solve
-from .transcription import StepCollocation, StepGuess
+from .transcription import Hold, StepCollocation, StepGuess
 
 #: Legendre-Gauss-Radau points an interval: on RABBIT's design, 20 intervals of 4 points met the
 #: zero dynamics' orbit to 2e-8 s in step time, where Hermite-Simpson on as many points missed
@@ -45,7 +46,8 @@ def collocate(spec, progress=None, verbose=False, x0=None):
                           "torque's optimum either, nor in 1500 with |power| split exactly into two signed parts); method = \"zero-dynamics\" has it")
     model = sc.nominal_model()
     scheme = scheme_of(s["scheme"])
-    exits = domain_exits(spec)
+    plan = domain_plan(spec)
+    exits = plan.exits
     if exits and s["scheme"] != "radau":
         raise DesignError(f"design.scheme = {s['scheme']!r}: a step of several domains needs \"radau\" (the vector "
                           "field may jump at a domain's exit)")
@@ -56,16 +58,20 @@ def collocate(spec, progress=None, verbose=False, x0=None):
         first = design.outputs(x_file if x0 is None else x0)
         collocation = StepCollocation(model, design.targets, design.limits, design.contact, first.phase,
                                       s["intervals"], outputs=(first.H0, design.degree), scheme=scheme,
-                                      max_step_time=longest, exits=exits,
-                                      phases=(first.theta_plus, first.theta_minus))
-        if s["guess"] == "standing":
-            guess, free = _through_free_torques(spec, collocation, first, progress, verbose)
-            stages.append(("with free torques from the standing guess", free))
+                                      max_step_time=longest, phases=(first.theta_plus, first.theta_minus),
+                                      **plan.placed(first.theta_plus, first.theta_minus))
+        if s["guess"] == "standing" or any(plan.holds):
+            start = standing_guess if s["guess"] == "standing" else steady_guess
+            guess, free = _through_free_torques(spec, collocation, first, start(collocation, first), progress,
+                                                verbose)
+            stages.append((f"with free torques from the {s['guess']} guess", free))
         else:
             guess = steady_guess(collocation, first)
     else:
         from ...simulate import simulate
 
+        if plan.lifts or any(plan.holds):
+            raise DesignError("a passive walker's gait is designed through domains that hold only its stance foot")
         walked = simulate(sc, steps=1)
         phase = sc.controller(model).outputs.phase
         ends = ((walked.trajectory.q[[0, -1]] @ phase) if len(walked.steps) else (0.0, 0.0)) if exits else None
@@ -101,22 +107,59 @@ def collocate(spec, progress=None, verbose=False, x0=None):
                         collocation=r, domain_outputs=domain_outputs)
 
 
-def domain_exits(spec):
-    """The phases (rad) at which the design file's domains (``[[domain]]``) end, but the last:
-    ``()`` for one domain. Collocation transcribes domains that hold only the stance foot, each
-    left at a phase but the last (``DesignError`` for others)."""
+@dataclass(frozen=True)
+class DomainPlan:
+    """The design file's domains as the collocation has them (``StepCollocation``'s arguments):
+    each exit's phase but the last's (NaN for one by a force, placed by the first guess:
+    ``placed``), each domain's held contact (``Hold`` or None) and controlled outputs, the domains
+    left by their held contact's force, and the swing heel where the foot lands flat."""
+    exits: tuple
+    holds: tuple
+    controlled: tuple
+    lifts: tuple
+    landing: tuple | None
+
+    def placed(self, theta_plus, theta_minus):
+        """The collocation's arguments, an exit by a force first guessed at ``(k + 1) / (K + 1)``
+        of the step's phases (``K`` domains)."""
+        K = len(self.exits) + 1
+        exits = tuple(theta_plus + (k + 1) / (K + 1) * (theta_minus - theta_plus) if k in self.lifts else e
+                      for k, e in enumerate(self.exits))
+        return dict(exits=exits, holds=self.holds, controlled=self.controlled, lifts=self.lifts,
+                    landing=self.landing)
+
+
+def domain_plan(spec):
+    """The ``DomainPlan`` of the design file's domains (``[[domain]]``). Collocation transcribes
+    domains that hold only the stance foot, or, entered by the step's impact, a point of its link
+    (its heel: the foot lands flat, ``sim.domains``); each is left at a phase, or (holding) where
+    that point's normal force reaches zero, the last by the step's guard (``DesignError`` for
+    others)."""
     sc = spec.scenario
     model = sc.nominal_model()
     domains = sc.domains(model, sc.controller(model))
-    for d in domains:
-        if d.holds or d.exit.guard not in ("phase", "step_end"):
-            raise DesignError(f"domain {d.name!r}: collocation designs domains that hold only the stance foot and "
-                              f"end at a phase (exit = \"phase\") or by the step's guard, not exit = "
-                              f"{d.exit.guard!r}" + (f" holding the {d.holds[0]}" if d.holds else ""))
+    holds, lifts = [], []
+    for k, d in enumerate(domains):
         if d.outputs is not None or d.gains:
             raise DesignError(f"domain {d.name!r}: its outputs are designed, from [outputs] as the first guess: "
                               "give it no outputs or gains of its own")
-    return tuple(d.exit_phase for d in domains[:-1])
+        held = d.holds[0] if d.holds else None
+        if held is not None and (k or model.hold_rows(held) != 1):
+            raise DesignError(f"domain {d.name!r}: collocation designs a domain that holds a point of the stance "
+                              f"foot's link (its heel), entered by the step's impact, not one holding the {held}"
+                              + (" later in the step" if k else " (double support)"))
+        if d.exit.guard not in ("phase", "step_end", "held_lifts"):
+            raise DesignError(f"domain {d.name!r}: collocation designs domains that end at a phase (exit = "
+                              "\"phase\"), by their held contact's force (\"held_lifts\") or by the step's guard, "
+                              f"not exit = {d.exit.guard!r}")
+        if d.exit.guard == "held_lifts":
+            lifts.append(k)
+        holds.append(None if held is None else Hold(held, *model.contact(held), model.hold_rows(held)))
+    landing = None
+    if domains[-1].exit.reset == "impact_flat":
+        landing = model.contact("swing " + holds[0].name.split(" ", 1)[1])
+    exits = tuple(math.nan if d.exit.guard == "held_lifts" else d.exit_phase for d in domains[:-1])
+    return DomainPlan(exits, tuple(holds), tuple(d.controlled for d in domains), tuple(lifts), landing)
 
 
 def _bernstein(degree, low, high, theta):
@@ -140,17 +183,66 @@ def _on_span(outputs, low, high):
 def _joined(first, r, collocation, model):
     """Each domain's designed outputs, their curves joined where the collocation joins them, to
     its error (the control points it leaves free): the first domain's ``alpha_0``, ``alpha_1``
-    by the impact from the last domain's end (``impact_invariant``), each later domain's first
-    two by the previous one's last two (``joined``): the written gait's outputs are then zero with
-    their rates through every transition."""
+    by the impact from the last domain's end (``impact_invariant``; a flat landing's where the foot
+    lands flat), each later domain's first two by the previous one's last two (``joined``): the
+    written gait's outputs are then zero with their rates through every transition. A held
+    domain's outputs that it does not control are the trajectory's, fitted (``_fitted``)."""
     c, n = collocation.c, model.n
-    lows = [float(c @ r.x[0, :n])] + list(collocation.exits)
-    highs = list(collocation.exits) + [float(c @ r.x[-1, :n])]
-    curves = [VirtualConstraints(first.H0, c, "bezier", a, lo, hi) for a, lo, hi in zip(r.alpha, lows, highs)]
-    out = [impact_invariant(curves[0], model, last=curves[-1])]
+    exits = collocation.exit_phases(r.x)
+    lows = [float(c @ r.x[0, :n])] + exits
+    highs = exits + [float(c @ r.x[-1, :n])]
+    alphas = list(r.alpha)
+    for k in reversed(range(collocation.domains)):
+        rows = collocation.controlled[k]
+        if rows is not None:
+            after = alphas[k + 1] if k + 1 < collocation.domains else None
+            alphas[k] = _fitted(first, r, collocation, k, rows, alphas[k], lows[k], highs[k],
+                                None if after is None else (after, highs[k + 1] - lows[k + 1]))
+    curves = [VirtualConstraints(first.H0, c, "bezier", a, lo, hi) for a, lo, hi in zip(alphas, lows, highs)]
+    landing = None if collocation.landing is None else _flat_landing(model, collocation.holds[0].name)
+    out = [impact_invariant(curves[0], model, last=curves[-1], impact=landing)]
     for curve in curves[1:]:
         out.append(joined(out[-1], curve))
     return tuple(out)
+
+
+def _flat_landing(model, heel):
+    """The impact map of a foot that lands flat (``sim.impacts._flat_strike``): the toe's impact
+    and the relabelling, then the new stance ``heel``'s impact in the pinned coordinates."""
+    def impact(q, dq):
+        q_plus, dq_toe, _ = model.impact(q, dq)
+        dq_plus, heel_impulse, toe_impulse = model.held_impact(q_plus, dq_toe, heel)
+        return q_plus, dq_plus, (toe_impulse, heel_impulse)
+    return impact
+
+
+def _fitted(first, r, collocation, k, rows, alpha, low, high, after):
+    """Domain ``k``'s control points, all outputs: its controlled ``rows`` designed (``alpha``),
+    the others the least-squares Bezier fit of the collocation's trajectory over its points, their
+    last two such that ``joined`` gives the next domain's designed first two (``after``: its
+    control points and phase span), so the next domain starts on its designed outputs."""
+    H0, d1 = first.H0, first.coefficients.shape[1]
+    M = d1 - 1
+    points = sorted(set([collocation.domain_starts[k]] + collocation.domain_points(k)))
+    q = r.x[points, :collocation.n]
+    basis = _bernstein(M, low, high, q @ collocation.c)
+    full = np.empty((H0.shape[0], d1))
+    full[list(rows)] = alpha
+    others = [i for i in range(H0.shape[0]) if i not in rows]
+    target = q @ H0[others].T
+    if after is None:
+        full[others] = np.linalg.lstsq(basis, target, rcond=None)[0].T
+        return full
+    b, span = after
+    b = np.asarray(b)
+    if b.shape[0] != H0.shape[0]:
+        raise DesignError("two domains in a row that control some of their outputs are not designed")
+    end = b[others, 0]
+    before_end = end - (b[others, 1] - b[others, 0]) * M / span * (high - low) / M
+    fixed = np.stack((before_end, end), axis=1)
+    free = np.linalg.lstsq(basis[:, :-2], target - basis[:, -2:] @ fixed.T, rcond=None)[0]
+    full[others] = np.concatenate((free.T, fixed), axis=1)
+    return full
 
 
 def standing_guess(collocation, first):
@@ -186,17 +278,20 @@ def steady_guess(collocation, first):
     return StepGuess(rest.durations, x, rest.u, rest.alpha)
 
 
-def _through_free_torques(spec, collocation, first, progress, verbose):
-    """The ``"standing"`` guess (``standing_guess``) solved first with the torques free (no
-    outputs: a milder program), then its Bezier fit (least squares in the phase, on the
-    controllers' own Bernstein basis) as the guess of the program with outputs. Measured on RABBIT
-    from the standing guess: straight into the program with outputs IPOPT fails (1000
-    iterations); through the free torques it converges in 192 + 34 iterations to the file's
-    guess's optimum (51 in ``benchmarks/README.md``'s table, of an earlier commit)."""
-    model, guess = collocation.plant, standing_guess(collocation, first)
+def _through_free_torques(spec, collocation, first, guess, progress, verbose):
+    """``guess`` solved first with the torques free (no outputs: a milder program), then its
+    Bezier fit (least squares in the phase, on the controllers' own Bernstein basis) as the guess
+    of the program with outputs: from the ``"standing"`` guess (``standing_guess``), and from the
+    file's where a domain holds a contact. Measured on RABBIT from the standing guess: straight
+    into the program with outputs IPOPT fails (1000 iterations); through the free torques it
+    converges in 192 + 34 iterations to the file's guess's optimum (51 in ``benchmarks/README.md``'s
+    table, of an earlier commit). On ``seven-link-walk`` from the file's guess: straight in, no
+    feasible point in 300 iterations; through the free torques (80 iterations) feasible."""
+    model = collocation.plant
     free = StepCollocation(model, collocation.targets, collocation.limits, collocation.contact, collocation.c,
                            collocation.N, scheme=collocation.scheme, max_step_time=collocation.max_step_time,
-                           exits=collocation.exits, phases=(first.theta_plus, first.theta_minus))
+                           exits=collocation.exits, phases=(first.theta_plus, first.theta_minus),
+                           holds=collocation.holds, lifts=collocation.lifts, landing=collocation.landing)
     r = solve(free, StepGuess(guess.durations, guess.x, guess.u), spec.settings["max_iterations"],
               progress=progress, verbose=verbose)
     if not r.converged:
@@ -204,7 +299,7 @@ def _through_free_torques(spec, collocation, first, progress, verbose):
     q = r.x[:, :model.n]
     theta = q @ collocation.c
     d1 = first.coefficients.shape[1]
-    cuts = [theta[0]] + list(collocation.exits) + [theta[-1]]
+    cuts = [theta[0]] + free.exit_phases(r.x) + [theta[-1]]
     begins, alphas = collocation.domain_starts, []
     for k in range(collocation.domains):
         points = sorted(set([begins[k]] + collocation.domain_points(k)))

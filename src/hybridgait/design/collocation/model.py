@@ -70,6 +70,23 @@ class SymbolicRobot:
     def swing_foot(self, q):
         return self.point(self.robot.swing_foot, self.robot.swing_foot_across, q)
 
+    def hold(self, a, b, rows, q, dq):
+        """``(J, bottom)`` of holding the point with rows ``a``, ``b`` on the floor (``rows``
+        constraints: ``kernels.hold_jacobian_into``): ``J q'' = bottom``, and ``J q'`` its
+        velocity (its normal component for one row)."""
+        s, c = self._trig(q)
+        J, bottom = np.empty((2, self.n), object), np.empty(2, object)
+        _call(kernels.hold_jacobian_into, np.asarray(a), np.asarray(b), s, c, _entries(dq, self.n), rows, 0.0, J,
+              bottom)
+        return _matrix(J[:rows]), _column(bottom[:rows])
+
+    def momentum(self, q, dq):
+        """The walker's linear momentum at rates ``dq`` (``kernels.momentum_into``)."""
+        s, c = self._trig(q)
+        p = np.empty(2, object)
+        _call(kernels.momentum_into, self.row, s, c, _entries(dq, self.n), p)
+        return _column(p)
+
     def stance_force(self, q, dq, ddq):
         """``(F_t, F_n)`` on the stance foot (``kernels.stance_force_into``)."""
         s, c = self._trig(q)

@@ -28,9 +28,10 @@ class CollocationResult(SampledStep):
     x: np.ndarray              # (points, 2 n) the states at the points
     u: np.ndarray              # (points, m) the torques
     joint_rate: np.ndarray     # (points, m) the actuated joints' rates B^T q', rad/s
-    force: np.ndarray          # (points, 2) the stance foot's (F_t, F_n), N
+    force: np.ndarray          # (points, 2) the stance foot's (F_t, F_n), N (its toe's with a heel held)
+    held_force: np.ndarray     # (points, 2) the held contact's, N (zero where none is held)
     foot: np.ndarray           # (points, 2) the swing foot's position, m
-    impulse: np.ndarray        # (F_t, F_n) at the impact, N s
+    impulse: np.ndarray        # (F_t, F_n) at the impact, N s (a flat landing's: the whole foot's)
     alpha: tuple | None        # each domain's outputs' Bezier control points (p, M + 1), rad (with outputs)
     cost: float                # the design's cost (unscaled; 0 for a passive walker)
     iterations: int
@@ -137,14 +138,13 @@ def solve(collocation, guess, max_iterations=500, tolerance=1e-10, progress=None
         message = (f"no feasible gait found ({stats.get('return_status')}): the constraint that binds is "
                    f"'{binding[0]}' (violated by {binding[1]:.3g})")
     t = collocation.times(value(v["durations"]).ravel())
-    X, A = value(v["X"]), value(v["A"])
-    force = np.array(collocation.forces(X[:collocation.n], X[collocation.n:], A)).T
+    X = value(v["X"])
     foot = np.array(collocation.feet(X[:collocation.n])).T
     return CollocationResult(
         converged=success and feasible, message=message, t=t, x=X.T,
         u=value(v["U"]).T.reshape(t.size, collocation.m), joint_rate=X[collocation.n:].T @ collocation.plant.B,
-        force=force, foot=foot,
-        impulse=value(v["F"]).ravel(), alpha=None if v["alpha"] is None else tuple(value(a) for a in v["alpha"]),
+        force=value(program.force).T, held_force=value(program.held_force).T, foot=foot,
+        impulse=value(v["impulse"]).ravel(), alpha=None if v["alpha"] is None else tuple(value(a) for a in v["alpha"]),
         cost=cost,
         iterations=iterations, evaluations=int(stats.get("n_call_nlp_g", 0)), seconds=seconds, binding=binding,
         mid=collocation.boundaries[1 + collocation.junctions.index("mid")])

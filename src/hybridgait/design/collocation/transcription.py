@@ -34,6 +34,19 @@ asks:
   (measured: IPOPT did not find a feasible point in 300 iterations from the zero-dynamics
   optimum); FROST imposes its outputs at the acceleration level too.
 
+A domain that holds a contact (``Hold``: a heel, one row, with the toe pinned) has the held
+point's force ``lambda`` as a variable at each of its points: ``M q'' = f + B u + J^T lambda``,
+``J q'' = bottom`` (the simulator's ``kernels.hold_jacobian_into``, traced), the pinned point's
+force the total less the held one's, both normal parts non-negative (the centre of pressure
+inside the foot), the total inside the friction cone (the whole foot's); one left by its force
+(``lifts``) ends where ``lambda`` is zero, at a phase the program finds. It controls the outputs
+``controlled`` names, with the least torques that zero them (``_least_norm``, as the simulator's
+controller). The step's impact into it lands the swing foot flat (``landing``: its heel on the
+floor at the impact; ``_flat_landing``), the whole foot's impulse inside the cone, the toe's and
+the heel's each positive. A walker with feet keeps its stance heel above the floor where no domain
+holds it. The multiplier bound is that of one underactuated domain's zero dynamics, not imposed
+where a domain holds a contact.
+
 Parameters every point needs (the outputs' control points and end phases, the intervals'
 lengths) are variables at every point (interval), held equal by constraints between neighbours,
 as FROST does: the program stays sparse, and CasADi builds its Hessian in a second where one
@@ -74,6 +87,16 @@ class StepGuess:
 
 
 @dataclass(frozen=True)
+class Hold:
+    """A contact a domain holds besides the pinned one: its name and rows ``a``, ``b`` on the model
+    (``PlanarBiped.contact``), its constraints ``rows`` (``PlanarBiped.hold_rows``)."""
+    name: str
+    a: np.ndarray
+    b: np.ndarray
+    rows: int
+
+
+@dataclass(frozen=True)
 class Group:
     """A named constraint group: ``value >= 0`` (``equality``: ``value = 0``)."""
     name: str
@@ -83,12 +106,15 @@ class Group:
 
 @dataclass
 class Program:
-    """A built program: CasADi's ``Opti``, its variables by name, its constraint groups and its
-    cost (unscaled)."""
+    """A built program: CasADi's ``Opti``, its variables by name, its constraint groups, its
+    cost (unscaled), and at the points the ground's force on the pinned point and on the held
+    one (zero where none is held), ``2 x points`` each."""
     opti: object
     variables: dict
     groups: list
     cost: object
+    force: object
+    held_force: object
 
 
 class StepCollocation:
@@ -98,12 +124,29 @@ class StepCollocation:
     of ``scheme`` (``schemes``), with the phase ``c``; ``outputs = (H0, degree)`` designs Bezier
     virtual constraints with the gait, each domain's. ``exits``: the phases (rad, increasing) at
     which each domain but the last ends; ``phases`` ``(theta+, theta-)``, the step's ends as the
-    first guess has them, place mid-step among the domains."""
+    first guess has them, place mid-step among the domains. ``holds``: each domain's held contact
+    (a ``Hold``, or None); ``lifts``: the domains that end where their held contact's normal force
+    reaches zero (``exits`` has the first guess's phase there); ``controlled``: each domain's
+    controlled outputs (rows of ``H0``; None: all); ``landing``: the rows ``(a, b)`` of the swing
+    foot's point that lands with it (its heel: the foot lands flat, the first domain holding the
+    new stance foot's)."""
 
     def __init__(self, plant, targets, limits, contact, phase, intervals=40, outputs=None, max_step_time=2.0,
-                 scheme=None, exits=(), phases=None):
+                 scheme=None, exits=(), phases=None, holds=None, lifts=(), controlled=None, landing=None):
         self.scheme = scheme or HermiteSimpson()
         self.exits = tuple(float(e) for e in exits)
+        K = len(self.exits) + 1
+        self.holds = tuple(holds) if holds is not None else (None,) * K
+        self.lifts, self.landing = frozenset(lifts), landing
+        self.controlled = tuple(controlled) if controlled is not None else (None,) * K
+        if len(self.holds) != K or len(self.controlled) != K:
+            raise ValueError(f"{K} domains need {K} holds and controlled outputs")
+        if any(k >= K - 1 or self.holds[k] is None for k in self.lifts):
+            raise ValueError("only a domain that holds a contact, and not the last, ends by its force")
+        if any(r is not None and h is None for r, h in zip(self.controlled, self.holds)):
+            raise ValueError("only a domain that holds a contact controls some of its outputs")
+        if landing is not None and (self.holds[0] is None or self.holds[0].rows != 1):
+            raise ValueError("a flat landing enters a first domain that holds a point of the new stance foot")
         if self.exits and self.scheme.name != "radau":
             raise ValueError("a step of several domains needs the radau scheme (the vector field may jump at a "
                              f"domain's exit), not {self.scheme.name}")
@@ -157,6 +200,12 @@ class StepCollocation:
         owned = [r for r in range(1, self.points) if self.segments[((r - 1) // d) // self.per] == k]
         return ([0] if k == 0 else []) + owned
 
+    def exit_phases(self, x):
+        """Each exit's phase (but the last's) on the states ``x`` at the points: a phase exit's
+        own, one by a force where the states reach it."""
+        begins = self.domain_starts
+        return [float(self.c @ x[begins[k + 1], :self.n]) if k in self.lifts else e for k, e in enumerate(self.exits)]
+
     def junction_phases(self, theta_plus, theta_minus):
         """The phase at each junction for a step from ``theta_plus`` to ``theta_minus``."""
         return [0.5 * (theta_plus + theta_minus) if j == "mid" else self.exits[j] for j in self.junctions]
@@ -179,7 +228,25 @@ class StepCollocation:
         n, m, S, P = self.n, self.m, self.model, self.points
         q, dq, ddq, u = ca.SX.sym("q", n), ca.SX.sym("dq", n), ca.SX.sym("ddq", n), ca.SX.sym("u", m)
         M, rhs = S.manipulator(q, dq, u)
-        self._dynamics = ca.Function("dynamics", [q, dq, u, ddq], [M @ ddq - rhs]).map(P)
+        self._dynamics_at = ca.Function("dynamics", [q, dq, u, ddq], [M @ ddq - rhs])
+        self._dynamics = self._dynamics_at.map(P)
+        #: per held domain, at a point: the dynamics with the held point's force ``lam``, ``M q'' = f
+        #: + J^T lam``, and its acceleration held, ``J q'' = bottom`` (the simulator's ``hold_into``)
+        self._held = {}
+        for k, hold in enumerate(self.holds):
+            if hold is not None:
+                lam = ca.SX.sym("lam", hold.rows)
+                J, bottom = S.hold(hold.a, hold.b, hold.rows, q, dq)
+                self._held[k] = ca.Function("held", [q, dq, u, ddq, lam],
+                                            [ca.vertcat(M @ ddq - rhs - J.T @ lam, J @ ddq - bottom)])
+        if self.landing is not None:
+            self._landing = self._flat_landing(M, q)
+            self._landing_height = ca.Function("landing_height", [q], [S.point(*self.landing, q)[1]])
+        contacts = self.plant.contacts
+        #: a walker with feet: the heights of its stance and swing heels
+        self._heels_at = (ca.Function("heels", [q], [ca.vertcat(S.point(*contacts["stance heel"], q)[1],
+                                                                 S.point(*contacts["swing heel"], q)[1])]).map(P)
+                          if "stance heel" in contacts and "swing heel" in contacts else None)
         self.forces = ca.Function("force", [q, dq, ddq], [ca.vertcat(*S.stance_force(q, dq, ddq))]).map(P)
         self.feet = ca.Function("foot", [q], [ca.vertcat(*S.swing_foot(q))]).map(P)
         dqe, F = ca.SX.sym("dqe", n + 2), ca.SX.sym("F", 2)
@@ -193,11 +260,55 @@ class StepCollocation:
             self._outputs = ca.Function("outputs", [q, dq, ddq, params], list(y))
             #: the angular momentum about the stance foot, ``sigma = 1^T M(q) q'`` (``analysis.hzd``)
             self._momentum = ca.Function("momentum", [q, dq], [ca.DM.ones(1, n) @ M @ dq])
+            self._domain_outputs = [self._outputs if rows is None else self._output_function(H0, degree, rows, q, dq, ddq)
+                                    for rows in self.controlled]
+            self._least_torque = {k: self._least_norm(k, M, q, dq, ddq) for k in self._held}
+
+    def _output_function(self, H0, degree, rows, q, dq, ddq):
+        """``(y, y', y'')`` of the outputs ``rows`` of ``H0`` from their parameters."""
+        H = np.atleast_2d(np.asarray(H0, float))[list(rows)]
+        params = ca.SX.sym("params", len(rows) * (degree + 1) + 2)
+        a = ca.reshape(params[:-2], len(rows), degree + 1)
+        return ca.Function("outputs", [q, dq, ddq, params],
+                           list(outputs(H, self.c, a, params[-2], params[-1], q, dq, ddq)))
+
+    def _least_norm(self, k, M, q, dq, ddq):
+        """Domain ``k`` holds a contact: its torques are the least that zero its controlled
+        outputs, as the simulator's (``control.regularization.regularize_held_into``): ``u = A_R^T
+        w`` with ``A_R = J_R P B``, ``P = M^-1 - M^-1 J^T (J M^-1 J^T)^-1 J M^-1`` the hold's;
+        implicitly, ``u = B^T z`` with ``M z + J^T mu = J_R^T w``, ``J z = 0``. A function of the
+        point's ``(q, q')``, the domain's output parameters, ``u`` and ``(z, mu, w)``, zero there."""
+        hold, function = self.holds[k], self._domain_outputs[k]
+        params = ca.SX.sym("params", function.size1_in(3))
+        _, dy, _ = function(q, dq, ddq, params)
+        J_R = ca.jacobian(dy, dq)
+        J, _ = self.model.hold(hold.a, hold.b, hold.rows, q, dq)
+        u, z, mu, w = (ca.SX.sym(name, size) for name, size in (("u", self.m), ("z", self.n), ("mu", hold.rows),
+                                                               ("w", dy.numel())))
+        residual = ca.vertcat(M @ z + J.T @ mu - J_R.T @ w, J @ z, u - ca.DM(self.plant.B).T @ z)
+        return ca.Function("least_torque", [q, dq, params, u, z, mu, w], [residual])
+
+    def _flat_landing(self, M, q):
+        """The foot landing flat, its second stage (``sim.impacts._flat_strike``): after the
+        toe's impact and the relabelling ``(q+, dq_toe)``, the new stance heel's in the pinned
+        coordinates, ``M (dq+ - dq_toe) = J^T L``, ``J dq+ = 0``. A function of ``(q+, dq_toe,
+        dq+, L)``: that residual, the walker's change of linear momentum (the two contacts'
+        impulses) and the old stance foot's velocity after."""
+        hold, S, n = self.holds[0], self.model, self.n
+        dq_toe, dq_plus, L = ca.SX.sym("dq_toe", n), ca.SX.sym("dq_plus", n), ca.SX.sym("L", 1)
+        J, _ = S.hold(hold.a, hold.b, 1, q, dq_plus)
+        residual = ca.vertcat(M @ (dq_plus - dq_toe) - J.T @ L, J @ dq_plus)
+        foot, _ = S.hold(self.plant.swing_foot, self.plant.swing_foot_across, 2, q, dq_plus)
+        return ca.Function("landing", [q, dq_toe, dq_plus, L],
+                           [residual, S.momentum(q, dq_plus - dq_toe), foot @ dq_plus])
 
     # -- the program -----------------------------------------------------------------------------
     def build(self, guess):
         """The ``Program`` from ``guess`` (a ``StepGuess``)."""
         n, m, N, P, t, L, C = self.n, self.m, self.N, self.points, self.targets, self.limits, self.contact
+        shape = np.shape(guess.x)
+        if shape != (P, 2 * n):
+            raise ValueError(f"the guess has {shape[0]} points of {shape[1]} states, not {P} of {2 * n}")
         opti = ca.Opti()
         per, S = self.per, len(self.segments)
         h = opti.variable(1, N)                 # the intervals' lengths: per segment, equal
@@ -212,7 +323,18 @@ class StepCollocation:
             groups.append(Group(name, value, equality))
             opti.subject_to(value == 0 if equality else value >= 0)
 
-        add("dynamics", self._dynamics(Q, DQ, U, A) / self.weight, True)
+        held_points = {k: self.domain_points(k) for k in self._held}
+        lam = {k: opti.variable(self.holds[k].rows, len(pts)) for k, pts in held_points.items()}
+        if self._held:
+            free = [r for r in range(P) if not any(r in pts for pts in held_points.values())]
+            add("dynamics", self._dynamics_at.map(len(free))(Q[:, free], DQ[:, free], U[:, free], A[:, free])
+                / self.weight, True)
+            for k, pts in held_points.items():
+                add(f"dynamics holding the {self.holds[k].name}",
+                    self._held[k].map(len(pts))(Q[:, pts], DQ[:, pts], U[:, pts], A[:, pts], lam[k]) / self.weight,
+                    True)
+        else:
+            add("dynamics", self._dynamics(Q, DQ, U, A) / self.weight, True)
         add("equal intervals in each " + ("half" if S == 2 and not self.exits else "segment"),
             ca.vertcat(*[ca.vec(h[s * per + 1:(s + 1) * per] - h[s * per:(s + 1) * per - 1]) for s in range(S)]),
             True)
@@ -222,7 +344,10 @@ class StepCollocation:
         mid = cut[1 + self.junctions.index("mid")]
         add("mid-step half way in phase", theta[mid] - (theta[0] + theta[-1]) / 2, True)
         for j, k in enumerate(self.junctions):
-            if k != "mid":
+            if k != "mid" and k in self.lifts:
+                add(f"domain {k + 1} ends where the {self.holds[k].name}'s normal force is zero",
+                    lam[k][-1, -1] / self.weight, True)
+            elif k != "mid":
                 add(f"domain {k + 1} ends at its exit phase", theta[cut[1 + j]] - self.exits[k], True)
         feet = self.feet(Q)
         step = feet[0, -1]
@@ -230,16 +355,30 @@ class StepCollocation:
         add("step length >= min_step", step - t.min_step)
         residual, q_plus, dq_plus, old_stance = self._impact(Q[:, -1], DQ[:, -1], E, F)
         add("the impact", residual / self.weight, True)
+        landed = {}
+        if self.landing is not None:
+            impulse, old_stance, dq_plus, landed = self._land(opti, add, Q, q_plus, dq_plus, F)
+        else:
+            impulse = F
         add("periodicity", ca.vertcat(Q[:, 0] - q_plus, DQ[:, 0] - dq_plus), True)
-        add("normal impulse at the impact", F[1] / self.weight)
+        add("normal impulse at the impact", impulse[1] / self.weight)
         add("old stance foot lifts off", old_stance[1])
-        force = self.forces(Q, DQ, A) / self.weight
+        total = self.forces(Q, DQ, A)
+        held_force = self._held_forces(lam, P)
+        whole = total / self.weight     # with a held point of the pinned link, the whole foot's: its cone
+        force = (total - held_force) / self.weight if lam else whole
         add("stance foot normal force", force[1, :].T)
+        for k, pts in held_points.items():       # (not where it is zero by the exit: no interior point there)
+            add(f"{self.holds[k].name} normal force" + (" (the centre of pressure inside the foot)"
+                                                        if self.holds[k].rows == 1 else ""),
+                held_force[1, pts[:-1] if k in self.lifts else pts].T / self.weight)
         mu = C.friction
         if mu is not None and np.isfinite(mu):
-            add("stance foot friction cone", ca.vertcat((mu * force[1, :] - force[0, :]).T,
-                                                        (mu * force[1, :] + force[0, :]).T))
-            add("impact impulse friction cone", ca.vertcat(mu * F[1] - F[0], mu * F[1] + F[0]) / self.weight)
+            add("stance foot friction cone", ca.vertcat((mu * whole[1, :] - whole[0, :]).T,
+                                                        (mu * whole[1, :] + whole[0, :]).T))
+            add("impact impulse friction cone",
+                ca.vertcat(mu * impulse[1] - impulse[0], mu * impulse[1] + impulse[0]) / self.weight)
+        self._heels(add, Q, held_points, t.clearance is not None)
         if m and L.torque_limit is not None:
             add("torque limit", ca.vec(1.0 - (U / L.torque_limit) ** 2))
         if m and L.speed_limit is not None:
@@ -259,7 +398,7 @@ class StepCollocation:
             add("step length", step - t.step_length, True)
         alpha = None
         if self.outputs is not None:
-            alpha = self._add_outputs(opti, add, guess, Q, DQ, A, theta)
+            alpha = self._add_outputs(opti, add, guess, Q, DQ, A, U, theta, held_points)
         for T_s in T:
             opti.subject_to(opti.bounded(MIN_SEGMENT, T_s, self.max_step_time))
         opti.subject_to(duration <= self.max_step_time)
@@ -269,63 +408,123 @@ class StepCollocation:
             cost = energy / ca.fmax(step, 1e-6)
         else:
             cost = ca.MX(0)
-        self._set_guess(opti, guess, h, X, A, U, E, F)
-        return Program(opti, dict(durations=ca.vertcat(*T), X=X, A=A, U=U, E=E, F=F, alpha=alpha), groups, cost)
+        self._set_guess(opti, guess, h, X, A, U, E, F, lam, held_points, landed)
+        return Program(opti, dict(durations=ca.vertcat(*T), X=X, A=A, U=U, E=E, F=F, alpha=alpha,
+                                  impulse=impulse), groups, cost, total - held_force if lam else total, held_force)
 
-    def _add_outputs(self, opti, add, guess, Q, DQ, A, theta):
-        """Each domain's outputs: their parameters (variables at every point, equal: a sparse
-        program), zero with their rates where the domain starts, their second derivatives zero at
-        its points; the phase advancing, the multiplier bounded. Returns each domain's control
-        points (expressions)."""
+    def _held_forces(self, lam, P):
+        """The ground's force on the held point at each point (base frame; zero where none is
+        held): ``kernels.hold_force_into`` on the floor, the normal for one row."""
+        columns = [ca.MX.zeros(2, 1) for _ in range(P)]
+        for k, L in lam.items():
+            for i, r in enumerate(self.domain_points(k)):
+                columns[r] = L[:, i] if self.holds[k].rows == 2 else ca.vertcat(0, L[0, i])
+        return ca.horzcat(*columns)
+
+    def _land(self, opti, add, Q, q_plus, dq_toe, F):
+        """The foot landing flat (``_flat_landing``): its heel on the floor with its toe, the
+        heel's impact after the toe's. Returns the whole foot's impulse, the old stance foot's
+        velocity after, the post-impact rates and the landing's variables."""
+        dq_plus, L = opti.variable(self.n), opti.variable(1)
+        add("swing heel on the floor at the impact (the foot lands flat)", self._landing_height(Q[:, -1]), True)
+        residual, jump, old_stance = self._landing(q_plus, dq_toe, dq_plus, L)
+        add("the heel's impact", residual / self.weight, True)
+        foot = F + jump                            # the toe's two impulses and the heel's
+        add("toe's normal impulse at the landing", (foot[1] - L) / self.weight)
+        add("heel's normal impulse at the landing", L / self.weight)
+        return foot, old_stance, dq_plus, dict(dq_plus=dq_plus, L=L)
+
+    def _heels(self, add, Q, held_points, clearance):
+        """A walker with feet: its stance heel above the floor where no domain holds it, its swing
+        heel (with the swing foot's clearance) in the swing."""
+        if self._heels_at is None:
+            return
+        heights = self._heels_at(Q)
+        held = {r for k, pts in held_points.items() if self.holds[k].name == "stance heel" for r in pts}
+        add("stance heel above the floor", heights[0, [r for r in range(self.points) if r not in held]].T)
+        if clearance:
+            add("swing heel above the floor", heights[1, 1:-1].T)
+
+    def _add_outputs(self, opti, add, guess, Q, DQ, A, U, theta, held_points):
+        """Each domain's outputs (its controlled rows): their parameters (variables at every point,
+        equal: a sparse program), zero with their rates where the domain starts, their second
+        derivatives zero at its points; in a domain that holds a contact the least torques that do
+        it (``_least_norm``); the phase advancing, the multiplier bounded (where no domain holds a
+        contact). Returns each domain's control points (expressions)."""
         K, P = self.domains, self.points
-        p, d1 = guess.alpha[0].shape
-        size = p * d1 + 2                              # vec(alpha), theta+, theta- of one domain
-        params = opti.variable(K * size, P)
+        d1 = guess.alpha[0].shape[1]
+        rows = [range(guess.alpha[0].shape[0]) if r is None else r for r in self.controlled]
+        sizes = [len(r) * d1 + 2 for r in rows]       # vec(alpha), theta+, theta- of each domain
+        offsets = np.concatenate(([0], np.cumsum(sizes)))
+        params = opti.variable(int(offsets[-1]), P)
         add("the outputs' parameters equal at every point", ca.vec(params[:, 1:] - params[:, :-1]), True)
-        block = [slice(k * size, (k + 1) * size) for k in range(K)]
-        starts = [theta[0]] + [ca.DM(e) for e in self.exits]
-        ends = [ca.DM(e) for e in self.exits] + [theta[-1]]
-        add("the outputs' phases at the step's ends" if K == 1 else "the outputs' phases at their domains' ends",
-            ca.vertcat(*[params[k * size + size - 2:(k + 1) * size, 0] - ca.vertcat(starts[k], ends[k])
-                         for k in range(K)]), True)
+        block = [slice(int(offsets[k]), int(offsets[k + 1])) for k in range(K)]
         begins = self.domain_starts
+        exits = [theta[begins[k + 1]] if k in self.lifts else ca.DM(e) for k, e in enumerate(self.exits)]
+        starts, ends = [theta[0]] + exits, exits + [theta[-1]]
+        add("the outputs' phases at the step's ends" if K == 1 else "the outputs' phases at their domains' ends",
+            ca.vertcat(*[params[int(offsets[k + 1]) - 2:int(offsets[k + 1]), 0] - ca.vertcat(starts[k], ends[k])
+                         for k in range(K)]), True)
         for k in range(K):
-            points = self.domain_points(k)
-            outputs = self._outputs.map(len(points)) if K > 1 else self._outputs.map(P)
+            points, function = self.domain_points(k), self._domain_outputs[k]
             if K == 1:
-                y, dy, ddy = outputs(Q, DQ, A, params)
+                y, dy, ddy = function.map(P)(Q, DQ, A, params)
             else:
-                y, dy, ddy = outputs(Q[:, points], DQ[:, points], A[:, points], params[block[k], points])
+                y, dy, ddy = function.map(len(points))(Q[:, points], DQ[:, points], A[:, points],
+                                                       params[block[k], points])
             if k == 0:
                 add("outputs zero after the impact", y[:, 0], True)
                 add("outputs' rates zero after the impact", dy[:, 0], True)
             else:
                 b = begins[k]
-                y0, dy0, _ = self._outputs(Q[:, b], DQ[:, b], A[:, b], params[block[k], b])
+                y0, dy0, _ = function(Q[:, b], DQ[:, b], A[:, b], params[block[k], b])
                 add(f"domain {k + 1}'s outputs zero where it starts", y0, True)
                 add(f"domain {k + 1}'s outputs' rates zero where it starts", dy0, True)
             add("outputs' second derivatives zero" + (f" in domain {k + 1}" if K > 1 else ""), ca.vec(ddy), True)
+            if k in held_points:
+                self._add_least_torque(opti, add, k, held_points[k], Q, DQ, U, params[block[k], held_points[k]],
+                                       np.asarray(guess.u, float).reshape(P, self.m)[held_points[k]].T)
         add("the phase advances", (ca.DM(self.c).T @ DQ).T - PHASE_RATE)
-        delta = self._momentum(Q[:, 0], DQ[:, 0]) / self._momentum(Q[:, -1], DQ[:, -1])
-        add("hybrid zero dynamics' multiplier <= max_multiplier", self.targets.max_multiplier - delta ** 2)
+        if not self._held:
+            delta = self._momentum(Q[:, 0], DQ[:, 0]) / self._momentum(Q[:, -1], DQ[:, -1])
+            add("hybrid zero dynamics' multiplier <= max_multiplier", self.targets.max_multiplier - delta ** 2)
         th = guess.x[[0, -1], :self.n] @ self.c if guess.phases is None else np.asarray(guess.phases, float)
         spans = list(zip([th[0]] + list(self.exits), list(self.exits) + [th[1]]))
-        initial = np.concatenate([np.append(np.ravel(a, order="F"), span) for a, span in zip(guess.alpha, spans)])
+        chosen = [a if a.shape[0] == len(r) else np.asarray(a)[list(r)] for a, r in zip(guess.alpha, rows)]
+        initial = np.concatenate([np.append(np.ravel(a, order="F"), span) for a, span in zip(chosen, spans)])
         opti.set_initial(params, np.repeat(initial[:, None], P, axis=1))
-        return [ca.reshape(params[k * size:(k + 1) * size - 2, 0], p, d1) for k in range(K)]
+        return [ca.reshape(params[int(offsets[k]):int(offsets[k + 1]) - 2, 0], len(rows[k]), d1) for k in range(K)]
 
-    def _set_guess(self, opti, guess, h, X, A, U, E, F):
+    def _add_least_torque(self, opti, add, k, points, Q, DQ, U, params, u):
+        """Domain ``k``'s torques the least that zero its outputs (``_least_norm``), at its points
+        (``u``: the first guess's torques there)."""
+        hold, p = self.holds[k], self._domain_outputs[k].size1_out(0)
+        z, mu, w = opti.variable(self.n, len(points)), opti.variable(hold.rows, len(points)), opti.variable(p, len(points))
+        add(f"the least torques that zero the outputs holding the {hold.name}",
+            self._least_torque[k].map(len(points))(Q[:, points], DQ[:, points], params, U[:, points], z, mu, w), True)
+        B = np.asarray(self.plant.B, float)
+        opti.set_initial(z, B @ np.linalg.solve(B.T @ B, u))          # u = B^T z, the least such z
+
+    def _set_guess(self, opti, guess, h, X, A, U, E, F, lam, held_points, landed):
         n, m, P = self.n, self.m, self.points
         x, u = np.asarray(guess.x, float), np.asarray(guess.u, float).reshape(P, m)
-        if x.shape != (P, 2 * n):
-            raise ValueError(f"the guess has {x.shape[0]} points of {x.shape[1]} states, not {P} of {2 * n}")
         opti.set_initial(h, np.repeat(np.asarray(guess.durations, float) / self.per, self.per)[None, :])
         opti.set_initial(X, x.T)
-        opti.set_initial(A, np.array([self.plant.acceleration(xi[:n], xi[n:], ui) for xi, ui in zip(x, u)]).T)
+        ddq = np.array([self.plant.acceleration(xi[:n], xi[n:], ui) for xi, ui in zip(x, u)])
+        for k, points in held_points.items():          # the held dynamics' accelerations and forces
+            name = self.holds[k].name
+            held = [self.plant.held_acceleration(x[r, :n], x[r, n:], u[r], name) for r in points]
+            ddq[points] = [a for a, _ in held]
+            opti.set_initial(lam[k], np.array([f if self.holds[k].rows == 2 else f[1:] for _, f in held]).T)
+        opti.set_initial(A, ddq.T)
         if m:
             opti.set_initial(U, u.T)
         q, dq = x[-1, :n], x[-1, n:]
-        _, dq_plus, impulse, old_stance = impact(self.plant.row, q, dq)
+        q_plus, dq_plus, impulse, old_stance = impact(self.plant.row, q, dq)
+        if landed:
+            after, heel, _ = self.plant.held_impact(q_plus, dq_plus, self.holds[0].name)
+            opti.set_initial(landed["dq_plus"], after)
+            opti.set_initial(landed["L"], heel[1])
         rates = np.linalg.solve(self.plant.relabel, dq_plus)           # before the relabelling
         opti.set_initial(F, impulse)
         opti.set_initial(E, np.concatenate((rates, old_stance + point_velocity(self.plant.hip, q, rates))))

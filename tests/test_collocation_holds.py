@@ -1,0 +1,128 @@
+"""Collocation through a held contact (``design.collocation.transcription``): its held dynamics, its
+flat landing and its least torques are the simulator's.
+
+* The held dynamics, ``M q'' = f + B u + J^T lam`` with ``J q'' = bottom``, traced from the
+  simulator's kernels: zero at the simulator's own ``(q'', lam)`` (``PlanarBiped.held_acceleration``)
+  for every built-in robot's contacts (parameters scaled, random states), one row for a point of
+  the pinned link (a heel), two for any other. Error budget: the kernel solves the held system by
+  LU and the Schur complement, so its residual is ``eps`` times that system's condition number (at
+  most about 1e4 at these states) times its scale: asked 1e-12 relative.
+* The flat landing's second stage (the new stance heel's impact after the toe's): zero at the
+  simulator's post-impact rates and heel impulse (``PlanarBiped.held_impact``), its change of
+  linear momentum the sum of the heel's and the toe's impulses, the old stance foot's velocity
+  the plant's (same budget).
+* The least torques: at random states and random desired output accelerations, the torques that
+  NumPy's pseudo-inverse gives from the plant's held dynamics (as ``test_held_control`` checks the
+  simulator's) satisfy the collocation's implicit condition ``u = B^T z``, ``M z + J^T mu = J_R^T
+  w``, ``J z = 0`` (its least-squares residual in ``(z, mu, w)`` is rounding: asked 1e-9 of the
+  torques' scale; the pseudo-inverse rounds by eps times the held system's condition number),
+  while torques off the least-norm solution by a null direction of ``A_R`` do not (a check that
+  can fail).
+"""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from hybridgait import load_scenario
+from hybridgait.design.collocation.design import RADAU_POINTS
+from hybridgait.design.collocation.schemes import Radau
+from hybridgait.design.collocation.transcription import Hold, StepCollocation
+from hybridgait.design.problem import Targets
+from hybridgait.design.spec import load_design
+from hybridgait.model.planar import load_robot
+from hybridgait.sim import ActuatorLimits, Contact
+
+from strategies import any_robot
+
+REL = 1e-12
+
+
+def holding(robot, name, outputs=None, controlled=None, landing=None, phase=None):
+    """A two-domain collocation of ``robot`` whose first domain holds contact ``name``."""
+    hold = Hold(name, *robot.contact(name), robot.hold_rows(name))
+    phase = np.eye(robot.n)[0] if phase is None else phase
+    return StepCollocation(robot, Targets(), ActuatorLimits(), Contact(), phase,
+                           intervals=6, outputs=outputs, scheme=Radau(RADAU_POINTS), exits=(0.0,), phases=(-0.3, 0.3),
+                           holds=(hold, None), controlled=(controlled, None), landing=landing)
+
+
+@settings(max_examples=10, deadline=None)
+@given(robot=any_robot(), seed=st.integers(0, 2**31 - 1))
+def test_the_collocations_held_dynamics_are_the_simulators(robot, seed):
+    rng = np.random.default_rng(seed)
+    for name in list(robot.contacts)[1:]:
+        collocation = holding(robot, name)
+        rows = robot.hold_rows(name)
+        for _ in range(2):
+            q, dq, u = rng.uniform(-0.6, 0.6, robot.n), rng.uniform(-2, 2, robot.n), rng.uniform(-20, 20, robot.m)
+            ddq, force = robot.held_acceleration(q, dq, u, name)
+            lam = force if rows == 2 else force[1:]             # one row: the normal force, on the base plane
+            residual = np.array(collocation._held[0](q, dq, u, ddq, lam)).ravel()
+            M = robot.mass_matrix(q)
+            scale = max(1.0, np.abs(M).max() * np.abs(ddq).max(), np.abs(force).max(), robot.total_mass * robot.g)
+            assert np.abs(residual).max() <= REL * scale * 1e2, f"{name}: {np.abs(residual).max()}"
+
+
+def test_the_collocations_flat_landing_is_the_simulators():
+    model = load_robot("seven-link")
+    collocation = holding(model, "stance heel", landing=model.contact("swing heel"))
+    rng = np.random.default_rng(7)
+    flat = np.arctan2(-0.076, 0.039)
+    for _ in range(5):
+        q = np.array([flat + 0.35, 0.49, 0.35, -0.31, -0.26, flat, 0.05]) + rng.uniform(-0.05, 0.05, 7)
+        dq = rng.uniform(-1.5, 1.5, 7)
+        q_plus, dq_toe, _ = model.impact(q, dq)
+        dq_plus, heel, toe = model.held_impact(q_plus, dq_toe, "stance heel")
+        residual, jump, old = (np.array(v).ravel() for v in collocation._landing(q_plus, dq_toe, dq_plus, heel[1:]))
+        scale = max(1.0, model.total_mass * np.abs(dq_toe).max())
+        assert np.abs(residual).max() <= REL * scale * 1e2
+        np.testing.assert_allclose(jump, heel + toe, rtol=0, atol=REL * scale * 1e2)
+        np.testing.assert_allclose(old, model.contact_velocity("swing foot", q_plus, dq_plus), rtol=0,
+                                   atol=REL * scale)
+
+
+CASES = {"rabbit": ("rabbit-walk", "swing foot", (0, 1, 3)), "seven-link": (None, "stance heel", (0, 1, 2, 3, 5))}
+
+
+def _least_squares_residual(collocation, q, dq, params, u):
+    """The least residual of the collocation's least-torque condition over ``(z, mu, w)`` (linear in them)."""
+    f = collocation._least_torque[0]
+    n, rows, p = collocation.n, collocation.holds[0].rows, f.size1_in(6)
+    unknowns = n + rows + p
+    zero = np.array(f(q, dq, params, u, np.zeros(n), np.zeros(rows), np.zeros(p))).ravel()
+    columns = []
+    for j in range(unknowns):
+        e = np.zeros(unknowns)
+        e[j] = 1.0
+        columns.append(np.array(f(q, dq, params, u, e[:n], e[n:n + rows], e[n + rows:])).ravel() - zero)
+    A = np.column_stack(columns)
+    x = np.linalg.lstsq(A, -zero, rcond=None)[0]
+    return np.abs(A @ x + zero).max()
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_the_collocations_least_torques_are_the_simulators(case):
+    scenario_name, name, rows = CASES[case]
+    scenario = load_design("seven-link-walk").scenario if scenario_name is None else load_scenario(scenario_name)
+    model, outputs = scenario.nominal_model(), scenario.controller().outputs
+    collocation = holding(model, name, outputs=(outputs.H0, outputs.coefficients.shape[1] - 1), controlled=rows,
+                          phase=outputs.phase)
+    params = np.concatenate((outputs.coefficients[list(rows)].ravel(order="F"), [outputs.theta_plus,
+                                                                                outputs.theta_minus]))
+    rng = np.random.default_rng(3)
+    m = model.m
+    for _ in range(4):
+        q = outputs.zero_dynamics_curve(rng.uniform(outputs.theta_plus, outputs.theta_minus))[0]
+        q = q + rng.uniform(-0.02, 0.02, model.n)
+        dq = rng.uniform(-1.0, 1.0, model.n)
+        _, _, Jy, bias = outputs.evaluate(q, dq)
+        ddq0 = model.held_acceleration(q, dq, np.zeros(m), name)[0]
+        A = np.column_stack([Jy @ (model.held_acceleration(q, dq, e, name)[0] - ddq0) for e in np.eye(m)])
+        v = rng.uniform(-5, 5, outputs.p)
+        least = np.linalg.pinv(A[list(rows)]) @ (v[list(rows)] - bias[list(rows)] - Jy[list(rows)] @ ddq0)
+        scale = 1.0 + np.abs(least).max()
+        assert _least_squares_residual(collocation, q, dq, params, least) <= 1e-9 * scale
+        null = np.linalg.svd(A[list(rows)])[2][-1]               # a torque that moves no controlled output
+        assert _least_squares_residual(collocation, q, dq, params, least + 0.1 * scale * null) > 1e-4 * scale
