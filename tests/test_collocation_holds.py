@@ -17,15 +17,23 @@ flat landing and its least torques are the simulator's.
   w``, ``J z = 0`` (its least-squares residual in ``(z, mu, w)`` is rounding: asked 1e-9 of the
   torques' scale; the pseudo-inverse rounds by eps times the held system's condition number),
   while torques off the least-norm solution by a null direction of ``A_R`` do not (a check that
-  can fail).
+  can fail). On RABBIT in double support (three of four outputs, as many as the held chain's
+  degrees of freedom) that is the internal force between the feet removed; on the seven-link
+  walker on a flat foot (five of six) it also needs the outputs' own Jacobian ``J_R``.
+* A design with a touch inside the step is refused in one line.
 """
+
+import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
+import tomli_w
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from hybridgait import load_scenario
+from hybridgait.cli import main
 from hybridgait.design.collocation.design import RADAU_POINTS
 from hybridgait.design.collocation.schemes import Radau
 from hybridgait.design.collocation.transcription import Hold, StepCollocation
@@ -37,6 +45,7 @@ from hybridgait.sim import ActuatorLimits, Contact
 from strategies import any_robot
 
 REL = 1e-12
+DESIGN = Path(__file__).parent / "seven-link-walk-design.toml"      # the seven-link walker's, heel to toe
 
 
 def holding(robot, name, outputs=None, controlled=None, landing=None, phase=None):
@@ -105,7 +114,7 @@ def _least_squares_residual(collocation, q, dq, params, u):
 @pytest.mark.parametrize("case", CASES)
 def test_the_collocations_least_torques_are_the_simulators(case):
     scenario_name, name, rows = CASES[case]
-    scenario = load_design("seven-link-walk").scenario if scenario_name is None else load_scenario(scenario_name)
+    scenario = load_design(str(DESIGN)).scenario if scenario_name is None else load_scenario(scenario_name)
     model, outputs = scenario.nominal_model(), scenario.controller().outputs
     collocation = holding(model, name, outputs=(outputs.H0, outputs.coefficients.shape[1] - 1), controlled=rows,
                           phase=outputs.phase)
@@ -126,3 +135,13 @@ def test_the_collocations_least_torques_are_the_simulators(case):
         assert _least_squares_residual(collocation, q, dq, params, least) <= 1e-9 * scale
         null = np.linalg.svd(A[list(rows)])[2][-1]               # a torque that moves no controlled output
         assert _least_squares_residual(collocation, q, dq, params, least + 0.1 * scale * null) > 1e-4 * scale
+
+
+def test_a_touch_inside_the_step_is_refused_in_one_line(tmp_path, capsys):
+    data = tomllib.loads(DESIGN.read_text())
+    data["domain"] = [{"name": "toe_down", "exit": "touches"}, *data["domain"]]
+    path = tmp_path / "touch.toml"
+    path.write_text(tomli_w.dumps(data))
+    assert main(["design", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "not exit = 'touches'" in err and len(err.strip().splitlines()) == 1
