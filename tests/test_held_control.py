@@ -21,6 +21,7 @@ import pytest
 from hybridgait import Scenario, load_scenario, simulate
 from hybridgait.scenarios.schema import ScenarioError
 from hybridgait.sim import walk
+from hybridgait.sim.domains import output_errors
 
 def _ds(controlled):
     return [{"name": "double_support", "exit": "stance_lifts", "holds": ["swing foot"], "controlled": controlled},
@@ -167,3 +168,12 @@ def test_a_walk_starts_in_the_domain_its_scenario_names():
     assert result.trajectory.domain[0] == 1 and np.all(result.trajectory.domain == 1)
     with pytest.raises(ScenarioError, match="initial.domain: no domain 'flat'; the step's: toe_down, flat_foot"):
         Scenario(tomllib.loads(text.replace('domain = "flat_foot"', 'domain = "flat"')), "stand").build()
+
+
+def test_an_output_a_held_domain_does_not_control_is_not_drawn_there():
+    problem, tr, inside, rows = _held_part("rabbit")
+    outputs = tuple(problem.controller.outputs if d.outputs is None else d.outputs for d in problem.domains)
+    y = output_errors(tr, outputs, tuple(d.controlled for d in problem.domains))
+    others = np.setdiff1d(np.arange(tr.t.size), inside)         # (RABBIT stays in double support)
+    assert np.isnan(y[inside, 2]).all() and np.isfinite(y[inside][:, rows]).all()
+    assert np.isfinite(y[others]).all() and np.isfinite(output_errors(tr, outputs)).all()

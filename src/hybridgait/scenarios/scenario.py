@@ -345,6 +345,11 @@ class Scenario:
             raise ScenarioError(f"[[domain]]: {exc}") from None
         return tuple(cycle)
 
+    def controlled_outputs(self):
+        """The outputs each domain of the step controls (``Domain.controlled``; None: all)."""
+        controller = self.controller()
+        return tuple(d.controlled for d in self.domains(controller.nominal, controller))
+
     def domain_outputs(self):
         """The virtual constraints in each domain of the step (the controller's where a domain has
         none of its own)."""

@@ -266,12 +266,18 @@ def visits(domains):
     return tuple((d.name, d.exit.name) for d in domains)
 
 
-def output_errors(trajectory, outputs):
+def output_errors(trajectory, outputs, controlled=None):
     """Each sample's outputs ``y`` (``sim.result.Trajectory``), in the virtual constraints of the
-    domain it is in: ``outputs``, one ``control.VirtualConstraints`` per domain of the cycle."""
+    domain it is in: ``outputs``, one ``control.VirtualConstraints`` per domain of the cycle;
+    ``controlled``, each domain's controlled outputs (``Domain.controlled``; None: all), the others
+    NaN there (no law holds them)."""
     y = outputs[0].along(trajectory.q, trajectory.dq)[0]
     for k, o in enumerate(outputs[1:], 1):
         inside = trajectory.domain == k
         if inside.any():
             y[inside] = o.along(trajectory.q[inside], trajectory.dq[inside])[0]
+    for k, rows in enumerate(controlled or ()):
+        if rows is not None:
+            loose = np.setdiff1d(np.arange(y.shape[1]), rows)
+            y[np.ix_(trajectory.domain == k, loose)] = np.nan
     return y

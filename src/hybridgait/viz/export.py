@@ -80,7 +80,8 @@ def write_walk(result, scenario, out):
         figures.append(("stance_force.png", stance_force_figure(result, scenario.setting("contact.friction"))))
         controller = scenario.controller()
         if controller.outputs.p or controller.nominal.m:     # a passive walker has neither outputs nor torques
-            figures.append(("outputs.png", outputs_figure(result, scenario.domain_outputs())))
+            figures.append(("outputs.png", outputs_figure(result, scenario.domain_outputs(),
+                                                          controlled=scenario.controlled_outputs())))
     import matplotlib.pyplot as plt
 
     for name, fig in figures:

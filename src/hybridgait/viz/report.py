@@ -35,10 +35,11 @@ def _ground(model, result, trajectory, margin=10.0):
                           float(trajectory.stance_x.max()) + margin)
 
 
-def player_data(result, model, outputs, friction=None):
+def player_data(result, model, outputs, friction=None, controlled=None):
     """The JSON the page's player draws: world-frame poses at every trajectory sample, the
     footprints, impact times, output errors (deg; ``outputs``: the virtual constraints of each
-    domain, ``Scenario.domain_outputs``) and the stance foot's normal force (N) and
+    domain, ``Scenario.domain_outputs``; null where a domain does not control one, ``controlled``:
+    ``Scenario.controlled_outputs``) and the stance foot's normal force (N) and
     friction ratio ``F_t / F_n`` (null where ``F_n <= 0``), with the floor's ``friction``
     coefficient (null on an ideal floor, and where it is infinite: no cone to draw); ``steps``
     the swing phases shown and ``ending`` what the last frame says of a walk that did not
@@ -47,7 +48,7 @@ def player_data(result, model, outputs, friction=None):
 
     tr = result.trajectory
     p = trajectory_poses(model, tr)
-    e = output_errors(tr, outputs) * DEG
+    e = output_errors(tr, outputs, controlled) * DEG
 
     def or_null(a, digits):     # JSON has neither NaN nor infinity
         return [round(float(v), digits) if np.isfinite(v) else None for v in a]
@@ -66,7 +67,7 @@ def player_data(result, model, outputs, friction=None):
         "stanceLeg": [int(k) for k in p.stance_leg],
         "footprints": _flat(footprints(model, result)),
         "impactTimes": _flat([s.t_impact for s in result.steps], 6),
-        "errors": [_flat(e[:, k], 3) for k in range(e.shape[1])],
+        "errors": [or_null(e[:, k], 3) for k in range(e.shape[1])],
         "errorLabels": outputs[0].labels(),
         "normalForce": or_null(tr.force[:, 1], 3),
         "frictionRatio": or_null(friction_ratio(tr.force), 4),
@@ -127,7 +128,8 @@ def _figures(result, scenario, model):
     if result.trajectory is not None and len(result.trajectory.t):
         controller = scenario.controller()
         if controller.outputs.p or model.m:   # a passive walker without outputs has neither
-            figs.append(("Output errors and torques", _figure_uri(outputs_figure(result, scenario.domain_outputs()))))
+            figs.append(("Output errors and torques", _figure_uri(outputs_figure(
+                result, scenario.domain_outputs(), controlled=scenario.controlled_outputs()))))
         friction = scenario.setting("contact.friction")
         figs.append(("Stance-foot force", _figure_uri(stance_force_figure(result, friction))))
         n = result.trajectory.n
@@ -154,7 +156,8 @@ def report_html(result, scenario, title=None):
     title = title or f"hybridgait: {result.scenario}"
     has_player = result.trajectory is not None and len(result.trajectory.t) > 0
     friction = scenario.setting("contact.friction")
-    data = player_data(result, model, scenario.domain_outputs(), friction) if has_player else None
+    data = (player_data(result, model, scenario.domain_outputs(), friction, scenario.controlled_outputs())
+            if has_player else None)
     description = scenario.data[""].get("description", "")
     reading = scenario.data[""].get("reading", "") or ""
     summary = html.escape(result.headline() + (f" ({result.message})" if result.message else "")

@@ -50,12 +50,13 @@ def phase_portrait_figure(result, title=""):
     return fig
 
 
-def outputs_figure(result, outputs, title=""):
+def outputs_figure(result, outputs, title="", controlled=None):
     """Every output ``y`` (for the paper: ``q3 - q3_ref``, ``q1 + q2``) and every torque against
-    time; ``outputs``: the virtual constraints of each domain (``Scenario.domain_outputs``)."""
+    time; ``outputs``: the virtual constraints of each domain (``Scenario.domain_outputs``), each
+    drawn where its domain controls it (``controlled``: ``Scenario.controlled_outputs``)."""
     plt = _pyplot()
     tr = result.trajectory
-    e = output_errors(tr, outputs)
+    e = output_errors(tr, outputs, controlled)
     p = e.shape[1]
     fig, axes = plt.subplots(p + 1, 1, figsize=(7, 2.1 * (p + 1)), sharex=True, constrained_layout=True)
     axes = np.atleast_1d(axes)
