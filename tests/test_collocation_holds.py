@@ -20,11 +20,17 @@ flat landing and its least torques are the simulator's.
   can fail). On RABBIT in double support (three of four outputs, as many as the held chain's
   degrees of freedom) that is the internal force between the feet removed; on the seven-link
   walker on a flat foot (five of six) it also needs the outputs' own Jacobian ``J_R``.
+* What the design writes: the flat landing's impact invariance (the landed state on the first
+  curve with its rates zero, to rounding: asked 1e-11; the toe's impact alone misses by over
+  1e-3), and a held domain's uncontrolled outputs fitted to the trajectory so that the next
+  domain starts on its designed curve (an exact Bezier motion recovered to 1e-9, the join exact
+  to 1e-12).
 * A design with a touch inside the step is refused in one line.
 """
 
 import tomllib
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -34,7 +40,8 @@ from hypothesis import strategies as st
 
 from hybridgait import load_scenario
 from hybridgait.cli import main
-from hybridgait.design.collocation.design import RADAU_POINTS
+from hybridgait.control import VirtualConstraints, impact_invariant, joined
+from hybridgait.design.collocation.design import RADAU_POINTS, _fitted, _flat_landing
 from hybridgait.design.collocation.schemes import Radau
 from hybridgait.design.collocation.transcription import Hold, StepCollocation
 from hybridgait.design.problem import Targets
@@ -145,3 +152,48 @@ def test_a_touch_inside_the_step_is_refused_in_one_line(tmp_path, capsys):
     assert main(["design", str(path)]) == 2
     err = capsys.readouterr().err
     assert "not exit = 'touches'" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_flat_landing_leaves_the_written_outputs_zero_with_their_rates():
+    """``impact_invariant`` through the flat landing (``design._flat_landing``): from the end of
+    the last domain's curve on its zero dynamics, the landed state is on the first domain's curve
+    with its rates zero (Westervelt et al. 2007, Theorem 6.5, with the landing's impact map)."""
+    spec = load_design(str(DESIGN))
+    model, outputs = spec.scenario.nominal_model(), spec.scenario.controller().outputs
+    landing = _flat_landing(model, "stance heel")
+    first = impact_invariant(outputs, model, impact=landing)
+    q_minus, dq_minus = outputs.zero_dynamics_state(outputs.theta_minus, 1.3)
+    q_plus, dq_plus, _ = landing(q_minus, dq_minus)
+    y, dy = first.evaluate(q_plus, dq_plus)[:2]
+    assert np.abs(y).max() <= 1e-12 and np.abs(dy).max() <= 1e-11
+    point = impact_invariant(outputs, model)                   # the toe's impact alone leaves other rates
+    assert np.abs(point.evaluate(q_plus, dq_plus)[1]).max() > 1e-3
+
+
+def test_a_held_domains_uncontrolled_outputs_are_fitted_and_join_the_next_domain():
+    """``design._fitted``: the controlled rows stay the design's; an uncontrolled one (the stance
+    ankle's on a flat foot) whose motion is a Bezier curve of the degree, ending where the next
+    domain's starts and with its slope, is recovered to rounding; ``joined`` then gives the next
+    domain its designed first two control points."""
+    spec = load_design(str(DESIGN))
+    model, outputs = spec.scenario.nominal_model(), spec.scenario.controller().outputs
+    rows = (0, 1, 2, 3, 5)
+    collocation = holding(model, "stance heel", outputs=(outputs.H0, 5), controlled=rows, phase=outputs.phase)
+    lo, hi = outputs.theta_plus, outputs.theta_minus
+    mid = 0.5 * (lo + hi)
+    rng = np.random.default_rng(11)
+    b = outputs.coefficients + rng.uniform(-0.05, 0.05, outputs.coefficients.shape)
+    late = VirtualConstraints(outputs.H0, outputs.phase, "bezier", b, mid, hi)
+    a = outputs.coefficients.copy()
+    a[4, 5] = b[4, 0]                                             # row 4 ends where the late curve starts
+    a[4, 4] = b[4, 0] - (b[4, 1] - b[4, 0]) * (mid - lo) / (hi - mid)          # with its slope
+    early = VirtualConstraints(outputs.H0, outputs.phase, "bezier", a, lo, mid)
+    points = sorted(set([collocation.domain_starts[0]] + collocation.domain_points(0)))
+    x = np.zeros((collocation.points, 2 * model.n))
+    for r, theta in zip(points, np.linspace(lo, mid, len(points))):
+        x[r] = np.concatenate(early.zero_dynamics_state(theta, 1.0))
+    full = _fitted(early, SimpleNamespace(x=x), collocation, 0, rows, a[list(rows)], lo, mid, (b, hi - mid))
+    np.testing.assert_array_equal(full[list(rows)], a[list(rows)])
+    np.testing.assert_allclose(full[4], a[4], rtol=0, atol=1e-9)
+    again = joined(early.replace(coefficients=full), late)
+    np.testing.assert_allclose(again.coefficients[4, :2], b[4, :2], rtol=0, atol=1e-12)

@@ -238,7 +238,7 @@ def _fitted(first, r, collocation, k, rows, alpha, low, high, after):
     if b.shape[0] != H0.shape[0]:
         raise DesignError("two domains in a row that control some of their outputs are not designed")
     end = b[others, 0]
-    before_end = end - (b[others, 1] - b[others, 0]) * M / span * (high - low) / M
+    before_end = end - (b[others, 1] - b[others, 0]) * (high - low) / span      # the same slope
     fixed = np.stack((before_end, end), axis=1)
     free = np.linalg.lstsq(basis[:, :-2], target - basis[:, -2:] @ fixed.T, rcond=None)[0]
     full[others] = np.concatenate((free.T, fixed), axis=1)

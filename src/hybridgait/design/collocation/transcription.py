@@ -309,6 +309,9 @@ class StepCollocation:
         shape = np.shape(guess.x)
         if shape != (P, 2 * n):
             raise ValueError(f"the guess has {shape[0]} points of {shape[1]} states, not {P} of {2 * n}")
+        if any(h is not None and h.rows == 2 for h in self.holds):
+            raise ValueError("a hold of two rows (double support: each foot's own friction cone, a relabelling "
+                             "mid-step) is not collocated")
         opti = ca.Opti()
         per, S = self.per, len(self.segments)
         h = opti.variable(1, N)                 # the intervals' lengths: per segment, equal
