@@ -287,7 +287,7 @@ def _through_free_torques(spec, collocation, first, guess, progress, verbose):
     converges in 192 + 34 iterations to the file's guess's optimum (51 in ``benchmarks/README.md``'s
     table, of an earlier commit). On the seven-link walker's (``tests/seven-link-walk-design.toml``)
     from the file's guess: straight in, no feasible point in 300 iterations; through the free
-    torques (80 iterations) feasible after about 100."""
+    torques (82 iterations) feasible after about 150 more."""
     model = collocation.plant
     free = StepCollocation(model, collocation.targets, collocation.limits, collocation.contact, collocation.c,
                            collocation.N, scheme=collocation.scheme, max_step_time=collocation.max_step_time,
