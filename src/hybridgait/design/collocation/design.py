@@ -64,7 +64,8 @@ def collocate(spec, progress=None, verbose=False, x0=None):
             start = standing_guess if s["guess"] == "standing" else steady_guess
             guess, free = _through_free_torques(spec, collocation, first, start(collocation, first), progress,
                                                 verbose)
-            stages.append((f"with free torques from the {s['guess']} guess", free))
+            origin = "standing" if s["guess"] == "standing" else "file's"
+            stages.append((f"with free torques from the {origin} guess", free))
         else:
             guess = steady_guess(collocation, first)
     else:
