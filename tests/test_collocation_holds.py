@@ -6,11 +6,11 @@ flat landing and its least torques are the simulator's.
   for every built-in robot's contacts (parameters scaled, random states), one row for a point of
   the pinned link (a heel), two for any other. Error budget: the kernel solves the held system by
   LU and the Schur complement, so its residual is ``eps`` times that system's condition number (at
-  most about 1e4 at these states) times its scale: asked 1e-12 relative.
+  most about 1e4 at these states) times its scale, about 1e-12: asked 1e-10 of the scale.
 * The flat landing's second stage (the new stance heel's impact after the toe's): zero at the
   simulator's post-impact rates and heel impulse (``PlanarBiped.held_impact``), its change of
   linear momentum the sum of the heel's and the toe's impulses, the old stance foot's velocity
-  the plant's (same budget).
+  the plant's (the same budget; the velocity, a product without a solve, 1e-12).
 * The least torques: at random states and random desired output accelerations, the torques that
   NumPy's pseudo-inverse gives from the plant's held dynamics (as ``test_held_control`` checks the
   simulator's) satisfy the collocation's implicit condition ``u = B^T z``, ``M z + J^T mu = J_R^T
