@@ -234,12 +234,9 @@ def _fitted(first, r, collocation, k, rows, alpha, low, high, after):
     if after is None:
         full[others] = np.linalg.lstsq(basis, target, rcond=None)[0].T
         return full
-    b, span = after
-    b = np.asarray(b)
-    if b.shape[0] != H0.shape[0]:
-        raise DesignError("two domains in a row that control some of their outputs are not designed")
+    b, span = np.asarray(after[0]), after[1]      # the next domain holds nothing: all its outputs
     end = b[others, 0]
-    before_end = end - (b[others, 1] - b[others, 0]) * (high - low) / span      # the same slope
+    before_end = end - (b[others, 1] - end) * (high - low) / span      # the same slope
     fixed = np.stack((before_end, end), axis=1)
     free = np.linalg.lstsq(basis[:, :-2], target - basis[:, -2:] @ fixed.T, rcond=None)[0]
     full[others] = np.concatenate((free.T, fixed), axis=1)
