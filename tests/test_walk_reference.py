@@ -116,20 +116,23 @@ def test_bdf_agrees_with_the_independent_walk_to_its_tolerance():
             np.testing.assert_allclose(pre(s), r["pre"], atol=5e-8)
 
 
-def test_auto_walks_with_dopri5_below_rtol_1e_6_and_with_bdf_at_100x_tighter_tolerances_from_1e_6_up():
+def test_auto_walks_with_dopri5_below_rtol_1e_6_and_100x_tighter_from_1e_6_up():
+    """From ``rtol = 1e-6`` up, ``auto`` takes the exponential method where the closed loop has
+    fast output modes (the geometric PID at the paper's gains), BDF where not (the finite-time
+    law), both at tolerances 100 times tighter; below, Dopri5."""
     from hybridgait import SimulationOptions
 
-    problem, q0, dq0 = walker("pid-paper")
-
-    def steps(**options):
+    def steps(kind, **options):
+        problem, q0, dq0 = walker(kind)
         r = walk(problem.replace(options=SimulationOptions(**options)), q0, dq0, 3)
         return [(s.step_time, *pre(s)) for s in r.steps]
 
-    assert steps() == steps(method="dopri5")
-    assert steps(rtol=1e-7, atol=1e-8) == steps(rtol=1e-7, atol=1e-8, method="dopri5")
-    loose = steps(rtol=1e-6, atol=1e-7)
-    assert loose == steps(rtol=1e-6 * 0.01, atol=1e-7 * 0.01, method="bdf")
-    assert loose != steps(rtol=1e-6, atol=1e-7, method="bdf")
+    assert steps("pid-paper") == steps("pid-paper", method="dopri5")
+    assert steps("pid-paper", rtol=1e-7, atol=1e-8) == steps("pid-paper", rtol=1e-7, atol=1e-8, method="dopri5")
+    for kind, method in (("pid-paper", "exponential"), ("finite-time", "bdf")):
+        loose = steps(kind, rtol=1e-6, atol=1e-7)
+        assert loose == steps(kind, rtol=1e-6 * 0.01, atol=1e-7 * 0.01, method=method)
+        assert loose != steps(kind, rtol=1e-6, atol=1e-7, method=method)
 
 
 def test_an_unknown_method_is_refused():

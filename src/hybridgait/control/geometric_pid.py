@@ -22,7 +22,7 @@ from numba import types
 
 from ..kernel import kernel
 from ..layout import Layout
-from .law import AFTER_IMPACT_SIGNATURE, LAW_SIGNATURE, Controller, Parameter
+from .law import AFTER_IMPACT_SIGNATURE, LAW_SIGNATURE, Controller, Parameter, fast_output_modes
 from .metric import IDENTITY, METRICS, PAPER, configuration_error_into
 
 GEOMETRIC = Layout("Geometric", """
@@ -106,6 +106,14 @@ class GeometricPID(Controller):
     @property
     def work_size(self):
         return self.outputs.p * (self.outputs.p + 1)
+
+    @property
+    def fast_modes(self):
+        """From ``y'' = -K_p y - K_d y' - K_I z``, the output dynamics on the nominal model to first
+        order with the identity metric; the paper's scales ``K_p`` and ``K_I`` by ``I_e^{-1}`` (slower
+        slow poles, the same fast one: ``-K_d``), its ``Gamma`` terms are of second order."""
+        coefficients = [1.0, self.kd, self.kp, self.ki] if self.ki else [1.0, self.kd, self.kp]
+        return fast_output_modes(self.outputs.p, coefficients)
 
     def pack(self):
         p = self.nominal.parameters

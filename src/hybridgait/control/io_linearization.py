@@ -6,7 +6,7 @@ identity metric, which is what a comparison at equal gains wants.
 
 from ..kernel import kernel
 from ..layout import Layout
-from .law import LAW_SIGNATURE, Controller
+from .law import LAW_SIGNATURE, Controller, fast_output_modes
 from .geometric_pid import GeometricPID
 
 PD = Layout("PD", """
@@ -29,6 +29,11 @@ class InputOutputPD(Controller):
     kind = "io-linearization"
     PARAMETERS = {k: GeometricPID.PARAMETERS[k] for k in ("kp", "kd")}
     law = pd_law
+
+    @property
+    def fast_modes(self):
+        """``y'' = -K_p y - K_d y'`` on the nominal model."""
+        return fast_output_modes(self.outputs.p, [1.0, self.kd, self.kp])
 
     def pack(self):
         return PD.pack(kp=self.kp, kd=self.kd)

@@ -68,6 +68,21 @@ def keep_states(params, z):
     """``after_impact`` of a controller whose states carry over the impact (or that has none)."""
 
 
+#: how much faster than the output dynamics' other poles its fastest must be to count as fast
+FAST_GAP = 10.0
+
+
+def fast_output_modes(p, coefficients):
+    """``p`` (one an output) where the output dynamics ``y^(k) + c_1 y^(k-1) + ... = 0`` (each output
+    alike, ``coefficients = (1, c_1, ...)``) have one real pole at least ``FAST_GAP`` times faster than
+    the others; else 0."""
+    poles = np.roots(coefficients)
+    order = np.argsort(-np.abs(poles))
+    fastest, rest = poles[order[0]], np.abs(poles[order[1:]])
+    fast = abs(fastest.imag) == 0.0 and fastest.real < 0 and np.all(abs(fastest) >= FAST_GAP * rest)
+    return p if fast else 0
+
+
 class Controller:
     """A law on the outputs ``outputs`` of the controller's own model ``nominal``.
 
@@ -98,6 +113,14 @@ class Controller:
         self.params = np.ascontiguousarray(self.pack(), dtype=float)
 
     n_states = 0
+
+    @property
+    def fast_modes(self):
+        """How many fast modes its closed loop has: one an output where the output dynamics are
+        linear on the nominal model with one real pole at least ``FAST_GAP`` times faster than
+        their others (``fast_output_modes``); 0 for any other law. The exponential integrator
+        (``sim.exponential``) integrates them exactly."""
+        return 0
 
     @property
     def work_size(self):

@@ -90,8 +90,10 @@ HELP = {
         "fall_hip_height": "the hip's height along the surface normal below which the walker fell, m",
         "sample_dt": "the sampled trajectory's interval (figures, animations), s; \"none\": none recorded",
         "max_rk_steps": "integrator steps per swing phase before step_limit_exceeded",
-        "method": '"auto" (from rtol 1e-6 up BDF at a 100x tighter rtol and atol, tighter Dopri5), "dopri5" '
-                  '(explicit Runge-Kutta 5(4)) or "bdf" (variable-order implicit, for stiff loops)',
+        "method": '"auto" (from rtol 1e-6 up, at a 100x tighter rtol and atol, the exponential method where the '
+                  'closed loop has fast output modes, else BDF; tighter Dopri5), "dopri5" (explicit Runge-Kutta '
+                  '5(4)), "bdf" (variable-order implicit, for stiff loops) or "exponential" (the fast output modes '
+                  'exactly, the rest explicitly)',
     },
     "impact": {
         "check_normal_impulse": "end the walk (negative_normal_impulse) where an impact's normal impulse is not "

@@ -11,8 +11,9 @@ from ..layout import Layout
 from ..model.impact import ImpactChecks
 from .integrator import SETTINGS
 
-METHODS = ("auto", "dopri5", "bdf")
-#: ``method = "auto"``: at ``rtol >= AUTO_BDF_RTOL``, BDF with ``rtol`` and ``atol`` times ``BDF_TIGHTENING``
+METHODS = ("auto", "dopri5", "bdf", "exponential")
+#: ``method = "auto"``: at ``rtol >= AUTO_BDF_RTOL``, BDF (or, for a closed loop with fast output modes, the
+#: exponential method) with ``rtol`` and ``atol`` times ``BDF_TIGHTENING``
 AUTO_BDF_RTOL, BDF_TIGHTENING = 1e-6, 0.01
 H_MIN = 1e-12            # s, the smallest step before "step_size_underflow"
 MIN_SAMPLE_DT = 1e-4     # s, the finest sampling of a trajectory (bounds its memory)
@@ -40,7 +41,7 @@ class SimulationOptions:
     fall_hip_height: float = 0.5      # m, hip height (along the surface normal) below which the walker fell
     sample_dt: float | None = None    # s, sampled trajectory (None: none recorded)
     max_rk_steps: int = 50_000        # integrator steps per swing phase before "step_limit_exceeded"
-    method: str = "auto"              # "auto" (``integration``), "dopri5" (explicit) or "bdf" (implicit)
+    method: str = "auto"              # "auto" (``integration``), "dopri5" (explicit), "bdf" (implicit), "exponential"
     impact_checks: ImpactChecks = field(default_factory=ImpactChecks)
 
     def __post_init__(self):
@@ -51,17 +52,20 @@ class SimulationOptions:
         if not 0 < self.max_step_time <= MAX_STEP_TIME:
             raise ValueError(f"max_step_time must lie in (0, {MAX_STEP_TIME:g}] s, got {self.max_step_time!r}")
 
-    @property
-    def integration(self):
-        """``(method, rtol, atol)`` as the integrator runs them. ``"auto"`` chooses, for a walk
-        accurate to about ``rtol``, the method measured faster at matched accuracy on the
-        Fig. 4 walk (``benchmarks/README.md``, rows 1, 6 and 7): from ``rtol = 1e-6`` up, BDF at
-        tolerances 100 times tighter (its interpolant locates the impacts less accurately than
-        its steps are: its walk's error is 16 to 70 times its ``rtol``); tighter, Dopri5 at
-        ``rtol`` (at 1e-8 and below it needs fewer operations, and it is the method of every
-        published number, at the default ``rtol = 1e-9``)."""
+    def integration(self, fast_modes=0):
+        """``(method, rtol, atol)`` as the integrator runs them for a closed loop with
+        ``fast_modes`` fast output modes (``Controller.fast_modes``). ``"auto"`` chooses, for a
+        walk accurate to about ``rtol``, the method measured faster at matched accuracy on the
+        Fig. 4 walk (``benchmarks/README.md``): from ``rtol = 1e-6`` up, at tolerances 100 times
+        tighter, the exponential method (``sim.exponential``) where the loop has fast modes (its
+        30-step walk's error is about 20 times its ``rtol``), else BDF (its interpolant locates the
+        impacts less accurately than its steps are: its walk's error is 16 to 70 times its
+        ``rtol``); tighter, Dopri5 at ``rtol`` (it is the method of every published number, at the
+        default ``rtol = 1e-9``)."""
         if self.method != "auto":
             return self.method, self.rtol, self.atol
+        if self.rtol >= AUTO_BDF_RTOL and fast_modes:
+            return "exponential", self.rtol * BDF_TIGHTENING, self.atol * BDF_TIGHTENING
         if self.rtol >= AUTO_BDF_RTOL:
             return "bdf", self.rtol * BDF_TIGHTENING, self.atol * BDF_TIGHTENING
         return "dopri5", self.rtol, self.atol
@@ -77,9 +81,9 @@ class SimulationOptions:
         return OPTIONS.pack(max_step_time=self.max_step_time, fall_hip_height=self.fall_hip_height,
                             sample_dt=self.sample_dt or 0.0, check_normal_impulse=normal, check_stance_foot_lifts=lifts)
 
-    def settings(self):
+    def settings(self, fast_modes=0):
         """The integrator's ``integrator.SETTINGS`` row (the tolerances of ``integration``)."""
-        _, rtol, atol = self.integration
+        _, rtol, atol = self.integration(fast_modes)
         return SETTINGS.pack(rtol=rtol, atol=atol, event_tol=self.event_tol, h_min=H_MIN, max_steps=self.max_rk_steps)
 
 

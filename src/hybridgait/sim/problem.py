@@ -17,6 +17,7 @@ from numba import types
 from ..control.law import AFTER_IMPACT
 from ..terrain import Terrain
 from .bdf import BDF, MAX_ORDER, integrate_bdf
+from .exponential import EXPONENTIAL, JACOBIAN_STEPS, integrate_exponential
 from .impacts import IMPACT_KERNEL, for_cycle
 from . import domains as cycles
 from .fused import fused_rhs
@@ -28,8 +29,15 @@ from .swing import (GUARD_NAMES, PROBLEM, directions, held_guard, held_on_step, 
 from .system import HOOKS, INTEGRATE, SYSTEM, Hooks, System
 from .tableau import DOPRI5
 
-#: the integration methods by name: ``(kernel, its row)``
-METHODS = {"dopri5": (integrate_rk, DOPRI5.method()), "bdf": (integrate_bdf, BDF.pack(max_order=MAX_ORDER))}
+
+def integration_method(name, fast_modes):
+    """``(kernel, its row)`` of the integration method ``name`` for a closed loop with
+    ``fast_modes`` fast output modes (the exponential method's row holds them)."""
+    if name == "exponential":
+        return integrate_exponential, EXPONENTIAL.pack(modes=fast_modes, jacobian_steps=JACOBIAN_STEPS)
+    return {"dopri5": (integrate_rk, DOPRI5.method()), "bdf": (integrate_bdf, BDF.pack(max_order=MAX_ORDER))}[name]
+
+
 SWING_HOOKS = Hooks(swing_rhs, swing_guard, swing_on_step, swing_start)
 #: a cycle with double support's: the closed loop and guards with the held foot's code
 HELD_HOOKS = Hooks(held_rhs, held_guard, held_on_step, held_start)
@@ -83,6 +91,7 @@ class WalkProblem:
             raise ValueError(f"the controller's model has {c.nominal.n} coordinates and {c.nominal.m} inputs, "
                              f"the plant {self.plant.n} and {self.plant.m}")
         limits = limits_row(self.limits, self.contact)
+        modes = self.fast_modes
         gains = {}
 
         def params_of(domain):
@@ -93,11 +102,11 @@ class WalkProblem:
 
         rows = dict(plant=self.plant.row, nominal=c.nominal.row, outputs=c.outputs.row, params=c.params,
                     guard=self.guard.pack(), limits=limits, options=self.options.pack(),
-                    settings=self.options.settings(), terrain=self.terrain.row(),
+                    settings=self.options.settings(modes), terrain=self.terrain.row(),
                     domains=cycles.pack(self.domains, GUARD_NAMES, directions(self.guard, limits), params_of,
                                         c.outputs, self.plant, c.nominal))
         law, after_impact = c.kernels()
-        integrate, method = METHODS[self.options.integration[0]]
+        integrate, method = integration_method(self.options.integration(modes)[0], modes)
         object.__setattr__(self, "rows", rows)
         object.__setattr__(self, "data", PROBLEM.pack(**rows))
         object.__setattr__(self, "law", law)
@@ -108,6 +117,13 @@ class WalkProblem:
     @property
     def n(self):
         return self.plant.n
+
+    @property
+    def fast_modes(self):
+        """The closed loop's fast output modes (``Controller.fast_modes``), where the exponential
+        method integrates them: none through a domain that holds a contact (there fewer outputs
+        are controlled: the integrator would look for modes that are not there)."""
+        return 0 if any(d.holds for d in self.domains) else self.controller.fast_modes
 
     @property
     def hooks(self):
