@@ -4,7 +4,8 @@
     python benchmarks/run.py --quick    # smaller SciPy and diffrax subsets
 
 1. One walker, 30 steps of the paper's Fig. 4 set-up (``scenario.paper_fig4``): the compiled
-   walk ``hybridgait.walk`` (the faster of its methods, Dopri5 or BDF, for each target) against
+   walk ``hybridgait.walk`` (the fastest of its methods, Dopri5, BDF or the exponential method,
+   for each target) against
    SciPy ``solve_ivp`` (RK45, DOP853, LSODA) driving the same model in NumPy
    (``numpy_walker.py``), each at the loosest tolerance (of 1e-5, 1e-6, ...) that brings its
    error against a tight reference below the target (``accuracy.py``); the table gives the
@@ -17,7 +18,8 @@
    Fig. 2 gait), walked up to 100 steps by the full run and with early exit at the orbit's
    contraction ball (``analysis.contraction``); walkers per second, the classification compared
    walker by walker, and what the 10^6-walker basin takes at that rate (the sweep itself:
-   ``hybridgait sweep basin-4d-paper-fig2 --max-walkers 1048576``).
+   ``hybridgait sweep basin-4d-paper-fig2 --max-walkers 1048576``); the same by the exponential
+   method.
 5. numbalsoda's LSODA (``numbalsoda_phases.py``; it has no events) over the walk's 30 swing
    phases from the reference post-impact states for the reference step times, at matched
    phase error, against the faster compiled method on the same phases; and the cost of its
@@ -58,7 +60,7 @@ from hybridgait.sim.batch import walk_batch, walk_batch_rows  # noqa: E402
 
 TARGETS = (1e-6, 1e-8)
 SCIPY_METHODS = ("RK45", "DOP853", "LSODA")
-COMPILED_METHODS = ("dopri5", "bdf")
+COMPILED_METHODS = ("dopri5", "bdf", "exponential")
 BATCH = 2000
 BASIN_SAMPLE = 2000
 
@@ -212,19 +214,32 @@ def basin_walkers(count, seed=2):
 def basin_rows(count=BASIN_SAMPLE, steps=100):
     """``count`` walkers of the built-in 4-D basin of the Fig. 2 gait (``basin_walkers``),
     walked ``steps`` steps by the full run and with early exit: walkers/s, and whether both
-    classify every walker alike."""
+    classify every walker alike; and with early exit by the exponential method at the sweep's
+    tolerance (its walk errs about as much as BDF's there), classified against the full run."""
     problem, x0, ball, total = basin_walkers(count)
     full_s, full = timed(lambda: walk_batch_rows(problem, x0, steps, pre_impact=True), 1)
     early_s, early = timed(lambda: walk_batch_rows(problem, x0, steps, pre_impact=True, ball=ball), 1)
-    reached = early.outcome == Outcome.REACHED_ORBIT
-    same = int(np.sum(np.where(reached, Outcome.COMPLETED, early.outcome) == full.outcome))
+    exponential = problem.replace(options=dataclasses.replace(problem.options, method="exponential"))
+    walk_batch_rows(exponential, x0[:2], 2, pre_impact=True)       # compiles or loads the method
+    expo_s, expo = timed(lambda: walk_batch_rows(exponential, x0, steps, pre_impact=True, ball=ball), 1)
+
+    def same(run):
+        reached = run.outcome == Outcome.REACHED_ORBIT
+        return int(np.sum(np.where(reached, Outcome.COMPLETED, run.outcome) == full.outcome)), int(reached.sum())
+
+    (same_early, reached_early), (same_expo, reached_expo) = same(early), same(expo)
+    rtol = problem.options.rtol
     return [(f"4. basin of the Fig. 2 gait ({count} of basin-4d-paper-fig2's {total:,} walkers, <= {steps} steps, "
-             "bdf 1e-6): walkers/s",
-             f"{count / early_s:.0f}/s with early exit ({reached.sum()} reached the ball, "
-             f"{early.steps_completed.mean():.1f} steps each; {same} of {count} classified as the full run)",
+             f"bdf {rtol:.0e}): walkers/s",
+             f"{count / early_s:.0f}/s with early exit ({reached_early} reached the ball, "
+             f"{early.steps_completed.mean():.1f} steps each; {same_early} of {count} classified as the full run)",
              f"full run: {count / full_s:.0f}/s ({full.steps_completed.mean():.1f} steps each)", full_s / early_s),
             ("   the 10^6-walker basin at this rate (batches alone, no table)",
-             f"{total / (count / early_s) / 60:.0f} min", "", None)]
+             f"{total / (count / early_s) / 60:.0f} min", "", None),
+            (f"   the same by the exponential method, rtol {rtol:.0e}, early exit",
+             f"{count / expo_s:.0f}/s ({reached_expo} reached the ball; {same_expo} of {count} classified as "
+             f"BDF's full run; the 10^6 walkers: {total / (count / expo_s) / 60:.0f} min)",
+             f"bdf: {count / early_s:.0f}/s", early_s / expo_s)]
 
 
 def auto_rows(walker, reference, tolerances=(1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)):
@@ -239,7 +254,7 @@ def auto_rows(walker, reference, tolerances=(1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
                         for method in ("auto", "dopri5"))
         (s0, r0), (s1, r1) = timed_alternately([lambda p=p: walk(p, q0, dq0, STEPS) for p in (auto, dopri5)], 7)
         e0, e1 = (walk_error(r.step_times(), pre_states(r), reference) for r in (r0, r1))
-        m0, rtol0, _ = auto.options.integration
+        m0, rtol0, _ = auto.options.integration(auto.fast_modes)
         rows.append((f"7. method auto, rtol {rtol:.0e}" if rtol == tolerances[0] else f"   rtol {rtol:.0e}",
                      f"{s0 * 1e3:.1f} ms, err {e0:.1e} ({m0} at rtol {rtol0:.0e})",
                      f"dopri5: {s1 * 1e3:.1f} ms, err {e1:.1e}", s1 / s0))

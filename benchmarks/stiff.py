@@ -60,7 +60,8 @@ def compiled_comparison(problem, tight, x0):
     for method, rodas, reuse, name in (("dopri5", False, 1, "Dopri5"), ("bdf", False, 1, "BDF (NDF, orders 1-5)"),
                                        ("dopri5", True, 1, "Rodas4"),
                                        ("dopri5", True, 10, "Rodas4, Jacobian kept 10 steps"),
-                                       ("ros34pw2", False, 10, "ROS34PW2 (W-method), Jacobian kept 10 steps")):
+                                       ("ros34pw2", False, 10, "ROS34PW2 (W-method), Jacobian kept 10 steps"),
+                                       ("exponential", False, 1, "exponential (sim.exponential)")):
         run(method, 1e-6, rodas, reuse)
         for rtol in TOLERANCES[:-2]:
             seconds = np.inf

@@ -125,7 +125,7 @@ def phases(problem, starts, durations, rodas=False, reuse=1, method=None):
         raise ValueError("the benchmark's phases end at a switching guard")
     integrate, row = (problem.integrate, problem.method) if method is None else method
     system = problem.system()
-    _, rtol, atol = problem.options.integration
+    _, rtol, atol = problem.options.integration(problem.fast_modes)
     return _phases(system, problem.hooks, integrate, row, problem.rows["settings"], bool(rodas),
                    np.ascontiguousarray(starts, dtype=float), np.ascontiguousarray(durations, dtype=float), rtol,
                    atol, RODAS_A, RODAS_C, int(reuse))
