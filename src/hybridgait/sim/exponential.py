@@ -67,6 +67,7 @@ EXPONENTIAL = Layout("Exponential", """
 JACOBIAN_STEPS = 10
 ORDER = 4                    # the method's: the doubled step's error is (y_{h/2,h/2} - y_h) / (2^ORDER - 1)
 TAYLOR_RADIUS, TAYLOR_TERMS = 1.0, 18
+INVERSE_FACTORIALS = 1.0 / np.cumprod(np.r_[1.0, np.arange(1.0, TAYLOR_TERMS + 3)])    # 1 / j!, j = 0..20
 #: of subspace iteration, each gaining the gap (the ratio of the slowest fast mode's rate to the fastest slow
 #: one's): converging to ``CONVERGED`` from a fixed start in 12 takes a gap of about 7 or more
 MAX_ITERATIONS = 12
@@ -80,15 +81,14 @@ AT_ZERO = np.array([0.5, 0.0, 0.5, 0.0, 0.5, 0.25, 0.125, 0.0, 1 / 6, 1 / 6, 2 /
 def phi_into(z, out):
     """``out[k] = phi_k(z)``, ``k = 0..3`` (``phi_0 = e^z``)."""
     if abs(z) < TAYLOR_RADIUS:
-        first = 1.0
+        # Horner's rule on sum_j z^j / (j + k)! in real arithmetic: 30 ns a call, against 340 ns for the
+        # series by complex divisions (the short steps after an impact take this branch)
+        x, y = z.real, z.imag
         for k in range(4):
-            if k > 0:
-                first /= k
-            term, s = first + 0j, first + 0j
-            for j in range(1, TAYLOR_TERMS):
-                term *= z / (j + k)
-                s += term
-            out[k] = s
+            a, b = INVERSE_FACTORIALS[TAYLOR_TERMS - 1 + k], 0.0
+            for j in range(TAYLOR_TERMS - 2, -1, -1):
+                a, b = a * x - b * y + INVERSE_FACTORIALS[j + k], a * y + b * x
+            out[k] = complex(a, b)
     else:
         out[0] = cmath.exp(z)
         out[1] = (out[0] - 1.0) / z
