@@ -14,8 +14,9 @@ evaluations per attempted step (first same as last), 2 at the start of each phas
 its event (its statistics there, through a whole evaluation: ``swing.current``). Then
 splits one walk's measured time (``hybridgait.walk``) into right-hand-side evaluations, impacts
 and the rest (stepping, error norm, events, dense output): for
-Dopri5 at ``rtol = 1e-6`` and ``1e-9``, and for BDF at ``rtol = 1e-8`` (its walk of error
-<= 1e-6 in ``run.py``; its evaluations include those of its Jacobians by differences).
+Dopri5 at ``rtol = 1e-6`` and ``1e-9``, and for BDF and the exponential method at ``rtol =
+1e-8`` (their walks of error <= 1e-6 in ``run.py``; their evaluations include those of their
+Jacobians by differences).
 """
 
 import sys
@@ -42,7 +43,7 @@ def main():
     print(f"RABBIT (5 links, 4 actuators, input-output linearization): closed-loop RHS {rhs5:.0f} ns, generated (the "
           f"generic one {generic5:.0f} ns: controller torque {torque5:.0f} ns, plant {generic5 - torque5:.0f} ns); "
           f"impact map {impact5:.0f} ns")
-    for method, rtol in (("dopri5", 1e-6), ("dopri5", 1e-9), ("bdf", 1e-8)):
+    for method, rtol in (("dopri5", 1e-6), ("dopri5", 1e-9), ("bdf", 1e-8), ("exponential", 1e-8)):
         p = problem.replace(options=options(rtol, method))
         result = walk(p, q0, dq0, STEPS)
         wall = min(_timed_walk(p, q0, dq0) for _ in range(5))
@@ -55,10 +56,13 @@ def main():
             steps, rest = divmod(evals - 3 * STEPS, 6)
             stepping = (f"{'' if rest == 0 else 'about '}{steps} Dopri5 steps ({wall / steps * 1e6:.2f} us each), "
                         "the rest (stepping, error norm, events, dense output, records)")
-        else:
+        elif method == "bdf":
             stepping = ("the rest (Newton iterations, LU of the iteration matrix, divided differences, error "
                         "norm, events on the interpolant, records)")
-        jacobians = " (its Jacobians' by differences included)" if method == "bdf" else ""
+        else:
+            stepping = ("the rest (the fast modes' search, the stages' arithmetic on them for the step and its "
+                        "two halves, error norm, events on the interpolant, records)")
+        jacobians = " (its Jacobians' by differences included)" if method != "dopri5" else ""
         print(f"{method} rtol {rtol:.0e}: walk {wall * 1e3:.1f} ms, "
               f"{evals} RHS evaluations{jacobians} = {rhs / wall:.0%} of the time, "
               f"impacts {imp / wall:.1%}, {stepping} {1 - (rhs + imp) / wall:.0%}")
