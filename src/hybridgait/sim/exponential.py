@@ -369,14 +369,14 @@ def integrate_exponential(method, system, hooks, directions, y0, t0, t_max, sett
     rhs = hooks.rhs
     nx = y0.size
     modes = min(modes, nx - 1)
+    width = max(modes, 1)                  # the modes' arrays (one column where there are none)
     J = np.empty((nx, nx))
-    Q, P = np.empty((nx, max(modes, 1))), np.empty((nx, max(modes, 1)))
-    V, Wt = np.empty((nx, max(modes, 1)), np.complex128), np.empty((max(modes, 1), nx), np.complex128)
-    lam = np.empty(max(modes, 1), np.complex128)
-    K_full, K_half, phi = (np.empty((13, max(modes, 1)), np.complex128), np.empty((13, max(modes, 1)), np.complex128),
-                           np.empty(4, np.complex128))
-    S, pk = np.empty((6, nx)), np.empty((8, max(modes, 1)), np.complex128)
-    N_start, N_mid, p_mid = np.empty(nx), np.empty(nx), np.empty((8, max(modes, 1)), np.complex128)
+    Q, P = np.empty((nx, width)), np.empty((nx, width))
+    V, Wt = np.empty((nx, width), np.complex128), np.empty((width, nx), np.complex128)
+    lam, phi = np.empty(width, np.complex128), np.empty(4, np.complex128)
+    K_full, K_half = np.empty((13, width), np.complex128), np.empty((13, width), np.complex128)
+    S, pk = np.empty((6, nx)), np.empty((8, width), np.complex128)
+    N_start, N_mid, p_mid = np.empty(nx), np.empty(nx), np.empty((8, width), np.complex128)
     y, y_long, y_half, y_new = y0.copy(), np.empty(nx), np.empty(nx), np.empty(nx)
     f0, f_half, f1 = np.empty(nx), np.empty(nx), np.empty(nx)
     err, ytmp, ftmp = np.empty(nx), np.empty(nx), np.empty(nx)
