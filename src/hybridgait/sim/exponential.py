@@ -77,7 +77,7 @@ A21, A31, A32, A41, A42, A51, A52, A54, B1, B4, B5, E_HALF, E_FULL = range(13)
 AT_ZERO = np.array([0.5, 0.0, 0.5, 0.0, 0.5, 0.25, 0.125, 0.0, 1 / 6, 1 / 6, 2 / 3, 1.0, 1.0])
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def phi_into(z, out):
     """``out[k] = phi_k(z)``, ``k = 0..3`` (``phi_0 = e^z``)."""
     if abs(z) < TAYLOR_RADIUS:
@@ -96,7 +96,7 @@ def phi_into(z, out):
         out[3] = (out[2] - 0.5) / z
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _orthonormalize(Q):
     """Modified Gram-Schmidt on the columns of ``Q``; False where they are dependent."""
     n, r = Q.shape
@@ -118,7 +118,7 @@ def _orthonormalize(Q):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _iterate(M, transpose, Q, MQ, R, iterations):
     """Up to ``iterations`` steps of subspace iteration ``Q <- orth(M Q)`` (``M^T Q`` with
     ``transpose``), until the residual ``||M Q - Q (Q^T M Q)||_F / ||Q^T M Q||_F`` of the basis is
@@ -156,7 +156,7 @@ def _iterate(M, transpose, Q, MQ, R, iterations):
     return residual
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _product_into(A, B, out):
     """``out = A B`` by loops (numba's ``@`` compiles a BLAS call for each pair of types)."""
     for i in range(A.shape[0]):
@@ -219,7 +219,7 @@ def fast_modes(J, r, cold, Q, P, V, Wt, lam):
     return r if _finite(Wt) else 0
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _finite(A):
     """Whether every entry of the complex matrix ``A`` is finite."""
     for i in range(A.shape[0]):
@@ -229,7 +229,7 @@ def _finite(A):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _fast(p, Wt, x, r):
     """``p = Wt x``: the fast coordinates of ``x``."""
     for i in range(r):
@@ -239,7 +239,7 @@ def _fast(p, Wt, x, r):
         p[i] = v
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _lift(out, V, c, r):
     """``out += Re(V c)``."""
     for i in range(r):
@@ -247,7 +247,7 @@ def _lift(out, V, c, r):
             out[j] += (V[j, i] * c[i]).real
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _evaluate(system, rhs, t, U, V, Wt, lam, r, N, pN, pU, fs, c):
     """``N = N(U) = f(U) - A U`` and its fast coordinates ``pN``."""
     rhs(system, t, U, fs)
@@ -260,7 +260,7 @@ def _evaluate(system, rhs, t, U, V, Wt, lam, r, N, pN, pU, fs, c):
     _lift(N, V, c, r)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def _coefficients(h, lam, r, K, phi):
     """``K[row, i]``: the method's weights at ``z = h lambda_i`` (``phi_{k,j} = phi_k(c_j z)``)."""
     for i in range(r):
@@ -285,7 +285,7 @@ def _coefficients(h, lam, r, K, phi):
         K[E_FULL, i] = e1
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def exponential_step(system, rhs, t, y, N1, p, h, V, Wt, lam, r, K, S, y1, f1, last):
     """One step of the method from ``y`` (``N1 = N(y)``; ``p[0], p[1]``: the fast coordinates of
     ``y`` and ``N1``) with the weights ``K`` of ``h``: ``y1`` and (``last``) ``f1 = f(y1)``.
@@ -333,7 +333,7 @@ def exponential_step(system, rhs, t, y, N1, p, h, V, Wt, lam, r, K, S, y1, f1, l
         rhs(system, t + h, y1, f1)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def start_into(y, f, V, Wt, lam, r, N, p):
     """``N = N(y)`` from ``f = f(y)``, and the fast coordinates of ``y`` (``p[0]``) and ``N`` (``p[1]``)."""
     _fast(p[0], Wt, y, r)
@@ -346,7 +346,7 @@ def start_into(y, f, V, Wt, lam, r, N, p):
     _lift(N, V, c, r)
 
 
-@njit(cache=True)
+@njit(cache=True, _nrt=False)
 def quintic_coefficients(y0, ym, y1, f0, fm, f1, h, coef):
     """``coef[d]``: the quintic through ``y0, ym, y1`` at ``theta = 0, 1/2, 1`` with slopes ``h f``
     there (the six conditions solved by sympy)."""
