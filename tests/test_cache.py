@@ -38,6 +38,17 @@ def test_an_edit_of_a_controller_that_the_walk_does_not_run_leaves_its_cache_val
     assert _cache.stamp(str(passive), _edited(passive)) != _cache.stamp(str(passive))
 
 
+def test_an_edit_of_an_integration_method_that_the_walk_does_not_run_leaves_its_cache_valid():
+    """The default walk runs Dopri5: BDF's and the exponential method's files are none of its
+    kernels' dependencies (the walk's record of a walker, ``sim.walker``, is apart from the
+    problem that chooses among the methods)."""
+    for method in ("bdf.py", "exponential.py"):
+        path = PACKAGE / "sim" / method
+        for k in _walk_kernels():
+            assert str(path) not in _cache.closure(_module_file(k)), (method, k.label)
+            assert _cache.stamp(_module_file(k), _edited(path)) == _cache.stamp(_module_file(k)), (method, k.label)
+
+
 def test_an_edit_of_a_callee_invalidates_its_callers_and_only_them():
     """The stale-cache guard: the robot's equations are compiled into the swing phase's kernels (the
     closed loop generated for the robot, ``sim.fused``, among them), the impact and the walk; the

@@ -5,7 +5,8 @@ compiled hybrid walk (``walk``) with its batches (``batch``)."""
 from .options import ActuatorLimits, Contact, SimulationOptions, StepGuard
 from .result import StepRecord, Trajectory, WalkResult
 from .tableau import DOPRI5, Tableau
-from .walk import WalkProblem, walk
+from .problem import WalkProblem
+from .walk import walk
 
 __all__ = ["SimulationOptions", "ActuatorLimits", "Contact", "StepGuard", "WalkProblem", "walk", "StepRecord", "Trajectory",
            "WalkResult", "DOPRI5", "Tableau"]

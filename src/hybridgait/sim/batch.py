@@ -27,11 +27,11 @@ from ..outcomes import Outcome
 from ..model.kernels import ROBOT
 from ..terrain.kernels import TERRAIN
 from .domains import visits
-from .problem import WALKER, Walker
 from .result import RECORD, SUMMARY, StepTable, WalkResult
 from .swing import PROBLEM
 from .system import System
 from .walk import WALK_SIGNATURE, walk_kernel_of
+from .walker import WALKER, Walker
 
 _i, _v, _m = types.int64, types.float64[::1], types.float64[:, ::1]
 BATCH_SIGNATURE = types.void(types.FunctionType(WALK_SIGNATURE), WALKER, _m, _m, types.boolean[::1], _i, _i, _i,

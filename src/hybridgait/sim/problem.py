@@ -4,21 +4,17 @@ and their compiled form (the ``swing.PROBLEM`` row, the guards' directions, the 
 ``WalkProblem`` checks that the controller's model and the plant agree, packs every row once
 (``data``) and names the kernels a walk runs (``kernels``): the controller's law and
 ``after_impact``, the swing phase's hooks, the integration method and the walk itself. A
-``walker`` is that problem as the compiled walk takes it (``walk.Walker``), with scratch of its
-own. Nothing is packed or validated again on the way down.
+``walker`` is that problem as the compiled walk takes it (``walker.Walker``), with scratch of
+its own. Nothing is packed or validated again on the way down.
 """
 
-from collections import namedtuple
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-from numba import types
-
-from ..control.law import AFTER_IMPACT
 from ..terrain import Terrain
 from .bdf import BDF, MAX_ORDER, integrate_bdf
 from .exponential import EXPONENTIAL, JACOBIAN_STEPS, integrate_exponential
-from .impacts import IMPACT_KERNEL, for_cycle
+from .impacts import for_cycle
 from . import domains as cycles
 from .fused import fused_rhs
 from .options import ActuatorLimits, Contact, SimulationOptions, limits_row
@@ -26,8 +22,9 @@ from .result import StepTable
 from .runge_kutta import integrate_rk
 from .swing import (GUARD_NAMES, PROBLEM, directions, held_guard, held_on_step, held_rhs, held_start, scratch,
                     swing_guard, swing_on_step, swing_rhs, swing_start)
-from .system import HOOKS, INTEGRATE, SYSTEM, Hooks, System
+from .system import Hooks, System
 from .tableau import DOPRI5
+from .walker import Walker
 
 
 def integration_method(name, fast_modes):
@@ -42,9 +39,6 @@ SWING_HOOKS = Hooks(swing_rhs, swing_guard, swing_on_step, swing_start)
 #: a cycle with double support's: the closed loop and guards with the held foot's code
 HELD_HOOKS = Hooks(held_rhs, held_guard, held_on_step, held_start)
 
-Walker = namedtuple("Walker", "system hooks integrate method after_impact impact ball")
-_v = types.float64[::1]
-WALKER = types.NamedTuple((SYSTEM, HOOKS, INTEGRATE, _v, AFTER_IMPACT, IMPACT_KERNEL, _v), Walker)
 NO_BALL = np.zeros(1)   # a walker's ball row for none
 
 
@@ -200,7 +194,7 @@ class WalkProblem:
         return System(self.data if data is None else data, work, ints, self.law, self.terrain.kernel)
 
     def walker(self, sample_rows=1, ball=None, data=None):
-        """The problem as the compiled walk takes it (``walk.Walker``)."""
+        """The problem as the compiled walk takes it (``walker.Walker``)."""
         return Walker(self.system(sample_rows, data), self.hooks, self.integrate, self.method, self.after_impact,
                       for_cycle(self.domains), ball_row(ball, self.nx))
 

@@ -33,11 +33,11 @@ from ..outcomes import Outcome
 from .domains import CONTINUE, DOMAINS, ENDS_WALK, IMPACT, IMPACT_FLAT, IMPACT_HOLD, RELABEL, TOUCH
 from .integrator import NON_FINITE, STEP_LIMIT, T_MAX, UNDERFLOW, all_finite
 from .options import OPTIONS
-from .problem import WALKER, WalkProblem  # noqa: F401  (WalkProblem: sim.walk's API)
 from .result import RECORD, SUMMARY, Trajectory, WalkResult
 from .swing import (FALL, GUARD_NAMES, HELD_LIFTS, HELD_SLIPS, PROBLEM, SAMPLE_EXTRA, SCUFFS, SPEED_LIMIT,
                     STANCE_LIFTS, STANCE_SLIPS, STEP_END, SWING, TORQUE_LIMIT, TOUCHES, append_sample, current,
                     swing_foot)
+from .walker import WALKER
 
 #: the outcome where a swing's guard fires (``swing.FALL`` ...), and where the integrator stops
 #: otherwise (its statuses ``T_MAX``, ``NON_FINITE``, ``UNDERFLOW``, ``STEP_LIMIT``: -1 .. -4)
