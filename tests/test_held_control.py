@@ -177,3 +177,82 @@ def test_an_output_a_held_domain_does_not_control_is_not_drawn_there():
     others = np.setdiff1d(np.arange(tr.t.size), inside)         # (RABBIT stays in double support)
     assert np.isnan(y[inside, 2]).all() and np.isfinite(y[inside][:, rows]).all()
     assert np.isfinite(y[others]).all() and np.isfinite(output_errors(tr, outputs)).all()
+
+
+#: the stance ankle's torque a Bezier curve of the phase, N m (a feedforward the test sets)
+ANKLE_CURVE = (20.0, -15.0, 35.0, 5.0)
+
+
+def _seven_link_ankle_curve():
+    """``_seven_link``'s stance on a flat foot with its outputs constant Bezier curves of the
+    virtual leg's angle over -20..20 deg, the stance ankle (motor 4) following ``ANKLE_CURVE``
+    and the five other motors zeroing the other five outputs."""
+    data = tomllib.loads(SEVEN_LINK)
+    values = data["outputs"].pop("values_deg")
+    data["outputs"].update(kind="bezier", alpha_deg=[[v] * 4 for v in values], theta_plus_deg=-20.0,
+                           theta_minus_deg=20.0)
+    flat = data["domain"][1]
+    flat.update(controlled=[0, 1, 2, 3, 5], torque_curves=[{"motor": 4, "bezier_nm": list(ANKLE_CURVE)}])
+    setup = Scenario(data, "stand").build()
+    return setup.problem, setup.q0, setup.dq0, [0, 1, 2, 3, 5]
+
+
+def test_a_motor_on_its_torque_curve_leaves_the_others_the_controlled_outputs():
+    """On the flat foot the stance ankle's torque is its curve at the outputs' phase, the five
+    other outputs follow their law exactly (as above) and the five other torques are the only ones
+    that give them it, from the plant's held dynamics (``PlanarBiped.held_acceleration``) with the
+    ankle's torque given. Budgets as above."""
+    problem, q0, dq0, rows = _seven_link_ankle_curve()
+    held = next(k for k, d in enumerate(problem.domains) if d.holds)
+    tr = walk(problem, q0, dq0, 1, domain=problem.domains[held].name).trajectory
+    inside = np.flatnonzero(tr.domain == held)
+    assert inside.size > 40
+    plant, controller, m = problem.plant, problem.controller, problem.plant.m
+    outputs = controller.outputs
+    s = (tr.q[inside] @ outputs.phase - outputs.theta_plus) / (outputs.theta_minus - outputs.theta_plus)
+    curve = sum(a * np.array([1, 3, 3, 1])[j] * s ** j * (1 - s) ** (3 - j) for j, a in enumerate(ANKLE_CURVE))
+    np.testing.assert_allclose(tr.u[inside, 4], curve, rtol=0, atol=1e-9 * np.max(np.abs(ANKLE_CURVE)))
+    assert np.ptp(s) > 0.05                          # the phase moves: the curve is more than a constant
+    a = controller.kd / 2.0
+    y, dy = outputs.along(tr.q[inside], tr.dq[inside])[:2]
+    t = tr.t[inside] - tr.t[inside[0]]
+    for i in rows:
+        exact = (y[0, i] + (dy[0, i] + a * y[0, i]) * t) * np.exp(-a * t)
+        np.testing.assert_allclose(y[:, i], exact, rtol=0, atol=1e-7, err_msg=f"output {i}")
+    free = [k for k in range(m) if k != 4]
+    for k in inside[::10]:
+        q, dq = tr.q[k], tr.dq[k]
+        _, _, Jy, bias = outputs.evaluate(q, dq)
+        v, _ = controller.desired_acceleration(q, dq)
+        ddq0 = plant.held_acceleration(q, dq, np.zeros(m), "stance heel")[0]
+        A = np.column_stack([Jy @ (plant.held_acceleration(q, dq, e, "stance heel")[0] - ddq0) for e in np.eye(m)])
+        want = np.linalg.solve(A[np.ix_(rows, free)], v[rows] - bias[rows] - Jy[rows] @ ddq0 - A[rows, 4] * tr.u[k, 4])
+        np.testing.assert_allclose(tr.u[k, free], want, rtol=0, atol=1e-8 * (1.0 + np.max(np.abs(want))))
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"controlled": [0, 1, 2, 3, 4, 5]}, "1 of its 6 motors follow torque curves, so the others zero at most 5"),
+    ({"torque_curves": [{"motor": 6, "bezier_nm": [1.0]}]}, r"each names a motor \(from 0 to 5\) once"),
+    ({"torque_curves": [{"motor": 4, "bezier_nm": [1.0]}, {"motor": 4, "bezier_nm": [2.0]}]}, "once"),
+    ({"torque_curves": [{"motor": 4, "bezier": [1.0]}]}, "unknown key 'bezier'; known keys: motor, bezier_nm"),
+    ({"torque_curves": [{"motor": 4, "bezier_nm": []}]}, "at least one control point"),
+])
+def test_a_torque_curve_that_cannot_be_followed_is_refused(change, message):
+    data = tomllib.loads(SEVEN_LINK)
+    data["domain"][1].update({"controlled": [0, 1, 2, 3, 5], "torque_curves": [{"motor": 4, "bezier_nm": [1.0]}],
+                              **change})
+    values = data["outputs"].pop("values_deg")
+    data["outputs"].update(kind="bezier", alpha_deg=[[v] * 4 for v in values], theta_plus_deg=-20.0,
+                           theta_minus_deg=20.0)
+    with pytest.raises(ScenarioError, match=message):
+        Scenario(data, "stand").build()
+
+
+def test_a_torque_curve_needs_a_held_contact_and_bezier_outputs():
+    data = tomllib.loads(SEVEN_LINK)
+    data["domain"][1].update(controlled=[0, 1, 2, 3, 5], torque_curves=[{"motor": 4, "bezier_nm": [1.0]}])
+    with pytest.raises(ScenarioError, match="a curve runs in the phase of Bezier outputs; these are constant"):
+        Scenario(data, "stand").build()
+    data["domain"][0]["torque_curves"] = data["domain"][1].pop("torque_curves")
+    with pytest.raises(ScenarioError, match="only a domain that holds a contact has motors that follow"):
+        Scenario(data, "stand").build()

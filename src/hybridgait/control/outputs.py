@@ -55,6 +55,16 @@ def binomial(n, k):
 
 
 @njit(cache=True, _nrt=False)
+def bezier_value(a, start, d1, s):
+    """The Bezier curve of the ``d1`` control points ``a[start:start + d1]`` at ``s``:
+    ``sum_k a_k C(M, k) s^k (1 - s)^(M - k)``, ``M = d1 - 1``."""
+    M, v = d1 - 1, 0.0
+    for k in range(d1):
+        v += a[start + k] * binomial(M, k) * s ** k * (1.0 - s) ** (M - k)
+    return v
+
+
+@njit(cache=True, _nrt=False)
 def shape_into(kind, a, theta, theta_plus, theta_minus, h, dh, ddh):
     """``h_d``, ``dh_d/dtheta`` and ``d^2h_d/dtheta^2`` of every output at ``theta``."""
     p, d1 = a.shape

@@ -30,7 +30,12 @@ least Euclidean norm of ``u``::
 
 ``A_R`` the rows ``R`` of ``A_c``; the other outputs are not controlled there. Least norm is this
 package's choice (a weighted norm, or the internal force as a design variable, would be others);
-it is computed on the nominal model with the held point's rows of the nominal robot.
+it is computed on the nominal model with the held point's rows of the nominal robot. Where some
+motors follow the domain's torque curves (``sim.domains``: ``u_k = tau_k`` for the motors off
+``free``, ``F`` the diagonal of ``free``), the others are solved for, with the least norm among
+them::
+
+    u = (1 - F) tau + F A_R^T (A_R F A_R^T)^{-1} (v_R - b_R - J_R a_0 - A_R (1 - F) tau).
 """
 
 from numba import njit
@@ -76,12 +81,13 @@ def regularize_into(N, s, c, cd, sd, dq, Jy, bias, v, u, M, piv, drift, XB, A, p
 
 
 @njit(cache=True, _nrt=False)
-def regularize_held_into(N, s, c, cd, sd, dq, Jy, bias, v, controlled, a, b, rows, incline, u, M, piv, drift, XB, A,
-                         piv_out, J, jbias, Y, lam, Ac):
+def regularize_held_into(N, s, c, cd, sd, dq, Jy, bias, v, controlled, free, tau, a, b, rows, incline, u, M, piv,
+                         drift, XB, A, piv_out, J, jbias, Y, lam, Ac):
     """``u`` on the nominal model ``N`` with the contact point of rows ``a``, ``b``
     (``model.kernels.point_position``) held (``rows`` constraints at the ground's ``incline``:
     ``model.kernels.hold_jacobian_into``), giving the outputs with ``controlled[i] != 0`` the
-    acceleration ``v_i`` with the least ``|u|`` (above). Scratch as ``regularize_into``'s, and
+    acceleration ``v_i`` with the least ``|u|`` of the motors with ``free[k] != 0``, the others
+    ``u_k = tau_k`` (above). Scratch as ``regularize_into``'s, and
     ``J``, ``Y`` (2 x n), ``jbias``, ``lam`` (2), ``Ac`` (p x m); ``A`` (p x m, ``p = m``) holds
     ``A_R A_R^T``, its rows of the uncontrolled outputs those of the identity."""
     n, m = ROBOT.B(N).shape
@@ -98,13 +104,15 @@ def regularize_held_into(N, s, c, cd, sd, dq, Jy, bias, v, controlled, a, b, row
         r = v[i] - bias[i]
         for j in range(n):
             r -= Jy[i, j] * drift[j]
-        u[i] = r if on else 0.0
         for k in range(m):
             t = 0.0
             if on:
                 for j in range(n):
                     t += Jy[i, j] * XB[k, j]
             Ac[i, k] = t
+            if free[k] == 0.0:
+                r -= t * tau[k]
+        u[i] = r if on else 0.0
     for i in range(p):
         for l in range(p):
             t = 0.0
@@ -112,14 +120,17 @@ def regularize_held_into(N, s, c, cd, sd, dq, Jy, bias, v, controlled, a, b, row
                 t = 1.0 if i == l else 0.0
             elif controlled[l] != 0.0:
                 for k in range(m):
-                    t += Ac[i, k] * Ac[l, k]
+                    if free[k] != 0.0:
+                        t += Ac[i, k] * Ac[l, k]
             A[i, l] = t
     lu_factor(A, piv_out)
-    lu_solve(A, piv_out, u)                            # the multipliers w: u = A_R^T w
+    lu_solve(A, piv_out, u)                            # the multipliers w: u = F A_R^T w + (1 - F) tau
     for k in range(m):                                 # (XB's first column is free now)
-        t = 0.0
-        for i in range(p):
-            t += Ac[i, k] * u[i]
+        t = tau[k]
+        if free[k] != 0.0:
+            t = 0.0
+            for i in range(p):
+                t += Ac[i, k] * u[i]
         XB[k, 0] = t
     for k in range(m):
         u[k] = XB[k, 0]

@@ -18,7 +18,10 @@ HELP = {
                   "[outputs] that differ in it (outputs = { alpha_deg = ..., theta_plus_deg = ... }: their values, "
                   "not their kind or degree); in a domain that holds a contact, the outputs its controller zeroes "
                   "(controlled = [0, 2]: rows of [outputs] from 0, at most n - 2, the torques' remaining freedom "
-                  "fixed by their least norm; default: all); default: one domain",
+                  "fixed by their least norm; default: all) and the motors that follow a designed torque there "
+                  "(torque_curves = [{ motor = 4, bezier_nm = [...] }]: a motor by its column of the robot's B from "
+                  "0, a Bezier curve of the domain's phase in N m; the other motors zero the controlled outputs); "
+                  "default: one domain",
     },
     "robot": {
         "name": "a built-in robot (hybridgait robots) or a robot file, relative to the scenario's folder",

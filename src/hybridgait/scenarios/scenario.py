@@ -20,7 +20,7 @@ import numpy as np
 from ..control import CONTROLLERS, VirtualConstraints, impact_invariant
 from ..model import ImpactChecks, InvalidParameter, PlanarBiped, load_robot_file
 from ..sim import ActuatorLimits, Contact, SimulationOptions, StepGuard, WalkProblem
-from ..sim.domains import Domain, Transition, check_cycle, controlled_rows, one_domain, reset_of
+from ..sim.domains import Domain, Transition, check_cycle, check_torque_curves, controlled_rows, one_domain, reset_of
 from ..terrain import Terrain, TerrainError
 from ..toml_files import builtin_names as toml_names
 from ..toml_files import read_toml
@@ -336,10 +336,11 @@ class Scenario:
                                     f"[outputs] has {controller.outputs.coefficients.shape[1]}: a domain's outputs "
                                     "are of the same kind and degree")
             cycle.append(Domain(t["name"], single.contacts + tuple(t["holds"]), exit, t.get("exit_deg", 0.0) * DEG,
-                                t["gains"], outputs, t.get("controlled")))
+                                t["gains"], outputs, t.get("controlled"), t.get("torque_curves", ())))
         try:
             check_cycle(cycle, tuple(robot.contacts))
             for d in cycle:
+                check_torque_curves(d, robot.m, controller.outputs if d.outputs is None else d.outputs)
                 controlled_rows(d, controller.outputs.p, robot)
         except ValueError as exc:
             raise ScenarioError(f"[[domain]]: {exc}") from None

@@ -200,7 +200,8 @@ def _parameter_check(spec):
     return choice(spec.rule) if isinstance(spec.rule, tuple) else _RULES[spec.rule]
 
 
-DOMAIN_KEYS = ("name", "exit", "exit_deg", "holds", "gains", "outputs", "controlled")
+DOMAIN_KEYS = ("name", "exit", "exit_deg", "holds", "gains", "outputs", "controlled", "torque_curves")
+TORQUE_CURVE_KEYS = ("motor", "bezier_nm")
 #: the keys of ``[outputs]`` that a domain's own ``outputs`` table may change (not their kind or sizes)
 DOMAIN_OUTPUT_KEYS = ("values_deg", "torso_ref_deg", "coefficients", "alpha_deg", "theta_plus_deg", "theta_minus_deg")
 
@@ -214,7 +215,8 @@ def domain_tables(key, value):
     and, past the first domain (whose outputs are ``[outputs]``), keys of ``[outputs]`` that
     differ in it (``outputs``: ``DOMAIN_OUTPUT_KEYS``); in a domain that holds a contact, the
     outputs it controls (``controlled``: rows from 0, checked with the robot and the controller,
-    ``sim.domains.controlled_rows``)."""
+    ``sim.domains.controlled_rows``) and the motors that follow a torque curve of its phase
+    (``torque_curves``, ``torque_curve_tables``)."""
     if not isinstance(value, list) or not value or not all(isinstance(d, dict) for d in value):
         raise ScenarioError(f"{key}: expected [[domain]] tables, one per domain of the step")
     out = []
@@ -249,11 +251,34 @@ def domain_tables(key, value):
         controlled = tuple(vector(integer(0))(f"{where}.controlled", d["controlled"])) if "controlled" in d else None
         out.append({"name": d["name"], "exit": d["exit"], "gains": dict(gains), "holds": holds, "outputs": outputs,
                     "controlled": controlled,
+                    "torque_curves": torque_curve_tables(f"{where}.torque_curves", d.get("torque_curves", [])),
                     **({"exit_deg": angle_deg(180.0)(f"{where}.exit_deg", d["exit_deg"])} if "exit_deg" in d else {})})
     return out
 
 
-domain_tables.rule = "[[domain]] tables (name, exit, exit_deg, holds, gains, outputs, controlled)"
+domain_tables.rule = "[[domain]] tables (name, exit, exit_deg, holds, gains, outputs, controlled, torque_curves)"
+
+
+def torque_curve_tables(key, value):
+    """A domain's ``torque_curves``: tables ``{motor = k, bezier_nm = [...]}``, the motor (from 0,
+    in the robot's order, ``B``'s columns) and its curve's control points in N m (checked with the
+    robot and the outputs: ``sim.domains.check_torque_curves``). Returns ``((motor, points), ...)``."""
+    if not isinstance(value, list) or not all(isinstance(t, dict) for t in value):
+        raise ScenarioError(f"{key}: expected a list of tables {{ motor = 4, bezier_nm = [...] }}")
+    out = []
+    for i, t in enumerate(value):
+        where = f"{key}[{i}]"
+        unknown = [k for k in t if k not in TORQUE_CURVE_KEYS]
+        if unknown:
+            raise ScenarioError(f"{where}: unknown key {unknown[0]!r}; known keys: {', '.join(TORQUE_CURVE_KEYS)}")
+        missing = [k for k in TORQUE_CURVE_KEYS if k not in t]
+        if missing:
+            raise ScenarioError(f"{where}: missing {missing[0]!r}")
+        points = vector(number)(f"{where}.bezier_nm", t["bezier_nm"])
+        if not points:
+            raise ScenarioError(f"{where}.bezier_nm: at least one control point")
+        out.append((integer(0)(f"{where}.motor", t["motor"]), tuple(points)))
+    return tuple(out)
 
 CONTROLLER_PARAMETERS = controller_parameters()
 SIMULATION = {f.name: f.default for f in dataclasses.fields(SimulationOptions) if f.name != "impact_checks"}

@@ -27,6 +27,15 @@ The exits:
   force reaching zero releases it, the walker pivots on the held foot, whose role the
   relabelling gives it (``RELABEL``, no jump in the velocities).
 
+**Torque curves.** In a domain that holds a contact, motors may follow a designed torque, a
+Bezier curve of the domain's phase ``s`` (that of its Bezier outputs: 0 where the domain's curves
+start, 1 where they end), ``u_k = sum_j a_kj C(M, j) s^j (1 - s)^(M - j)``, and the controller
+solves the other motors for its controlled outputs (``control.regularization.regularize_held_into``):
+on a flat foot the stance ankle's torque is the one the five other outputs do not need, and a
+designed curve of it unloads the heel towards heel-off, which the least torques leave to chance
+(``docs/design.md``). A curve is a feedforward of the phase; the controller's model does not
+enter it.
+
 A domain holds at most one contact besides the pinned one. The other guards (a fall, a limit,
 the stance foot's forces, scuffing) end the walk in every domain.
 
@@ -63,6 +72,9 @@ DOMAINS = Layout("Domains", """
     outputs_size:int        the virtual constraints (control.outputs.OUTPUTS)
     n:int                   the robot's coordinates
     p:int                   the controller's outputs
+    m:int                   the motors
+    tc:int                  the coefficients of a torque curve (Bezier control points; 1 where no domain has one)
+    mtc:int                 m tc
     directions:count,guards each domain's guard directions (+1 up, -1 down, 0 off)
     reset:count,guards      each guard's reset: -1 none (its outcome ends the walk), or IMPACT ... RELABEL
     next:count,guards       the domain each guard's transition enters
@@ -74,6 +86,8 @@ DOMAINS = Layout("Domains", """
     nominal_held:count,n    m, that contact's row a on the controller's model
     nominal_held_b:count,n  m, its row b there
     controlled:count,p      1: the output is controlled in the domain (at most the held chain's degrees of freedom)
+    free:count,m            1: the motor's torque is solved for; 0: it follows its torque curve (torque_curves)
+    torque_curves:count,mtc N m, each motor's curve in the domain's phase (motor k's control points at k tc), where it has one
     params:count,params_size  each domain's controller parameters
     outputs:count,outputs_size  each domain's virtual constraints
 """)
@@ -96,6 +110,7 @@ class Domain:
     gains: dict = field(default_factory=dict)   # the controller's parameters that differ in this domain
     outputs: object = None       # its virtual constraints (``control.VirtualConstraints``); None: the controller's
     controlled: tuple = None     # in a domain that holds a contact, the outputs (rows) it controls; None: all
+    torque_curves: tuple = ()    # there, ``(motor, control points N m)``: motors that follow a Bezier curve of its phase
 
     @property
     def holds(self):
@@ -206,7 +221,31 @@ def controlled_rows(domain, p, robot):
             raise ValueError(f"domain {domain.name!r}: holding {domain.holds[0]!r}, {n} coordinates have {dof}, so "
                              f"its controller zeroes at most {free} of its {p} outputs; name them with controlled "
                              "(rows from 0)")
+    motors = robot.m - len(domain.torque_curves)
+    if len(rows) > motors:
+        raise ValueError(f"domain {domain.name!r}: {len(domain.torque_curves)} of its {robot.m} motors follow torque "
+                         f"curves, so the others zero at most {motors} outputs, not {len(rows)} (controlled)")
     return rows
+
+
+def check_torque_curves(domain, m, outputs):
+    """Refuse (``ValueError``) ``domain``'s torque curves unless it holds a contact, each names a
+    motor (from 0, below ``m``) once, all have the same number of control points, and the
+    domain's outputs (``control.VirtualConstraints``) are Bezier curves (whose phase they share)."""
+    curves = domain.torque_curves
+    if not curves:
+        return
+    where = f"domain {domain.name!r}: torque_curves"
+    if not domain.holds:
+        raise ValueError(f"{where}: only a domain that holds a contact has motors that follow torque curves (in "
+                         "one that holds none every motor is needed for the outputs)")
+    motors = [k for k, _ in curves]
+    if any(not (isinstance(k, (int, np.integer)) and 0 <= k < m) for k in motors) or len(set(motors)) != len(motors):
+        raise ValueError(f"{where}: each names a motor (from 0 to {m - 1}) once; got {motors}")
+    if len({len(a) for _, a in curves}) != 1 or not len(curves[0][1]):
+        raise ValueError(f"{where}: every curve has the same number of control points, at least one")
+    if outputs.kind != "bezier":
+        raise ValueError(f"{where}: a curve runs in the phase of Bezier outputs; these are {outputs.kind}")
 
 
 def pack(domains, guard_names, base_directions, params_of, outputs, robot, nominal):
@@ -240,6 +279,15 @@ def pack(domains, guard_names, base_directions, params_of, outputs, robot, nomin
         raise ValueError("a domain's outputs must be of the kind and sizes of the controller's")
     held, nominal_held = np.zeros((2, count, robot.n)), np.zeros((2, count, robot.n))
     controlled, hold_rows = np.zeros((count, outputs.p)), np.full(count, 2.0)
+    m = robot.m
+    tc = max([len(a) for d in domains for _, a in d.torque_curves], default=1)
+    free, curves = np.ones((count, m)), np.zeros((count, m, tc))
+    for k, d in enumerate(domains):
+        check_torque_curves(d, m, outputs if d.outputs is None else d.outputs)
+        for motor, a in d.torque_curves:
+            if len(a) != tc:
+                raise ValueError("the domains' torque curves must have the same number of control points")
+            free[k, motor], curves[k, motor] = 0.0, a
     for k, d in enumerate(domains):
         if d.holds:
             held[:, k], hold_rows[k] = robot.contact(d.holds[0]), robot.hold_rows(d.holds[0])
@@ -253,7 +301,8 @@ def pack(domains, guard_names, base_directions, params_of, outputs, robot, nomin
             if d.holds:
                 nominal_held[:, k] = nominal.contact(d.holds[0])
     return DOMAINS.pack(count=count, guards=G, params_size=params.shape[1], outputs_size=outputs.row.size, n=robot.n,
-                        p=outputs.p, directions=directions, reset=reset, next=nxt,
+                        p=outputs.p, m=m, tc=tc, mtc=m * tc, free=free, torque_curves=curves.reshape(count, -1),
+                        directions=directions, reset=reset, next=nxt,
                         exit_phase=np.array([d.exit_phase for d in domains], float),
                         holds=np.array([1.0 if d.holds else 0.0 for d in domains]), held=held[0], held_b=held[1],
                         hold_rows=hold_rows,

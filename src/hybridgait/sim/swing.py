@@ -65,7 +65,7 @@ from math import inf
 import numpy as np
 from numba import njit
 
-from ..control.outputs import outputs_into
+from ..control.outputs import OUTPUTS, bezier_value, outputs_into
 from ..control.regularization import regularize_held_into, regularize_into
 from ..kernel import kernel
 from ..layout import Layout
@@ -142,6 +142,7 @@ SWING = Layout("Swing", """
     dz:nz          the law's state rates
     law_work:ws    the law's scratch
     u:m            N m, the torques at the state last evaluated
+    tau:m          N m, the domain's torque curves there (domains.DOMAINS.torque_curves; 0: none)
     acc:n          rad/s^2, q'' there
     at:nx          the state last evaluated (NaN: none yet)
     f:nx           the right-hand side's value where a guard evaluates it
@@ -229,6 +230,20 @@ def domain_outputs(data, domain):
 
 
 @njit(cache=True, _nrt=False, inline="always")
+def _torque_curves_into(D, O, domain, q, tau):
+    """``tau``: the torque curves of ``domain`` (``DOMAINS`` row ``D``) at ``q``, in the phase of its
+    outputs ``O`` (0 for the motors that have none)."""
+    free, curves, tc = DOMAINS.free(D)[domain], DOMAINS.torque_curves(D)[domain], DOMAINS.tc(D)
+    c = OUTPUTS.c(O)
+    theta = 0.0
+    for j in range(q.size):
+        theta += c[j] * q[j]
+    s = (theta - OUTPUTS.theta_plus(O)) / (OUTPUTS.theta_minus(O) - OUTPUTS.theta_plus(O))
+    for k in range(tau.size):
+        tau[k] = 0.0 if free[k] != 0.0 else bezier_value(curves, k * tc, tc, s)
+
+
+@njit(cache=True, _nrt=False, inline="always")
 def _torques(system, x, holding):
     """``u`` (``SWING.u``): the controller's torques at ``x``, with the trigonometric values of ``q``;
     with ``holding`` (a constant of the kernel), regularized through the held contact where the
@@ -245,14 +260,16 @@ def _torques(system, x, holding):
         return
     y, dy, Jy, bias, v = SWING.y(W), SWING.dy(W), SWING.Jy(W), SWING.bias(W), SWING.v(W)
     domain = int(SWING.tail(W)[5])
-    outputs_into(domain_outputs(data, domain), q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)
+    O = domain_outputs(data, domain)
+    outputs_into(O, q, dq, SWING.h(W), SWING.dh(W), SWING.ddh(W), y, dy, Jy, bias)
     system.law(domain_params(data, domain), q, dq, s, c, y, dy, x[2 * n:], v, SWING.dz(W),
                SWING.law_work(W))
     piv, piv_out, _ = pivots(ints, n, p)
     if holding and holds_contact(system):
-        D = PROBLEM.domains(data)
+        D, tau = PROBLEM.domains(data), SWING.tau(W)
+        _torque_curves_into(D, O, domain, q, tau)
         regularize_held_into(PROBLEM.nominal(data), s, c, cd, sd, dq, Jy, bias, v, DOMAINS.controlled(D)[domain],
-                             DOMAINS.nominal_held(D)[domain], DOMAINS.nominal_held_b(D)[domain],
+                             DOMAINS.free(D)[domain], tau, DOMAINS.nominal_held(D)[domain], DOMAINS.nominal_held_b(D)[domain],
                              int(DOMAINS.hold_rows(D)[domain]), SWING.hold(W)[2], u, SWING.M(W), piv, SWING.drift(W),
                              SWING.XB(W), SWING.A(W), piv_out, SWING.Jh(W), SWING.jbias(W), SWING.Yh(W), SWING.lam(W),
                              SWING.Ac(W))
