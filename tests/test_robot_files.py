@@ -43,6 +43,12 @@ def test_a_compass_gait_in_five_lines(tmp_path):
     ('name = "x"\n' + LEG.replace("mass = 5.0", "mass = 0.0"), ["singular"]),
     ('name = "x"\n' + LEG + '[outputs]\nphase = [1, 0, 0]\n', ["phase", "2 numbers"]),
     ('name = "x"\n[parameters]\nm = "heavy"\n' + LEG, ["m", "finite number"]),
+    ('name = "x"\n' + LEG + '[[body]]\nname = "torso"\nlength = 0.5\nmass = 10.0\ncom = 0.5\n'
+     '[[actuator]]\nname = "hip"\nbetween = ["leg", "torso"]\nrange_deg = [30, -120]\n', ["range_deg", "low end"]),
+    ('name = "x"\n' + LEG + '[[body]]\nname = "torso"\nlength = 0.5\nmass = 10.0\ncom = 0.5\n'
+     '[[actuator]]\nname = "hip"\nbetween = ["leg", "torso"]\nrange_deg = [-2000, 30]\n', ["range_deg", "one turn"]),
+    ('name = "x"\n' + LEG + '[[body]]\nname = "torso"\nlength = 0.5\nmass = 10.0\ncom = 0.5\n'
+     '[[actuator]]\nname = "hip"\nbetween = ["leg", "torso"]\nrange_deg = 30\n', ["range_deg", "[low, high]"]),
 ])
 def test_a_bad_robot_file_is_refused_with_a_message_naming_the_problem(tmp_path, text, words):
     with pytest.raises(InvalidParameter) as err:
@@ -91,3 +97,17 @@ def test_a_robot_file_with_a_complex_expression_is_refused_with_exit_2(tmp_path)
                         f"robot.name={str(robot)!r}", "--steps", "1"], capture_output=True, text=True)
     assert p.returncode == 2 and "Traceback" not in p.stderr and len(p.stderr.strip().splitlines()) == 1
     assert "not a real number" in p.stderr
+
+
+def test_a_joint_s_range_of_motion_is_its_angle_b_t_q_in_radians():
+    """The seven-link walker's ranges (the AAOS normal ranges, its file): each actuated joint's
+    angle ``B^T q``; standing upright on a flat foot the hips and knees sit at 0 and the ankles at
+    the foot's neutral angle, 62.835 deg, inside every range."""
+    robot = load_robot("seven-link")
+    low, high = np.degrees(robot.joint_ranges).T
+    np.testing.assert_allclose(low, [-30, -30, -135, -135, 12.835, 12.835])
+    np.testing.assert_allclose(high, [120, 120, 0, 0, 82.835, 82.835])
+    flat = np.arctan2(-0.076, 0.039)
+    upright = np.array([flat, 0.0, 0.0, 0.0, 0.0, flat, 0.0])
+    np.testing.assert_allclose(np.degrees(upright @ robot.B), [0, 0, 0, 0, 62.835, 62.835], atol=1e-3)
+    assert np.isinf(load_robot("rabbit").joint_ranges).all()

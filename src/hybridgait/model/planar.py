@@ -62,6 +62,8 @@ class PlanarBiped:
         self.hip, self.swing_foot, self.B, self.relabel = tree.hip, tree.swing_foot, tree.B, tree.relabel
         self.swing_foot_across, self.relabel_offset = tree.swing_foot_across, tree.relabel_offset
         self.contacts = {name: (a, b) for name, a, b in tree.contacts}
+        #: (m, 2) rad, each actuated joint's range of motion (its angle ``B^T q``; -inf, inf where none)
+        self.joint_ranges = tree.ranges
         self.coefficients_across = tree.coefficients_across
         A, A_b, m = self.coefficients, self.coefficients_across, self.masses
         with np.errstate(over="ignore", invalid="ignore"):

@@ -32,6 +32,8 @@ A robot file (the built-in ones are in ``robots/`` beside this module)::
     between = ["leg", "torso"]     # positive on the second link, negative on the first
     gear_ratio = 50                # optional: for the motor's reflected inertia
     rotor_inertia = 3.32e-4        # optional, kg m^2
+    range_deg = [-120, 30]         # optional: the joint's range of motion, its angle (the second
+                                   # link's less the first's) in deg; gait design keeps the gait inside it
 
     [foot]                         # optional: a foot below the lowest segment (at the ankle), both legs alike
     name = "foot"                  # its link (default "foot")
@@ -82,7 +84,7 @@ WHEEL_KEYS = ("spokes", "length", "hub_mass", "inertia")
 LINK_KEYS = ("name", "length", "mass", "com", "com_across", "inertia")
 FOOT_KEYS = ("name", "ankle_height", "toe", "heel", "mass", "com_ahead", "com_height", "inertia")
 BODY_KEYS = LINK_KEYS + ("parent",)
-ACTUATOR_KEYS = ("name", "between", "gear_ratio", "rotor_inertia")
+ACTUATOR_KEYS = ("name", "between", "gear_ratio", "rotor_inertia", "range_deg")
 CONTACT_KEYS = ("name", "link", "along", "across")
 OUTPUT_KEYS = ("H0", "phase")
 #: the contacts every legged robot has
@@ -158,6 +160,8 @@ def validate_robot(data, source):
             raise InvalidParameter(f"{where}.between: expected two link names of {sorted(links)}, got {between!r}")
         if between[0] == between[1]:
             raise InvalidParameter(f"{where}.between: a joint needs two different links, got {between!r}")
+        if "range_deg" in act:
+            _check_range(act["range_deg"], f"{where}.range_deg")
     _check_contacts(data, source)
     _check_outputs(data, 2 * len(_segments(data)) + len(data.get("body", [])), source)
     return _check_g(data, source)
@@ -166,6 +170,18 @@ def validate_robot(data, source):
 def _segments(data):
     """A leg's segments from the hip down: the ``[[leg]]`` tables, then the ``[foot]``."""
     return data["leg"] + ([data["foot"]] if "foot" in data else [])
+
+
+def _check_range(value, where):
+    """A joint's range of motion: two angles in degrees, increasing, within one turn."""
+    ok = (isinstance(value, list) and len(value) == 2
+          and all(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) for v in value))
+    if not ok:
+        raise InvalidParameter(f"{where}: expected [low, high] in degrees, got {value!r}")
+    if not value[0] < value[1]:
+        raise InvalidParameter(f"{where}: the low end must lie below the high, got {value!r}")
+    if max(abs(v) for v in value) > 360:
+        raise InvalidParameter(f"{where}: angles in degrees within one turn, got {value!r}")
 
 
 def _check_contacts(data, source):

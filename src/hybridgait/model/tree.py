@@ -84,6 +84,7 @@ class Tree:
     swing_foot_across: np.ndarray   # (n,) the swing foot's offset across the links (``kernels.point_position``)
     relabel_offset: np.ndarray      # (n,) q+ = relabel q- + relabel_offset
     contacts: tuple = ()   # (name, a, b) of each contact point: the pinned one, the swing foot, the file's
+    ranges: np.ndarray = None   # (m, 2) rad, each actuated joint's range of motion (-inf, inf where none)
 
 
 def _number(value, parameters, where):
@@ -196,7 +197,7 @@ def build_tree(description, parameters, reflected_inertia=False):
         inertia[i, i] += J
     # actuators
     segment_index = {name: j for j, (name, *_) in enumerate(seg)}
-    columns, inputs = [], []
+    columns, inputs, ranges = [], [], []
     for k, act in enumerate(description.get("actuator", [])):
         where = f"actuator[{k}] ({act['name']})"
         a, b = act["between"]
@@ -213,6 +214,7 @@ def build_tree(description, parameters, reflected_inertia=False):
             col = e[ib] - e[ia]
             columns.append(col)
             inputs.append(label)
+            ranges.append(np.radians(act["range_deg"]) if "range_deg" in act else (-np.inf, np.inf))
             if reflected_inertia:
                 inertia += Ir * N * N * np.outer(col, col)
     relabel = np.zeros((n, n))
@@ -231,7 +233,8 @@ def build_tree(description, parameters, reflected_inertia=False):
                 masses=np.array([masses[k] for k in keep]), mass_names=tuple(names[k] for k in keep),
                 inertia=inertia, hip=hip, swing_foot=swing_foot,
                 B=np.array(columns).T.reshape(n, len(columns)), relabel=relabel, links=tuple(links),
-                swing_foot_across=np.zeros(n), relabel_offset=np.zeros(n), contacts=contacts)
+                swing_foot_across=np.zeros(n), relabel_offset=np.zeros(n), contacts=contacts,
+                ranges=np.array(ranges, float).reshape(len(columns), 2))
 
 
 def _foot(foot, parameters):
@@ -316,4 +319,4 @@ def build_wheel(wheel, parameters):
                 mass_names=("hub",), inertia=np.array([[J]]), hip=hub, swing_foot=links[1].upper,
                 B=np.zeros((1, 0)), relabel=np.eye(1), links=links, swing_foot_across=links[1].upper_across,
                 relabel_offset=np.array([-2.0 * alpha]),
-                contacts=tuple((link.name, link.upper, link.upper_across) for link in links))
+                contacts=tuple((link.name, link.upper, link.upper_across) for link in links), ranges=np.zeros((0, 2)))
