@@ -336,7 +336,8 @@ class Scenario:
                                     f"[outputs] has {controller.outputs.coefficients.shape[1]}: a domain's outputs "
                                     "are of the same kind and degree")
             cycle.append(Domain(t["name"], single.contacts + tuple(t["holds"]), exit, t.get("exit_deg", 0.0) * DEG,
-                                t["gains"], outputs, t.get("controlled"), t.get("torque_curves", ())))
+                                t["gains"], outputs, t.get("controlled"),
+                                tuple((c["motor"], tuple(c["bezier_nm"])) for c in t["torque_curves"])))
         try:
             check_cycle(cycle, tuple(robot.contacts))
             for d in cycle:

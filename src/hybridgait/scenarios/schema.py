@@ -248,7 +248,8 @@ def domain_tables(key, value):
             raise ScenarioError(f"{where}.outputs: unknown key {unknown[0]!r}; a domain may change "
                                 f"{', '.join(DOMAIN_OUTPUT_KEYS)}")
         outputs = {k: SCHEMA["outputs"][k](f"{where}.outputs.{k}", v) for k, v in outputs.items()}
-        controlled = tuple(vector(integer(0))(f"{where}.controlled", d["controlled"])) if "controlled" in d else None
+        controlled = d.get("controlled")       # (None where parsed before: all outputs)
+        controlled = None if controlled is None else tuple(vector(integer(0))(f"{where}.controlled", controlled))
         out.append({"name": d["name"], "exit": d["exit"], "gains": dict(gains), "holds": holds, "outputs": outputs,
                     "controlled": controlled,
                     "torque_curves": torque_curve_tables(f"{where}.torque_curves", d.get("torque_curves", [])),
@@ -262,7 +263,7 @@ domain_tables.rule = "[[domain]] tables (name, exit, exit_deg, holds, gains, out
 def torque_curve_tables(key, value):
     """A domain's ``torque_curves``: tables ``{motor = k, bezier_nm = [...]}``, the motor (from 0,
     in the robot's order, ``B``'s columns) and its curve's control points in N m (checked with the
-    robot and the outputs: ``sim.domains.check_torque_curves``). Returns ``((motor, points), ...)``."""
+    robot and the outputs: ``sim.domains.check_torque_curves``), as such tables."""
     if not isinstance(value, list) or not all(isinstance(t, dict) for t in value):
         raise ScenarioError(f"{key}: expected a list of tables {{ motor = 4, bezier_nm = [...] }}")
     out = []
@@ -277,8 +278,8 @@ def torque_curve_tables(key, value):
         points = vector(number)(f"{where}.bezier_nm", t["bezier_nm"])
         if not points:
             raise ScenarioError(f"{where}.bezier_nm: at least one control point")
-        out.append((integer(0)(f"{where}.motor", t["motor"]), tuple(points)))
-    return tuple(out)
+        out.append({"motor": integer(0)(f"{where}.motor", t["motor"]), "bezier_nm": list(points)})
+    return out
 
 CONTROLLER_PARAMETERS = controller_parameters()
 SIMULATION = {f.name: f.default for f in dataclasses.fields(SimulationOptions) if f.name != "impact_checks"}
