@@ -514,37 +514,52 @@ def directions(guard, limits):
     return d
 
 
-@njit(cache=True, _nrt=False)
-def fold_stats(system, rhs, x):
-    """Fold the torques, joint rates, powers and stance force at ``x`` into the step's statistics."""
-    stance_force_at(system, rhs, x)
+@njit(cache=True, _nrt=False, inline="always")
+def _fold(system, x, ft, fn, normal):
+    """Fold the torques, joint rates and powers at ``x``, the stance foot's ``normal`` force and
+    the ratio ``|ft| / fn`` of the force whose friction cone binds into the step's statistics."""
     W = system.work
     n = SWING.n(W)
     B, u = ROBOT.B(PROBLEM.plant(system.data)), SWING.u(W)
-    peak, speed, power, force, F = SWING.peak(W), SWING.speed(W), SWING.power(W), SWING.force(W), SWING.F(W)
+    peak, speed, power, force = SWING.peak(W), SWING.speed(W), SWING.power(W), SWING.force(W)
     for i in range(u.size):
         w = joint_rate(B, x[n:2 * n], i)
         peak[i] = max(peak[i], abs(u[i]))
         speed[i] = max(speed[i], abs(w))
         power[i] = max(power[i], abs(u[i] * w))
-    ft, fn = F[0], F[1]
-    force[0], force[1] = min(force[0], fn), max(force[1], fn)
+    force[0], force[1] = min(force[0], normal), max(force[1], normal)
     force[2] = max(force[2], abs(ft) / fn if fn > 0 else inf)
     least = SWING.domain_force(W)[int(SWING.tail(W)[5])]
-    least[0] = min(least[0], fn)
+    least[0] = min(least[0], normal)
+
+
+@njit(cache=True, _nrt=False)
+def fold_stats(system, rhs, x):
+    """Fold the torques, joint rates, powers and stance force at ``x`` into the step's statistics."""
+    stance_force_at(system, rhs, x)
+    F = SWING.F(system.work)
+    _fold(system, x, F[0], F[1], F[1])
 
 
 @njit(cache=True, _nrt=False)
 def fold_held_stats(system, rhs, x):
-    """``fold_stats``, and in a domain that holds a contact, its normal force (a cycle with double
+    """``fold_stats``, and in a domain that holds a contact, its normal force; where it holds a
+    point of the stance foot (its heel), the friction ratio is the whole foot's, whose cone the
+    walk asks (``stance_slips``), the normal force the pinned point's (a cycle with double
     support: the walkers of one contact compile none of it; measured 0.8 s of swing_on_step)."""
-    fold_stats(system, rhs, x)
-    if holds_contact(system):
-        W = system.work
-        Fh = SWING.Fh(W)
-        held_force(system, rhs, x, Fh)
-        least = SWING.domain_force(W)[int(SWING.tail(W)[5])]
-        least[1] = min(least[1], Fh[1])
+    if not holds_contact(system):
+        fold_stats(system, rhs, x)
+        return
+    W = system.work
+    stance_force_at(system, rhs, x)
+    F, Fh = SWING.F(W), SWING.Fh(W)
+    held_force(system, rhs, x, Fh)
+    if DOMAINS.hold_rows(PROBLEM.domains(system.data))[int(SWING.tail(W)[5])] == 1:
+        _fold(system, x, F[0] + Fh[0], F[1] + Fh[1], F[1])
+    else:
+        _fold(system, x, F[0], F[1], F[1])
+    least = SWING.domain_force(W)[int(SWING.tail(W)[5])]
+    least[1] = min(least[1], Fh[1])
 
 
 @njit(cache=True, _nrt=False, inline="always")
