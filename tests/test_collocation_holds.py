@@ -19,7 +19,11 @@ flat landing and its least torques are the simulator's.
   while torques off the least-norm solution by a null direction of ``A_R`` do not (a check that
   can fail). On RABBIT in double support (three of four outputs, as many as the held chain's
   degrees of freedom) that is the internal force between the feet removed; on the seven-link
-  walker on a flat foot (five of six) it also needs the outputs' own Jacobian ``J_R``.
+  walker on a flat foot (five of six) it also needs the outputs' own Jacobian ``J_R``. With its
+  stance ankle on a torque curve the other five torques are the only ones that zero the five
+  outputs (from the plant's held dynamics, the ankle's torque given), and the ankle off its curve
+  fails; the curve at a point is the Bezier polynomial of the outputs' phase (``_curve_function``
+  against its Bernstein form, to rounding: 1e-12 of the control points).
 * What the design writes: the flat landing's impact invariance (the landed state on the first
   curve with its rates zero, to rounding: asked 1e-11; the toe's impact alone misses by over
   1e-3), and a held domain's uncontrolled outputs fitted to the trajectory so that the next
@@ -34,7 +38,7 @@ flat landing and its least torques are the simulator's.
 """
 
 import tomllib
-from pathlib import Path
+from importlib import resources
 from types import SimpleNamespace
 
 import casadi as ca
@@ -58,16 +62,18 @@ from hybridgait.sim import ActuatorLimits, Contact
 from strategies import any_robot
 
 REL = 1e-12
-DESIGN = Path(__file__).parent / "seven-link-walk-design.toml"      # the seven-link walker's, heel to toe
+DESIGN = "seven-link-walk"      # the seven-link walker's design, heel to toe
 
 
-def holding(robot, name, outputs=None, controlled=None, landing=None, phase=None):
-    """A two-domain collocation of ``robot`` whose first domain holds contact ``name``."""
+def holding(robot, name, outputs=None, controlled=None, landing=None, phase=None, curves=()):
+    """A two-domain collocation of ``robot`` whose first domain holds contact ``name`` (its motors
+    ``curves`` on torque curves)."""
     hold = Hold(name, *robot.contact(name), robot.hold_rows(name))
     phase = np.eye(robot.n)[0] if phase is None else phase
     return StepCollocation(robot, Targets(), ActuatorLimits(), Contact(), phase,
                            intervals=6, outputs=outputs, scheme=Radau(RADAU_POINTS), exits=(0.0,), phases=(-0.3, 0.3),
-                           holds=(hold, None), controlled=(controlled, None), landing=landing)
+                           holds=(hold, None), controlled=(controlled, None), landing=landing,
+                           torque_curves=(tuple((k, (0.0,) * 4) for k in curves), ()))
 
 
 @settings(max_examples=10, deadline=None)
@@ -105,20 +111,24 @@ def test_the_collocations_flat_landing_is_the_simulators():
                                    atol=REL * scale)
 
 
-CASES = {"rabbit": ("rabbit-walk", "swing foot", (0, 1, 3)), "seven-link": (None, "stance heel", (0, 1, 2, 3, 5))}
+#: (design, held contact, controlled outputs, the motors on torque curves)
+CASES = {"rabbit": ("rabbit-walk", "swing foot", (0, 1, 3), ()),
+         "seven-link": (None, "stance heel", (0, 1, 2, 3, 5), ()),
+         "seven-link, its ankle on a torque curve": (None, "stance heel", (0, 1, 2, 3, 5), (4,))}
 
 
-def _least_squares_residual(collocation, q, dq, params, u):
-    """The least residual of the collocation's least-torque condition over ``(z, mu, w)`` (linear in them)."""
+def _least_squares_residual(collocation, q, dq, params, u, tau):
+    """The least residual of the collocation's least-torque condition over ``(z, mu, w)`` (linear
+    in them), the torque curves at ``tau``."""
     f = collocation._least_torque[0]
     n, rows, p = collocation.n, collocation.holds[0].rows, f.size1_in(6)
     unknowns = n + rows + p
-    zero = np.array(f(q, dq, params, u, np.zeros(n), np.zeros(rows), np.zeros(p))).ravel()
+    zero = np.array(f(q, dq, params, u, np.zeros(n), np.zeros(rows), np.zeros(p), tau)).ravel()
     columns = []
     for j in range(unknowns):
         e = np.zeros(unknowns)
         e[j] = 1.0
-        columns.append(np.array(f(q, dq, params, u, e[:n], e[n:n + rows], e[n + rows:])).ravel() - zero)
+        columns.append(np.array(f(q, dq, params, u, e[:n], e[n:n + rows], e[n + rows:], tau)).ravel() - zero)
     A = np.column_stack(columns)
     x = np.linalg.lstsq(A, -zero, rcond=None)[0]
     return np.abs(A @ x + zero).max()
@@ -126,11 +136,12 @@ def _least_squares_residual(collocation, q, dq, params, u):
 
 @pytest.mark.parametrize("case", CASES)
 def test_the_collocations_least_torques_are_the_simulators(case):
-    scenario_name, name, rows = CASES[case]
-    scenario = load_design(str(DESIGN)).scenario if scenario_name is None else load_scenario(scenario_name)
+    scenario_name, name, rows, curves = CASES[case]
+    scenario = load_design(DESIGN).scenario if scenario_name is None else load_scenario(scenario_name)
     model, outputs = scenario.nominal_model(), scenario.controller().outputs
     collocation = holding(model, name, outputs=(outputs.H0, outputs.coefficients.shape[1] - 1), controlled=rows,
-                          phase=outputs.phase)
+                          phase=outputs.phase, curves=curves)
+    free = [k for k in range(model.m) if k not in curves]
     params = np.concatenate((outputs.coefficients[list(rows)].ravel(order="F"), [outputs.theta_plus,
                                                                                 outputs.theta_minus]))
     rng = np.random.default_rng(3)
@@ -143,15 +154,22 @@ def test_the_collocations_least_torques_are_the_simulators(case):
         ddq0 = model.held_acceleration(q, dq, np.zeros(m), name)[0]
         A = np.column_stack([Jy @ (model.held_acceleration(q, dq, e, name)[0] - ddq0) for e in np.eye(m)])
         v = rng.uniform(-5, 5, outputs.p)
-        least = np.linalg.pinv(A[list(rows)]) @ (v[list(rows)] - bias[list(rows)] - Jy[list(rows)] @ ddq0)
+        tau = np.zeros(m)
+        tau[list(curves)] = rng.uniform(-40, 40, len(curves))
+        R = list(rows)
+        least = tau.copy()
+        least[free] = np.linalg.pinv(A[np.ix_(R, free)]) @ (v[R] - bias[R] - Jy[R] @ ddq0 - A[R] @ tau)
         scale = 1.0 + np.abs(least).max()
-        assert _least_squares_residual(collocation, q, dq, params, least) <= 1e-9 * scale
-        null = np.linalg.svd(A[list(rows)])[2][-1]               # a torque that moves no controlled output
-        assert _least_squares_residual(collocation, q, dq, params, least + 0.1 * scale * null) > 1e-4 * scale
+        assert _least_squares_residual(collocation, q, dq, params, least, tau) <= 1e-9 * scale
+        if curves:                                               # a curve's motor off its curve
+            off = least + 0.1 * scale * np.eye(m)[curves[0]]
+        else:                                                    # a torque that moves no controlled output
+            off = least + 0.1 * scale * np.linalg.svd(A[R])[2][-1]
+        assert _least_squares_residual(collocation, q, dq, params, off, tau) > 1e-4 * scale
 
 
 def test_a_touch_inside_the_step_is_refused_in_one_line(tmp_path, capsys):
-    data = tomllib.loads(DESIGN.read_text())
+    data = tomllib.loads((resources.files("hybridgait.design") / "seven-link-walk.toml").read_text())
     data["domain"] = [{"name": "toe_down", "exit": "touches"}, *data["domain"]]
     path = tmp_path / "touch.toml"
     path.write_text(tomli_w.dumps(data))
@@ -164,7 +182,7 @@ def test_a_flat_landing_leaves_the_written_outputs_zero_with_their_rates():
     """``impact_invariant`` through the flat landing (``design._flat_landing``): from the end of
     the last domain's curve on its zero dynamics, the landed state is on the first domain's curve
     with its rates zero (Westervelt et al. 2007, Theorem 6.5, with the landing's impact map)."""
-    spec = load_design(str(DESIGN))
+    spec = load_design(DESIGN)
     model, outputs = spec.scenario.nominal_model(), spec.scenario.controller().outputs
     landing = _flat_landing(model, "stance heel")
     first = impact_invariant(outputs, model, impact=landing)
@@ -181,7 +199,7 @@ def test_a_held_domains_uncontrolled_outputs_are_fitted_and_join_the_next_domain
     ankle's on a flat foot) whose motion is a Bezier curve of the degree, ending where the next
     domain's starts and with its slope, is recovered to rounding; ``joined`` then gives the next
     domain its designed first two control points."""
-    spec = load_design(str(DESIGN))
+    spec = load_design(DESIGN)
     model, outputs = spec.scenario.nominal_model(), spec.scenario.controller().outputs
     rows = (0, 1, 2, 3, 5)
     collocation = holding(model, "stance heel", outputs=(outputs.H0, 5), controlled=rows, phase=outputs.phase)
@@ -234,3 +252,43 @@ def test_past_an_exit_by_a_force_the_clearance_is_asked_along_the_swing():
     assert by_force.mid_point(q) == np.argmin(np.abs(q @ phase))
     assert {"mid-step half way in phase", "swing foot clearance at mid-step"} <= {
         g.name for g in by_phase.build(StepGuess((0.15, 0.15, 0.3), x, np.zeros((P, robot.m)))).groups}
+
+
+def test_a_torque_curve_in_the_collocation_is_its_bezier_polynomial_of_the_phase():
+    spec = load_design(DESIGN)
+    model, outputs = spec.scenario.nominal_model(), spec.scenario.controller().outputs
+    collocation = holding(model, "stance heel", outputs=(outputs.H0, 3), controlled=(0, 1, 2, 3, 5),
+                          phase=outputs.phase, curves=(4,))
+    rng = np.random.default_rng(11)
+    a = rng.uniform(-80, 80, 4)
+    for _ in range(5):
+        q = rng.uniform(-0.8, 0.8, model.n)
+        low, high = sorted(rng.uniform(-0.5, 0.5, 2))
+        params = np.concatenate((rng.uniform(-1, 1, 5 * 4), [low, high]))
+        tau = np.array(collocation._curves[0](q, params, a)).ravel()
+        s = (outputs.phase @ q - low) / (high - low)
+        bernstein = np.array([(1 - s) ** 3, 3 * s * (1 - s) ** 2, 3 * s ** 2 * (1 - s), s ** 3])
+        assert np.abs(tau[4] - bernstein @ a) <= 1e-12 * np.abs(a).max() * max(1.0, abs(s)) ** 3
+        assert np.all(np.delete(tau, 4) == 0.0)
+
+
+def test_the_joints_ranges_of_motion_are_asked_at_every_point():
+    """The group's values are ``B^T q - low`` and ``high - B^T q`` of each ranged joint at every
+    point (to rounding, 1e-12 rad), from the robot file's ``range_deg``."""
+    spec = load_design(DESIGN)
+    model, outputs = spec.scenario.nominal_model(), spec.scenario.controller().outputs
+    collocation = holding(model, "stance heel", outputs=(outputs.H0, 5), controlled=(0, 1, 2, 3, 5),
+                          phase=outputs.phase, curves=(4,))
+    rng = np.random.default_rng(5)
+    P, n = collocation.points, model.n
+    x = np.hstack((rng.uniform(-0.5, 0.5, (P, n)), rng.uniform(-1, 1, (P, n))))
+    guess = StepGuess(tuple(np.full(len(collocation.segments), 0.2)), x, np.zeros((P, model.m)),
+                      (outputs.coefficients, outputs.coefficients), phases=(-0.3, 0.3))
+    program = collocation.build(guess)
+    (group,) = [g for g in program.groups if g.name.startswith("joints inside their ranges")]
+    values = np.array(ca.Function("g", [program.opti.x], [group.value])(program.opti.debug.value(
+        program.opti.x, program.opti.initial()))).ravel()
+    angles = x[:, :n] @ model.B
+    low, high = model.joint_ranges.T
+    want = np.concatenate((angles - low, high - angles), axis=1)        # (points, 2 m), the group's order
+    np.testing.assert_allclose(values, want.ravel(), rtol=0, atol=1e-12)

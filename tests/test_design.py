@@ -4,6 +4,7 @@ rabbit-walk`` writes, infeasible targets name the constraint that binds, bad fil
 
 import json
 import math
+from importlib import resources
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ from hybridgait.analysis import find_orbit
 from hybridgait.cli import main
 from hybridgait.design.solve import solve
 from hybridgait.design.spec import load_design
-from hybridgait.scenarios import Scenario, load_scenario
+from hybridgait.scenarios import Scenario, ScenarioError, load_scenario
 
 THREE_LINK = """
 name = "three-link-design"
@@ -203,3 +204,16 @@ def test_a_folder_in_use_by_another_design_is_refused_at_once(tmp_path, capsys):
     finally:
         holder.kill()
         holder.wait()
+
+
+def test_a_limits_margin_designs_within_a_share_of_the_actuators_limits(tmp_path):
+    spec = load_design("seven-link-walk")
+    limits, full = spec.limits(), spec.scenario.limits()
+    assert spec.settings["limits_margin"] == 0.05
+    assert limits.torque_limit == pytest.approx(0.95 * full.torque_limit)
+    assert limits.speed_limit == pytest.approx(0.95 * full.speed_limit)
+    path = tmp_path / "bad.toml"
+    path.write_text((resources.files("hybridgait.design") / "rabbit-walk.toml").read_text()
+                    + "limits_margin = 1.0\n")
+    with pytest.raises(ScenarioError, match=r"design.limits_margin: a share of the limits in \[0, 1\), got 1"):
+        load_design(str(path))

@@ -48,11 +48,12 @@ def summary(result, spec, orbit=None, walk=None):
     g = result.gait if result.gait is not None else result.collocation   # on Z, or the passive gait
     if g is None:
         return d
+    foot = g.force + getattr(g, "held_force", 0.0)      # the whole stance foot's (its toe's and a held heel's)
     d.update(cost_kind=spec.settings["cost"], cost=result.cost, speed=g.speed, step_length=g.step_length,
              step_time=g.step_time, peak_torque=float(abs(g.u).max(initial=0.0)),
              peak_joint_rate=float(abs(g.joint_rate).max(initial=0.0)),
-             max_friction_ratio=float(max(abs(g.force[:, 0]) / g.force[:, 1])),
-             min_normal_force=float(g.force[:, 1].min()), mid_step_clearance=float(g.foot[g.mid_step, 1]))
+             max_friction_ratio=float(max(abs(foot[:, 0]) / foot[:, 1])),
+             min_normal_force=float(foot[:, 1].min()), mid_step_clearance=float(g.foot[g.mid_step, 1]))
     if result.gait is not None:
         d.update(hzd_multiplier=g.multiplier, pre_impact_dtheta=g.dtheta_minus, theta_plus=float(g.theta[0]),
                  theta_minus=float(g.theta[-1]))

@@ -18,6 +18,7 @@ step it walks from the scenario's initial state. ``[design]``::
     max_multiplier = 0.9      # bound on the hybrid zero dynamics' multiplier
     friction = 0.45           # the friction coefficient to design within (default: the floor's),
                               # less than the floor's to leave a margin for what the design ignores
+    limits_margin = 0.05      # the share of the actuators' torque and joint-rate limits left free
     nodes = 41                # odd: phases sampled along the step (Chebyshev points)
     max_iterations = 300
 
@@ -50,6 +51,16 @@ from .problem import COSTS, GaitDesign, Targets
 DEG = math.pi / 180.0
 
 
+def _margin(key, value):
+    v = non_negative(key, value)
+    if not v < 1:
+        raise ScenarioError(f"{key}: a share of the limits in [0, 1), got {v:g}")
+    return v
+
+
+margin = accepting("a number in [0, 1)", _margin)
+
+
 def odd_integer(low, high):
     def check(key, value):
         v = integer(low, high)(key, value)
@@ -72,7 +83,7 @@ METHODS = ("zero-dynamics", "collocation")
 DESIGN_SCHEMA = {"speed_mps": positive, "step_length_m": positive, "clearance_m": non_negative,
                  "cost": choice(COSTS), "max_multiplier": open_unit_interval, "friction": positive,
                  "nodes": odd_integer(5, 401), "max_iterations": integer(1, 100_000), "method": choice(METHODS),
-                 "scheme": choice(SCHEME_NAMES), "intervals": even_integer(2, 400),
+                 "scheme": choice(SCHEME_NAMES), "intervals": even_integer(2, 400), "limits_margin": margin,
                  "guess": choice(("file", "standing"))}
 DESIGN_DEFAULTS = {"cost": "torque", "max_multiplier": 0.9, "nodes": 41, "max_iterations": 300,
                    "method": "collocation", "scheme": SCHEME_NAMES[0], "intervals": 20,
@@ -87,6 +98,9 @@ DESIGN_HELP = {"speed_mps": "the target average speed, m/s (with step_length_m t
                "max_multiplier": "the bound on the hybrid zero dynamics' multiplier (its stability margin)",
                "friction": "the friction coefficient to design within (default: the floor's); less than the "
                            "floor's leaves a margin for what the design ignores",
+               "limits_margin": "the share of the actuators' torque and joint-rate limits that the design leaves "
+                                "free (default 0): 0.05 designs within 95% of each, a margin for the walk's "
+                                "transients (a gait designed at a limit crosses it when walked)",
                "nodes": "zero-dynamics: phases sampled along the step (Chebyshev-Lobatto points; odd, so mid-step "
                         "is one)",
                "max_iterations": "the solver's iterations at most (SLSQP's or IPOPT's)",
@@ -131,13 +145,20 @@ class DesignSpec:
             contact = dataclasses.replace(contact, friction=s["friction"])
         return contact
 
+    def limits(self):
+        """The scenario's actuator limits, less ``design.limits_margin`` of each."""
+        limits, keep = self.scenario.limits(), 1.0 - self.settings.get("limits_margin", 0.0)
+        return dataclasses.replace(
+            limits, torque_limit=None if limits.torque_limit is None else keep * limits.torque_limit,
+            speed_limit=None if limits.speed_limit is None else keep * limits.speed_limit)
+
     def problem(self):
         """``(GaitDesign, x0)``: the zero-dynamics program and its first guess."""
         s, sc = self.settings, self.scenario
         model = sc.nominal_model()
         outputs = sc.controller(model).outputs
         design = GaitDesign(model, outputs.H0, outputs.phase, outputs.coefficients.shape[1] - 1, self.targets(),
-                            sc.limits(), self.contact(), s["nodes"])
+                            self.limits(), self.contact(), s["nodes"])
         return design, design.pack(outputs.coefficients, outputs.theta_minus,
                                    sc.data["initial"]["zero_dynamics_dtheta"])
 
@@ -189,10 +210,17 @@ class DesignSpec:
             return dict(alpha_deg=[[math.degrees(v) for v in row] for row in o.coefficients],
                         theta_plus_deg=math.degrees(o.theta_plus), theta_minus_deg=math.degrees(o.theta_minus))
 
+        def torques(table, points):        # a domain's designed torque curves (the file's motors, in order)
+            if points is None:
+                return {}
+            return {"torque_curves": [{"motor": t["motor"], "bezier_nm": [float(v) for v in row]}
+                                      for t, row in zip(table["torque_curves"], points)]}
+
         first, *rest = result.domain_outputs
         data.setdefault("outputs", {}).update(curve(first), impact_invariant=False)
-        data["domain"] = [dict(table, **({"outputs": curve(o)} if o is not None else {}))
-                          for table, o in zip(data["domain"], [None, *rest])]
+        designed = result.collocation.curves or (None,) * len(data["domain"])
+        data["domain"] = [dict(table, **({"outputs": curve(o)} if o is not None else {}), **torques(table, points))
+                          for table, o, points in zip(data["domain"], [None, *rest], designed)]
         theta_minus = result.domain_outputs[-1].theta_minus
         data.setdefault("gait", {}).update(guard="switch", switch_deg=math.degrees(theta_minus))
         c, n = result.collocation, self.scenario.nominal_model().n

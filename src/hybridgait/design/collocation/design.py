@@ -60,12 +60,10 @@ def collocate(spec, progress=None, verbose=False, x0=None):
                                       s["intervals"], outputs=(first.H0, design.degree), scheme=scheme,
                                       max_step_time=longest, phases=(first.theta_plus, first.theta_minus),
                                       **plan.placed(first.theta_plus, first.theta_minus))
-        if s["guess"] == "standing" or any(plan.holds):
-            start = standing_guess if s["guess"] == "standing" else steady_guess
-            guess, free = _through_free_torques(spec, collocation, first, start(collocation, first), progress,
-                                                verbose)
-            origin = "standing" if s["guess"] == "standing" else "file's"
-            stages.append((f"with free torques from the {origin} guess", free))
+        if s["guess"] == "standing":
+            guess, free = _through_free_torques(spec, collocation, first, standing_guess(collocation, first),
+                                                progress, verbose)
+            stages.append(("with free torques from the standing guess", free))
         else:
             guess = steady_guess(collocation, first)
     else:
@@ -76,7 +74,7 @@ def collocate(spec, progress=None, verbose=False, x0=None):
         walked = simulate(sc, steps=1)
         phase = sc.controller(model).outputs.phase
         ends = ((walked.trajectory.q[[0, -1]] @ phase) if len(walked.steps) else (0.0, 0.0)) if exits else None
-        collocation = StepCollocation(model, spec.targets(), sc.limits(), spec.contact(), phase, s["intervals"],
+        collocation = StepCollocation(model, spec.targets(), spec.limits(), spec.contact(), phase, s["intervals"],
                                       scheme=scheme, max_step_time=longest, exits=exits, phases=ends)
         guess = guess_from_walk(collocation, walked)
     r = solve(collocation, guess, s["max_iterations"], progress=progress, verbose=verbose)
@@ -112,13 +110,15 @@ def collocate(spec, progress=None, verbose=False, x0=None):
 class DomainPlan:
     """The design file's domains as the collocation has them (``StepCollocation``'s arguments):
     each exit's phase but the last's (NaN for one by a force, placed by the first guess:
-    ``placed``), each domain's held contact (``Hold`` or None) and controlled outputs, the domains
-    left by their held contact's force, and the swing heel where the foot lands flat."""
+    ``placed``), each domain's held contact (``Hold`` or None), controlled outputs and torque
+    curves (``sim.domains.Domain.torque_curves``: their motors, degree and first guess), the
+    domains left by their held contact's force, and the swing heel where the foot lands flat."""
     exits: tuple
     holds: tuple
     controlled: tuple
     lifts: tuple
     landing: tuple | None
+    torque_curves: tuple
 
     def placed(self, theta_plus, theta_minus):
         """The collocation's arguments, an exit by a force first guessed at ``(k + 1) / (K + 1)``
@@ -127,7 +127,7 @@ class DomainPlan:
         exits = tuple(theta_plus + (k + 1) / (K + 1) * (theta_minus - theta_plus) if k in self.lifts else e
                       for k, e in enumerate(self.exits))
         return dict(exits=exits, holds=self.holds, controlled=self.controlled, lifts=self.lifts,
-                    landing=self.landing)
+                    landing=self.landing, torque_curves=self.torque_curves)
 
 
 def domain_plan(spec):
@@ -160,7 +160,8 @@ def domain_plan(spec):
     if domains[-1].exit.reset == "impact_flat":
         landing = model.contact("swing " + holds[0].name.split(" ", 1)[1])
     exits = tuple(math.nan if d.exit.guard == "held_lifts" else d.exit_phase for d in domains[:-1])
-    return DomainPlan(exits, tuple(holds), tuple(d.controlled for d in domains), tuple(lifts), landing)
+    return DomainPlan(exits, tuple(holds), tuple(d.controlled for d in domains), tuple(lifts), landing,
+                      tuple(d.torque_curves for d in domains))
 
 
 def _bernstein(degree, low, high, theta):
@@ -279,13 +280,14 @@ def steady_guess(collocation, first):
 def _through_free_torques(spec, collocation, first, guess, progress, verbose):
     """``guess`` solved first with the torques free (no outputs: a milder program), then its
     Bezier fit (least squares in the phase, on the controllers' own Bernstein basis) as the guess
-    of the program with outputs: from the ``"standing"`` guess (``standing_guess``), and from the
-    file's where a domain holds a contact. Measured on RABBIT from the standing guess: straight
+    of the program with outputs (and a torque curve's, of its motor's free torques), from the
+    ``"standing"`` guess (``standing_guess``). Measured on RABBIT from the standing guess: straight
     into the program with outputs IPOPT fails (1000 iterations); through the free torques it
     converges in 192 + 34 iterations to the file's guess's optimum (51 in ``benchmarks/README.md``'s
-    table, of an earlier commit). On the seven-link walker's (``tests/seven-link-walk-design.toml``)
-    from the file's guess: straight in, no feasible point in 300 iterations; through the free
-    torques (82 iterations) feasible after about 150 more."""
+    table, of an earlier commit). From the file's guess the program goes straight in: on the
+    seven-link walker's (``seven-link-walk``, its stance ankle on a torque curve on the flat foot)
+    it converges in 316 iterations, where through the free torques (56) it found no feasible point
+    in 300 more."""
     model = collocation.plant
     free = StepCollocation(model, collocation.targets, collocation.limits, collocation.contact, collocation.c,
                            collocation.N, scheme=collocation.scheme, max_step_time=collocation.max_step_time,
@@ -299,9 +301,16 @@ def _through_free_torques(spec, collocation, first, guess, progress, verbose):
     theta = q @ collocation.c
     d1 = first.coefficients.shape[1]
     cuts = [theta[0]] + free.exit_phases(r.x) + [theta[-1]]
-    begins, alphas = collocation.domain_starts, []
+    begins, alphas, curves = collocation.domain_starts, [], []
     for k in range(collocation.domains):
         points = sorted(set([begins[k]] + collocation.domain_points(k)))
         basis = _bernstein(d1 - 1, cuts[k], cuts[k + 1], theta[points])
         alphas.append(np.linalg.lstsq(basis, q[points] @ first.H0.T, rcond=None)[0].T)
-    return dataclasses.replace(r.as_guess(collocation), alpha=tuple(alphas)), r
+        motors = [motor for motor, _ in collocation.torque_curves[k]]
+        if motors:                      # the torque curves fitted to the free torques of their motors
+            degree = len(collocation.torque_curves[k][0][1]) - 1
+            basis = _bernstein(degree, cuts[k], cuts[k + 1], theta[points])
+            curves.append(np.linalg.lstsq(basis, r.u[np.ix_(points, motors)], rcond=None)[0].T)
+        else:
+            curves.append(None)
+    return dataclasses.replace(r.as_guess(collocation), alpha=tuple(alphas), curves=tuple(curves)), r

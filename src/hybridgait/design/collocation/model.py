@@ -14,7 +14,7 @@ pivot, and the implicit form keeps the program sparse.
 import casadi as ca
 import numpy as np
 
-from ...control.outputs import BEZIER, shape_into
+from ...control.outputs import BEZIER, bezier_value, shape_into
 from ...model import kernels
 from ...traced import traced
 
@@ -126,3 +126,11 @@ def outputs(H0, c, a, theta_plus, theta_minus, q, dq, ddq):
     dy = H0 @ dq - _column(dh) * rate
     ddy = H0 @ ddq - _column(ddh) * rate ** 2 - _column(dh) * accel
     return y, dy, ddy
+
+
+def torque_curve(a, theta_plus, theta_minus, c, q):
+    """A motor's torque on its Bezier curve of control points ``a`` (a column of symbols) in the
+    phase ``s = (c q - theta+) / (theta- - theta+)`` (``control.outputs.bezier_value``, the
+    simulator's own: ``sim.swing._torque_curves_into``)."""
+    s = (ca.DM(np.asarray(c, float)).T @ q - theta_plus) / (theta_minus - theta_plus)
+    return _call(bezier_value, _entries(a, a.numel()), 0, a.numel(), s)

@@ -33,6 +33,7 @@ class CollocationResult(SampledStep):
     foot: np.ndarray           # (points, 2) the swing foot's position, m
     impulse: np.ndarray        # (F_t, F_n) at the impact, N s (a flat landing's: the whole foot's)
     alpha: tuple | None        # each domain's outputs' Bezier control points (p, M + 1), rad (with outputs)
+    curves: tuple | None       # each domain's torque curves' control points (motors, points), N m (None: none)
     cost: float                # the design's cost (unscaled; 0 for a passive walker)
     iterations: int
     evaluations: int           # IPOPT's evaluations of the constraints
@@ -50,7 +51,7 @@ class CollocationResult(SampledStep):
 
     def as_guess(self, collocation):
         """This solution as a first guess of ``collocation`` (the same points)."""
-        return StepGuess(tuple(np.diff(self.t[collocation.boundaries])), self.x, self.u, self.alpha)
+        return StepGuess(tuple(np.diff(self.t[collocation.boundaries])), self.x, self.u, self.alpha, curves=self.curves)
 
 
 def guess_from_samples(collocation, t, x, u):
@@ -146,6 +147,7 @@ def solve(collocation, guess, max_iterations=500, tolerance=1e-10, progress=None
         u=value(v["U"]).T.reshape(t.size, collocation.m), joint_rate=X[collocation.n:].T @ collocation.plant.B,
         force=value(program.force).T, held_force=value(program.held_force).T, foot=foot,
         impulse=value(v["impulse"]).ravel(), alpha=None if v["alpha"] is None else tuple(value(a) for a in v["alpha"]),
+        curves=None if v["curves"] is None else tuple(None if a is None else value(a) for a in v["curves"]),
         cost=cost,
         iterations=iterations, evaluations=int(stats.get("n_call_nlp_g", 0)), seconds=seconds, binding=binding,
         mid=collocation.mid_point(X[:collocation.n].T))

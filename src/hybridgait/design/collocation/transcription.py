@@ -26,7 +26,8 @@ asks:
 * the physical constraints of the zero-dynamics design (``problem.GaitDesign``), the same named
   groups: a positive normal impulse inside the friction cone, the old stance foot lifting off,
   the stance force inside the cone at every point, torque and joint-rate limits, the swing
-  foot's clearance, the target speed, step length or both;
+  foot's clearance, the target speed, step length or both; and each actuated joint inside its
+  range of motion where the robot file gives one (``range_deg``);
 * with virtual constraints (``outputs``: the rows ``H0`` of the actuated coordinates and a
   Bezier degree; the phase is ``c``), each domain's own: its outputs ``y = H0 q - h_d(theta)``
   and their rates zero where it starts (after the impact, or at the previous domain's exit) and
@@ -46,7 +47,10 @@ force the total less the held one's, both normal parts non-negative (the centre 
 inside the foot), the total inside the friction cone (the whole foot's); one left by its force
 (``lifts``) ends where ``lambda`` is zero, at a phase the program finds. It controls the outputs
 ``controlled`` names, with the least torques that zero them (``_least_norm``, as the simulator's
-controller). The step's impact into it lands the swing foot flat (``landing``: its heel on the
+controller); where some of its motors follow torque curves (``torque_curves``: Bezier curves
+of the domain's phase, their control points variables, ``model.torque_curve``, the simulator's
+``sim.domains``), the others are the least that zero its outputs (as many as those outputs: the
+torques that zero them). The step's impact into it lands the swing foot flat (``landing``: its heel on the
 floor at the impact; ``_flat_landing``), the whole foot's impulse inside the cone, the toe's and
 the heel's each positive. A walker with feet keeps its stance heel above the floor where no domain
 holds it. The multiplier bound is that of one underactuated domain's zero dynamics, not imposed
@@ -72,7 +76,7 @@ import casadi as ca
 import numpy as np
 
 from ...model.kernels import impact, point_velocity
-from .model import SymbolicRobot, outputs
+from .model import SymbolicRobot, outputs, torque_curve
 from .schemes import HermiteSimpson, every
 
 PHASE_RATE = 1e-3          # rad/s: the phase advancing at every point (with outputs)
@@ -103,6 +107,7 @@ class StepGuess:
     u: np.ndarray
     alpha: tuple | None = None
     phases: tuple | None = None       # (theta+, theta-) of the step; default: the phase at x's ends
+    curves: tuple | None = None       # each domain's torque curves' control points (motors, points); default: the file's
 
 
 @dataclass(frozen=True)
@@ -148,18 +153,24 @@ class StepCollocation:
     reaches zero (``exits`` has the first guess's phase there); ``controlled``: each domain's
     controlled outputs (rows of ``H0``; None: all); ``landing``: the rows ``(a, b)`` of the swing
     foot's point that lands with it (its heel: the foot lands flat, the first domain holding the
-    new stance foot's)."""
+    new stance foot's); ``torque_curves``: in each domain that holds a contact and controls fewer
+    outputs than it has motors, ``((motor, control points N m), ...)``, the motors that follow a
+    Bezier curve of its phase (the points its first guess and its degree; with outputs only)."""
 
     def __init__(self, plant, targets, limits, contact, phase, intervals=40, outputs=None, max_step_time=2.0,
-                 scheme=None, exits=(), phases=None, holds=None, lifts=(), controlled=None, landing=None):
+                 scheme=None, exits=(), phases=None, holds=None, lifts=(), controlled=None, landing=None,
+                 torque_curves=None):
         self.scheme = scheme or HermiteSimpson()
         self.exits = tuple(float(e) for e in exits)
         K = len(self.exits) + 1
         self.holds = tuple(holds) if holds is not None else (None,) * K
         self.lifts, self.landing = frozenset(lifts), landing
         self.controlled = tuple(controlled) if controlled is not None else (None,) * K
-        if len(self.holds) != K or len(self.controlled) != K:
-            raise ValueError(f"{K} domains need {K} holds and controlled outputs")
+        self.torque_curves = tuple(tuple(c) for c in torque_curves) if torque_curves is not None else ((),) * K
+        if len(self.holds) != K or len(self.controlled) != K or len(self.torque_curves) != K:
+            raise ValueError(f"{K} domains need {K} holds, controlled outputs and torque curves")
+        if any(c and (h is None or outputs is None) for c, h in zip(self.torque_curves, self.holds)):
+            raise ValueError("only a domain that holds a contact, with outputs, has motors on torque curves")
         if any(k >= K - 1 or self.holds[k] is None for k in self.lifts):
             raise ValueError("only a domain that holds a contact, and not the last, ends by its force")
         if any(r is not None and h is None for r, h in zip(self.controlled, self.holds)):
@@ -292,6 +303,7 @@ class StepCollocation:
             self._domain_outputs = [self._outputs if rows is None else self._output_function(H0, degree, rows, q, dq, ddq)
                                     for rows in self.controlled]
             self._least_torque = {k: self._least_norm(k, M, q, dq, ddq) for k in self._held}
+            self._curves = {k: self._curve_function(k, q) for k, c in enumerate(self.torque_curves) if c}
 
     def _output_function(self, H0, degree, rows, q, dq, ddq):
         """``(y, y', y'')`` of the outputs ``rows`` of ``H0`` from their parameters."""
@@ -305,17 +317,34 @@ class StepCollocation:
         """Domain ``k`` holds a contact: its torques are the least that zero its controlled
         outputs, as the simulator's (``control.regularization.regularize_held_into``): ``u = A_R^T
         w`` with ``A_R = J_R P B``, ``P = M^-1 - M^-1 J^T (J M^-1 J^T)^-1 J M^-1`` the hold's;
-        implicitly, ``u = B^T z`` with ``M z + J^T mu = J_R^T w``, ``J z = 0``. A function of the
-        point's ``(q, q')``, the domain's output parameters, ``u`` and ``(z, mu, w)``, zero there."""
+        implicitly, ``u = B^T z`` with ``M z + J^T mu = J_R^T w``, ``J z = 0``; with torque curves,
+        ``u = F B^T z + (1 - F) tau``, ``F`` the free motors' diagonal and ``tau`` the curves. A
+        function of the point's ``(q, q')``, the domain's output parameters, ``u``, ``(z, mu, w)``
+        and ``tau``, zero there."""
         hold, function = self.holds[k], self._domain_outputs[k]
         params = ca.SX.sym("params", function.size1_in(3))
         _, dy, _ = function(q, dq, ddq, params)
         J_R = ca.jacobian(dy, dq)
         J, _ = self.model.hold(hold.a, hold.b, hold.rows, q, dq)
-        u, z, mu, w = (ca.SX.sym(name, size) for name, size in (("u", self.m), ("z", self.n), ("mu", hold.rows),
-                                                               ("w", dy.numel())))
-        residual = ca.vertcat(M @ z + J.T @ mu - J_R.T @ w, J @ z, u - ca.DM(self.plant.B).T @ z)
-        return ca.Function("least_torque", [q, dq, params, u, z, mu, w], [residual])
+        u, z, mu, w, tau = (ca.SX.sym(name, size) for name, size in (("u", self.m), ("z", self.n), ("mu", hold.rows),
+                                                                    ("w", dy.numel()), ("tau", self.m)))
+        free = np.ones(self.m)
+        free[[motor for motor, _ in self.torque_curves[k]]] = 0.0
+        residual = ca.vertcat(M @ z + J.T @ mu - J_R.T @ w, J @ z,
+                              u - ca.diag(ca.DM(free)) @ ca.DM(self.plant.B).T @ z - ca.DM(1.0 - free) * tau)
+        return ca.Function("least_torque", [q, dq, params, u, z, mu, w, tau], [residual])
+
+    def _curve_function(self, k, q):
+        """Domain ``k``'s torque curves at a point: ``tau`` (``m``, zero for the free motors) from
+        ``q``, the domain's output parameters (their last two its phases) and the curves' control
+        points (by motor, in the order of ``torque_curves``)."""
+        curves, function = self.torque_curves[k], self._domain_outputs[k]
+        params, d1 = ca.SX.sym("params", function.size1_in(3)), len(curves[0][1])
+        a = ca.SX.sym("a", len(curves) * d1)
+        tau = [ca.SX(0)] * self.m
+        for i, (motor, _) in enumerate(curves):
+            tau[motor] = torque_curve(a[i * d1:(i + 1) * d1], params[-2], params[-1], self.c, q)
+        return ca.Function("curves", [q, params, a], [ca.vertcat(*tau)])
 
     def _flat_landing(self, M, q):
         """The foot landing flat, its second stage (``sim.impacts._flat_strike``): after the
@@ -417,6 +446,12 @@ class StepCollocation:
         if m and L.speed_limit is not None:
             rates = ca.DM(self.plant.B).T @ DQ
             add("joint speed limit", ca.vec(1.0 - (rates / L.speed_limit) ** 2))
+        ranged = np.flatnonzero(np.isfinite(self.plant.joint_ranges).all(axis=1)) if m else ()
+        if len(ranged):
+            low, high = (ca.DM(self.plant.joint_ranges[ranged, j]) for j in (0, 1))
+            angles = ca.DM(self.plant.B[:, ranged]).T @ Q
+            add("joints inside their ranges of motion (the robot file's range_deg)",
+                ca.vec(ca.vertcat(angles - low, high - angles)))
         if C.scuffing == "fail":
             add("swing foot scuffs (below -contact.clearance_m)", feet[1, 1:-1].T + C.clearance)
         if t.clearance is not None:
@@ -434,9 +469,9 @@ class StepCollocation:
             add("speed", step / duration - t.speed, True)
         if t.step_length is not None:
             add("step length", step - t.step_length, True)
-        alpha = None
+        alpha = curves = None
         if self.outputs is not None:
-            alpha = self._add_outputs(opti, add, guess, Q, DQ, A, U, theta, held_points)
+            alpha, curves = self._add_outputs(opti, add, guess, Q, DQ, A, U, theta, held_points)
         for T_s in T:
             opti.subject_to(opti.bounded(MIN_SEGMENT, T_s, self.max_step_time))
         opti.subject_to(duration <= self.max_step_time)
@@ -447,7 +482,7 @@ class StepCollocation:
         else:
             cost = ca.MX(0)
         self._set_guess(opti, guess, h, X, A, U, E, F, lam, held_points, landed)
-        return Program(opti, dict(durations=ca.vertcat(*T), X=X, A=A, U=U, E=E, F=F, alpha=alpha,
+        return Program(opti, dict(durations=ca.vertcat(*T), X=X, A=A, U=U, E=E, F=F, alpha=alpha, curves=curves,
                                   impulse=impulse), groups, cost, total - held_force if lam else total, held_force)
 
     def _held_forces(self, lam, P):
@@ -492,6 +527,7 @@ class StepCollocation:
         K, P = self.domains, self.points
         d1 = guess.alpha[0].shape[1]
         rows = [range(guess.alpha[0].shape[0]) if r is None else r for r in self.controlled]
+        curves = [None] * K
         sizes = [len(r) * d1 + 2 for r in rows]       # vec(alpha), theta+, theta- of each domain
         offsets = np.concatenate(([0], np.cumsum(sizes)))
         params = opti.variable(int(offsets[-1]), P)
@@ -520,8 +556,10 @@ class StepCollocation:
                 add(f"domain {k + 1}'s outputs' rates zero where it starts", dy0, True)
             add("outputs' second derivatives zero" + (f" in domain {k + 1}" if K > 1 else ""), ca.vec(ddy), True)
             if k in held_points:
-                self._add_least_torque(opti, add, k, held_points[k], Q, DQ, U, params[block[k], held_points[k]],
-                                       np.asarray(guess.u, float).reshape(P, self.m)[held_points[k]].T)
+                curves[k] = self._add_least_torque(opti, add, k, held_points[k], Q, DQ, U,
+                                                   params[block[k], held_points[k]],
+                                                   np.asarray(guess.u, float).reshape(P, self.m)[held_points[k]].T,
+                                                   None if guess.curves is None else guess.curves[k])
         add("the phase advances", (ca.DM(self.c).T @ DQ).T - PHASE_RATE)
         if not self._held:
             delta = self._momentum(Q[:, 0], DQ[:, 0]) / self._momentum(Q[:, -1], DQ[:, -1])
@@ -531,17 +569,38 @@ class StepCollocation:
         chosen = [a if a.shape[0] == len(r) else np.asarray(a)[list(r)] for a, r in zip(guess.alpha, rows)]
         initial = np.concatenate([np.append(np.ravel(a, order="F"), span) for a, span in zip(chosen, spans)])
         opti.set_initial(params, np.repeat(initial[:, None], P, axis=1))
-        return [ca.reshape(params[int(offsets[k]):int(offsets[k + 1]) - 2, 0], len(rows[k]), d1) for k in range(K)]
+        alphas = [ca.reshape(params[int(offsets[k]):int(offsets[k + 1]) - 2, 0], len(rows[k]), d1) for k in range(K)]
+        return alphas, curves
 
-    def _add_least_torque(self, opti, add, k, points, Q, DQ, U, params, u):
+    def _add_least_torque(self, opti, add, k, points, Q, DQ, U, params, u, curves):
         """Domain ``k``'s torques the least that zero its outputs (``_least_norm``), at its points
-        (``u``: the first guess's torques there)."""
+        (``u``: the first guess's torques there), its motors on torque curves on them (``curves``:
+        their first guess, else the file's). Where the other motors are as many as the controlled
+        outputs, zeroing those outputs fixes their torques (``A_R F`` square: the least-norm
+        condition holds for every solution) and only the curves are asked: measured on the
+        seven-link walker's flat foot, with the least-norm condition's bilinear variables ``(z,
+        mu, w)`` IPOPT regularized the Hessian by 1e2-1e3 at each step and had no optimum after 1000
+        iterations; without them it converged in 171 (a 0.66 m step at 1.2 m/s). Returns the
+        curves' control points (motors, points), or None."""
         hold, p = self.holds[k], self._domain_outputs[k].size1_out(0)
+        tau, a = ca.MX.zeros(self.m, len(points)), None
+        if self.torque_curves[k]:
+            first = np.array([c for _, c in self.torque_curves[k]] if curves is None else curves, float)
+            a = opti.variable(first.size)
+            opti.set_initial(a, first.ravel())
+            tau = self._curves[k].map(len(points))(Q[:, points], params, a)
+            if p == self.m - len(first):
+                motors = [motor for motor, _ in self.torque_curves[k]]
+                add(f"the torque curves holding the {hold.name}", ca.vec(U[motors, points] - tau[motors, :]), True)
+                return ca.reshape(a, first.shape[1], first.shape[0]).T
         z, mu, w = opti.variable(self.n, len(points)), opti.variable(hold.rows, len(points)), opti.variable(p, len(points))
-        add(f"the least torques that zero the outputs holding the {hold.name}",
-            self._least_torque[k].map(len(points))(Q[:, points], DQ[:, points], params, U[:, points], z, mu, w), True)
+        add(f"the least torques that zero the outputs holding the {hold.name}"
+            + (" (the others on their torque curves)" if a is not None else ""),
+            self._least_torque[k].map(len(points))(Q[:, points], DQ[:, points], params, U[:, points], z, mu, w, tau),
+            True)
         B = np.asarray(self.plant.B, float)
         opti.set_initial(z, B @ np.linalg.solve(B.T @ B, u))          # u = B^T z, the least such z
+        return None if a is None else ca.reshape(a, first.shape[1], first.shape[0]).T
 
     def _set_guess(self, opti, guess, h, X, A, U, E, F, lam, held_points, landed):
         n, m, P = self.n, self.m, self.points
