@@ -10,7 +10,7 @@ from hybridgait.scenarios import ScenarioError, builtin_names
 DEG = 3.141592653589793 / 180
 
 # coordinates and torques of each built-in scenario's robot
-SIZES = {"compass-gait": (2, 0), "rabbit-walk": (5, 4), "rimless-wheel": (1, 0)}
+SIZES = {"compass-gait": (2, 0), "rabbit-walk": (5, 4), "rimless-wheel": (1, 0), "seven-link-walk": (7, 6)}
 
 
 def test_builtin_scenarios_are_the_papers_figures_the_baseline_and_the_book():
