@@ -131,6 +131,19 @@ def test_basin_extent_is_the_connected_set_around_the_centre():
     assert e["fraction"] == pytest.approx(10 / 49)
 
 
+
+def test_a_slope_sweep_s_headline_is_the_range_around_the_assumed_slope_and_what_ends_it():
+    from hybridgait.sweeps.analysis import slope_edges
+
+    status = {-2: "fell", -1: "walked", 0: "converged", 1: "converged", 2: "stance_foot_slips", 3: "converged"}
+    rows = [("pid", float(x), c) for x, c in status.items()] + [("pd", 0.0, "fell"), ("pd", 1.0, "converged")]
+    edges = slope_edges(["controller.kind", "slope", "status"], rows, "slope")
+    assert edges["pid"] == {"around": (-1.0, 1.0), "below": "fell", "above": "stance_foot_slips"}
+    assert edges["pd"] == {"around": None, "below": None, "above": None}
+    top = slope_edges(["controller.kind", "slope", "status"], [("pid", 0.0, "converged")], "slope")
+    assert top["pid"] == {"around": (0.0, 0.0), "below": None, "above": None}      # the grid's ends
+
+
 # -- running --------------------------------------------------------------------------------
 def test_a_killed_sweep_resumes_computing_only_what_is_missing(tmp_path):
     spec = tiny()

@@ -83,7 +83,14 @@ class Bar:
 def _ranges(summary):
     lines = []
     h = summary.get("holding")
-    if h:
+    if h and "parameter" not in h:      # the slope alone
+        lines.append(f"true slopes held (walked all {summary['steps']} steps) around the assumed "
+                     f"{h['assumed_slope_deg']:g} deg, and what ends the walks just beyond each end:")
+        for panel, e in h["panels"].items():
+            r = e["around"]
+            lines.append(f"  {panel:16s} " + (f"{r[0]:g} to {r[1]:g} deg (below: {e['below'] or 'grid end'}; above: "
+                                              f"{e['above'] or 'grid end'})" if r else "none at the assumed slope"))
+    elif h:
         lines.append(f"true slopes held (walked all {summary['steps']} steps; longest contiguous range, * where it "
                      f"contains the assumed {h['assumed_slope_deg']:g} deg), by {h['parameter']} multiplier:")
         for panel, entries in h["panels"].items():

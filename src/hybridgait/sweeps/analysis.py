@@ -65,6 +65,28 @@ def holding_ranges(columns, rows, x_key, at_key, at_values, panel_key="controlle
     return out
 
 
+def slope_edges(columns, rows, x_key, panel_key="controller.kind", around=0.0, holds=HOLDS):
+    """For each ``panel_key`` value of a sweep over ``x_key`` alone (the true slope):
+    ``{"around", "below", "above"}``: the contiguous interval of ``x_key`` around ``around`` whose
+    walkers hold (None if the walker at ``around`` does not), and the category (``status``:
+    converged, walked, or the outcome that ended the walk) of the walker just below and just
+    above it (None at the grid's end): what binds at each edge."""
+    recs = _records(columns, rows)
+    panels = sorted({r.get(panel_key) for r in recs}, key=str) if panel_key in columns else [None]
+    out = {}
+    for p in panels:
+        line = sorted((r for r in recs if panel_key not in columns or r[panel_key] == p), key=lambda r: r[x_key])
+        xs, ok = [r[x_key] for r in line], [r["status"] in holds for r in line]
+        span = _contiguous(xs, ok, around) if xs else None
+        edge = {}
+        if span is not None:
+            lo, hi = xs.index(span[0]), xs.index(span[1])
+            edge = {"below": line[lo - 1]["status"] if lo > 0 else None,
+                    "above": line[hi + 1]["status"] if hi + 1 < len(line) else None}
+        out[p] = {"around": span, "below": edge.get("below"), "above": edge.get("above")}
+    return out
+
+
 def basin_extent(columns, rows, x_key, y_key, center=(0.0, 0.0), inside=("converged",)):
     """The extent of a basin of attraction on a 2-D grid of initial-state offsets.
 

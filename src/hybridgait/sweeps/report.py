@@ -3,7 +3,8 @@
 The headline of a slope sweep is the range of true slopes each controller holds (walks all
 its steps, converged or not) around the slope it assumes, at nominal parameters and at the
 smallest and largest multipliers of the swept parameter (50% error either way for the
-built-in sweeps). The headline of a basin sweep is the basin's extent around the gait. Both
+built-in sweeps); over the slope alone, that range and what ends the walks just beyond each of
+its ends. The headline of a basin sweep is the basin's extent around the gait. Both
 read the table grouped into cells of the pictures' axes (``store.read_cells``): where a cell
 holds several samples (random draws, further axes) it counts as its most frequent category.
 """
@@ -11,7 +12,7 @@ holds several samples (random draws, further axes) it counts as its most frequen
 import json
 from pathlib import Path
 
-from .analysis import basin_extent, holding_ranges
+from .analysis import basin_extent, holding_ranges, slope_edges
 from .spec import OFFSET_KEYS, SweepSpec, load_sweep
 from .store import count_by, read_cells, read_meta
 
@@ -48,6 +49,12 @@ def summarize(spec, out):
             "slope_key": x, "parameter": y, "assumed_slope_deg": around,
             "panels": {str(k): v for k, v in holding_ranges(columns, cells, x, y, at, panel_key=panel or "",
                                                             around=around).items()}}
+    if x == "terrain.slope_deg" and y is None and rows:     # the slope alone: each controller's range, its edges
+        columns, cells = _cell_table(out, keys)
+        around = spec.fixed.get("controller.slope_deg", spec.scenario["controller.slope_deg"])
+        summary["holding"] = {"slope_key": x, "assumed_slope_deg": around,
+                              "panels": {str(k): v for k, v in slope_edges(columns, cells, x, panel_key=panel or "",
+                                                                           around=around).items()}}
     if spec.basin is not None and x and y and rows:
         columns, cells = _cell_table(out, keys)
         groups = {None: cells} if panel is None else {}
