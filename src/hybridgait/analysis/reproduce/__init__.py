@@ -79,10 +79,12 @@ def part_list():
                ("downhill", parts.part_downhill), ("grizzle", parts.part_grizzle)])
 
 
-def rough_ground_studies():
-    """The studies beyond the paper on rough ground, measured by ``hybridgait metastability`` and
-    kept in ``rough-ground.json`` (each: ``label``, ``command`` and its ``rows``)."""
-    return json.loads((Path(__file__).parent / "rough-ground.json").read_text())["studies"]
+def kept_studies(name):
+    """The studies beyond the paper kept in ``name``.json, measured by the command each names:
+    ``rough-ground`` (``hybridgait metastability``: ``label``, ``command``, ``rows``) and
+    ``slope-ranges`` (``hybridgait sweep``: ``label``, ``limits``, ``command``, ``steps``,
+    ``walkers`` and each controller's ``holding``, the sweep summary's)."""
+    return json.loads((Path(__file__).parent / f"{name}.json").read_text())["studies"]
 
 
 def reproduce(out, progress=None, jobs=None, **sizes):
@@ -110,7 +112,7 @@ def reproduce(out, progress=None, jobs=None, **sizes):
         ctx.close(interrupted=True)
         raise
     ctx.close()
-    data["rough-ground"] = rough_ground_studies()
+    data["rough-ground"], data["slope-ranges"] = kept_studies("rough-ground"), kept_studies("slope-ranges")
     from ...viz.reproduction_figures import write_figures
     from .report import report_markdown
 
