@@ -206,6 +206,16 @@ TORQUE_CURVE_KEYS = ("motor", "bezier_nm")
 DOMAIN_OUTPUT_KEYS = ("values_deg", "torso_ref_deg", "coefficients", "alpha_deg", "theta_plus_deg", "theta_minus_deg")
 
 
+def _table_keys(table, known, required, where):
+    """Refuse a table with a key not in ``known`` or without one of ``required``, naming it."""
+    unknown = [k for k in table if k not in known]
+    if unknown:
+        raise ScenarioError(f"{where}: unknown key {unknown[0]!r}; known keys: {', '.join(known)}")
+    missing = [k for k in required if k not in table]
+    if missing:
+        raise ScenarioError(f"{where}: missing {missing[0]!r}")
+
+
 def domain_tables(key, value):
     """``[[domain]]`` tables: each a name, its exit (``"phase"`` at ``exit_deg``; ``"touches"``,
     the next domain's held contact touching the ground; ``"held_lifts"`` in a domain that
@@ -222,12 +232,7 @@ def domain_tables(key, value):
     out = []
     for i, d in enumerate(value):
         where = f"domain[{i}]"
-        unknown = [k for k in d if k not in DOMAIN_KEYS]
-        if unknown:
-            raise ScenarioError(f"{where}: unknown key {unknown[0]!r}; known keys: {', '.join(DOMAIN_KEYS)}")
-        for k in ("name", "exit"):
-            if k not in d:
-                raise ScenarioError(f"{where}: missing {k!r}")
+        _table_keys(d, DOMAIN_KEYS, ("name", "exit"), where)
         text(f"{where}.name", d["name"])
         choice(DOMAIN_EXITS)(f"{where}.exit", d["exit"])
         holds = vector(text)(f"{where}.holds", d.get("holds", []))       # the robot's contacts: checked with it
@@ -269,12 +274,7 @@ def torque_curve_tables(key, value):
     out = []
     for i, t in enumerate(value):
         where = f"{key}[{i}]"
-        unknown = [k for k in t if k not in TORQUE_CURVE_KEYS]
-        if unknown:
-            raise ScenarioError(f"{where}: unknown key {unknown[0]!r}; known keys: {', '.join(TORQUE_CURVE_KEYS)}")
-        missing = [k for k in TORQUE_CURVE_KEYS if k not in t]
-        if missing:
-            raise ScenarioError(f"{where}: missing {missing[0]!r}")
+        _table_keys(t, TORQUE_CURVE_KEYS, TORQUE_CURVE_KEYS, where)
         points = vector(number)(f"{where}.bezier_nm", t["bezier_nm"])
         if not points:
             raise ScenarioError(f"{where}.bezier_nm: at least one control point")
