@@ -77,8 +77,8 @@ def test_the_built_in_gait_is_what_its_design_writes(tmp_path):
     built, written = load_scenario("seven-link-walk").data, load_scenario(str(out / "seven-link-walk.toml")).data
     np.testing.assert_allclose(written["outputs"]["alpha_deg"], built["outputs"]["alpha_deg"], rtol=0,
                                atol=np.degrees(1e-6))
-    for mine, theirs in zip(written["domain"], built["domain"]):
-        if "torque_curves" in theirs:
+    for mine, theirs in zip(written[""]["domain"], built[""]["domain"]):
+        if theirs["torque_curves"]:
             np.testing.assert_allclose(mine["torque_curves"][0]["bezier_nm"], theirs["torque_curves"][0]["bezier_nm"],
                                        rtol=0, atol=1e-4)
     assert load_design("seven-link-walk").settings["step_length_m"] == 0.61
