@@ -229,8 +229,9 @@ class DesignSpec:
         data["reading"] = (f"Written by `hybridgait design {self.name}` from the first guess of that design file "
                            f"({result.message}): {len(result.domain_outputs)} domains, each with its own outputs, "
                            f"{c.speed:.4f} m/s, step length {c.step_length:.4f} m, step time {c.step_time:.4f} s, "
-                           f"peak torque {np.abs(c.u).max():.2f} N m. The [outputs], [[domain]] outputs, [gait] and "
-                           "[initial] values are the design's; the walk starts at the collocation's impact.")
+                           f"peak torque {np.abs(c.u).max():.2f} N m. The [outputs], [[domain]] outputs and torque "
+                           "curves, [gait] and [initial] values are the design's; the walk starts at the collocation's "
+                           "impact.")
         return data
 
 
