@@ -89,7 +89,7 @@ def regularize_held_into(N, s, c, cd, sd, dq, Jy, bias, v, controlled, free, tau
     acceleration ``v_i`` with the least ``|u|`` of the motors with ``free[k] != 0``, the others
     ``u_k = tau_k`` (above). Scratch as ``regularize_into``'s, and
     ``J``, ``Y`` (2 x n), ``jbias``, ``lam`` (2), ``Ac`` (p x m); ``A`` (p x m, ``p = m``) holds
-    ``A_R A_R^T``, its rows of the uncontrolled outputs those of the identity."""
+    ``A_R F A_R^T``, its rows of the uncontrolled outputs those of the identity."""
     n, m = ROBOT.B(N).shape
     p = Jy.shape[0]
     _free_accelerations_into(N, s, c, cd, sd, dq, M, piv, drift, XB)

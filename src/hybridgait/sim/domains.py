@@ -87,7 +87,7 @@ DOMAINS = Layout("Domains", """
     nominal_held_b:count,n  m, its row b there
     controlled:count,p      1: the output is controlled in the domain (at most the held chain's degrees of freedom)
     free:count,m            1: the motor's torque is solved for; 0: it follows its torque curve (torque_curves)
-    torque_curves:count,mtc N m, each motor's curve in the domain's phase (motor k's control points at k tc), where it has one
+    torque_curves:count,mtc N m, each motor's curve in the domain's phase (motor k's points at k tc), where it has one
     params:count,params_size  each domain's controller parameters
     outputs:count,outputs_size  each domain's virtual constraints
 """)
@@ -110,7 +110,7 @@ class Domain:
     gains: dict = field(default_factory=dict)   # the controller's parameters that differ in this domain
     outputs: object = None       # its virtual constraints (``control.VirtualConstraints``); None: the controller's
     controlled: tuple = None     # in a domain that holds a contact, the outputs (rows) it controls; None: all
-    torque_curves: tuple = ()    # there, ``(motor, control points N m)``: motors that follow a Bezier curve of its phase
+    torque_curves: tuple = ()    # there, ``(motor, control points N m)``: motors on a Bezier curve of its phase
 
     @property
     def holds(self):
@@ -288,7 +288,6 @@ def pack(domains, guard_names, base_directions, params_of, outputs, robot, nomin
             if len(a) != tc:
                 raise ValueError("the domains' torque curves must have the same number of control points")
             free[k, motor], curves[k, motor] = 0.0, a
-    for k, d in enumerate(domains):
         if d.holds:
             held[:, k], hold_rows[k] = robot.contact(d.holds[0]), robot.hold_rows(d.holds[0])
             if hold_rows[k] == 1:       # a point of the pinned link takes no tangential force

@@ -269,7 +269,8 @@ def _torques(system, x, holding):
         D, tau = PROBLEM.domains(data), SWING.tau(W)
         _torque_curves_into(D, O, domain, q, tau)
         regularize_held_into(PROBLEM.nominal(data), s, c, cd, sd, dq, Jy, bias, v, DOMAINS.controlled(D)[domain],
-                             DOMAINS.free(D)[domain], tau, DOMAINS.nominal_held(D)[domain], DOMAINS.nominal_held_b(D)[domain],
+                             DOMAINS.free(D)[domain], tau, DOMAINS.nominal_held(D)[domain],
+                             DOMAINS.nominal_held_b(D)[domain],
                              int(DOMAINS.hold_rows(D)[domain]), SWING.hold(W)[2], u, SWING.M(W), piv, SWING.drift(W),
                              SWING.XB(W), SWING.A(W), piv_out, SWING.Jh(W), SWING.jbias(W), SWING.Yh(W), SWING.lam(W),
                              SWING.Ac(W))

@@ -107,7 +107,7 @@ class StepGuess:
     u: np.ndarray
     alpha: tuple | None = None
     phases: tuple | None = None       # (theta+, theta-) of the step; default: the phase at x's ends
-    curves: tuple | None = None       # each domain's torque curves' control points (motors, points); default: the file's
+    curves: tuple | None = None       # each domain's torque curves' points (motors, points); default: the file's
 
 
 @dataclass(frozen=True)
